@@ -1,0 +1,3 @@
+from terrainkit.cli import main
+
+main()

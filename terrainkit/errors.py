@@ -1,0 +1,74 @@
+"""The one error hierarchy of terrainkit.
+
+Every error a user can cause by what they give (a file, a parameter, a name) is a
+:class:`TerrainkitError`; the CLI prints its message on one line and exits with 2.
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "EvaluatorNotFound",
+    "ParameterError",
+    "RobotConfigError",
+    "StudyConfigError",
+    "TerrainFileError",
+    "TerrainkitError",
+]
+
+
+class TerrainkitError(Exception):
+    """Base class of every error terrainkit raises on bad input."""
+
+
+class TerrainFileError(TerrainkitError):
+    """A terrain file that cannot be read or breaks the terrain format.
+
+    The message names the file, the feature (index and id, when there is one) and what is
+    wrong: ``paper-3.geojson: feature 4 ("rock-2"): ring is not closed``.
+    """
+
+    def __init__(
+        self,
+        source: str,
+        message: str,
+        *,
+        feature: int | None = None,
+        feature_id: str | int | None = None,
+        code: str | None = None,
+    ) -> None:
+        self.source = source
+        self.feature = feature
+        self.feature_id = feature_id
+        self.code = code
+        self.reason = message
+        super().__init__(_locate(source, feature, feature_id) + message)
+
+
+class RobotConfigError(TerrainkitError):
+    """A robot file or robot geometry that breaks a rule; the message names the key."""
+
+
+class StudyConfigError(TerrainkitError):
+    """A study file with an unknown key or a bad value."""
+
+
+class ParameterError(TerrainkitError, ValueError):
+    """A parameter outside its allowed range; the message names the parameter."""
+
+
+class EvaluatorNotFound(TerrainkitError, LookupError):
+    """An evaluator name that is not registered."""
+
+
+def _locate(source: str, feature: int | None, feature_id: str | int | None) -> str:
+    where = f"{source}: "
+    if feature is not None:
+        where += f"feature {feature}"
+        if feature_id is not None and feature_id != feature:
+            where += f" ({_quote(feature_id)})"
+        where += ": "
+    return where
+
+
+def _quote(value: str | int) -> str:
+    return f'"{value}"' if isinstance(value, str) else str(value)

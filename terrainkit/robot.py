@@ -1,0 +1,174 @@
+"""Robot geometry: the leg workspaces that obstacles are measured against."""
+
+from __future__ import annotations
+
+import math
+import os
+import tomllib
+from dataclasses import asdict, dataclass, field
+from pathlib import Path
+from typing import Any
+
+from terrainkit._data import data_path
+from terrainkit.errors import RobotConfigError
+
+__all__ = ["LEGS", "Robot", "default_robot", "load_robot"]
+
+#: Leg names in the paper's order of its vectors t, r and p: right and left of pairs 1 (front) to 3.
+LEGS: tuple[str, ...] = ("R1", "L1", "R2", "L2", "R3", "L3")
+
+_TOP_KEYS = {"name", "max_step", "max_crossing", "foot_clearance", "workspace"}
+_WORKSPACE_KEYS = {"inner", "outer", "centers"}
+
+
+@dataclass(frozen=True)
+class Robot:
+    """Leg-workspace geometry of a hexapod, in millimetres.
+
+    Parameters
+    ----------
+    max_step
+        d_kSmax: the along-track length of every leg workspace (LW), the longest free step.
+    max_crossing
+        l_max: the longest obstacle one action can carry a swinging leg across;
+        ``max_step < max_crossing <= 2 * max_step``.
+    foot_clearance
+        Feet keep this distance from obstacles (obstacles are grown by it).
+    inner, outer
+        Distance from the trunk's centre line to the inner and outer edge of the LWs.
+    centers
+        Along-track position of the LW centres of pairs 1 (front), 2 and 3, ahead of the trunk
+        centre.
+
+    Examples
+    --------
+    >>> Robot().workspace(0)
+    (34.0, 46.0)
+    """
+
+    name: str = "default"
+    max_step: float = 12.0
+    max_crossing: float = 24.0
+    foot_clearance: float = 0.0
+    inner: float = 20.0
+    outer: float = 50.0
+    centers: tuple[float, float, float] = field(default=(40.0, 0.0, -40.0))
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "centers", tuple(float(c) for c in self.centers))
+        _check(self)
+
+    def workspace(self, pair: int) -> tuple[float, float]:
+        """Along-track extent ``(rear, front)`` of pair ``pair``'s LWs (0 = front pair)."""
+        center = self.centers[pair]
+        return center - self.max_step / 2, center + self.max_step / 2
+
+    @property
+    def reach(self) -> tuple[float, float]:
+        """Along-track extent ``(rear, front)`` of all LWs together, relative to the trunk centre."""
+        return min(self.centers) - self.max_step / 2, max(self.centers) + self.max_step / 2
+
+    def to_dict(self) -> dict[str, Any]:
+        """The geometry as plain data (the shape of a robot file, flattened)."""
+        data = asdict(self)
+        data["centers"] = list(self.centers)
+        return data
+
+
+def _check(robot: Robot) -> None:
+    if not isinstance(robot.name, str) or not robot.name:
+        raise RobotConfigError("name: must be a non-empty string")
+    for key in ("max_step", "max_crossing", "inner", "outer"):
+        _require_number(key, getattr(robot, key), positive=True)
+    _require_number("foot_clearance", robot.foot_clearance, positive=False)
+    if not robot.max_step < robot.max_crossing <= 2 * robot.max_step:
+        raise RobotConfigError(
+            f"max_crossing: must be in (max_step, 2 * max_step] = "
+            f"({robot.max_step:g}, {2 * robot.max_step:g}]; got {robot.max_crossing:g}"
+        )
+    if robot.inner >= robot.outer:
+        raise RobotConfigError(
+            f"workspace.inner: must be less than workspace.outer ({robot.outer:g}); "
+            f"got {robot.inner:g}"
+        )
+    if len(robot.centers) != 3:
+        raise RobotConfigError(
+            f"workspace.centers: must list 3 centres (legs 1, 2, 3); got {len(robot.centers)}"
+        )
+    for center in robot.centers:
+        _require_number("workspace.centers", center, positive=False)
+    ordered = robot.centers
+    if not all(ordered[i] - ordered[i + 1] >= robot.max_step for i in range(2)):
+        raise RobotConfigError(
+            "workspace.centers: must run from front to rear with neighbouring workspaces "
+            f"at least max_step ({robot.max_step:g}) apart; got {list(ordered)}"
+        )
+
+
+def _require_number(key: str, value: object, *, positive: bool) -> None:
+    if isinstance(value, bool) or not isinstance(value, int | float):
+        raise RobotConfigError(f"{key}: must be a number; got {value!r}")
+    if not math.isfinite(value):
+        raise RobotConfigError(f"{key}: must be finite; got {value!r}")
+    if positive and value <= 0:
+        raise RobotConfigError(f"{key}: must be positive; got {value!r}")
+    if not positive and key == "foot_clearance" and value < 0:
+        raise RobotConfigError(f"{key}: must not be negative; got {value!r}")
+
+
+def default_robot() -> Robot:
+    """The paper's robot, read from the bundled ``data/robots/default.toml``."""
+    return load_robot(None)
+
+
+def load_robot(path: str | os.PathLike[str] | None = None) -> Robot:
+    """Read a robot TOML file; ``None`` reads the bundled default robot.
+
+    Raises
+    ------
+    RobotConfigError
+        The file is missing, is not TOML, has unknown keys or breaks a geometry rule.
+    """
+    source = Path(path) if path is not None else data_path("robots", "default.toml")
+    try:
+        text = source.read_bytes().decode("utf-8")
+        raw = tomllib.loads(text)
+    except FileNotFoundError:
+        raise RobotConfigError(f"{source}: no such file") from None
+    except IsADirectoryError:
+        raise RobotConfigError(f"{source}: is a directory, not a robot file") from None
+    except UnicodeDecodeError as exc:
+        raise RobotConfigError(f"{source}: not UTF-8 text ({exc.reason})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise RobotConfigError(f"{source}: not valid TOML ({exc})") from None
+    try:
+        return _robot_from_mapping(raw)
+    except RobotConfigError as exc:
+        raise RobotConfigError(f"{source}: {exc}") from None
+
+
+def _robot_from_mapping(raw: dict[str, Any]) -> Robot:
+    unknown = sorted(set(raw) - _TOP_KEYS)
+    if unknown:
+        raise RobotConfigError(f"{unknown[0]}: unknown key (allowed: {', '.join(sorted(_TOP_KEYS))})")
+    workspace = raw.get("workspace", {})
+    if not isinstance(workspace, dict):
+        raise RobotConfigError("workspace: must be a table")
+    unknown = sorted(set(workspace) - _WORKSPACE_KEYS)
+    if unknown:
+        raise RobotConfigError(
+            f"workspace.{unknown[0]}: unknown key (allowed: {', '.join(sorted(_WORKSPACE_KEYS))})"
+        )
+    defaults = Robot()
+    centers = workspace.get("centers", defaults.centers)
+    if not isinstance(centers, list | tuple):
+        raise RobotConfigError(f"workspace.centers: must be a list of 3 numbers; got {centers!r}")
+    return Robot(
+        name=raw.get("name", defaults.name),
+        max_step=raw.get("max_step", defaults.max_step),
+        max_crossing=raw.get("max_crossing", defaults.max_crossing),
+        foot_clearance=raw.get("foot_clearance", defaults.foot_clearance),
+        inner=workspace.get("inner", defaults.inner),
+        outer=workspace.get("outer", defaults.outer),
+        centers=tuple(centers),
+    )
