@@ -150,7 +150,9 @@ def load_robot(path: str | os.PathLike[str] | None = None) -> Robot:
 def _robot_from_mapping(raw: dict[str, Any]) -> Robot:
     unknown = sorted(set(raw) - _TOP_KEYS)
     if unknown:
-        raise RobotConfigError(f"{unknown[0]}: unknown key (allowed: {', '.join(sorted(_TOP_KEYS))})")
+        raise RobotConfigError(
+            f"{unknown[0]}: unknown key (allowed: {', '.join(sorted(_TOP_KEYS))})"
+        )
     workspace = raw.get("workspace", {})
     if not isinstance(workspace, dict):
         raise RobotConfigError("workspace: must be a table")

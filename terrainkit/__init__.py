@@ -1,0 +1,70 @@
+"""terrainkit: how hard a terrain is for a six-legged walker, and what that means for its gait.
+
+The core — terrain files, robot geometry, the paper's obstacle classification — is importable
+on its own::
+
+    >>> import terrainkit
+    >>> from terrainkit._data import data_path
+    >>> terrain = terrainkit.load_terrain(data_path("terrains", "paper-2.geojson"))
+    >>> terrainkit.classify(terrain, terrainkit.load_robot(), distance=24).counts["small_left"]
+    2
+"""
+
+from __future__ import annotations
+
+from importlib.metadata import PackageNotFoundError, version
+
+from terrainkit.classify import (
+    Classification,
+    Intervals,
+    IntervalSet,
+    Violation,
+    classify,
+    default_distance,
+    obstacle_class,
+    obstacle_intervals,
+    start_conflicts,
+)
+from terrainkit.errors import (
+    EvaluatorNotFound,
+    ParameterError,
+    RobotConfigError,
+    StudyConfigError,
+    TerrainFileError,
+    TerrainkitError,
+)
+from terrainkit.robot import LEGS, Robot, default_robot, load_robot
+from terrainkit.terrain import Obstacle, Problem, Start, Terrain, load_terrain, parse_terrain
+
+try:
+    __version__ = version("terrainkit")
+except PackageNotFoundError:  # a source checkout that is not installed
+    __version__ = "0.0.0+unknown"
+
+__all__ = [
+    "LEGS",
+    "Classification",
+    "EvaluatorNotFound",
+    "IntervalSet",
+    "Intervals",
+    "Obstacle",
+    "ParameterError",
+    "Problem",
+    "Robot",
+    "RobotConfigError",
+    "Start",
+    "StudyConfigError",
+    "Terrain",
+    "TerrainFileError",
+    "TerrainkitError",
+    "Violation",
+    "classify",
+    "default_distance",
+    "default_robot",
+    "load_robot",
+    "load_terrain",
+    "obstacle_class",
+    "obstacle_intervals",
+    "parse_terrain",
+    "start_conflicts",
+]

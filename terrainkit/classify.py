@@ -1,0 +1,458 @@
+"""The paper's method: obstacles on the path, measured along the walking direction, classified
+against the leg workspaces, counted per body side, and checked for large obstacles in the
+workspaces of two opposite legs at once (Socha, Kutilek et al. 2016, section 2.2).
+
+Each side's legs move their feet along that side's *lane* (``v`` in ``[inner, outer]`` on the
+left, ``[-outer, -inner]`` on the right), so a side sees the terrain as the projection onto the
+walking direction ``u`` of every obstacle's part inside its lane. See ``docs/method.md``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any, Literal
+
+import numpy as np
+import pandas as pd
+import shapely
+
+from terrainkit.errors import ParameterError
+from terrainkit.robot import LEGS, Robot
+from terrainkit.terrain import Terrain
+
+__all__ = [
+    "CLASSES",
+    "SIDES",
+    "Classification",
+    "IntervalSet",
+    "Intervals",
+    "Violation",
+    "classify",
+    "default_distance",
+    "obstacle_class",
+    "obstacle_intervals",
+    "start_conflicts",
+]
+
+Side = Literal["left", "right"]
+SIDES: tuple[Side, Side] = ("left", "right")
+CLASSES: tuple[str, ...] = ("small", "large", "impassable")
+#: Segments per quarter circle when obstacles are grown by the foot clearance: the grown outline
+#: lies within 3e-4 x clearance of the exact round one.
+_CLEARANCE_QUAD_SEGS = 64
+_POLYGON = 3
+
+
+@dataclass(frozen=True, eq=False)
+class IntervalSet:
+    """One side's obstacle intervals along ``u``: sorted, disjoint, closed ``[start, end]``.
+
+    ``owners[offsets[k]:offsets[k + 1]]`` are the positions (into ``terrain.ids``) of the
+    obstacles that make up interval ``k``.
+    """
+
+    side: Side
+    starts: np.ndarray
+    ends: np.ndarray
+    owners: np.ndarray
+    offsets: np.ndarray
+    terrain_ids: tuple[str | int, ...] = field(repr=False)
+
+    def __len__(self) -> int:
+        return len(self.starts)
+
+    @property
+    def lengths(self) -> np.ndarray:
+        return self.ends - self.starts
+
+    @cached_property
+    def members(self) -> tuple[tuple[int, ...], ...]:
+        """Positions (into ``terrain.ids``) of the obstacles that make up each interval."""
+        owners = self.owners.tolist()
+        bounds = self.offsets.tolist()
+        return tuple(
+            tuple(dict.fromkeys(owners[a:b])) for a, b in zip(bounds[:-1], bounds[1:], strict=True)
+        )
+
+    @cached_property
+    def ids(self) -> tuple[tuple[str | int, ...], ...]:
+        """The ids of the obstacles that make up each interval, in order along ``u``."""
+        names = self.terrain_ids
+        return tuple(tuple(names[o] for o in group) for group in self.members)
+
+    def at(self, u: float) -> int | None:
+        """Index of the interval containing ``u`` (closed), or ``None`` where ``u`` is free."""
+        k = int(np.searchsorted(self.starts, u, side="right")) - 1
+        if k >= 0 and u <= self.ends[k]:
+            return k
+        return None
+
+
+@dataclass(frozen=True, eq=False)
+class Intervals:
+    """Both sides' obstacle intervals of a terrain for one robot, in the walking frame."""
+
+    robot: Robot
+    left: IntervalSet
+    right: IntervalSet
+
+    def side(self, name: Side) -> IntervalSet:
+        return self.left if name == "left" else self.right
+
+    def foot_conflicts(self, side: Side, u: float) -> tuple[str | int, ...]:
+        """Ids of the obstacles a foot at ``u`` on ``side`` would stand on (empty when free)."""
+        intervals = self.side(side)
+        k = intervals.at(u)
+        return () if k is None else intervals.ids[k]
+
+
+@dataclass(frozen=True)
+class Violation:
+    """Large-or-impassable obstacles in the workspaces of both legs of pair ``pair`` (1 = front)
+    at once; ``at`` is the first trunk position where that happens."""
+
+    pair: int
+    left: tuple[str | int, ...]
+    right: tuple[str | int, ...]
+    at: float
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "pair": self.pair,
+            "left": list(self.left),
+            "right": list(self.right),
+            "at": self.at,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class Classification:
+    """The description of a terrain's path section for a robot and a walked distance.
+
+    ``records`` has one row per obstacle interval per side on the path, with the columns
+    ``ids, side, length, class, u_start, u_end, enters_at`` (and ``features``, the feature
+    indices behind ``ids``).
+    """
+
+    terrain: Terrain
+    robot: Robot
+    distance: float
+    records: pd.DataFrame = field(repr=False)
+    violations: tuple[Violation, ...]
+    intervals: Intervals = field(repr=False)
+
+    @cached_property
+    def counts(self) -> dict[str, int]:
+        """Obstacles on the path per class and side: ``small_left``, ..., ``impassable_right``."""
+        counts = {f"{c}_{s}": 0 for s in SIDES for c in ("small", "large")}
+        counts |= {f"impassable_{s}": 0 for s in SIDES}
+        tally = self.records.groupby(["class", "side"], observed=True).size()
+        for (cls, side), n in tally.items():
+            counts[f"{cls}_{side}"] = int(n)
+        return counts
+
+    @property
+    def passable(self) -> bool:
+        """No impassable obstacle and no opposite-workspace violation on the path."""
+        counts = self.counts
+        return not (counts["impassable_left"] or counts["impassable_right"] or self.violations)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The result as plain data: the shape of ``terrainkit classify --format json``."""
+        return {
+            "terrain": self.terrain.source,
+            "robot": self.robot.to_dict(),
+            "distance": self.distance,
+            "passable": self.passable,
+            "counts": self.counts,
+            "obstacles": [
+                {key: (list(value) if key == "ids" else value) for key, value in record.items()}
+                for record in self.records.drop(columns="features").to_dict("records")
+            ],
+            "violations": [v.to_dict() for v in self.violations],
+        }
+
+    def to_geojson(self) -> dict[str, Any]:
+        """The input features with ``class``, ``side`` and ``length`` added, plus both lanes'
+        path sections as ``kind: "lane"`` features — ready for QGIS or any GeoJSON viewer.
+
+        A feature on the path in both lanes gets side ``"both"`` and its more severe class; one
+        off the path gets ``null``\\ s. Every record it contributes to is listed in
+        ``properties.records``.
+        """
+        document = self.terrain.to_geojson()
+        features = document["features"]
+        by_feature: dict[int, list[dict[str, Any]]] = {}
+        for row in self.records.to_dict("records"):
+            record = {k: row[k] for k in ("side", "class", "length")} | {"ids": list(row["ids"])}
+            for feature_index in row["features"]:
+                by_feature.setdefault(feature_index, []).append(record)
+        for feature_index in self.terrain.indices:
+            properties = features[feature_index].get("properties") or {}
+            features[feature_index]["properties"] = properties
+            records = by_feature.get(feature_index, [])
+            sides = sorted({r["side"] for r in records})
+            properties["class"] = (
+                max((r["class"] for r in records), key=CLASSES.index) if records else None
+            )
+            properties["side"] = None if not sides else sides[0] if len(sides) == 1 else "both"
+            properties["length"] = max((r["length"] for r in records), default=None)
+            properties["records"] = records
+        features.extend(self._lane_features())
+        return document
+
+    def _lane_features(self) -> list[dict[str, Any]]:
+        rear, front = self.robot.reach
+        lanes = []
+        for side in SIDES:
+            v_lo, v_hi = _lane(self.robot, side)
+            local = shapely.box(rear, v_lo, front + self.distance, v_hi)
+            world = self.terrain.to_world(np.array([local]))[0]
+            lanes.append(
+                {
+                    "type": "Feature",
+                    "properties": {"kind": "lane", "side": side, "distance": self.distance},
+                    "geometry": json.loads(shapely.to_geojson(world)),
+                }
+            )
+        return lanes
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def obstacle_class(length: float, robot: Robot) -> str:
+    """``small`` (<= max_step), ``large`` (<= max_crossing) or ``impassable``.
+
+    Examples
+    --------
+    >>> obstacle_class(12.0, Robot()), obstacle_class(12.5, Robot()), obstacle_class(25, Robot())
+    ('small', 'large', 'impassable')
+    """
+    if length <= robot.max_step:
+        return "small"
+    if length <= robot.max_crossing:
+        return "large"
+    return "impassable"
+
+
+def _classes(lengths: np.ndarray, robot: Robot) -> np.ndarray:
+    index = (lengths > robot.max_step).astype(int) + (lengths > robot.max_crossing)
+    return np.asarray(CLASSES, dtype=object)[index]
+
+
+def _lane(robot: Robot, side: Side) -> tuple[float, float]:
+    return (robot.inner, robot.outer) if side == "left" else (-robot.outer, -robot.inner)
+
+
+def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
+    """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
+    inside that side's lane, grown by the foot clearance, overlapping (or touching) ones merged.
+
+    Only parts with area count: an obstacle that merely touches a lane's edge is not in it.
+    """
+    local = terrain.to_local(terrain.geometries)
+    if robot.foot_clearance > 0 and len(local):
+        local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
+    sets = {side: _side_intervals(local, terrain.ids, robot, side) for side in SIDES}
+    return Intervals(robot, sets["left"], sets["right"])
+
+
+def _side_intervals(
+    local: np.ndarray, ids: tuple[str | int, ...], robot: Robot, side: Side
+) -> IntervalSet:
+    v_lo, v_hi = _lane(robot, side)
+    starts, ends, owners = _lane_projections(local, v_lo, v_hi)
+    if not len(starts):
+        empty = np.empty(0)
+        return IntervalSet(side, empty, empty, np.empty(0, dtype=int), np.zeros(1, dtype=int), ids)
+    order = np.lexsort((ends, starts))
+    starts, ends, owners = starts[order], ends[order], owners[order]
+    reach_so_far = np.maximum.accumulate(ends)
+    opens = np.ones(len(starts), dtype=bool)
+    opens[1:] = starts[1:] > reach_so_far[:-1]
+    first = np.flatnonzero(opens)
+    return IntervalSet(
+        side,
+        starts[first],
+        np.maximum.reduceat(ends, first),
+        owners,
+        np.append(first, len(starts)),
+        ids,
+    )
+
+
+def _lane_projections(
+    local: np.ndarray, v_lo: float, v_hi: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """u-extent of every areal part of every obstacle inside ``v_lo <= v <= v_hi``."""
+    if not len(local):
+        empty = np.empty(0)
+        return empty, empty, np.empty(0, dtype=int)
+    bounds = shapely.bounds(local)
+    reaches = (bounds[:, 3] > v_lo) & (bounds[:, 1] < v_hi)
+    inside = reaches & (bounds[:, 1] >= v_lo) & (bounds[:, 3] <= v_hi)
+    cut = np.flatnonzero(reaches & ~inside)
+    whole = np.flatnonzero(inside)
+    pieces = local[whole]
+    owners = whole
+    if len(cut):
+        u_lo = bounds[cut, 0].min() - 1.0
+        u_hi = bounds[cut, 2].max() + 1.0
+        lane = shapely.box(u_lo, v_lo, u_hi, v_hi)
+        pieces = np.concatenate([pieces, shapely.intersection(local[cut], lane)])
+        owners = np.concatenate([owners, cut])
+    parts, owners = _polygon_parts(pieces, owners)
+    extent = shapely.bounds(parts)
+    return extent[:, 0], extent[:, 2], owners
+
+
+def _polygon_parts(geometries: np.ndarray, owners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Flatten multi-part geometries and collections to their Polygons with area."""
+    while len(geometries):
+        parts, index = shapely.get_parts(geometries, return_index=True)
+        flat = len(parts) == len(geometries) and (shapely.get_type_id(parts) <= _POLYGON).all()
+        geometries, owners = parts, owners[index]
+        if flat:
+            break
+    keep = (shapely.get_type_id(geometries) == _POLYGON) & (shapely.area(geometries) > 0)
+    return geometries[keep], owners[keep]
+
+
+# --------------------------------------------------------------------------------------------
+
+
+def default_distance(terrain: Terrain, intervals: Intervals) -> float:
+    """The distance to describe when none is asked for: the start feature's ``distance``, else
+    the trunk travel that brings the farthest obstacle ahead wholly into the front workspace."""
+    if terrain.start.distance is not None:
+        return terrain.start.distance
+    front = intervals.robot.reach[1]
+    ends = np.concatenate([intervals.left.ends, intervals.right.ends])
+    return float(max(0.0, ends.max() - front)) if len(ends) else 0.0
+
+
+def classify(
+    terrain: Terrain,
+    robot: Robot,
+    distance: float | None = None,
+    *,
+    intervals: Intervals | None = None,
+) -> Classification:
+    """Describe the path section a walk of ``distance`` mm sweeps (Table 2 of the paper).
+
+    Parameters
+    ----------
+    terrain, robot
+        What to describe, and for whom.
+    distance
+        The walked distance D: the trunk centre moves from u = 0 to u = D, and the section is what
+        the workspaces sweep, ``u`` in ``[min(centers) - max_step/2, max(centers) + max_step/2 +
+        D]``. ``None``: :func:`default_distance`.
+    intervals
+        :func:`obstacle_intervals` of this terrain and robot, to reuse across distances.
+
+    Examples
+    --------
+    >>> from terrainkit import load_terrain, load_robot
+    >>> from terrainkit._data import data_path
+    >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
+    >>> result = classify(terrain, load_robot(), distance=66)
+    >>> [result.counts[k] for k in ("small_left", "large_left", "small_right", "large_right")]
+    [3, 1, 1, 1]
+    """
+    if intervals is None:
+        intervals = obstacle_intervals(terrain, robot)
+    elif intervals.robot != robot:
+        raise ParameterError("intervals: were measured for another robot")
+    if distance is None:
+        distance = default_distance(terrain, intervals)
+    if isinstance(distance, bool) or not isinstance(distance, int | float | np.number):
+        raise ParameterError(f"distance: must be a number of mm; got {distance!r}")
+    distance = float(distance)
+    if not math.isfinite(distance) or distance < 0:
+        raise ParameterError(f"distance: must be a finite number >= 0 (mm); got {distance:g}")
+    records = _records(terrain, robot, intervals, distance)
+    violations = _violations(robot, intervals, distance)
+    return Classification(terrain, robot, distance, records, violations, intervals)
+
+
+def _records(terrain: Terrain, robot: Robot, intervals: Intervals, distance: float) -> pd.DataFrame:
+    rear, front = robot.reach
+    frames = []
+    for side in SIDES:
+        s = intervals.side(side)
+        on_path = np.flatnonzero((s.ends >= rear) & (s.starts <= front + distance))
+        lengths = s.lengths[on_path]
+        ids, members = s.ids, s.members
+        frames.append(
+            pd.DataFrame(
+                {
+                    "ids": [ids[k] for k in on_path],
+                    "side": side,
+                    "length": lengths,
+                    "class": _classes(lengths, robot),
+                    "u_start": s.starts[on_path],
+                    "u_end": s.ends[on_path],
+                    "enters_at": np.maximum(0.0, s.starts[on_path] - front),
+                    "features": [tuple(terrain.indices[o] for o in members[k]) for k in on_path],
+                }
+            )
+        )
+    records = pd.concat(frames, ignore_index=True)
+    records = records.sort_values(["u_start", "side"], kind="stable", ignore_index=True)
+    records["side"] = records["side"].astype(object)
+    records["class"] = records["class"].astype(object)
+    return records
+
+
+def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:
+    """Every (pair, left interval, right interval) of large-or-impassable obstacles that are in
+    the workspaces of both legs of the pair at one trunk position u in [0, distance]."""
+    left, right = intervals.left, intervals.right
+    big_left = np.flatnonzero(left.lengths > robot.max_step)
+    big_right = np.flatnonzero(right.lengths > robot.max_step)
+    found: list[Violation] = []
+    if not len(big_left) or not len(big_right):
+        return ()
+    half = robot.max_step / 2
+    for pair, center in enumerate(robot.centers, start=1):
+        # The LW [x + c - h, x + c + h] meets [a, b] for trunk positions x in [a - c - h, b - c + h].
+        l_lo, l_hi = left.starts[big_left] - center - half, left.ends[big_left] - center + half
+        r_lo, r_hi = right.starts[big_right] - center - half, right.ends[big_right] - center + half
+        # Intervals of one side are disjoint and sorted, so both ends of their ranges are sorted.
+        first = np.searchsorted(r_hi, l_lo, side="left")
+        last = np.searchsorted(r_lo, l_hi, side="right")
+        counts = np.maximum(last - first, 0)
+        j = np.repeat(np.arange(len(big_left)), counts)
+        k = np.concatenate(
+            [np.arange(a, b) for a, b in zip(first, last, strict=True) if b > a]
+            or [np.empty(0, dtype=int)]
+        )
+        at = np.maximum(np.maximum(l_lo[j], r_lo[k]), 0.0)
+        until = np.minimum(np.minimum(l_hi[j], r_hi[k]), distance)
+        for jj, kk, x in zip(j[at <= until], k[at <= until], at[at <= until], strict=True):
+            found.append(
+                Violation(pair, left.ids[big_left[jj]], right.ids[big_right[kk]], float(x))
+            )
+    return tuple(sorted(found, key=lambda v: (v.at, v.pair)))
+
+
+def start_conflicts(
+    terrain: Terrain, robot: Robot, intervals: Intervals | None = None
+) -> list[tuple[str, tuple[str | int, ...]]]:
+    """Feet of the start pose (each at the rear of its LW, anywhere across its lane) that stand on
+    an obstacle, as ``(leg, obstacle ids)``; empty when the start pose is free."""
+    if intervals is None:
+        intervals = obstacle_intervals(terrain, robot)
+    conflicts = []
+    for leg in LEGS:
+        side: Side = "right" if leg[0] == "R" else "left"
+        rear, _ = robot.workspace(int(leg[1]) - 1)
+        ids = intervals.foot_conflicts(side, rear)
+        if ids:
+            conflicts.append((leg, ids))
+    return conflicts

@@ -1,0 +1,630 @@
+"""Terrain files: GeoJSON FeatureCollections of obstacle polygons in planar millimetres.
+
+Reading is lazy in the sense of validation: :func:`read_terrain` collects every problem it finds
+(each a :class:`Problem` with a stable code) instead of stopping at the first, so that
+``terrainkit validate`` can report them all; :func:`load_terrain` raises the first error.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import re
+from dataclasses import dataclass, field
+from functools import cached_property
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import shapely
+
+from terrainkit.errors import TerrainFileError
+
+__all__ = [
+    "KINDS",
+    "Obstacle",
+    "Problem",
+    "Start",
+    "Terrain",
+    "load_terrain",
+    "parse_terrain",
+    "read_terrain",
+    "read_terrain_file",
+]
+
+#: The feature kinds a terrain file may hold. ``lane`` features are written by
+#: ``terrainkit classify --format geojson`` and ignored when read back.
+KINDS: tuple[str, ...] = ("obstacle", "start", "lane")
+
+_POLYGONAL = ("Polygon", "MultiPolygon")
+_GEOMETRY_TYPES = (
+    "Point",
+    "MultiPoint",
+    "LineString",
+    "MultiLineString",
+    "Polygon",
+    "MultiPolygon",
+    "GeometryCollection",
+)
+#: A whole map inside this many units that also fits in [-180, 180] x [-90, 90] is taken for
+#: longitude/latitude degrees: no hexapod terrain in millimetres is under 1 mm across.
+_DEGREE_MAP_EXTENT = 1.0
+
+Severity = Literal["error", "warning"]
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong with a terrain file.
+
+    ``code`` is stable (documented in ``docs/validation.md``); ``feature`` is the index of the
+    feature in the collection and ``id`` its identity, when the problem belongs to one.
+    """
+
+    code: str
+    severity: Severity
+    message: str
+    feature: int | None = None
+    id: str | int | None = None
+
+    def to_error(self, source: str) -> TerrainFileError:
+        """This problem as the exception :func:`load_terrain` raises."""
+        return TerrainFileError(
+            source, self.message, feature=self.feature, feature_id=self.id, code=self.code
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "code": self.code,
+            "severity": self.severity,
+            "message": self.message,
+            "feature": self.feature,
+            "id": self.id,
+        }
+
+
+@dataclass(frozen=True)
+class Start:
+    """The trunk centre at the start, its heading (degrees counter-clockwise from +x) and the
+    path length to describe (``None``: not given)."""
+
+    x: float = 0.0
+    y: float = 0.0
+    heading: float = 0.0
+    distance: float | None = None
+    index: int | None = None
+
+
+@dataclass(frozen=True)
+class Obstacle:
+    """One obstacle feature: its index in the collection, identity, geometry and height."""
+
+    index: int
+    id: str | int
+    geometry: shapely.Geometry
+    height: float | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class Terrain:
+    """A terrain read from a file: obstacles (world coordinates, mm) and the start pose.
+
+    Obstacles are kept column-wise (``ids``, ``indices``, ``geometries``, ``heights``) so that
+    maps of 100k obstacles are measured with vectorized shapely calls; :attr:`obstacles` gives
+    them one by one.
+    """
+
+    source: str
+    start: Start
+    ids: tuple[str | int, ...]
+    indices: tuple[int, ...]
+    geometries: np.ndarray
+    heights: tuple[float | None, ...]
+    features: tuple[Any, ...] = field(repr=False)
+    document: dict[str, Any] = field(repr=False, default_factory=dict)
+
+    @property
+    def name(self) -> str:
+        """The file's stem (``paper-3`` for ``data/terrains/paper-3.geojson``)."""
+        return Path(self.source).stem
+
+    @cached_property
+    def obstacles(self) -> tuple[Obstacle, ...]:
+        return tuple(
+            Obstacle(index, obstacle_id, geometry, height)
+            for index, obstacle_id, geometry, height in zip(
+                self.indices, self.ids, self.geometries, self.heights, strict=True
+            )
+        )
+
+    def __len__(self) -> int:
+        return len(self.ids)
+
+    def to_local(self, geometries: np.ndarray) -> np.ndarray:
+        """Geometries in the walking frame: u along the heading from the start, v to its left."""
+        cos, sin = _heading_cos_sin(self.start.heading)
+        origin = np.array([self.start.x, self.start.y])
+        rotation = np.array([[cos, -sin], [sin, cos]])
+        return shapely.transform(geometries, lambda xy: (xy - origin) @ rotation)
+
+    def to_world(self, geometries: np.ndarray) -> np.ndarray:
+        """Inverse of :meth:`to_local`."""
+        cos, sin = _heading_cos_sin(self.start.heading)
+        origin = np.array([self.start.x, self.start.y])
+        rotation = np.array([[cos, sin], [-sin, cos]])
+        return shapely.transform(geometries, lambda uv: uv @ rotation + origin)
+
+    def to_geojson(self) -> dict[str, Any]:
+        """The terrain as a GeoJSON FeatureCollection (the input features, unchanged)."""
+        document = {k: v for k, v in self.document.items() if k != "features"}
+        document["type"] = "FeatureCollection"
+        document["features"] = [json.loads(json.dumps(f)) for f in self.features]
+        return document
+
+
+def _heading_cos_sin(heading: float) -> tuple[float, float]:
+    # Exact values at the quarter turns keep axis-aligned maps axis-aligned.
+    turns = heading % 360.0
+    exact = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0), 180.0: (-1.0, 0.0), 270.0: (0.0, -1.0)}
+    if turns in exact:
+        return exact[turns]
+    radians = math.radians(heading)
+    return math.cos(radians), math.sin(radians)
+
+
+# --------------------------------------------------------------------------------------------
+# Reading
+
+
+def load_terrain(path: str | os.PathLike[str]) -> Terrain:
+    """Read a terrain file; raise :class:`~terrainkit.errors.TerrainFileError` on its first error.
+
+    Examples
+    --------
+    >>> from terrainkit._data import data_path
+    >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
+    >>> terrain.start.distance
+    140.0
+    """
+    terrain, problems = read_terrain_file(path)
+    return _raise_first_error(terrain, problems, str(path))
+
+
+def parse_terrain(data: Any, source: str = "<terrain>") -> Terrain:
+    """Build a terrain from already-parsed GeoJSON; raise on its first error."""
+    terrain, problems = read_terrain(data, source)
+    return _raise_first_error(terrain, problems, source)
+
+
+def _raise_first_error(terrain: Terrain | None, problems: list[Problem], source: str) -> Terrain:
+    for problem in problems:
+        if problem.severity == "error":
+            raise problem.to_error(source)
+    assert terrain is not None
+    return terrain
+
+
+def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, list[Problem]]:
+    """Read a terrain file, collecting every problem; the terrain is ``None`` if any is an error."""
+    source = str(path)
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        return None, [Problem("file-missing", "error", "no such file")]
+    except IsADirectoryError:
+        return None, [Problem("file-unreadable", "error", "is a directory, not a terrain file")]
+    except OSError as exc:
+        return None, [Problem("file-unreadable", "error", f"cannot read: {exc.strerror}")]
+    if not raw.strip():
+        return None, [Problem("file-empty", "error", "file is empty")]
+    try:
+        text = raw.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        return None, [
+            Problem(
+                "file-encoding",
+                "error",
+                f"not UTF-8 text (byte {exc.start}: {exc.reason}); GeoJSON files are UTF-8",
+            )
+        ]
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        return None, [
+            Problem(
+                "json-invalid",
+                "error",
+                f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
+            )
+        ]
+    except RecursionError:
+        return None, [Problem("json-invalid", "error", "not valid JSON: nested too deeply")]
+    return read_terrain(data, source)
+
+
+def read_terrain(data: Any, source: str = "<terrain>") -> tuple[Terrain | None, list[Problem]]:
+    """Check parsed GeoJSON against the terrain format, collecting every problem.
+
+    Returns the terrain (``None`` when any problem is an error) and the problems, in feature
+    order.
+    """
+    if not isinstance(data, dict) or data.get("type") != "FeatureCollection":
+        found = data.get("type") if isinstance(data, dict) else type(data).__name__
+        return None, [
+            Problem(
+                "not-feature-collection",
+                "error",
+                f"not a GeoJSON FeatureCollection (top-level type is {_show(found)})",
+            )
+        ]
+    features = data.get("features")
+    if not isinstance(features, list):
+        return None, [
+            Problem(
+                "features-invalid",
+                "error",
+                f'"features" must be a list of Feature objects; got {_show(features)}',
+            )
+        ]
+    reader = _Reader(source)
+    for index, feature in enumerate(features):
+        reader.read_feature(index, feature)
+    terrain = reader.finish(data, features)
+    problems = sorted(reader.problems, key=lambda p: (p.feature is None, p.feature or 0))
+    return terrain, problems
+
+
+class _Reader:
+    """Walks the features once; polygon rings are gathered and built by vectorized shapely."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self.problems: list[Problem] = []
+        self.starts: list[Start] = []
+        self.ids: list[str | int] = []
+        self.indices: list[int] = []
+        self.heights: list[float | None] = []
+        self.multi: list[bool] = []
+        # One entry per ring: its coordinates, its polygon part, its obstacle.
+        self.rings: list[np.ndarray] = []
+        self.ring_part: list[int] = []
+        self.part_obstacle: list[int] = []
+
+    def error(self, code: str, message: str, index: int | None = None, fid: Any = None) -> None:
+        self.problems.append(Problem(code, "error", message, index, fid))
+
+    def warning(self, code: str, message: str, index: int | None = None, fid: Any = None) -> None:
+        self.problems.append(Problem(code, "warning", message, index, fid))
+
+    def read_feature(self, index: int, feature: Any) -> None:
+        if not isinstance(feature, dict) or feature.get("type") != "Feature":
+            found = feature.get("type") if isinstance(feature, dict) else type(feature).__name__
+            self.error("feature-invalid", f"not a GeoJSON Feature (type is {_show(found)})", index)
+            return
+        properties = feature.get("properties")
+        if properties is None:
+            properties = {}
+        elif not isinstance(properties, dict):
+            self.error("properties-invalid", '"properties" must be an object or null', index)
+            return
+        fid = feature["id"] if "id" in feature else properties.get("id", index)
+        if isinstance(fid, bool) or not isinstance(fid, str | int | float) or _nonfinite(fid):
+            self.error("id-invalid", f"id must be a string or a number; got {_show(fid)}", index)
+            return
+        geometry = feature.get("geometry")
+        if geometry is None:
+            self.warning("geometry-missing", "feature has no geometry; it is ignored", index, fid)
+            return
+        if not isinstance(geometry, dict):
+            self.error("geometry-invalid", '"geometry" must be an object or null', index, fid)
+            return
+        gtype = geometry.get("type")
+        if gtype not in _GEOMETRY_TYPES:
+            self.error(
+                "geometry-type-unknown",
+                f"unknown geometry type {_show(gtype)} "
+                "(obstacles are Polygon or MultiPolygon, the start a Point)",
+                index,
+                fid,
+            )
+            return
+        kind = properties.get("kind", "obstacle" if gtype in _POLYGONAL else None)
+        if kind == "start" or (kind is None and gtype == "Point"):
+            if gtype != "Point":
+                self.error("kind-geometry", f"the start must be a Point, not a {gtype}", index, fid)
+                return
+            if kind is None:
+                self.error(
+                    "kind-unknown",
+                    'a Point feature must have properties.kind "start"',
+                    index,
+                    fid,
+                )
+                return
+            self.read_start(index, fid, geometry, properties)
+        elif kind == "obstacle":
+            if gtype not in _POLYGONAL:
+                self.error(
+                    "kind-geometry",
+                    f"an obstacle must be a Polygon or MultiPolygon, not a {gtype}",
+                    index,
+                    fid,
+                )
+                return
+            self.read_obstacle(index, fid, geometry, properties)
+        elif kind == "lane":
+            return  # written by `classify --format geojson`; not part of the terrain
+        else:
+            allowed = ", ".join(KINDS)
+            self.error(
+                "kind-unknown", f"unknown kind {_show(kind)} (allowed: {allowed})", index, fid
+            )
+
+    def read_start(self, index: int, fid: Any, geometry: dict, properties: dict) -> None:
+        position = _position(geometry.get("coordinates"))
+        if isinstance(position, str):
+            self.error("coordinates-invalid", f"start point: {position}", index, fid)
+            return
+        if not all(math.isfinite(c) for c in position):
+            self.error(
+                "coordinates-nonfinite", "start point coordinates are not finite", index, fid
+            )
+            return
+        heading = properties.get("heading", 0.0)
+        if not _is_number(heading) or not math.isfinite(heading):
+            self.error(
+                "heading-invalid",
+                f"heading must be a finite number; got {_show(heading)}",
+                index,
+                fid,
+            )
+            return
+        distance = properties.get("distance")
+        if distance is not None and (
+            not _is_number(distance) or not math.isfinite(distance) or distance < 0
+        ):
+            self.error(
+                "distance-invalid",
+                f"distance must be a finite number >= 0 (mm); got {_show(distance)}",
+                index,
+                fid,
+            )
+            return
+        if self.starts:
+            first = self.starts[0].index
+            self.error(
+                "start-multiple",
+                f"a second start feature (the first is feature {first})",
+                index,
+                fid,
+            )
+            return
+        self.starts.append(
+            Start(
+                float(position[0]),
+                float(position[1]),
+                float(heading),
+                None if distance is None else float(distance),
+                index,
+            )
+        )
+
+    def read_obstacle(self, index: int, fid: Any, geometry: dict, properties: dict) -> None:
+        height = properties.get("height")
+        if height is not None and (not _is_number(height) or not math.isfinite(height)):
+            self.error(
+                "height-invalid", f"height must be a number; got {_show(height)}", index, fid
+            )
+            return
+        coordinates = geometry.get("coordinates")
+        polygons = [coordinates] if geometry["type"] == "Polygon" else coordinates
+        if (
+            not isinstance(polygons, list)
+            or not polygons
+            or (geometry["type"] == "Polygon" and not isinstance(coordinates, list))
+        ):
+            self.error(
+                "geometry-empty" if polygons == [] else "coordinates-invalid",
+                f"{geometry['type']} has no coordinates"
+                if polygons == []
+                else f"{geometry['type']} coordinates must be nested lists of positions",
+                index,
+                fid,
+            )
+            return
+        rings: list[tuple[int, np.ndarray]] = []
+        for part, polygon in enumerate(polygons):
+            if not isinstance(polygon, list) or not polygon:
+                what = "has no rings" if polygon == [] else "must be a list of rings"
+                self.error(
+                    "geometry-empty" if polygon == [] else "coordinates-invalid",
+                    f"{_part_name(geometry, part)} {what}",
+                    index,
+                    fid,
+                )
+                return
+            for ring_number, ring in enumerate(polygon):
+                checked = self.check_ring(ring, _ring_name(geometry, part, ring_number), index, fid)
+                if checked is None:
+                    return
+                rings.append((part, checked))
+        obstacle = len(self.ids)
+        base_part = len(self.part_obstacle)
+        for part, ring in rings:
+            self.rings.append(ring)
+            self.ring_part.append(base_part + part)
+        self.part_obstacle.extend([obstacle] * len(polygons))
+        self.ids.append(fid)
+        self.indices.append(index)
+        self.heights.append(None if height is None else float(height))
+        self.multi.append(geometry["type"] == "MultiPolygon")
+
+    def check_ring(self, ring: Any, name: str, index: int, fid: Any) -> np.ndarray | None:
+        array = _coordinate_array(ring)
+        if isinstance(array, str):
+            self.error("coordinates-invalid", f"{name}: {array}", index, fid)
+            return None
+        if len(array) < 4:
+            self.error(
+                "ring-too-short",
+                f"{name} has {len(array)} positions; a closed ring needs at least 4",
+                index,
+                fid,
+            )
+            return None
+        if not np.isfinite(array).all():
+            bad = array[~np.isfinite(array).all(axis=1)][0]
+            self.error(
+                "coordinates-nonfinite",
+                f"{name}: coordinate is not finite ({_point(bad)})",
+                index,
+                fid,
+            )
+            return None
+        if not (array[0] == array[-1]).all():
+            self.error(
+                "ring-unclosed",
+                f"{name} is not closed (first point ({_point(array[0])}), "
+                f"last point ({_point(array[-1])}))",
+                index,
+                fid,
+            )
+            return None
+        return array
+
+    def finish(self, document: dict, features: list) -> Terrain | None:
+        geometries = self.build_geometries()
+        for position in np.flatnonzero(~shapely.is_valid(geometries)):
+            reason = shapely.is_valid_reason(geometries[position])
+            self.error(
+                "geometry-invalid",
+                f"polygon is not valid: {_explain_invalid(reason)}",
+                self.indices[position],
+                self.ids[position],
+            )
+        self.check_units(geometries)
+        if any(p.severity == "error" for p in self.problems):
+            return None
+        start = self.starts[0] if self.starts else Start()
+        return Terrain(
+            source=self.source,
+            start=start,
+            ids=tuple(self.ids),
+            indices=tuple(self.indices),
+            geometries=geometries,
+            heights=tuple(self.heights),
+            features=tuple(features),
+            document=document,
+        )
+
+    def build_geometries(self) -> np.ndarray:
+        if not self.ids:
+            return np.empty(0, dtype=object)
+        coords = np.concatenate(self.rings)
+        ring_of_coord = np.repeat(np.arange(len(self.rings)), [len(r) for r in self.rings])
+        rings = shapely.linearrings(coords, indices=ring_of_coord)
+        parts = shapely.polygons(rings, indices=np.asarray(self.ring_part))
+        part_obstacle = np.asarray(self.part_obstacle)
+        multi = np.asarray(self.multi)
+        geometries = np.empty(len(self.ids), dtype=object)
+        single_parts = ~multi[part_obstacle]
+        geometries[part_obstacle[single_parts]] = parts[single_parts]
+        if multi.any():
+            multi_parts = ~single_parts
+            owners = part_obstacle[multi_parts]
+            built = shapely.multipolygons(
+                parts[multi_parts], indices=np.searchsorted(np.flatnonzero(multi), owners)
+            )
+            geometries[np.flatnonzero(multi)] = built
+        return geometries
+
+    def check_units(self, geometries: np.ndarray) -> None:
+        if not len(geometries) or any(p.severity == "error" for p in self.problems):
+            return
+        xmin, ymin, xmax, ymax = shapely.total_bounds(geometries)
+        for start in self.starts:
+            xmin, xmax = min(xmin, start.x), max(xmax, start.x)
+            ymin, ymax = min(ymin, start.y), max(ymax, start.y)
+        extent = max(xmax - xmin, ymax - ymin)
+        in_degree_range = xmin >= -180 and xmax <= 180 and ymin >= -90 and ymax <= 90
+        if in_degree_range and extent < _DEGREE_MAP_EXTENT:
+            self.error(
+                "units-degrees",
+                f"coordinates look like longitude/latitude degrees (the whole map spans "
+                f"{extent:.3g} units inside [-180, 180] x [-90, 90]); terrain files are planar "
+                "millimetres in a local frame",
+            )
+
+
+def _coordinate_array(ring: Any) -> np.ndarray | str:
+    """A ring's positions as an (n, 2) float array, or what is wrong with them."""
+    if not isinstance(ring, list):
+        return f"a ring must be a list of positions; got {_show(ring)}"
+    try:
+        array = np.asarray(ring)
+    except (ValueError, TypeError):
+        array = None
+    if array is None or array.dtype.kind not in "iuf" or array.ndim != 2:
+        # Slow path: find the first bad position to name it.
+        for position in ring:
+            checked = _position(position)
+            if isinstance(checked, str):
+                return checked
+        array = np.array([_position(p)[:2] for p in ring], dtype=float)
+        return array
+    if array.shape[1] not in (2, 3):
+        return f"a position has {array.shape[1]} numbers; expected 2 (x, y) or 3 (x, y, z)"
+    return array[:, :2].astype(float, copy=False)
+
+
+def _position(value: Any) -> tuple[float, ...] | str:
+    if not isinstance(value, list) or len(value) not in (2, 3):
+        return f"a position must be a list of 2 or 3 numbers; got {_show(value)}"
+    for number in value:
+        if not _is_number(number):
+            return f"coordinates must be numbers; got {_show(number)}"
+    return tuple(float(n) for n in value)
+
+
+def _is_number(value: Any) -> bool:
+    return isinstance(value, int | float) and not isinstance(value, bool)
+
+
+def _nonfinite(value: Any) -> bool:
+    return isinstance(value, float) and not math.isfinite(value)
+
+
+def _point(coords: np.ndarray) -> str:
+    return ", ".join(f"{c:g}" for c in coords[:2])
+
+
+def _part_name(geometry: dict, part: int) -> str:
+    return "polygon" if geometry["type"] == "Polygon" else f"polygon {part}"
+
+
+def _ring_name(geometry: dict, part: int, ring: int) -> str:
+    which = "exterior ring" if ring == 0 else f"interior ring {ring}"
+    return which if geometry["type"] == "Polygon" else f"polygon {part} {which}"
+
+
+def _explain_invalid(reason: str) -> str:
+    """``'Self-intersection[5 5]'`` -> ``'Self-intersection at (5, 5)'``."""
+    match = re.fullmatch(r"(.*?)\[([-0-9.e+]+) ([-0-9.e+]+)\]", reason)
+    if not match:
+        return reason
+    what, x, y = match.groups()
+    return f"{what} at ({float(x):g}, {float(y):g})"
+
+
+def _show(value: Any) -> str:
+    text = json.dumps(value) if _json_able(value) else repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _json_able(value: Any) -> bool:
+    try:
+        json.dumps(value, allow_nan=True)
+    except (TypeError, ValueError, RecursionError):
+        return False
+    return True
