@@ -9,6 +9,7 @@ walking direction ``u`` of every obstacle's part inside its lane. See ``docs/met
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 from dataclasses import dataclass, field
@@ -73,9 +74,7 @@ class IntervalSet:
         """Positions (into ``terrain.ids``) of the obstacles that make up each interval."""
         owners = self.owners.tolist()
         bounds = self.offsets.tolist()
-        return tuple(
-            tuple(dict.fromkeys(owners[a:b])) for a, b in zip(bounds[:-1], bounds[1:], strict=True)
-        )
+        return tuple(tuple(dict.fromkeys(owners[a:b])) for a, b in itertools.pairwise(bounds))
 
     @cached_property
     def ids(self) -> tuple[tuple[str | int, ...], ...]:
@@ -420,7 +419,7 @@ def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Vi
         return ()
     half = robot.max_step / 2
     for pair, center in enumerate(robot.centers, start=1):
-        # The LW [x + c - h, x + c + h] meets [a, b] for trunk positions x in [a - c - h, b - c + h].
+        # LW [x + c - h, x + c + h] meets [a, b] for trunk positions x in [a - c - h, b - c + h].
         l_lo, l_hi = left.starts[big_left] - center - half, left.ends[big_left] - center + half
         r_lo, r_hi = right.starts[big_right] - center - half, right.ends[big_right] - center + half
         # Intervals of one side are disjoint and sorted, so both ends of their ranges are sorted.

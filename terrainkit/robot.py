@@ -55,8 +55,8 @@ class Robot:
     centers: tuple[float, float, float] = field(default=(40.0, 0.0, -40.0))
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "centers", tuple(float(c) for c in self.centers))
         _check(self)
+        object.__setattr__(self, "centers", tuple(float(c) for c in self.centers))
 
     def workspace(self, pair: int) -> tuple[float, float]:
         """Along-track extent ``(rear, front)`` of pair ``pair``'s LWs (0 = front pair)."""
@@ -65,7 +65,7 @@ class Robot:
 
     @property
     def reach(self) -> tuple[float, float]:
-        """Along-track extent ``(rear, front)`` of all LWs together, relative to the trunk centre."""
+        """Along-track extent ``(rear, front)`` of all LWs, relative to the trunk centre."""
         return min(self.centers) - self.max_step / 2, max(self.centers) + self.max_step / 2
 
     def to_dict(self) -> dict[str, Any]:
@@ -91,9 +91,9 @@ def _check(robot: Robot) -> None:
             f"workspace.inner: must be less than workspace.outer ({robot.outer:g}); "
             f"got {robot.inner:g}"
         )
-    if len(robot.centers) != 3:
+    if not isinstance(robot.centers, list | tuple) or len(robot.centers) != 3:
         raise RobotConfigError(
-            f"workspace.centers: must list 3 centres (legs 1, 2, 3); got {len(robot.centers)}"
+            f"workspace.centers: must list 3 centres (legs 1, 2, 3); got {robot.centers!r}"
         )
     for center in robot.centers:
         _require_number("workspace.centers", center, positive=False)

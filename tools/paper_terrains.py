@@ -2,8 +2,8 @@
 
 Each obstacle is given by the interval ``[a, b]`` (mm along the walking direction) its part
 inside a lane projects to; its outline varies (rectangles, hexagons, polygons that stick out of
-the lane) so that the method, not the drawing, decides the lengths. tests/core/test_paper_terrains.py
-checks every cell of the paper's Table 2 against these files.
+the lane) so that the method, not the drawing, decides the lengths.
+tests/core/test_paper_terrains.py checks every cell of the paper's Table 2 against these files.
 
 Run: ``python tools/paper_terrains.py``.
 """
@@ -70,7 +70,10 @@ def outline(kind: int, lane: int, a: float, b: float) -> list[tuple[float, float
 
 def feature(fid: str, ring: list[tuple[float, float]], height: float) -> dict:
     ring = [[float(u), float(v)] for u, v in ring]
-    if sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(ring, ring[1:] + ring[:1])) < 0:
+    if (
+        sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(ring, ring[1:] + ring[:1], strict=True))
+        < 0
+    ):
         ring.reverse()  # RFC 7946: exterior rings counter-clockwise
     return {
         "type": "Feature",
