@@ -1,0 +1,138 @@
+"""``terrainkit study STUDY.toml -o OUT``: run a study, resumably, locally or on Dask."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import click
+
+__all__ = ["study"]
+
+
+@click.command()
+@click.argument("study_file", metavar="STUDY.toml", type=click.Path(path_type=Path))
+@click.option(
+    "-o",
+    "--out",
+    required=True,
+    type=click.Path(file_okay=False, path_type=Path),
+    help="Output folder; rerunning into it continues where it stopped.",
+)
+@click.option(
+    "--executor",
+    type=click.Choice(["local", "dask"]),
+    default="local",
+    show_default=True,
+    help="local: a process pool over all cores; dask: Dask distributed.",
+)
+@click.option(
+    "--scheduler",
+    metavar="ADDRESS",
+    default=None,
+    help="A running Dask scheduler (tcp://host:8786); default a LocalCluster on 127.0.0.1.",
+)
+@click.option(
+    "--workers",
+    type=click.IntRange(min=1),
+    default=None,
+    help="Worker processes (default: all cores).",
+)
+@click.option(
+    "--force",
+    is_flag=True,
+    help="Discard results in OUT that a different study made, instead of refusing.",
+)
+def study(
+    study_file: Path,
+    out: Path,
+    executor: str,
+    scheduler: str | None,
+    workers: int | None,
+    force: bool,
+) -> None:
+    """Run every (terrain, m, evaluator, run) of STUDY.toml into OUT/results.csv.
+
+    Each finished run is stored on its own in OUT/runs, so an interrupted study loses only the
+    runs in flight: run the same command again to continue. A changed study file, terrain or
+    robot is detected and refused (see --force).
+    """
+    from planner.executors import make_executor
+    from planner.study import load_study, run_study
+
+    spec = load_study(study_file)
+    pool = make_executor(executor, scheduler=scheduler, workers=workers)
+    reporter = _Reporter(sys.stderr.isatty())
+    started = time.perf_counter()
+    try:
+        outcome = run_study(spec, out, executor=pool, force=force, progress=reporter)
+    except KeyboardInterrupt:
+        reporter.finish()
+        click.echo(
+            f"terrainkit: interrupted: {reporter.done} of {reporter.total} runs are stored in "
+            f"{out}; run the same command again to continue",
+            err=True,
+        )
+        sys.exit(130)
+    finally:
+        pool.close()
+    reporter.finish()
+    elapsed = time.perf_counter() - started
+    click.echo(
+        f"study {spec.name}: {outcome.total} runs ({outcome.ran} run now, {outcome.reused} "
+        f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}"
+    )
+
+
+class _Reporter:
+    """A progress bar on a terminal, plain log lines (at most one a second) otherwise."""
+
+    def __init__(self, tty: bool) -> None:
+        self.tty = tty
+        self.done = 0
+        self.total = 0
+        self._bar: Any = None
+        self._last = 0.0
+        self._start = time.perf_counter()
+        self._first = 0
+
+    def __call__(self, done: int, total: int, record: Mapping[str, Any] | None) -> None:
+        self.done, self.total = done, total
+        if record is None:
+            self._first = done
+            self._start = time.perf_counter()
+            if done:
+                click.echo(f"{done} of {total} runs already stored; continuing", err=True)
+            if self.tty:
+                self._bar = click.progressbar(
+                    length=total,
+                    label="runs",
+                    show_eta=True,
+                    show_pos=True,
+                    file=sys.stderr,
+                )
+                self._bar.__enter__()
+                self._bar.update(done)
+            return
+        if self._bar is not None:
+            self._bar.update(1)
+            return
+        now = time.perf_counter()
+        if now - self._last >= 1.0 or done == total:
+            self._last = now
+            result = record["result"]
+            rate = (done - self._first) / max(now - self._start, 1e-9)
+            eta = (total - done) / rate if rate > 0 else float("nan")
+            click.echo(
+                f"[{done}/{total}] {result['terrain']} {result['evaluator']} m={result['m']} "
+                f"run={result['run']}: {result['distance']:g} mm; eta {eta:.0f} s",
+                err=True,
+            )
+
+    def finish(self) -> None:
+        if self._bar is not None:
+            self._bar.__exit__(None, None, None)
+            self._bar = None
