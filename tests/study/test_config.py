@@ -1,0 +1,153 @@
+"""Study files: the keys of issue #4, paths relative to the file, globs, and refusals."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+from conftest import SMALL
+
+from planner.study import load_study, plan_tasks
+from terrainkit.errors import StudyConfigError
+
+
+def test_small_study_reads_with_globs_relative_to_the_file(write_study, study_dir: Path) -> None:
+    study = load_study(write_study(SMALL))
+    assert study.name == "small"
+    assert [p.name for p in study.terrains] == [f"paper-{n}.geojson" for n in (1, 2, 3)]
+    assert all(p.parent == (study_dir / "terrains").resolve() for p in study.terrains)
+    assert (study.actions, study.runs, study.cycles, study.seed) == ((3, 6), 3, 20, 7)
+    assert study.evaluators == ("fake-learner",)
+    assert study.robot is None
+
+
+def test_bundled_paper_study_is_the_papers_grid() -> None:
+    from terrainkit._data import data_path
+
+    study = load_study(data_path("studies", "paper.toml"))
+    assert [p.stem for p in study.terrains] == ["paper-1", "paper-2", "paper-3"]
+    assert study.actions == (3, 6, 9, 12, 15)
+    assert (study.runs, study.cycles) == (10, 2500)
+    assert study.robot is not None and study.robot.name == "default.toml"
+
+
+def test_name_defaults_to_the_file_stem(write_study) -> None:
+    text = SMALL.replace('name = "small"\n', "")
+    assert load_study(write_study(text, "my-study.toml")).name == "my-study"
+
+
+def test_tasks_learners_get_cycles_and_deterministic_run_once(write_study, source) -> None:
+    plan = plan_tasks(load_study(write_study(SMALL)), source)
+    learner = [t for t in plan.tasks if t.evaluator == "fake-learner"]
+    optimal = [t for t in plan.tasks if t.evaluator == "optimal"]
+    assert len(learner) == 3 * 2 * 3  # terrains x m x runs
+    assert {t.params["cycles"] for t in learner} == {20}
+    # "optimal" is deterministic: once per (terrain, m), and planned although not listed
+    assert sorted((t.terrain.name, t.m, t.run) for t in optimal) == [
+        (f"paper-{n}", m, 0) for n in (1, 2, 3) for m in (3, 6)
+    ]
+    assert "cycles" not in optimal[0].params
+    assert len({t.key for t in plan.tasks}) == len(plan.tasks)
+    assert len({t.filename for t in plan.tasks}) == len(plan.tasks)
+
+
+def test_overrides_reach_the_evaluator(write_study, source) -> None:
+    plan = plan_tasks(
+        load_study(write_study(SMALL + "[evaluators.fake-learner]\ndelay = 0.0\n")), source
+    )
+    assert plan.params["fake-learner"] == {"delay": 0.0, "cycles": 20}
+
+
+@pytest.mark.parametrize(
+    ("change", "key"),
+    [
+        (("seed = 7", "seed = 7\ncolour = 1"), "study.colour"),
+        (("[study]", "tilt = 3\n[study]"), "tilt"),
+        (("runs = 3", "runs = 0"), "study.runs"),
+        (("runs = 3", "runs = 2.5"), "study.runs"),
+        (("runs = 3", "runs = true"), "study.runs"),
+        (("cycles = 20", 'cycles = "many"'), "study.cycles"),
+        (("seed = 7", "seed = -1"), "study.seed"),
+        (("actions = [3, 6]", "actions = []"), "study.actions"),
+        (("actions = [3, 6]", "actions = [3, 0]"), "study.actions"),
+        (("actions = [3, 6]", "actions = [3, 3]"), "study.actions"),
+        (("actions = [3, 6]", 'actions = "3"'), "study.actions"),
+        (('evaluators = ["fake-learner"]', "evaluators = []"), "study.evaluators"),
+        (
+            ('evaluators = ["fake-learner"]', 'evaluators = ["fake-learner", "fake-learner"]'),
+            "study.evaluators",
+        ),
+        (('name = "small"', "name = 3"), "study.name"),
+        (
+            ('terrains = ["terrains/paper-*.geojson"]', 'terrains = ["terrains/none-*.geojson"]'),
+            "study.terrains",
+        ),
+        (
+            ('terrains = ["terrains/paper-*.geojson"]', 'terrains = ["terrains/missing.geojson"]'),
+            "study.terrains",
+        ),
+        (('terrains = ["terrains/paper-*.geojson"]', "terrains = []"), "study.terrains"),
+        (('name = "small"', 'name = "small"\nrobot = "robots/none.toml"'), "study.robot"),
+    ],
+)
+def test_bad_values_are_refused_naming_the_key(write_study, change, key) -> None:
+    old, new = change
+    assert old in SMALL
+    path = write_study(SMALL.replace(old, new, 1))
+    with pytest.raises(StudyConfigError, match=r"study\.toml: " + re.escape(key) + ": "):
+        load_study(path)
+
+
+def test_missing_table_and_keys(write_study) -> None:
+    with pytest.raises(StudyConfigError, match=r"study: missing \[study\] table"):
+        load_study(write_study("[evaluators]\n"))
+    with pytest.raises(StudyConfigError, match=r"study\.actions: missing"):
+        load_study(write_study(SMALL.replace("actions = [3, 6]\n", "")))
+    with pytest.raises(StudyConfigError, match=r"study\.evaluators: missing"):
+        load_study(write_study(SMALL.replace('evaluators = ["fake-learner"]\n', "")))
+
+
+def test_unreadable_files(tmp_path: Path, write_study) -> None:
+    with pytest.raises(StudyConfigError, match="no such file"):
+        load_study(tmp_path / "absent.toml")
+    with pytest.raises(StudyConfigError, match="not valid TOML"):
+        load_study(write_study("[study\n"))
+
+
+def test_parameter_tables(write_study, source) -> None:
+    with pytest.raises(StudyConfigError, match=r"evaluators\.tabu: not in study\.evaluators"):
+        load_study(write_study(SMALL + "[evaluators.tabu]\nx = 1\n"))
+    with pytest.raises(StudyConfigError, match=r"evaluators\.fake-learner\.cycles: set learning"):
+        load_study(write_study(SMALL + "[evaluators.fake-learner]\ncycles = 5\n"))
+    study = load_study(write_study(SMALL + "[evaluators.fake-learner]\nwobble = 1\n"))
+    with pytest.raises(StudyConfigError, match=r"evaluators\.fake-learner: .*wobble"):
+        plan_tasks(study, source)
+    study = load_study(write_study(SMALL + "[evaluators.fake-learner]\ndelay = -1\n"))
+    with pytest.raises(StudyConfigError, match=r"evaluators\.fake-learner: The 'delay' parameter"):
+        plan_tasks(study, source)
+
+
+def test_unknown_evaluator_is_a_study_error(write_study, source) -> None:
+    study = load_study(write_study(SMALL.replace('["fake-learner"]', '["fake-lerner"]')))
+    with pytest.raises(StudyConfigError, match=r"study\.evaluators: .*fake-lerner"):
+        plan_tasks(study, source)
+
+
+def test_bad_terrain_file_is_refused_once_at_planning(write_study, study_dir: Path, source) -> None:
+    (study_dir / "terrains" / "paper-9.geojson").write_text('{"type": "Feature"}')
+    study = load_study(write_study(SMALL))
+    with pytest.raises(StudyConfigError, match=r"study\.terrains: .*paper-9\.geojson"):
+        plan_tasks(study, source)
+
+
+def test_terrains_sharing_a_name_are_refused(write_study, study_dir: Path) -> None:
+    (study_dir / "other").mkdir()
+    (study_dir / "other" / "paper-1.geojson").write_bytes(
+        (study_dir / "terrains" / "paper-1.geojson").read_bytes()
+    )
+    text = SMALL.replace(
+        '["terrains/paper-*.geojson"]', '["terrains/paper-1.geojson", "other/*.geojson"]'
+    )
+    with pytest.raises(StudyConfigError, match="share the name 'paper-1'"):
+        load_study(write_study(text))

@@ -1,0 +1,69 @@
+"""Dask distributed (a real LocalCluster): same results as the local pool, and a killed worker
+loses and duplicates nothing."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from conftest import SMALL
+
+from planner.executors import DaskExecutor, LocalExecutor
+from planner.study import RESULT_COLUMNS, load_study, plan_tasks, read_results, run_study
+
+pytest.importorskip("distributed")
+pytestmark = pytest.mark.slow
+
+
+def _results(folder: Path) -> pd.DataFrame:
+    return read_results(folder)[list(RESULT_COLUMNS)]
+
+
+def test_dask_local_cluster_and_local_pool_agree_bit_for_bit(write_study, source, tmp_path) -> None:
+    study = load_study(write_study(SMALL))
+    with LocalExecutor(workers=2) as pool:
+        run_study(study, tmp_path / "local", executor=pool, source=source)
+    with DaskExecutor(workers=2) as dask:
+        assert dask.client.scheduler.address.startswith("tcp://127.0.0.1:")
+        run_study(study, tmp_path / "dask", executor=dask, source=source)
+    pd.testing.assert_frame_equal(_results(tmp_path / "local"), _results(tmp_path / "dask"))
+    # the stored run files agree too, apart from their timing
+    for path in (tmp_path / "local" / "runs").glob("*.json"):
+        a = json.loads(path.read_text())
+        b = json.loads((tmp_path / "dask" / "runs" / path.name).read_text())
+        a.pop("timing"), b.pop("timing")
+        assert a == b
+
+
+def test_a_killed_dask_worker_loses_and_duplicates_nothing(write_study, source, tmp_path) -> None:
+    study = load_study(write_study(SMALL + "[evaluators.fake-learner]\ndelay = 0.1\n"))
+    with LocalExecutor(workers=2) as pool:
+        run_study(study, tmp_path / "local", executor=pool, source=source)
+    killed: list[int] = []
+    seen: list[str] = []
+    with DaskExecutor(workers=2) as dask:
+
+        def progress(done: int, total: int, record) -> None:
+            if record is not None:
+                seen.append(record["key"])
+            if done >= 4 and not killed:
+                processing = dask.client.processing()
+                pids = dask.client.run(os.getpid)
+                busy = [address for address, keys in processing.items() if keys]
+                assert busy, "no worker was running a task"
+                killed.append(pids[busy[0]])
+                os.kill(pids[busy[0]], signal.SIGKILL)
+
+        outcome = run_study(
+            study, tmp_path / "dask", executor=dask, source=source, progress=progress
+        )
+    assert killed
+    keys = [task.key for task in plan_tasks(study, source).tasks]
+    assert sorted(seen) == sorted(keys)  # every run arrived exactly once
+    assert outcome.ran == len(keys)
+    assert len(list((tmp_path / "dask" / "runs").glob("*.json"))) == len(keys)
+    pd.testing.assert_frame_equal(_results(tmp_path / "local"), _results(tmp_path / "dask"))
