@@ -10,10 +10,10 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from study_fakes import FakeSource  # noqa: E402
+from study_fakes import FakeSource
 
-from planner.executors import LocalExecutor  # noqa: E402
-from planner.study import load_study, run_study  # noqa: E402
+from planner.executors import LocalExecutor
+from planner.study import load_study, run_study
 
 if __name__ == "__main__":
     study_file, out, workers = sys.argv[1], sys.argv[2], int(sys.argv[3])

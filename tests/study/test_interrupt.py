@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import signal
@@ -54,10 +55,8 @@ def test_kill_9_mid_study_then_resume_gives_the_uninterrupted_results(
         process.send_signal(signal.SIGKILL)
         process.wait(timeout=10)
     finally:
-        try:
+        with contextlib.suppress(ProcessLookupError):
             os.killpg(process.pid, signal.SIGKILL)  # the orphaned pool workers of that process
-        except ProcessLookupError:
-            pass
     assert process.returncode == -signal.SIGKILL
     kept = len(list((out / "runs").glob("*.json")))
     assert 6 <= kept < 24, kept

@@ -102,7 +102,7 @@ def test_changed_study_is_refused_unless_forced(write_study, source, pool, tmp_p
     out = tmp_path / "out"
     run_study(load_study(path), out, executor=pool, source=source)
     changed = load_study(write_study(SMALL.replace("seed = 7", "seed = 8")))
-    with pytest.raises(StudyConfigError, match="different study .*--force"):
+    with pytest.raises(StudyConfigError, match=r"different study .*--force"):
         run_study(changed, out, executor=pool, source=source)
     outcome = run_study(changed, out, executor=pool, source=source, force=True)
     assert outcome.ran == 24
