@@ -1,0 +1,709 @@
+"""Dataset validation: every problem of every terrain file, with stable codes.
+
+This is ``terrainkit validate``.
+
+The structural checks are the core's: :func:`terrainkit.terrain.read_terrain` reports every
+problem of a parsed document (codes such as ``ring-unclosed`` or ``geometry-invalid``), and the path
+checks come from :mod:`terrainkit.classify` (impassable obstacles, opposite-workspace violations and
+:func:`~terrainkit.classify.start_conflicts`). This module adds what only a dataset tool needs:
+the bytes and JSON layer (encodings, byte-order marks, duplicate keys, NaN tokens), the JSON
+Schema of ``data/schema/terrain.schema.json``, identities (duplicate and missing ids), overlapping
+obstacles and unit heuristics beyond the core's degree check. Every check is listed in
+:data:`CHECKS` and in ``docs/validation.md``.
+
+Examples
+--------
+>>> from terrainkit._data import data_path
+>>> report = validate_file(data_path("terrains", "paper-2.geojson"))
+>>> report.valid(), report.problems
+(True, ())
+"""
+
+from __future__ import annotations
+
+import codecs
+import json
+import math
+import os
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass, field
+from functools import lru_cache, partial
+from pathlib import Path
+from typing import Any, Literal
+
+import numpy as np
+import shapely
+
+from terrainkit._data import data_path
+from terrainkit.classify import classify, obstacle_intervals, start_conflicts
+from terrainkit.errors import ParameterError, TerrainkitError
+from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import Problem, Terrain, read_terrain
+
+__all__ = [
+    "CHECKS",
+    "Check",
+    "FileReport",
+    "find_terrain_files",
+    "validate_document",
+    "validate_file",
+    "validate_paths",
+]
+
+Severity = Literal["error", "warning"]
+
+#: File name patterns searched in folders; ``*.schema.json`` files (JSON Schemas) are skipped.
+PATTERNS: tuple[str, ...] = ("*.geojson", "*.json")
+
+#: Obstacles farther than this from the start [mm] (1 km) suggest a projected CRS.
+_FAR_MM = 1.0e6
+#: Obstacles whose median size is below this fraction of max_step suggest metres, not millimetres.
+_TINY_FRACTION = 0.01
+#: Overlaps smaller than this fraction of the smaller obstacle's area are numerical noise.
+_OVERLAP_FRACTION = 1e-9
+
+
+@dataclass(frozen=True)
+class Check:
+    """One check of ``terrainkit validate``: its stable code, severity and who performs it."""
+
+    code: str
+    severity: Severity
+    summary: str
+    by: Literal["core", "validate"]
+
+
+def _checks(*rows: tuple[str, Severity, str, str]) -> dict[str, Check]:
+    return {code: Check(code, sev, summary, by) for code, sev, summary, by in rows}  # type: ignore[arg-type]
+
+
+#: Every code ``terrainkit validate`` can report (documented in ``docs/validation.md``).
+CHECKS: dict[str, Check] = _checks(
+    # bytes and JSON
+    ("file-missing", "error", "the file does not exist", "validate"),
+    ("file-unreadable", "error", "the file cannot be read (a folder, no permission)", "validate"),
+    ("file-empty", "error", "the file is empty or only whitespace", "validate"),
+    ("file-encoding", "error", "the bytes are not UTF-8 (UTF-16, Latin-1, ...)", "validate"),
+    ("encoding-bom", "warning", "a UTF-8 byte-order mark, which RFC 8259 forbids", "validate"),
+    ("json-invalid", "error", "not JSON (syntax error, or nested too deeply)", "validate"),
+    ("json-nonstandard", "error", "NaN or Infinity tokens, which are not JSON", "validate"),
+    ("json-duplicate-key", "warning", "an object repeats a key (the last one wins)", "validate"),
+    ("schema", "error", "breaks the terrain JSON Schema where the core found nothing", "validate"),
+    # structure (terrainkit.terrain.read_terrain)
+    ("not-feature-collection", "error", "the top level is not a FeatureCollection", "core"),
+    ("features-invalid", "error", '"features" is not a list', "core"),
+    ("feature-invalid", "error", "a member of features is not a Feature", "core"),
+    ("properties-invalid", "error", '"properties" is neither an object nor null', "core"),
+    ("id-invalid", "error", "an id that is neither a string nor a number", "core"),
+    ("geometry-missing", "warning", "a feature without geometry (ignored)", "core"),
+    ("geometry-type-unknown", "error", "a geometry type GeoJSON does not have", "core"),
+    ("geometry-empty", "error", "a polygon or MultiPolygon without rings", "core"),
+    ("geometry-invalid", "error", "a polygon shapely finds invalid, with reason and place", "core"),
+    ("kind-unknown", "error", "a kind other than obstacle, start, lane", "core"),
+    ("kind-geometry", "error", "a start that is not a Point, an obstacle not polygonal", "core"),
+    ("coordinates-invalid", "error", "positions that are not lists of 2 or 3 numbers", "core"),
+    ("coordinates-nonfinite", "error", "NaN or infinite coordinates", "core"),
+    ("ring-too-short", "error", "a ring of fewer than 4 positions", "core"),
+    ("ring-unclosed", "error", "a ring whose last position is not its first", "core"),
+    ("height-invalid", "error", "a height that is not a finite number", "core"),
+    ("heading-invalid", "error", "a start heading that is not a finite number", "core"),
+    ("distance-invalid", "error", "a start distance that is not a finite number >= 0", "core"),
+    ("start-multiple", "error", "more than one start feature", "core"),
+    ("units-degrees", "error", "the whole map looks like longitude/latitude degrees", "core"),
+    # dataset checks
+    ("id-duplicate", "error", "two features share an id", "validate"),
+    ("id-missing", "warning", "an obstacle without id (known by its index only)", "validate"),
+    ("obstacle-overlap", "warning", "two obstacles overlap (area > 0)", "validate"),
+    ("units-tiny", "warning", "obstacles far smaller than a step: metres, not mm?", "validate"),
+    (
+        "units-far",
+        "warning",
+        "obstacles over 1 km from the start: a projected CRS?",
+        "validate",
+    ),
+    ("crs-member", "warning", 'a "crs" member: coordinates must be local millimetres', "validate"),
+    # the path, for the robot and distance (terrainkit.classify)
+    ("start-on-obstacle", "error", "a foot of the start pose stands on an obstacle", "validate"),
+    ("impassable-on-path", "error", "an obstacle on the path over max_crossing long", "validate"),
+    (
+        "opposite-workspace",
+        "error",
+        "large obstacles in both LWs of a pair at once",
+        "validate",
+    ),
+    ("internal-error", "error", "terrainkit itself failed on this file (a bug)", "validate"),
+)
+
+
+@dataclass(frozen=True)
+class FileReport:
+    """The validation result of one file: its path and every problem found, in file order."""
+
+    path: str
+    problems: tuple[Problem, ...] = field(default=())
+
+    @property
+    def errors(self) -> int:
+        """Number of problems of severity ``error``."""
+        return sum(p.severity == "error" for p in self.problems)
+
+    @property
+    def warnings(self) -> int:
+        """Number of problems of severity ``warning``."""
+        return sum(p.severity == "warning" for p in self.problems)
+
+    def valid(self, strict: bool = False) -> bool:
+        """No errors (and, if ``strict``, no warnings either)."""
+        return not self.errors and not (strict and self.warnings)
+
+    def to_dict(self, strict: bool = False) -> dict[str, Any]:
+        """The per-file entry of ``terrainkit validate --format json``."""
+        return {
+            "path": self.path,
+            "valid": self.valid(strict),
+            "problems": [_problem_dict(p) for p in self.problems],
+        }
+
+
+def _problem_dict(problem: Problem) -> dict[str, Any]:
+    return {
+        "code": problem.code,
+        "severity": problem.severity,
+        "message": problem.message,
+        "feature": problem.feature,
+        "id": problem.id,
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# Files
+
+
+def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
+    """The terrain files named by ``paths``: files as given, folders searched recursively.
+
+    Folders yield ``*.geojson`` and ``*.json`` files (not ``*.schema.json``), sorted, without
+    duplicates; the order is the order of ``paths``.
+
+    Raises
+    ------
+    ParameterError
+        A path that does not exist.
+    """
+    found: dict[Path, None] = {}
+    for raw in paths:
+        path = Path(raw)
+        if path.is_dir():
+            matches = {p for pattern in PATTERNS for p in path.rglob(pattern) if p.is_file()}
+            for match in sorted(matches):
+                if not match.name.endswith(".schema.json"):
+                    found.setdefault(match)
+        elif path.exists() or path.is_symlink():
+            found.setdefault(path)
+        else:
+            raise ParameterError(f"{path}: no such file or folder")
+    return list(found)
+
+
+def validate_file(
+    path: str | os.PathLike[str], robot: Robot | None = None, distance: float | None = None
+) -> FileReport:
+    """Validate one terrain file; never raises for anything the file contains.
+
+    Parameters
+    ----------
+    path
+        The file.
+    robot
+        The robot the path checks are for (default: the bundled default robot).
+    distance
+        The walked distance D of the path checks; ``None``: the start feature's distance, else the
+        classification's default (:func:`terrainkit.classify.default_distance`).
+    """
+    source = str(path)
+    robot = default_robot() if robot is None else robot
+    try:
+        raw = Path(path).read_bytes()
+    except FileNotFoundError:
+        return FileReport(source, (Problem("file-missing", "error", "no such file"),))
+    except IsADirectoryError:
+        problem = Problem("file-unreadable", "error", "is a directory, not a terrain file")
+        return FileReport(source, (problem,))
+    except OSError as exc:
+        problem = Problem("file-unreadable", "error", f"cannot read: {exc.strerror or exc}")
+        return FileReport(source, (problem,))
+    return FileReport(source, tuple(validate_bytes(raw, source, robot, distance)))
+
+
+def validate_bytes(
+    raw: bytes, source: str, robot: Robot | None = None, distance: float | None = None
+) -> list[Problem]:
+    """Every problem of a terrain file's bytes (decoding, JSON, then :func:`validate_document`)."""
+    robot = default_robot() if robot is None else robot
+    try:
+        problems, data = _decode(raw)
+        if data is _UNREADABLE:
+            return problems
+        return problems + validate_document(data, source, robot, distance)
+    except Exception as exc:  # one broken file must never stop the others
+        return [_internal(exc, "reading")]
+
+
+def _internal(exc: BaseException, stage: str) -> Problem:
+    return Problem(
+        "internal-error",
+        "error",
+        f"terrainkit failed while {stage} this file ({type(exc).__name__}: {exc}); "
+        "please report it with the file",
+    )
+
+
+_UNREADABLE = object()
+
+_BOMS: tuple[tuple[bytes, str, str], ...] = (
+    (codecs.BOM_UTF32_LE, "utf-32-le", "UTF-32 LE"),
+    (codecs.BOM_UTF32_BE, "utf-32-be", "UTF-32 BE"),
+    (codecs.BOM_UTF16_LE, "utf-16-le", "UTF-16 LE"),
+    (codecs.BOM_UTF16_BE, "utf-16-be", "UTF-16 BE"),
+)
+
+
+def _guess_encoding(raw: bytes) -> tuple[str, str]:
+    """``(codec, name)`` a non-UTF-8 file most likely uses, to go on checking what it says."""
+    for bom, codec, name in _BOMS:
+        if raw.startswith(bom):
+            return codec, name
+    # JSON text starts with ASCII, so UTF-16 without a BOM shows a zero byte next to it.
+    if len(raw) >= 2 and raw[0] and not raw[1]:
+        return "utf-16-le", "UTF-16 LE"
+    if len(raw) >= 2 and not raw[0] and raw[1]:
+        return "utf-16-be", "UTF-16 BE"
+    return "latin-1", "Latin-1 (or another 8-bit code page)"
+
+
+def _decode(raw: bytes) -> tuple[list[Problem], Any]:
+    """Bytes -> parsed JSON, with the problems found on the way (the data may still be read)."""
+    problems: list[Problem] = []
+    if not raw.strip():
+        return [Problem("file-empty", "error", "file is empty")], _UNREADABLE
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        codec, name = _guess_encoding(raw)
+        problems.append(
+            Problem(
+                "file-encoding",
+                "error",
+                f"not UTF-8 text (byte {exc.start}: {exc.reason}); it looks like {name}, "
+                "but GeoJSON files are UTF-8 (RFC 8259); the rest was checked as decoded "
+                f"from {name}",
+            )
+        )
+        try:
+            text = raw.decode(codec)
+        except UnicodeDecodeError:
+            text = raw.decode("latin-1", errors="replace")
+    if text.startswith("\ufeff"):
+        text = text[1:]
+        if not problems:
+            problems.append(
+                Problem(
+                    "encoding-bom",
+                    "warning",
+                    "starts with a UTF-8 byte-order mark; JSON text must not (RFC 8259), and "
+                    "some readers refuse it",
+                )
+            )
+    duplicates: list[tuple[int, str]] = []
+    constants: list[str] = []
+
+    def pairs(items: list[tuple[str, Any]]) -> dict[str, Any]:
+        obj = dict(items)
+        if len(obj) != len(items):
+            seen: set[str] = set()
+            for key, _ in items:
+                if key in seen:
+                    duplicates.append((id(obj), key))
+                seen.add(key)
+        return obj
+
+    def constant(name: str) -> float:
+        constants.append(name)
+        return float(name)
+
+    try:
+        data = json.loads(text, object_pairs_hook=pairs, parse_constant=constant)
+    except json.JSONDecodeError as exc:
+        problems.append(
+            Problem(
+                "json-invalid",
+                "error",
+                f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
+            )
+        )
+        return problems, _UNREADABLE
+    except RecursionError:
+        problems.append(Problem("json-invalid", "error", "not valid JSON: nested too deeply"))
+        return problems, _UNREADABLE
+    if constants:
+        names = ", ".join(sorted(set(constants)))
+        problems.append(
+            Problem(
+                "json-nonstandard",
+                "error",
+                f"uses {names} ({len(constants)} times), which is not JSON (RFC 8259); "
+                "other readers refuse the file",
+            )
+        )
+    if duplicates:
+        problems.extend(_duplicate_key_problems(data, duplicates))
+    return problems, data
+
+
+def _duplicate_key_problems(data: Any, duplicates: list[tuple[int, str]]) -> list[Problem]:
+    owner: dict[int, int] = {}
+    features = data.get("features") if isinstance(data, dict) else None
+    if isinstance(features, list):
+        for index, feature in enumerate(features):
+            stack = [feature]
+            while stack:
+                obj = stack.pop()
+                if isinstance(obj, dict):
+                    owner.setdefault(id(obj), index)
+                    stack.extend(v for v in obj.values() if isinstance(v, dict))
+    problems = []
+    for obj_id, key in duplicates:
+        index = owner.get(obj_id)
+        problems.append(
+            Problem(
+                "json-duplicate-key",
+                "warning",
+                f"key {json.dumps(key)} appears more than once in an object; readers keep "
+                "different ones (terrainkit keeps the last)",
+                index,
+            )
+        )
+    return sorted(problems, key=lambda p: (p.feature is None, p.feature or 0))
+
+
+# --------------------------------------------------------------------------------------------
+# Documents
+
+
+@lru_cache(maxsize=1)
+def _schema_validator() -> Any:
+    import jsonschema  # imported on first use: validation is the only user
+
+    schema = json.loads(data_path("schema", "terrain.schema.json").read_text("utf-8"))
+    return jsonschema.Draft202012Validator(schema)
+
+
+def validate_document(
+    data: Any, source: str, robot: Robot | None = None, distance: float | None = None
+) -> list[Problem]:
+    """Every problem of a parsed terrain document, in feature order within each stage.
+
+    The core reads the document (:func:`terrainkit.terrain.read_terrain`); the schema, identity,
+    overlap and unit checks come next; the path checks (:mod:`terrainkit.classify`) run when the
+    core could build the terrain.
+    """
+    robot = default_robot() if robot is None else robot
+    try:
+        terrain, core = read_terrain(data, source)
+    except RecursionError:
+        return [Problem("json-invalid", "error", "nested too deeply to be checked")]
+    except Exception as exc:  # a core bug must not stop a dataset run
+        return [_internal(exc, "reading")]
+    problems = list(core)
+    stages: list[Callable[[], list[Problem]]] = [
+        lambda: _schema_problems(data, core),
+        lambda: _id_problems(data),
+        lambda: _crs_problems(data),
+    ]
+    if terrain is not None:
+        stages += [
+            lambda: _overlap_problems(terrain),
+            lambda: _unit_problems(terrain, robot),
+            lambda: _path_problems(terrain, robot, distance),
+        ]
+    for stage in stages:
+        try:
+            problems += stage()
+        except TerrainkitError as exc:
+            problems.append(Problem("internal-error", "error", str(exc)))
+        except RecursionError:
+            problems.append(Problem("json-invalid", "error", "nested too deeply to be checked"))
+        except Exception as exc:  # reported as internal-error, never raised
+            problems.append(_internal(exc, "checking"))
+    return problems
+
+
+def _schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
+    """Schema errors the core has not already reported (the core's messages are more precise)."""
+    covered = {p.feature for p in core if p.severity == "error" or p.code == "geometry-missing"}
+    top_level = any(p.feature is None and p.severity == "error" for p in core)
+    problems = []
+    for error in _schema_validator().iter_errors(data):
+        where = list(error.absolute_path)
+        feature = where[1] if len(where) > 1 and where[0] == "features" else None
+        if (feature is None and top_level) or (feature is not None and feature in covered):
+            continue
+        pointer = "/" + "/".join(str(p) for p in where)
+        message = error.message if len(error.message) <= 120 else error.message[:117] + "..."
+        problems.append(Problem("schema", "error", f"at {pointer}: {message}", feature))
+    return sorted(problems, key=lambda p: (p.feature is None, p.feature or 0, p.message))
+
+
+def _features(data: Any) -> list[tuple[int, dict[str, Any], dict[str, Any]]]:
+    """``(index, feature, properties)`` of every Feature object (others are the core's concern)."""
+    features = data.get("features") if isinstance(data, dict) else None
+    if not isinstance(features, list):
+        return []
+    rows = []
+    for index, feature in enumerate(features):
+        if isinstance(feature, dict) and feature.get("type") == "Feature":
+            properties = feature.get("properties")
+            rows.append((index, feature, properties if isinstance(properties, dict) else {}))
+    return rows
+
+
+def _is_obstacle(feature: dict[str, Any], properties: dict[str, Any]) -> bool:
+    geometry = feature.get("geometry")
+    gtype = geometry.get("type") if isinstance(geometry, dict) else None
+    default = "obstacle" if gtype in ("Polygon", "MultiPolygon") else None
+    return properties.get("kind", default) == "obstacle"
+
+
+def _explicit_id(feature: dict[str, Any], properties: dict[str, Any]) -> Any:
+    """The feature's identity by the terrain format's rule (None when it has no id)."""
+    if "id" in feature:
+        return feature["id"]
+    return properties.get("id")
+
+
+def _id_problems(data: Any) -> list[Problem]:
+    problems = []
+    first: dict[Any, int] = {}
+    for index, feature, properties in _features(data):
+        fid = _explicit_id(feature, properties)
+        if fid is None:
+            if _is_obstacle(feature, properties):
+                problems.append(
+                    Problem(
+                        "id-missing",
+                        "warning",
+                        "obstacle has no id (neither the Feature's id nor properties.id); it is "
+                        f"known by its index {index}, which changes when features are reordered",
+                        index,
+                        index,
+                    )
+                )
+            fid = index  # the index is then its identity, and may clash with an explicit id
+        if not _hashable_id(fid):
+            continue  # id-invalid, reported by the core
+        key = (str(fid),) if isinstance(fid, str) else (float(fid),)
+        if key in first:
+            problems.append(
+                Problem(
+                    "id-duplicate",
+                    "error",
+                    f"id {json.dumps(fid)} is also the id of feature {first[key]}; records and "
+                    "violations name obstacles by id",
+                    index,
+                    fid,
+                )
+            )
+        else:
+            first[key] = index
+    return problems
+
+
+def _hashable_id(value: Any) -> bool:
+    if isinstance(value, bool):
+        return False
+    if isinstance(value, float):
+        return math.isfinite(value)
+    return isinstance(value, str | int)
+
+
+def _crs_problems(data: Any) -> list[Problem]:
+    if not isinstance(data, dict) or "crs" not in data:
+        return []
+    crs = json.dumps(data["crs"])
+    crs = crs if len(crs) <= 60 else crs[:57] + "..."
+    return [
+        Problem(
+            "crs-member",
+            "warning",
+            f'has a "crs" member ({crs}): RFC 7946 removed it, and terrainkit reads every file '
+            "as planar millimetres in a local frame, whatever it says",
+        )
+    ]
+
+
+def _overlap_problems(terrain: Terrain) -> list[Problem]:
+    geometries = terrain.geometries
+    if len(geometries) < 2:
+        return []
+    tree = shapely.STRtree(geometries)
+    left, right = tree.query(geometries, predicate="intersects")
+    keep = left < right
+    left, right = left[keep], right[keep]
+    if not len(left):
+        return []
+    areas = shapely.area(shapely.intersection(geometries[left], geometries[right]))
+    smaller = np.minimum(shapely.area(geometries[left]), shapely.area(geometries[right]))
+    overlapping = areas > smaller * _OVERLAP_FRACTION
+    problems = []
+    for i, j, area in zip(left[overlapping], right[overlapping], areas[overlapping], strict=True):
+        a_index, b_index = terrain.indices[i], terrain.indices[j]
+        problems.append(
+            Problem(
+                "obstacle-overlap",
+                "warning",
+                f"overlaps obstacle {_name(terrain.ids[i], a_index)} by {area:.4g} mm²; the "
+                "classification merges them, but a dataset usually means one of them",
+                b_index,
+                terrain.ids[j],
+            )
+        )
+    return sorted(problems, key=lambda p: (p.feature, p.message))
+
+
+def _name(fid: Any, index: int) -> str:
+    return f"feature {index}" if fid == index else f"{json.dumps(fid)} (feature {index})"
+
+
+def _unit_problems(terrain: Terrain, robot: Robot) -> list[Problem]:
+    geometries = terrain.geometries
+    if not len(geometries):
+        return []
+    problems = []
+    bounds = shapely.bounds(geometries)
+    sizes = np.maximum(bounds[:, 2] - bounds[:, 0], bounds[:, 3] - bounds[:, 1])
+    median = float(np.median(sizes))
+    if median < robot.max_step * _TINY_FRACTION:
+        problems.append(
+            Problem(
+                "units-tiny",
+                "warning",
+                f"obstacles are a median {median:.3g} units across, under 1/100 of max_step "
+                f"({robot.max_step:g} mm): the coordinates look like metres or another unit, "
+                "not millimetres",
+            )
+        )
+    start = shapely.points(terrain.start.x, terrain.start.y)
+    far = shapely.distance(start, geometries)
+    worst = int(np.argmax(far))
+    if far[worst] > _FAR_MM:
+        problems.append(
+            Problem(
+                "units-far",
+                "warning",
+                f"obstacle {_name(terrain.ids[worst], terrain.indices[worst])} lies "
+                f"{far[worst]:.3g} mm from the start, more than 1 km: the coordinates look like "
+                "a projected CRS (e.g. UTM metres), not a local millimetre frame",
+                terrain.indices[worst],
+                terrain.ids[worst],
+            )
+        )
+    return problems
+
+
+def _path_problems(terrain: Terrain, robot: Robot, distance: float | None) -> list[Problem]:
+    intervals = obstacle_intervals(terrain, robot)
+    result = classify(terrain, robot, distance, intervals=intervals)
+    index_of: dict[Any, int] = {}
+    for fid, index in zip(terrain.ids, terrain.indices, strict=True):
+        index_of.setdefault(fid, index)
+    problems = []
+    for leg, ids in start_conflicts(terrain, robot, intervals):
+        rear, _ = robot.workspace(int(leg[1]) - 1)
+        problems.append(
+            Problem(
+                "start-on-obstacle",
+                "error",
+                f"the start pose puts the foot of leg {leg} (u = {rear:g}, the rear of its "
+                f"workspace) on obstacle {_names(ids)}",
+                index_of.get(ids[0]),
+                ids[0],
+            )
+        )
+    impassable = result.records[result.records["class"] == "impassable"]
+    for row in impassable.to_dict("records"):
+        ids = tuple(row["ids"])
+        problems.append(
+            Problem(
+                "impassable-on-path",
+                "error",
+                f"impassable obstacle {_names(ids)} on the {row['side']} side within distance "
+                f"{result.distance:g}: {row['length']:g} mm along the path (u {row['u_start']:g} "
+                f"to {row['u_end']:g}), longer than max_crossing ({robot.max_crossing:g})",
+                row["features"][0],
+                ids[0],
+            )
+        )
+    for violation in result.violations:
+        problems.append(
+            Problem(
+                "opposite-workspace",
+                "error",
+                f"large obstacles {_names(violation.left)} (left) and "
+                f"{_names(violation.right)} (right) are in the workspaces of both legs of pair "
+                f"{violation.pair} at trunk position u = {violation.at:g}, within distance "
+                f"{result.distance:g}",
+                index_of.get(violation.left[0]),
+                violation.left[0],
+            )
+        )
+    return problems
+
+
+def _names(ids: Sequence[Any]) -> str:
+    return " + ".join(json.dumps(i) for i in ids)
+
+
+# --------------------------------------------------------------------------------------------
+# Many files
+
+
+def _validate_one(path: Path, robot: Robot, distance: float | None) -> FileReport:
+    try:
+        return validate_file(path, robot, distance)
+    except Exception as exc:  # one broken file never stops the others
+        return FileReport(str(path), (_internal(exc, "reading"),))
+
+
+def validate_paths(
+    paths: Sequence[str | os.PathLike[str]],
+    robot: Robot | None = None,
+    distance: float | None = None,
+    *,
+    jobs: int | None = None,
+) -> Iterator[FileReport]:
+    """Validate files, in the order given, in parallel when there are many.
+
+    Parameters
+    ----------
+    paths
+        Files (see :func:`find_terrain_files` to expand folders).
+    robot, distance
+        As for :func:`validate_file`.
+    jobs
+        Worker processes; ``None`` or 0: one per CPU when there are at least 64 files, else 1.
+        The reports always come back in the order of ``paths``.
+    """
+    robot = default_robot() if robot is None else robot
+    files = [Path(p) for p in paths]
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 0):
+        raise ParameterError(f"The 'jobs' parameter must be an int >= 0. Got {jobs!r} instead.")
+    workers = jobs or (os.cpu_count() or 1 if len(files) >= 64 else 1)
+    workers = min(workers, max(1, len(files)))
+    one = partial(_validate_one, robot=robot, distance=distance)
+    if workers == 1:
+        yield from map(one, files)
+        return
+    chunk = max(1, min(64, len(files) // (workers * 8)))
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        yield from pool.map(one, files, chunksize=chunk)
