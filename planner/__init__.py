@@ -1,0 +1,75 @@
+"""planner: the paper's six-legged walking model and pluggable evaluators of terrains.
+
+An evaluator answers: how far does the hexapod get through a terrain in ``m`` actions, and with
+which actions? The paper's learner (``qlearning``), the exact optimum (``optimal``), a tripod
+gait, random actions and the replay of a given gait are built in; other packages add theirs
+through the ``terrainkit.evaluators`` entry-point group.
+
+    >>> import planner
+    >>> from terrainkit import load_robot
+    >>> from terrainkit.terrain import parse_terrain
+    >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+    >>> result = planner.get_evaluator("optimal").evaluate(flat, load_robot(), m=6)
+    >>> result.distance, planner.format_actions(result.actions[:2])
+    (60.0, 'R1+L2+R3,L1+R2+L3')
+"""
+
+from __future__ import annotations
+
+from planner.actions import (
+    TRIPODS,
+    Action,
+    action_set,
+    format_actions,
+    parse_actions,
+    stability_margin,
+)
+from planner.baselines import RandomEvaluator, ReplayEvaluator, TripodEvaluator
+from planner.checker import ConformanceError, check_evaluator, check_walk
+from planner.evaluation import BaseEvaluator, Evaluation, Evaluator
+from planner.model import DEFAULT_RESOLUTION, Step, WalkingModel
+from planner.optimal import OptimalEvaluator, optimal_values
+from planner.qlearning import QLearningEvaluator, boltzmann, learning_rate, temperature
+from planner.registry import (
+    ENTRY_POINT_GROUP,
+    EvaluatorSpec,
+    RegistrationWarning,
+    evaluator_names,
+    evaluator_spec,
+    get_evaluator,
+    register,
+)
+
+__all__ = [
+    "DEFAULT_RESOLUTION",
+    "ENTRY_POINT_GROUP",
+    "TRIPODS",
+    "Action",
+    "BaseEvaluator",
+    "ConformanceError",
+    "Evaluation",
+    "Evaluator",
+    "EvaluatorSpec",
+    "OptimalEvaluator",
+    "QLearningEvaluator",
+    "RandomEvaluator",
+    "RegistrationWarning",
+    "ReplayEvaluator",
+    "Step",
+    "TripodEvaluator",
+    "WalkingModel",
+    "action_set",
+    "boltzmann",
+    "check_evaluator",
+    "check_walk",
+    "evaluator_names",
+    "evaluator_spec",
+    "format_actions",
+    "get_evaluator",
+    "learning_rate",
+    "optimal_values",
+    "parse_actions",
+    "register",
+    "stability_margin",
+    "temperature",
+]

@@ -1,0 +1,381 @@
+"""The walking model: feet in their leg workspaces, actions that swing legs, trunk advances.
+
+Everything is measured along the walking direction ``u`` (mm, walking frame of the terrain, the
+trunk centre at ``u = 0`` at the start) on a grid of ``resolution`` mm, so that states are exact
+integer tuples that can be interned, cached and compared. See ``docs/walking-model.md``.
+
+A *state* is the trunk position ``T`` and the six foot positions ``f_i`` (ground positions of the
+feet, in grid ticks). Leg ``i``'s workspace (LW) spans ``[T + a_i, T + b_i]`` (``a_i``, ``b_i``:
+its rear and front ends relative to the trunk, from :meth:`terrainkit.robot.Robot.workspace`).
+
+Executing an action (a set of swinging legs) from a state:
+
+* stance feet stay where they are on the ground;
+* the trunk advances by the largest ``l >= 0`` such that every stance foot stays inside its LW
+  (``f_i >= T + l + a_i``) and every swinging foot can land on free ground (not inside any
+  obstacle interval of its side, closed intervals) inside its new LW ``[T + l + a_i,
+  T + l + b_i]``, ahead of where it took off, with a ground travel of at most ``max_crossing``;
+* each swinging foot lands as far forward as it can;
+* no such ``l`` means the action is *unavailable* in that state. The reward is ``c = l``.
+
+The observation used by learners is the paper's ``(p, r)``: ``r_i`` = how far the foot is behind
+the front of its LW (0 = front, ``S`` = rear, in ticks; the paper's ``n_i = r_i / S``) and
+``p_i`` = the longest step the leg could make now, trunk still, to free ground in its LW.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from planner.actions import Action, action_set, format_action
+from terrainkit.classify import Intervals, default_distance, obstacle_intervals, start_conflicts
+from terrainkit.errors import ParameterError, TerrainFileError
+from terrainkit.robot import LEGS, Robot
+from terrainkit.terrain import Terrain
+
+__all__ = ["DEFAULT_RESOLUTION", "Step", "WalkingModel"]
+
+#: Grid of foot and trunk positions (mm). The paper's tables are whole millimetres.
+DEFAULT_RESOLUTION = 1.0
+
+_EPS = 1e-9
+_NO_FREE = -(10**12)
+_CHUNK = 512
+
+Transitions = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
+
+
+@dataclass(frozen=True)
+class Step:
+    """One executed action: what swung, how far the trunk advanced, where the feet were."""
+
+    action: Action
+    advance: float
+    trunk_before: float
+    trunk_after: float
+    feet_before: tuple[float, ...]
+    feet_after: tuple[float, ...]
+
+    @property
+    def swings(self) -> tuple[tuple[str, float, float], ...]:
+        """``(leg, take-off u, landing u)`` of each swinging leg."""
+        return tuple(
+            (leg, self.feet_before[i], self.feet_after[i])
+            for i, leg in enumerate(LEGS)
+            if leg in self.action
+        )
+
+
+class _Ground:
+    """Largest free grid tick at or below a tick, on one side (closed obstacle intervals)."""
+
+    def __init__(self, starts: np.ndarray, ends: np.ndarray, resolution: float, origin: int):
+        self.starts = np.asarray(starts, dtype=float)
+        self.ends = np.asarray(ends, dtype=float)
+        self.resolution = resolution
+        self.origin = origin  # tick of prev[0]; nothing is asked below it
+        self.prev: list[int] = []
+        self._extend(origin + _CHUNK)
+
+    def blocked(self, ticks: np.ndarray) -> np.ndarray:
+        u = ticks * self.resolution
+        k = np.searchsorted(self.starts, u, side="right") - 1
+        inside = np.zeros(len(u), dtype=bool)
+        ok = k >= 0
+        inside[ok] = u[ok] <= self.ends[k[ok]]
+        return inside
+
+    def _extend(self, upto: int) -> None:
+        first = self.origin + len(self.prev)
+        if upto < first:
+            return
+        ticks = np.arange(first, upto + _CHUNK, dtype=np.int64)
+        free = np.where(self.blocked(ticks), _NO_FREE, ticks)
+        if self.prev:
+            free[0] = max(free[0], self.prev[-1])
+        self.prev.extend(np.maximum.accumulate(free).tolist())
+
+    def prev_free(self, tick: int) -> int:
+        index = tick - self.origin
+        if index < 0:
+            return _NO_FREE
+        if index >= len(self.prev):
+            self._extend(tick)
+        return self.prev[index]
+
+
+class WalkingModel:
+    """The paper's six-legged walking model over one terrain for one robot.
+
+    Parameters
+    ----------
+    terrain, robot
+        The map (its start pose and obstacles) and the leg geometry.
+    resolution
+        Grid of positions (mm); robot dimensions that are not multiples of it are rounded
+        inwards (workspaces never grow).
+    intervals
+        :func:`terrainkit.classify.obstacle_intervals` of this terrain and robot, if already
+        measured; the model never builds obstacles any other way.
+
+    Examples
+    --------
+    >>> from terrainkit.terrain import parse_terrain
+    >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+    >>> model = WalkingModel(flat, Robot())
+    >>> [s.advance for s in model.walk([("R1", "L2", "R3"), ("L1", "R2", "L3")])]
+    [0.0, 12.0]
+    """
+
+    def __init__(
+        self,
+        terrain: Terrain,
+        robot: Robot,
+        *,
+        resolution: float = DEFAULT_RESOLUTION,
+        intervals: Intervals | None = None,
+    ) -> None:
+        if (
+            isinstance(resolution, bool)
+            or not isinstance(resolution, int | float)
+            or not math.isfinite(resolution)
+            or resolution <= 0
+        ):
+            raise ParameterError(
+                f"The 'resolution' parameter of WalkingModel must be a float in (0, inf). "
+                f"Got {resolution!r} instead."
+            )
+        self.terrain = terrain
+        self.robot = robot
+        self.resolution = float(resolution)
+        if intervals is None:
+            intervals = obstacle_intervals(terrain, robot)
+        elif intervals.robot != robot:
+            raise ParameterError("intervals: were measured for another robot")
+        self.intervals = intervals
+        self.actions: tuple[Action, ...] = action_set(robot)
+        self.action_index: dict[Action, int] = {a: i for i, a in enumerate(self.actions)}
+        q = self.resolution
+        pairs = [int(leg[1]) - 1 for leg in LEGS]
+        self.rear = tuple(math.ceil(robot.workspace(p)[0] / q - _EPS) for p in pairs)
+        self.front = tuple(math.floor(robot.workspace(p)[1] / q + _EPS) for p in pairs)
+        self.span = tuple(b - a for a, b in zip(self.rear, self.front, strict=True))
+        if min(self.span) <= 0:
+            raise ParameterError(
+                f"resolution: {q:g} mm leaves no room in a {robot.max_step:g} mm workspace"
+            )
+        self.crossing = math.floor(robot.max_crossing / q + _EPS)
+        origin = min(self.rear) - self.crossing - 2
+        self._ground = {
+            side: _Ground(intervals.side(side).starts, intervals.side(side).ends, q, origin)
+            for side in ("left", "right")
+        }
+        self._leg_ground = tuple(self._ground["right" if leg[0] == "R" else "left"] for leg in LEGS)
+        self._masks = tuple(
+            tuple(i for i, leg in enumerate(LEGS) if leg in action) for action in self.actions
+        )
+        self._stance = tuple(
+            tuple(i for i in range(len(LEGS)) if i not in swing) for swing in self._masks
+        )
+        self._check_start()
+        self._states: list[tuple[int, ...]] = []
+        self._state_ids: dict[tuple[int, ...], int] = {}
+        self._transitions: list[Transitions | None] = []
+        self._observations: list[int] = []
+        self._observation_ids: dict[tuple[int, ...], int] = {}
+        self.start: int = self._intern((0, *self.rear))
+
+    # ---------------------------------------------------------------- construction helpers
+
+    def _check_start(self) -> None:
+        conflicts = start_conflicts(self.terrain, self.robot, self.intervals)
+        for i, leg in enumerate(LEGS):
+            tick = self.rear[i]
+            if self._leg_ground[i].prev_free(tick) != tick and not any(
+                c[0] == leg for c in conflicts
+            ):
+                side = "right" if leg[0] == "R" else "left"
+                ids = self.intervals.foot_conflicts(side, tick * self.resolution)
+                conflicts.append((leg, ids))
+        if conflicts:
+            leg, ids = conflicts[0]
+            names = ", ".join(repr(i) if isinstance(i, str) else str(i) for i in ids)
+            raise TerrainFileError(
+                self.terrain.source,
+                f"start: foot {leg} at the rear of its leg workspace stands on obstacle {names} "
+                "(move the start or the obstacle)",
+                code="start-on-obstacle",
+            )
+
+    def _intern(self, state: tuple[int, ...]) -> int:
+        sid = self._state_ids.get(state)
+        if sid is None:
+            sid = len(self._states)
+            self._state_ids[state] = sid
+            self._states.append(state)
+            self._transitions.append(None)
+            key = self._observe(state)
+            oid = self._observation_ids.get(key)
+            if oid is None:
+                oid = len(self._observation_ids)
+                self._observation_ids[key] = oid
+            self._observations.append(oid)
+        return sid
+
+    def _observe(self, state: tuple[int, ...]) -> tuple[int, ...]:
+        trunk = state[0]
+        r = []
+        p = []
+        for i in range(len(LEGS)):
+            foot = state[i + 1]
+            front = trunk + self.front[i]
+            r.append(front - foot)
+            best = self._leg_ground[i].prev_free(min(front, foot + self.crossing))
+            p.append(best - foot if best > foot else 0)
+        return (*p, *r)
+
+    # ---------------------------------------------------------------- the dynamics
+
+    def _execute(self, state: tuple[int, ...], a: int) -> tuple[tuple[int, ...], int] | None:
+        trunk = state[0]
+        feet = state[1:]
+        rear, front, ground, crossing = self.rear, self.front, self._leg_ground, self.crossing
+        limit = min(feet[i] - trunk - rear[i] for i in self._stance[a])
+        swing = self._masks[a]
+        for advance in range(limit, -1, -1):
+            new_trunk = trunk + advance
+            landings = []
+            for i in swing:
+                foot = feet[i]
+                hi = min(new_trunk + front[i], foot + crossing)
+                lo = max(new_trunk + rear[i], foot + 1)
+                if hi < lo:
+                    break
+                land = ground[i].prev_free(hi)
+                if land < lo:
+                    break
+                landings.append(land)
+            else:
+                new_feet = list(feet)
+                for i, land in zip(swing, landings, strict=True):
+                    new_feet[i] = land
+                return (new_trunk, *new_feet), advance
+        return None
+
+    def transitions(self, sid: int) -> Transitions:
+        """``(actions, next states, advances in ticks)`` of every available action of ``sid``,
+        in action order; computed once per state."""
+        cached = self._transitions[sid]
+        if cached is not None:
+            return cached
+        state = self._states[sid]
+        acts: list[int] = []
+        nexts: list[int] = []
+        advances: list[int] = []
+        for a in range(len(self.actions)):
+            result = self._execute(state, a)
+            if result is not None:
+                acts.append(a)
+                nexts.append(self._intern(result[0]))
+                advances.append(result[1])
+        cached = (tuple(acts), tuple(nexts), tuple(advances))
+        self._transitions[sid] = cached
+        return cached
+
+    def step(self, sid: int, action: int | Sequence[str]) -> tuple[int, float] | None:
+        """Execute ``action`` (index into :attr:`actions`, or leg names) from state ``sid``:
+        ``(next state, advance in mm)``, or ``None`` when it is unavailable there."""
+        a = self._index(action)
+        acts, nexts, advances = self.transitions(sid)
+        try:
+            k = acts.index(a)
+        except ValueError:
+            return None
+        return nexts[k], advances[k] * self.resolution
+
+    def available(self, sid: int) -> tuple[Action, ...]:
+        """The actions available in state ``sid``."""
+        return tuple(self.actions[a] for a in self.transitions(sid)[0])
+
+    def walk(self, actions: Iterable[int | Sequence[str]], start: int | None = None) -> list[Step]:
+        """Execute a sequence of actions from the start (or ``start``); raise
+        :class:`~terrainkit.errors.ParameterError` at the first unavailable one."""
+        sid = self.start if start is None else start
+        steps = []
+        for position, action in enumerate(actions, start=1):
+            a = self._index(action)
+            result = self.step(sid, a)
+            if result is None:
+                raise ParameterError(
+                    f"action {position} ({format_action(self.actions[a])}) is not available "
+                    f"with the trunk at u = {self.trunk(sid):g} mm on {self.terrain.name}"
+                )
+            nxt, advance = result
+            steps.append(
+                Step(
+                    self.actions[a],
+                    advance,
+                    self.trunk(sid),
+                    self.trunk(nxt),
+                    self.feet(sid),
+                    self.feet(nxt),
+                )
+            )
+            sid = nxt
+        return steps
+
+    def _index(self, action: int | Sequence[str]) -> int:
+        if isinstance(action, int | np.integer):
+            if not 0 <= action < len(self.actions):
+                raise ParameterError(
+                    f"action index {action} out of range 0..{len(self.actions) - 1}"
+                )
+            return int(action)
+        key = tuple(sorted(action, key=lambda leg: LEGS.index(leg) if leg in LEGS else 99))
+        try:
+            return self.action_index[key]
+        except KeyError:
+            raise ParameterError(
+                f"{format_action(key)} is not a static-stable action of robot {self.robot.name!r} "
+                f"(allowed: {', '.join(format_action(a) for a in self.actions)})"
+            ) from None
+
+    # ---------------------------------------------------------------- reading states
+
+    def state(self, sid: int) -> tuple[int, ...]:
+        """The raw state ``(T, f_R1, f_L1, ..., f_L3)`` in grid ticks."""
+        return self._states[sid]
+
+    def trunk(self, sid: int) -> float:
+        """Trunk position (mm) in state ``sid``: the distance walked from the start."""
+        return self._states[sid][0] * self.resolution
+
+    def feet(self, sid: int) -> tuple[float, ...]:
+        """Ground positions ``u`` (mm) of the feet R1, L1, R2, L2, R3, L3."""
+        return tuple(f * self.resolution for f in self._states[sid][1:])
+
+    def observation(self, sid: int) -> int:
+        """Interned id of the paper's state ``(p, r)`` of ``sid`` (the Q-table key)."""
+        return self._observations[sid]
+
+    def observation_vector(self, sid: int) -> tuple[int, ...]:
+        """``(p_R1 ... p_L3, r_R1 ... r_L3)`` in grid ticks."""
+        return self._observe(self._states[sid])
+
+    @property
+    def n_states(self) -> int:
+        """States discovered so far."""
+        return len(self._states)
+
+    @property
+    def n_observations(self) -> int:
+        return len(self._observation_ids)
+
+    def distance(self) -> float:
+        """The terrain's path length ``l_required``: its start's distance, else up to the
+        farthest obstacle (:func:`terrainkit.classify.default_distance`)."""
+        return float(default_distance(self.terrain, self.intervals))

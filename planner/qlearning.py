@@ -1,0 +1,330 @@
+"""The paper's learner: Q-learning with Boltzmann exploration (Table 1, eqs. 1-3).
+
+A *learning cycle* is one walk from the start: up to ``m`` actions, ending early when the walked
+distance reaches ``l_required`` (Table 1, step 8) or no action is available. Every step selects
+an action by eq. (2) at the current temperature, executes it in the model, and updates
+
+    Q(s, t) <- Q(s, t) + alpha (c + gamma max_t' Q(s', t') - Q(s, t)),
+    alpha = alpha0 n0 / (n0 + n_alpha(s, t))                                       (eq. 1)
+
+where ``s`` is the paper's observation ``(p, r)`` (see :mod:`planner.model`), ``c`` the trunk
+advance and ``n_alpha`` the number of earlier updates of ``Q(s, t)``. The maximum runs over the
+actions available in the next state (0 when there is none). The model's state carries no clock,
+so the last step of a cycle bootstraps like any other: the walk is cut short, not ended.
+
+After learning, the greedy actions ``t* = argmax_t Q(s, t)`` are executed for ``m`` actions
+(ties: the earlier action), without the ``l_required`` cut; that walk is the evaluation.
+
+Two choices the paper leaves open are explicit parameters (see ``docs/walking-model.md`` for
+what each gives):
+
+``reward_unit``
+    ``"m"`` (default): ``c`` in metres; ``"mm"``: in millimetres. With ``E0 = 0.9`` the unit
+    decides how much the temperature matters: rewards in mm make eq. (2) greedy from the start.
+``temperature_schedule``
+    What eq. (3)'s ``n`` counts. ``"state"`` (default): the visits of the current state,
+    ``E = E_min + beta^n (E0 - E_min)``, so exploration lasts where the walker has rarely been;
+    ``"cycle"``: learning cycles, one temperature for a whole cycle.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import numpy as np
+
+from planner import _params
+from planner.evaluation import BaseEvaluator, Evaluation, Progress
+from planner.model import WalkingModel
+from terrainkit.errors import ParameterError
+
+__all__ = ["QLearningEvaluator", "boltzmann", "learning_rate", "temperature"]
+
+_BLOCK = 1 << 14
+
+
+def learning_rate(alpha0: float, n0: float, n: int) -> float:
+    """Eq. (1): ``alpha0 n0 / (n0 + n)`` after ``n`` earlier updates of the pair.
+
+    Examples
+    --------
+    >>> learning_rate(1.0, 1.0, 0), learning_rate(1.0, 1.0, 3)
+    (1.0, 0.25)
+    """
+    return alpha0 * n0 / (n0 + n)
+
+
+def temperature(e0: float, e_min: float, beta: float, n: int) -> float:
+    """Eq. (3) unrolled: ``E_n = E_min + beta^n (E0 - E_min)``.
+
+    Examples
+    --------
+    >>> round(temperature(0.9, 0.0, 0.9, 2), 6)
+    0.729
+    """
+    return e_min + beta**n * (e0 - e_min)
+
+
+def boltzmann(values: list[float], e: float) -> list[float]:
+    """Eq. (2): selection probabilities ``exp(Q/E) / sum exp(Q/E)``, computed as
+    ``exp((Q - max Q)/E)`` so that nothing overflows; at ``E = 0`` (or when the differences
+    underflow) it is greedy with ties shared equally.
+
+    Examples
+    --------
+    >>> [round(p, 4) for p in boltzmann([0.0, 0.012], 0.9)]
+    [0.4967, 0.5033]
+    >>> boltzmann([1.0, 3.0, 3.0], 0.0)
+    [0.0, 0.5, 0.5]
+    >>> boltzmann([1e308, -1e308], 1e-300)
+    [1.0, 0.0]
+    """
+    weights = _weights(values, e)
+    total = sum(weights)
+    return [w / total for w in weights]
+
+
+def _weights(values: list[float], e: float) -> list[float]:
+    top = max(values)
+    if e <= 0.0:
+        return [1.0 if v == top else 0.0 for v in values]
+    exp = math.exp
+    return [exp((v - top) / e) for v in values]
+
+
+class QLearningEvaluator(BaseEvaluator):
+    """Q-learning with Boltzmann exploration, the paper's Table 1.
+
+    Parameters
+    ----------
+    cycles
+        Learning cycles (walks through the terrain), 2500 in the paper.
+    alpha0, n0
+        Eq. (1)'s learning-rate parameters (paper: 1 and 1).
+    gamma
+        Discount factor in [0, 1) (paper: 0.9).
+    e0, e_min, beta
+        Eq. (3)'s initial (= maximal) temperature, floor and decay (paper: 0.9, 0, 0.9).
+    repetitions
+        Table 1's ``n_repetitions``: selections and updates from each state before walking on
+        with the last one (paper: 1).
+    reward_unit
+        ``"m"`` or ``"mm"``: the unit of the reward ``c = l``.
+    temperature_schedule
+        ``"state"`` or ``"cycle"``: what eq. (3)'s ``n`` counts.
+    l_required
+        Distance (mm) that ends a learning cycle; ``None``: the terrain's distance.
+    """
+
+    name = "qlearning"
+    deterministic = False
+    learner = True
+    constraints: ClassVar[Mapping[str, Any]] = {
+        "cycles": _params.Integral(1),
+        "alpha0": _params.Real(0.0, 1.0, "right"),
+        "n0": _params.Real(0.0, math.inf, "neither"),
+        "gamma": _params.Real(0.0, 1.0, "left"),
+        "e0": _params.Real(0.0, math.inf, "left"),
+        "e_min": _params.Real(0.0, math.inf, "left"),
+        "beta": _params.Real(0.0, 1.0, "both"),
+        "repetitions": _params.Integral(1),
+        "reward_unit": _params.Options(("m", "mm")),
+        "temperature_schedule": _params.Options(("state", "cycle")),
+        "l_required": _params.NoneOr(_params.Real(0.0, math.inf, "neither")),
+    }
+
+    def __init__(
+        self,
+        *,
+        cycles: int = 2500,
+        alpha0: float = 1.0,
+        n0: float = 1.0,
+        gamma: float = 0.9,
+        e0: float = 0.9,
+        e_min: float = 0.0,
+        beta: float = 0.9,
+        repetitions: int = 1,
+        reward_unit: str = "m",
+        temperature_schedule: str = "state",
+        l_required: float | None = None,
+    ) -> None:
+        self.cycles = cycles
+        self.alpha0 = alpha0
+        self.n0 = n0
+        self.gamma = gamma
+        self.e0 = e0
+        self.e_min = e_min
+        self.beta = beta
+        self.repetitions = repetitions
+        self.reward_unit = reward_unit
+        self.temperature_schedule = temperature_schedule
+        self.l_required = l_required
+
+    def validate(self) -> None:
+        super().validate()
+        if self.e_min > self.e0:
+            raise ParameterError(
+                f"The 'e_min' parameter of qlearning must be a float in [0, e0] = [0, "
+                f"{self.e0:g}]. Got {self.e_min!r} instead."
+            )
+
+    def _evaluate(
+        self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
+    ) -> Evaluation:
+        l_required = model.distance() if self.l_required is None else float(self.l_required)
+        q_table, curve = self._learn(model, m, l_required, seed, progress)
+        actions, advances = _greedy(model, q_table, m)
+        best = max(curve)
+        return self._result(
+            model,
+            m,
+            seed,
+            actions,
+            advances,
+            cycles=self.cycles,
+            cycles_to_max=curve.index(best) + 1,
+            learning_curve=tuple(curve),
+        )
+
+    def _learn(
+        self,
+        model: WalkingModel,
+        m: int,
+        l_required: float,
+        seed: int | None,
+        progress: Progress | None,
+    ) -> tuple[dict[int, list[float]], list[float]]:
+        """Run the learning cycles; return the Q-table (observation -> row) and the curve."""
+        n_actions = len(model.actions)
+        unit = model.resolution / (1000.0 if self.reward_unit == "m" else 1.0)
+        gamma = float(self.gamma)
+        a0n0 = float(self.alpha0) * float(self.n0)
+        n0 = float(self.n0)
+        e0, e_min, beta = float(self.e0), float(self.e_min), float(self.beta)
+        by_state = self.temperature_schedule == "state"
+        repetitions = int(self.repetitions)
+        required = l_required / model.resolution - 1e-9
+        exp = math.exp
+
+        rng = np.random.default_rng(seed)
+        randoms: list[float] = []
+        r_next = 0
+
+        q_table: dict[int, list[float]] = {}
+        counts: dict[int, list[int]] = {}
+        visits: dict[int, list[int]] = {}
+        # Per model state: (actions, next states, rewards, advances, Q row, count row, visits).
+        table: list[tuple | None] = []
+        transitions = model.transitions
+        observation = model.observation
+
+        def entry(sid: int) -> tuple:
+            while len(table) <= sid:
+                table.append(None)
+            acts, nexts, advances = transitions(sid)
+            oid = observation(sid)
+            row = q_table.get(oid)
+            if row is None:
+                row = q_table[oid] = [0.0] * n_actions
+                counts[oid] = [0] * n_actions
+                visits[oid] = [0]
+            built = (
+                acts,
+                nexts,
+                tuple(a * unit for a in advances),
+                advances,
+                row,
+                counts[oid],
+                visits[oid],
+            )
+            table[sid] = built
+            return built
+
+        curve: list[float] = []
+        start = model.start
+        e_cycle = e0
+        every = max(1, self.cycles // 100)
+        for cycle in range(self.cycles):
+            sid = start
+            walked = 0
+            steps = 0
+            while steps < m and walked < required:
+                ent = table[sid] if sid < len(table) else None
+                if ent is None:
+                    ent = entry(sid)
+                acts, nexts, rewards, advances, row, count, seen = ent
+                k = len(acts)
+                if not k:
+                    break
+                for _ in range(repetitions):
+                    if by_state:
+                        e = e_min + beta ** seen[0] * (e0 - e_min)
+                        seen[0] += 1
+                    else:
+                        e = e_cycle
+                    if k == 1:
+                        j = 0
+                    else:
+                        if r_next == len(randoms):
+                            randoms = rng.random(_BLOCK).tolist()
+                            r_next = 0
+                        u = randoms[r_next]
+                        r_next += 1
+                        values = [row[a] for a in acts]
+                        top = max(values)
+                        if e > 0.0:
+                            weights = [exp((v - top) / e) for v in values]
+                        else:
+                            weights = [1.0 if v == top else 0.0 for v in values]
+                        target = u * sum(weights)
+                        j = 0
+                        acc = weights[0]
+                        while acc <= target and j < k - 1:
+                            j += 1
+                            acc += weights[j]
+                    a = acts[j]
+                    nxt = nexts[j]
+                    ent2 = table[nxt] if nxt < len(table) else None
+                    if ent2 is None:
+                        ent2 = entry(nxt)
+                    acts2 = ent2[0]
+                    if acts2:
+                        row2 = ent2[4]
+                        best = max([row2[b] for b in acts2])
+                    else:
+                        best = 0.0
+                    n = count[a]
+                    count[a] = n + 1
+                    row[a] += a0n0 / (n0 + n) * (rewards[j] + gamma * best - row[a])
+                walked += advances[j]
+                sid = nxt
+                steps += 1
+            curve.append(walked * model.resolution)
+            e_cycle = e_min + beta * (e_cycle - e_min)
+            if progress is not None and ((cycle + 1) % every == 0 or cycle + 1 == self.cycles):
+                progress(cycle + 1, self.cycles)
+        return q_table, curve
+
+
+def _greedy(
+    model: WalkingModel, q_table: dict[int, list[float]], m: int
+) -> tuple[list[int], list[int]]:
+    """Execute ``t* = argmax Q`` for ``m`` actions from the start (ties: the earlier action)."""
+    actions: list[int] = []
+    advances: list[int] = []
+    sid = model.start
+    for _ in range(m):
+        acts, nexts, advs = model.transitions(sid)
+        if not acts:
+            break
+        row = q_table.get(model.observation(sid))
+        j = 0
+        if row is not None:
+            values = [row[a] for a in acts]
+            j = values.index(max(values))
+        actions.append(acts[j])
+        advances.append(advs[j])
+        sid = nexts[j]
+    return actions, advances

@@ -1,0 +1,250 @@
+"""The registry of evaluators: the built-ins plus every installed ``terrainkit.evaluators``
+entry point, imported only when used.
+
+A third-party package adds an evaluator without touching terrainkit by declaring, in its own
+``pyproject.toml``::
+
+    [project.entry-points."terrainkit.evaluators"]
+    my-planner = "my_package.planner:MyEvaluator"
+
+The target is called with the evaluator's keyword hyperparameters and must return an object
+with ``name``, ``params`` and ``evaluate(terrain, robot, m, seed=None)`` (see
+:class:`planner.evaluation.Evaluator`). Class attributes ``deterministic`` and ``learner``
+(default ``False``) describe it; its keyword arguments with defaults are its parameters.
+"""
+
+from __future__ import annotations
+
+import difflib
+import importlib
+import inspect
+import warnings
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from importlib.metadata import entry_points
+from typing import Any
+
+from planner.evaluation import Evaluator
+from terrainkit.errors import EvaluatorNotFound, ParameterError
+
+__all__ = [
+    "ENTRY_POINT_GROUP",
+    "EvaluatorSpec",
+    "RegistrationWarning",
+    "evaluator_names",
+    "evaluator_spec",
+    "get_evaluator",
+    "register",
+]
+
+#: The entry-point group other packages register evaluators under.
+ENTRY_POINT_GROUP = "terrainkit.evaluators"
+
+_BUILTINS: dict[str, str] = {
+    "qlearning": "planner.qlearning:QLearningEvaluator",
+    "optimal": "planner.optimal:OptimalEvaluator",
+    "tripod": "planner.baselines:TripodEvaluator",
+    "random": "planner.baselines:RandomEvaluator",
+    "replay": "planner.baselines:ReplayEvaluator",
+}
+
+
+class RegistrationWarning(UserWarning):
+    """An evaluator name registered twice; the later registration replaces the earlier."""
+
+
+@dataclass(frozen=True)
+class EvaluatorSpec:
+    """What the registry knows about an evaluator.
+
+    Attributes
+    ----------
+    name
+        The registered name (``terrainkit plan --evaluator NAME``).
+    entry_point
+        ``"module:attribute"`` of its factory (or the factory's qualified name).
+    deterministic
+        Whether its result ignores the seed.
+    learner
+        Whether it learns (and reports cycles and a learning curve).
+    parameters
+        Hyperparameter names and their defaults.
+    description
+        The first line of its docstring.
+    origin
+        ``"builtin"``, ``"entry point"`` or ``"register()"``.
+    """
+
+    name: str
+    entry_point: str
+    deterministic: bool
+    learner: bool
+    parameters: dict[str, Any] = field(hash=False)
+    description: str
+    origin: str
+
+
+@dataclass
+class _Registration:
+    target: str | Callable[..., Evaluator]
+    origin: str
+    loaded: Callable[..., Evaluator] | None = None
+    spec: EvaluatorSpec | None = None
+
+
+_registry: dict[str, _Registration] = {}
+_discovered = False
+
+
+def register(
+    name: str, entry_point: str | Callable[..., Evaluator], *, origin: str = "register()"
+) -> None:
+    """Register an evaluator factory under ``name``: a ``"module:attribute"`` string (imported
+    when first used) or the factory itself. Registering a name twice warns and replaces."""
+    _discover()
+    _add(name, entry_point, origin)
+
+
+def _add(name: str, target: str | Callable[..., Evaluator], origin: str) -> None:
+    if not isinstance(name, str) or not name:
+        raise ParameterError(f"evaluator name: must be a non-empty string; got {name!r}")
+    if isinstance(target, str) and target.count(":") != 1:
+        raise ParameterError(
+            f"evaluator {name!r}: entry point must look like 'module:attribute'; got {target!r}"
+        )
+    if name in _registry:
+        warnings.warn(
+            f"evaluator {name!r} is registered twice ({_registry[name].origin}, then {origin}); "
+            "the later registration replaces the earlier",
+            RegistrationWarning,
+            stacklevel=3,
+        )
+    _registry[name] = _Registration(target, origin)
+
+
+def _discover() -> None:
+    global _discovered
+    if _discovered:
+        return
+    _discovered = True
+    for name, target in _BUILTINS.items():
+        _registry.setdefault(name, _Registration(target, "builtin"))
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        _add(ep.name, ep.value, "entry point")
+
+
+def evaluator_names() -> list[str]:
+    """Every registered evaluator name, sorted."""
+    _discover()
+    return sorted(_registry)
+
+
+def _lookup(name: str) -> _Registration:
+    _discover()
+    try:
+        return _registry[name]
+    except KeyError:
+        pass
+    hint = difflib.get_close_matches(str(name), list(_registry), n=1, cutoff=0.5)
+    suggestion = f" Did you mean {hint[0]!r}?" if hint else ""
+    raise EvaluatorNotFound(
+        f"no evaluator named {name!r}.{suggestion} Known: {', '.join(sorted(_registry))}"
+    )
+
+
+def _load(name: str, registration: _Registration) -> Callable[..., Evaluator]:
+    if registration.loaded is None:
+        target = registration.target
+        if isinstance(target, str):
+            module_name, attribute = target.split(":")
+            try:
+                module = importlib.import_module(module_name)
+                target = getattr(module, attribute)
+            except (ImportError, AttributeError) as exc:
+                raise EvaluatorNotFound(
+                    f"evaluator {name!r}: cannot load {registration.target!r} ({exc})"
+                ) from exc
+        registration.loaded = target
+    return registration.loaded
+
+
+def _parameters(factory: Callable[..., Any]) -> dict[str, Any]:
+    defaults = getattr(factory, "parameter_defaults", None)
+    if callable(defaults):
+        return dict(defaults())
+    signature = inspect.signature(factory)
+    return {
+        p.name: p.default
+        for p in signature.parameters.values()
+        if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD) and p.default is not p.empty
+    }
+
+
+def evaluator_spec(name: str) -> EvaluatorSpec:
+    """The :class:`EvaluatorSpec` of a registered evaluator (imports it).
+
+    Raises
+    ------
+    EvaluatorNotFound
+        No such name (with a "did you mean" hint), or its entry point cannot be imported.
+
+    Examples
+    --------
+    >>> spec = evaluator_spec("qlearning")
+    >>> spec.learner, spec.parameters["cycles"], spec.parameters["gamma"]
+    (True, 2500, 0.9)
+    """
+    registration = _lookup(name)
+    if registration.spec is None:
+        factory = _load(name, registration)
+        target = registration.target
+        doc = inspect.getdoc(factory) or ""
+        registration.spec = EvaluatorSpec(
+            name=name,
+            entry_point=target
+            if isinstance(target, str)
+            else f"{factory.__module__}:{getattr(factory, '__qualname__', factory)}",
+            deterministic=bool(getattr(factory, "deterministic", False)),
+            learner=bool(getattr(factory, "learner", False)),
+            parameters=_parameters(factory),
+            description=doc.splitlines()[0] if doc else "",
+            origin=registration.origin,
+        )
+    return registration.spec
+
+
+def get_evaluator(name: str, **params: Any) -> Evaluator:
+    """A configured evaluator by name; its hyperparameters are validated at once (and again
+    when it evaluates).
+
+    Raises
+    ------
+    EvaluatorNotFound
+        No such name; the message suggests the closest one.
+    ParameterError
+        An unknown parameter, or a value outside what the parameter allows.
+
+    Examples
+    --------
+    >>> get_evaluator("qlearning", cycles=100).params["cycles"]
+    100
+    >>> get_evaluator("qlearnin")
+    Traceback (most recent call last):
+    ...
+    terrainkit.errors.EvaluatorNotFound: no evaluator named 'qlearnin'. Did you mean ...
+    """
+    spec = evaluator_spec(name)
+    factory = _load(name, _lookup(name))
+    unknown = [k for k in params if k not in spec.parameters]
+    if unknown:
+        hint = difflib.get_close_matches(unknown[0], list(spec.parameters), n=1, cutoff=0.5)
+        suggestion = f" Did you mean {hint[0]!r}?" if hint else ""
+        allowed = ", ".join(spec.parameters) or "none"
+        raise ParameterError(
+            f"{name} has no parameter {unknown[0]!r}.{suggestion} Its parameters: {allowed}"
+        )
+    evaluator = factory(**params)
+    validate = getattr(evaluator, "validate", None)
+    if callable(validate):
+        validate()
+    return evaluator
