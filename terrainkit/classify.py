@@ -20,6 +20,7 @@ import numpy as np
 import pandas as pd
 import shapely
 
+from terrainkit._util import gc_paused
 from terrainkit.errors import ParameterError
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
@@ -253,10 +254,11 @@ def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
 
     Only parts with area count: an obstacle that merely touches a lane's edge is not in it.
     """
-    local = terrain.to_local(terrain.geometries)
-    if robot.foot_clearance > 0 and len(local):
-        local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
-    sets = {side: _side_intervals(local, terrain.ids, robot, side) for side in SIDES}
+    with gc_paused():
+        local = terrain.to_local(terrain.geometries)
+        if robot.foot_clearance > 0 and len(local):
+            local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
+        sets = {side: _side_intervals(local, terrain.ids, robot, side) for side in SIDES}
     return Intervals(robot, sets["left"], sets["right"])
 
 
@@ -374,7 +376,8 @@ def classify(
     distance = float(distance)
     if not math.isfinite(distance) or distance < 0:
         raise ParameterError(f"distance: must be a finite number >= 0 (mm); got {distance:g}")
-    records = _records(terrain, robot, intervals, distance)
+    with gc_paused():
+        records = _records(terrain, robot, intervals, distance)
     violations = _violations(robot, intervals, distance)
     return Classification(terrain, robot, distance, records, violations, intervals)
 
@@ -427,16 +430,18 @@ def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Vi
         last = np.searchsorted(r_lo, l_hi, side="right")
         counts = np.maximum(last - first, 0)
         j = np.repeat(np.arange(len(big_left)), counts)
-        k = np.concatenate(
-            [np.arange(a, b) for a, b in zip(first, last, strict=True) if b > a]
-            or [np.empty(0, dtype=int)]
+        k = (
+            np.repeat(first, counts)
+            + np.arange(len(j))
+            - np.repeat(np.cumsum(counts) - counts, counts)
         )
         at = np.maximum(np.maximum(l_lo[j], r_lo[k]), 0.0)
-        until = np.minimum(np.minimum(l_hi[j], r_hi[k]), distance)
-        for jj, kk, x in zip(j[at <= until], k[at <= until], at[at <= until], strict=True):
-            found.append(
-                Violation(pair, left.ids[big_left[jj]], right.ids[big_right[kk]], float(x))
-            )
+        hit = at <= np.minimum(np.minimum(l_hi[j], r_hi[k]), distance)
+        left_ids, right_ids = left.ids, right.ids
+        found.extend(
+            Violation(pair, left_ids[big_left[jj]], right_ids[big_right[kk]], x)
+            for jj, kk, x in zip(j[hit].tolist(), k[hit].tolist(), at[hit].tolist(), strict=True)
+        )
     return tuple(sorted(found, key=lambda v: (v.at, v.pair)))
 
 

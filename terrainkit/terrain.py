@@ -19,6 +19,7 @@ from typing import Any, Literal
 import numpy as np
 import shapely
 
+from terrainkit._util import gc_paused
 from terrainkit.errors import TerrainFileError
 
 __all__ = [
@@ -229,7 +230,8 @@ def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, lis
             )
         ]
     try:
-        data = json.loads(text)
+        with gc_paused():
+            data = json.loads(text)
     except json.JSONDecodeError as exc:
         return None, [
             Problem(
@@ -240,7 +242,8 @@ def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, lis
         ]
     except RecursionError:
         return None, [Problem("json-invalid", "error", "not valid JSON: nested too deeply")]
-    return read_terrain(data, source)
+    with gc_paused():
+        return read_terrain(data, source)
 
 
 def read_terrain(data: Any, source: str = "<terrain>") -> tuple[Terrain | None, list[Problem]]:
@@ -289,6 +292,9 @@ class _Reader:
         # One entry per ring: its coordinates, its polygon part, its obstacle.
         self.rings: list[np.ndarray] = []
         self.ring_part: list[int] = []
+        self.ring_number: list[int] = []
+        self.ring_sizes = np.empty(0, dtype=np.int64)
+        self.coords = np.empty((0, 2))
         self.part_obstacle: list[int] = []
 
     def error(self, code: str, message: str, index: int | None = None, fid: Any = None) -> None:
@@ -433,7 +439,7 @@ class _Reader:
                 fid,
             )
             return
-        rings: list[tuple[int, np.ndarray]] = []
+        rings: list[tuple[int, int, np.ndarray]] = []
         for part, polygon in enumerate(polygons):
             if not isinstance(polygon, list) or not polygon:
                 what = "has no rings" if polygon == [] else "must be a list of rings"
@@ -445,55 +451,93 @@ class _Reader:
                 )
                 return
             for ring_number, ring in enumerate(polygon):
-                checked = self.check_ring(ring, _ring_name(geometry, part, ring_number), index, fid)
-                if checked is None:
+                array = _coordinate_array(ring)
+                if isinstance(array, str):
+                    name = _ring_name(geometry["type"] == "MultiPolygon", part, ring_number)
+                    self.error("coordinates-invalid", f"{name}: {array}", index, fid)
                     return
-                rings.append((part, checked))
+                rings.append((part, ring_number, array))
+        # Ring sizes, finiteness and closure are checked for all rings at once in finish().
         obstacle = len(self.ids)
         base_part = len(self.part_obstacle)
-        for part, ring in rings:
-            self.rings.append(ring)
+        for part, ring_number, array in rings:
+            self.rings.append(array)
             self.ring_part.append(base_part + part)
+            self.ring_number.append(ring_number)
         self.part_obstacle.extend([obstacle] * len(polygons))
         self.ids.append(fid)
         self.indices.append(index)
         self.heights.append(None if height is None else float(height))
         self.multi.append(geometry["type"] == "MultiPolygon")
 
-    def check_ring(self, ring: Any, name: str, index: int, fid: Any) -> np.ndarray | None:
-        array = _coordinate_array(ring)
-        if isinstance(array, str):
-            self.error("coordinates-invalid", f"{name}: {array}", index, fid)
-            return None
-        if len(array) < 4:
-            self.error(
-                "ring-too-short",
-                f"{name} has {len(array)} positions; a closed ring needs at least 4",
-                index,
-                fid,
-            )
-            return None
-        if not np.isfinite(array).all():
-            bad = array[~np.isfinite(array).all(axis=1)][0]
-            self.error(
-                "coordinates-nonfinite",
-                f"{name}: coordinate is not finite ({_point(bad)})",
-                index,
-                fid,
-            )
-            return None
-        if not (array[0] == array[-1]).all():
-            self.error(
-                "ring-unclosed",
-                f"{name} is not closed (first point ({_point(array[0])}), "
-                f"last point ({_point(array[-1])}))",
-                index,
-                fid,
-            )
-            return None
-        return array
+    def check_rings(self) -> None:
+        """Check every ring's size, finiteness and closure; drop the obstacles that fail."""
+        if not self.rings:
+            return
+        sizes = np.fromiter((len(r) for r in self.rings), dtype=np.int64, count=len(self.rings))
+        ring_part = np.asarray(self.ring_part)
+        part_obstacle = np.asarray(self.part_obstacle)
+        ring_obstacle = part_obstacle[ring_part]
+        coords = np.concatenate(self.rings)
+        ends = np.cumsum(sizes)
+        begins = ends - sizes
+        filled = sizes > 0
+        finite = np.ones(len(sizes), dtype=bool)
+        closed = np.ones(len(sizes), dtype=bool)
+        if filled.any():
+            finite_points = np.isfinite(coords).all(axis=1)
+            finite[filled] = np.logical_and.reduceat(finite_points, begins[filled])
+            closed[filled] = (coords[begins[filled]] == coords[ends[filled] - 1]).all(axis=1)
+        bad_rings = np.flatnonzero((sizes < 4) | ~finite | ~closed)
+        if not len(bad_rings):
+            self.ring_sizes = sizes
+            self.coords = coords
+            return
+        failed: set[int] = set()
+        for ring in bad_rings.tolist():
+            obstacle = int(ring_obstacle[ring])
+            if obstacle in failed:
+                continue
+            failed.add(obstacle)
+            part = int(ring_part[ring]) - int(np.searchsorted(part_obstacle, obstacle))
+            name = _ring_name(self.multi[obstacle], part, self.ring_number[ring])
+            points = coords[begins[ring] : ends[ring]]
+            index, fid = self.indices[obstacle], self.ids[obstacle]
+            if sizes[ring] < 4:
+                message = f"{name} has {sizes[ring]} positions; a closed ring needs at least 4"
+                self.error("ring-too-short", message, index, fid)
+            elif not finite[ring]:
+                point = points[~np.isfinite(points).all(axis=1)][0]
+                message = f"{name}: coordinate is not finite ({_point(point)})"
+                self.error("coordinates-nonfinite", message, index, fid)
+            else:
+                self.error(
+                    "ring-unclosed",
+                    f"{name} is not closed (first point ({_point(points[0])}), "
+                    f"last point ({_point(points[-1])}))",
+                    index,
+                    fid,
+                )
+        keep = np.ones(len(self.ids), dtype=bool)
+        keep[list(failed)] = False
+        keep_ring = keep[ring_obstacle]
+        keep_part = keep[part_obstacle]
+        new_obstacle = np.cumsum(keep) - 1
+        new_part = np.cumsum(keep_part) - 1
+        self.rings = [r for r, k in zip(self.rings, keep_ring.tolist(), strict=True) if k]
+        self.ring_number = [
+            n for n, k in zip(self.ring_number, keep_ring.tolist(), strict=True) if k
+        ]
+        self.ring_part = new_part[ring_part[keep_ring]].tolist()
+        self.part_obstacle = new_obstacle[part_obstacle[keep_part]].tolist()
+        for name in ("ids", "indices", "heights", "multi"):
+            values = getattr(self, name)
+            setattr(self, name, [v for v, k in zip(values, keep.tolist(), strict=True) if k])
+        self.ring_sizes = sizes[keep_ring]
+        self.coords = np.concatenate(self.rings) if self.rings else np.empty((0, 2))
 
     def finish(self, document: dict, features: list) -> Terrain | None:
+        self.check_rings()
         geometries = self.build_geometries()
         for position in np.flatnonzero(~shapely.is_valid(geometries)):
             reason = shapely.is_valid_reason(geometries[position])
@@ -521,9 +565,8 @@ class _Reader:
     def build_geometries(self) -> np.ndarray:
         if not self.ids:
             return np.empty(0, dtype=object)
-        coords = np.concatenate(self.rings)
-        ring_of_coord = np.repeat(np.arange(len(self.rings)), [len(r) for r in self.rings])
-        rings = shapely.linearrings(coords, indices=ring_of_coord)
+        ring_of_coord = np.repeat(np.arange(len(self.ring_sizes)), self.ring_sizes)
+        rings = shapely.linearrings(self.coords, indices=ring_of_coord)
         parts = shapely.polygons(rings, indices=np.asarray(self.ring_part))
         part_obstacle = np.asarray(self.part_obstacle)
         multi = np.asarray(self.multi)
@@ -603,9 +646,9 @@ def _part_name(geometry: dict, part: int) -> str:
     return "polygon" if geometry["type"] == "Polygon" else f"polygon {part}"
 
 
-def _ring_name(geometry: dict, part: int, ring: int) -> str:
+def _ring_name(multi: bool, part: int, ring: int) -> str:
     which = "exterior ring" if ring == 0 else f"interior ring {ring}"
-    return which if geometry["type"] == "Polygon" else f"polygon {part} {which}"
+    return f"polygon {part} {which}" if multi else which
 
 
 def _explain_invalid(reason: str) -> str:

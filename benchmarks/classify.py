@@ -1,0 +1,120 @@
+"""Benchmark: classification of maps with 1k, 10k and 100k obstacles along a long path.
+
+For each map it prints the seconds ``load_terrain`` + ``classify`` take, obstacles per second,
+and the *floor* measured on the same file in the same run: parsing the JSON plus building the
+polygons and one vectorized shapely intersection of all obstacles with a lane — the least any
+exact implementation must do. Targets (issue #2): 100k obstacles within 2x the floor, and the
+step 10k -> 100k at most 12x the time.
+
+Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import platform
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+import shapely
+
+import terrainkit
+from terrainkit.robot import Robot
+
+
+def make_map(n: int, seed: int = 0) -> dict:
+    """``n`` random convex obstacles of 2-20 mm scattered over a 60 mm wide strip around the
+    path, at a density that keeps about 4 obstacles per 10 mm of path."""
+    rng = np.random.default_rng(seed)
+    length = n * 2.5
+    features = [
+        {
+            "type": "Feature",
+            "properties": {"kind": "start", "heading": 30.0},
+            "geometry": {"type": "Point", "coordinates": [0.0, 0.0]},
+        }
+    ]
+    heading = np.radians(30.0)
+    rot = np.array([[np.cos(heading), np.sin(heading)], [-np.sin(heading), np.cos(heading)]])
+    for i in range(n):
+        cu, cv = rng.uniform(0, length), rng.uniform(-60, 60)
+        k = int(rng.integers(4, 9))
+        size = rng.uniform(1, 10)
+        pts = (np.c_[cu, cv] + rng.uniform(-size, size, (k, 2))) @ rot
+        hull = shapely.convex_hull(shapely.multipoints(np.round(pts, 3)))
+        if hull.geom_type != "Polygon":
+            continue
+        ring = shapely.get_coordinates(hull.exterior).tolist()
+        features.append(
+            {
+                "type": "Feature",
+                "id": f"o{i}",
+                "properties": {},
+                "geometry": {"type": "Polygon", "coordinates": [ring]},
+            }
+        )
+    return {"type": "FeatureCollection", "features": features}
+
+
+def floor(path: Path) -> float:
+    """JSON parse + polygon construction + one vectorized intersection with a lane."""
+    gc.disable()  # as terrainkit does while parsing: the fastest floor, not a strawman
+    t0 = time.perf_counter()
+    data = json.loads(path.read_text())
+    rings = [
+        np.asarray(f["geometry"]["coordinates"][0], dtype=float)
+        for f in data["features"]
+        if f["geometry"]["type"] == "Polygon"
+    ]
+    coords = np.concatenate(rings)
+    index = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
+    polygons = shapely.polygons(shapely.linearrings(coords, indices=index))
+    lane = shapely.box(-1e9, 20, 1e9, 50)
+    shapely.intersection(polygons, lane)
+    elapsed = time.perf_counter() - t0
+    gc.enable()
+    return elapsed
+
+
+def ours(path: Path, robot: Robot) -> tuple[float, terrainkit.Classification]:
+    t0 = time.perf_counter()
+    terrain = terrainkit.load_terrain(path)
+    result = terrainkit.classify(terrain, robot, distance=None)
+    len(result.records)
+    return time.perf_counter() - t0, result
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000, 100_000])
+    parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    args = parser.parse_args()
+    robot = Robot()
+    print(
+        f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
+        f"python {platform.python_version()}, shapely {shapely.__version__}"
+    )
+    print(f"{'obstacles':>10} {'seconds':>9} {'obst/s':>10} {'floor s':>9} {'x floor':>8}  records")
+    times = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for n in args.sizes:
+            path = Path(tmp) / f"map-{n}.geojson"
+            path.write_text(json.dumps(make_map(n)))
+            best = min(ours(path, robot)[0] for _ in range(args.repeat))
+            base = min(floor(path) for _ in range(args.repeat))
+            _, result = ours(path, robot)
+            times[n] = best
+            print(
+                f"{n:>10} {best:>9.3f} {n / best:>10.0f} {base:>9.3f} {best / base:>8.2f}  "
+                f"{len(result.records)}"
+            )
+    if 10_000 in times and 100_000 in times:
+        print(f"10k -> 100k: {times[100_000] / times[10_000]:.1f}x the time")
+
+
+if __name__ == "__main__":
+    main()
