@@ -574,6 +574,15 @@ def generate_terrains(
                 f"The 'counts' parameter of generate has an unknown key {key!r}; "
                 f"allowed: {', '.join(COUNT_KEYS)}."
             )
+        if isinstance(value, tuple) and not (
+            len(value) == 2
+            and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
+            and 0 <= value[0] <= value[1]
+        ):
+            raise ParameterError(
+                f"The {key!r} count of generate must be an int >= 0 or a range (lo, hi) with "
+                f"0 <= lo <= hi. Got {value!r} instead."
+            )
         wanted[key] = value
     # Refuse up front when even the largest draw cannot fit, instead of failing half-way.
     largest = {k: v[1] if isinstance(v, tuple) else v for k, v in wanted.items()}

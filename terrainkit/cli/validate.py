@@ -1,0 +1,158 @@
+"""``terrainkit validate``: check folders of terrain files before a study."""
+
+from __future__ import annotations
+
+import json
+import sys
+from collections.abc import Iterator
+
+import click
+
+from terrainkit.cli._common import resolve_robot, robot_option
+from terrainkit.terrain import Problem
+from terrainkit.validate import FileReport, find_terrain_files, fix_targets, validate_paths
+
+__all__ = ["validate"]
+
+
+@click.command()
+@click.argument("paths", nargs=-1, required=True, metavar="PATH...")
+@robot_option
+@click.option(
+    "--distance",
+    type=click.FloatRange(min=0),
+    default=None,
+    metavar="D",
+    help="Walked distance D [mm] of the path checks. Default: each file's start distance, "
+    "else up to its farthest obstacle ahead.",
+)
+@click.option(
+    "--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True
+)
+@click.option(
+    "--fix",
+    "fix_dir",
+    metavar="OUTDIR",
+    default=None,
+    help="Write repaired copies here (inputs are never modified) and say what changed.",
+)
+@click.option("--strict", is_flag=True, help="Warnings make a file invalid too.")
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Worker processes; 0 = one per CPU for 64 files or more.",
+)
+def validate(
+    paths: tuple[str, ...],
+    robot_path: str | None,
+    distance: float | None,
+    fmt: str,
+    fix_dir: str | None,
+    strict: bool,
+    jobs: int,
+) -> None:
+    """Check terrain files: every problem of every file, each with a stable code.
+
+    PATHs are files or folders (searched recursively for *.geojson and *.json). The checks
+    are listed in docs/validation.md. Exit status: 0 all files valid (warnings allowed unless
+    --strict), 1 problems found, 2 usage error.
+    """
+    robot = resolve_robot(robot_path)
+    files = find_terrain_files(paths)
+    targets = fix_targets(files, fix_dir) if fix_dir is not None else None
+    reports = validate_paths(files, robot, distance, jobs=jobs, fix_to=targets)
+    collected = list(_with_progress(reports, len(files)))
+    if fmt == "json":
+        _print_json(collected, strict)
+    else:
+        _print_text(collected, strict)
+    raise SystemExit(0 if all(r.valid(strict) for r in collected) else 1)
+
+
+def _with_progress(reports: Iterator[FileReport], total: int) -> Iterator[FileReport]:
+    """A progress bar on stderr when it is a terminal and there is enough to wait for."""
+    if total < 2 or not sys.stderr.isatty():
+        yield from reports
+        return
+    with click.progressbar(length=total, label="validating", file=sys.stderr) as bar:
+        for report in reports:
+            bar.update(1)
+            yield report
+
+
+def _where(problem: Problem) -> str:
+    if problem.feature is None:
+        return ""
+    where = f"feature {problem.feature}"
+    if problem.id is not None and problem.id != problem.feature:
+        where += f" ({json.dumps(problem.id)})"
+    return where + ": "
+
+
+def _count(n: int, word: str) -> str:
+    return f"{n} {word}" + ("" if n == 1 else "s")
+
+
+def _print_text(reports: list[FileReport], strict: bool) -> None:
+    for report in reports:
+        if not report.problems:
+            status = "valid"
+        else:
+            verdict = "valid" if report.valid(strict) else "INVALID"
+            found = [_count(report.errors, "error"), _count(report.warnings, "warning")]
+            status = f"{verdict} ({', '.join(found)})"
+        click.echo(f"{report.path}: {status}")
+        for problem in report.problems:
+            click.echo(
+                f"  {problem.severity:7} {problem.code:22} {_where(problem)}{problem.message}"
+            )
+        if report.fix is not None:
+            for line in _fix_lines(report):
+                click.echo(line)
+    click.echo(_summary_line(reports, strict))
+
+
+def _fix_lines(report: FileReport) -> list[str]:
+    fix = report.fix
+    assert fix is not None
+    if not fix.written:
+        return [f"  fix: not repaired ({fix.reason})"]
+    if not fix.changes:
+        return [f"  fix: copied unchanged to {fix.target}"]
+    lines = [f"  fix: wrote {fix.target}:"] + [f"    - {change}" for change in fix.changes]
+    left = [p for p in fix.remaining if p.severity == "error"]
+    if left:
+        lines.append(f"    still {_count(len(left), 'error')}: " + "; ".join(p.code for p in left))
+    return lines
+
+
+def _summary_line(reports: list[FileReport], strict: bool) -> str:
+    valid = sum(r.valid(strict) for r in reports)
+    errors = sum(r.errors for r in reports)
+    warnings = sum(r.warnings for r in reports)
+    return (
+        f"{_count(len(reports), 'file')}: {valid} valid, {len(reports) - valid} invalid; "
+        f"{_count(errors, 'error')}, {_count(warnings, 'warning')}"
+    )
+
+
+def _print_json(reports: list[FileReport], strict: bool) -> None:
+    document = {
+        "files": [r.to_dict(strict) for r in reports],
+        "summary": {
+            "files": len(reports),
+            "valid": sum(r.valid(strict) for r in reports),
+            "errors": sum(r.errors for r in reports),
+            "warnings": sum(r.warnings for r in reports),
+        },
+    }
+    click.echo(json.dumps(document, indent=2, allow_nan=True))
+    # The JSON shape stays exactly the documented one; what --fix did goes to stderr.
+    for report in reports:
+        if report.fix is not None and (report.fix.changes or not report.fix.written):
+            click.echo(report.path, err=True)
+            for line in _fix_lines(report):
+                click.echo(line, err=True)
