@@ -121,6 +121,9 @@ class WalkingModel:
     intervals
         :func:`terrainkit.classify.obstacle_intervals` of this terrain and robot, if already
         measured; the model never builds obstacles any other way.
+    actions
+        The action set; ``None`` (default): :func:`planner.actions.action_set` of the robot.
+        Other sets must be subsets of it (e.g. to study the paper's 15 states).
 
     Examples
     --------
@@ -138,6 +141,7 @@ class WalkingModel:
         *,
         resolution: float = DEFAULT_RESOLUTION,
         intervals: Intervals | None = None,
+        actions: Sequence[Sequence[str]] | None = None,
     ) -> None:
         if (
             isinstance(resolution, bool)
@@ -157,7 +161,18 @@ class WalkingModel:
         elif intervals.robot != robot:
             raise ParameterError("intervals: were measured for another robot")
         self.intervals = intervals
-        self.actions: tuple[Action, ...] = action_set(robot)
+        allowed = action_set(robot)
+        if actions is None:
+            self.actions: tuple[Action, ...] = allowed
+        else:
+            chosen = [tuple(sorted(a, key=LEGS.index)) for a in actions]
+            for action in chosen:
+                if action not in allowed:
+                    raise ParameterError(
+                        f"actions: {format_action(action)} is not a static-stable action of "
+                        f"robot {robot.name!r}"
+                    )
+            self.actions = tuple(dict.fromkeys(chosen))
         self.action_index: dict[Action, int] = {a: i for i, a in enumerate(self.actions)}
         q = self.resolution
         pairs = [int(leg[1]) - 1 for leg in LEGS]

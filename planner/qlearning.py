@@ -195,8 +195,13 @@ class QLearningEvaluator(BaseEvaluator):
         l_required: float,
         seed: int | None,
         progress: Progress | None,
+        trace: list[tuple[int, int, int, float, float, float, float, float]] | None = None,
     ) -> tuple[dict[int, list[float]], list[float]]:
-        """Run the learning cycles; return the Q-table (observation -> row) and the curve."""
+        """Run the learning cycles; return the Q-table (observation -> row) and the curve.
+
+        ``trace`` (for tests) receives one ``(state, action, next state, c, max Q', alpha,
+        Q before, Q after)`` per update.
+        """
         n_actions = len(model.actions)
         unit = model.resolution / (1000.0 if self.reward_unit == "m" else 1.0)
         gamma = float(self.gamma)
@@ -297,7 +302,11 @@ class QLearningEvaluator(BaseEvaluator):
                         best = 0.0
                     n = count[a]
                     count[a] = n + 1
-                    row[a] += a0n0 / (n0 + n) * (rewards[j] + gamma * best - row[a])
+                    before = row[a]
+                    row[a] = before + a0n0 / (n0 + n) * (rewards[j] + gamma * best - before)
+                    if trace is not None:
+                        alpha = a0n0 / (n0 + n)
+                        trace.append((sid, a, nxt, rewards[j], best, alpha, before, row[a]))
                 walked += advances[j]
                 sid = nxt
                 steps += 1

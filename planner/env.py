@@ -1,0 +1,138 @@
+"""A Gymnasium environment over the walking model (optional extra ``terrainkit[gym]``).
+
+Importing this module registers the id :data:`ENV_ID`; Gymnasium can import it on its own::
+
+    >>> import gymnasium
+    >>> env = gymnasium.make("planner.env:terrainkit/HexapodWalk-v0", m=6)
+    >>> observation, info = env.reset(seed=0)
+    >>> observation.shape, int(env.action_space.n), info["distance"]
+    ((12,), 16, 0.0)
+
+Observation: the paper's state ``(p_R1 .. p_L3, r_R1 .. r_L3)`` in grid ticks (see
+:mod:`planner.model`). Action: an index into the model's action set. Reward: the trunk advance
+(mm, or m with ``reward_unit="m"``). An unavailable action moves nothing and earns 0;
+``info["action_mask"]`` marks the available ones. The episode is truncated after ``m`` actions
+and terminated when no action is available (the walker is stuck).
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from planner.model import WalkingModel
+from terrainkit._data import data_path
+from terrainkit.errors import ParameterError
+from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import Terrain, load_terrain
+
+__all__ = ["ENV_ID", "HexapodWalkEnv"]
+
+#: The id under which the environment is registered.
+ENV_ID = "terrainkit/HexapodWalk-v0"
+
+
+class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
+    """Walk a terrain with the paper's hexapod, one static-stable action per step.
+
+    Parameters
+    ----------
+    terrain
+        A :class:`~terrainkit.terrain.Terrain` or the path of a terrain file; default
+        ``data/terrains/paper-1.geojson``.
+    robot
+        A :class:`~terrainkit.robot.Robot`; default the bundled robot.
+    m
+        Actions per episode.
+    reward_unit
+        ``"mm"`` or ``"m"``.
+    render_mode
+        ``None`` or ``"ansi"`` (a one-line text picture of the feet).
+    """
+
+    metadata = {"render_modes": ["ansi"], "render_fps": 4}  # noqa: RUF012 - Gymnasium style
+
+    def __init__(
+        self,
+        terrain: Terrain | str | os.PathLike[str] | None = None,
+        robot: Robot | None = None,
+        m: int = 15,
+        reward_unit: str = "mm",
+        render_mode: str | None = None,
+    ) -> None:
+        if terrain is None:
+            terrain = data_path("terrains", "paper-1.geojson")
+        if not isinstance(terrain, Terrain):
+            terrain = load_terrain(terrain)
+        if isinstance(m, bool) or not isinstance(m, int) or m < 1:
+            raise ParameterError(
+                f"The 'm' parameter of {ENV_ID} must be an int in [1, inf). Got {m!r} instead."
+            )
+        if reward_unit not in ("mm", "m"):
+            raise ParameterError(
+                f"The 'reward_unit' parameter of {ENV_ID} must be a str among {{'mm', 'm'}}. "
+                f"Got {reward_unit!r} instead."
+            )
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(
+                f"The 'render_mode' parameter of {ENV_ID} must be None or 'ansi'. "
+                f"Got {render_mode!r} instead."
+            )
+        self.model = WalkingModel(terrain, robot or default_robot())
+        self.m = m
+        self.render_mode = render_mode
+        self._scale = self.model.resolution / (1000.0 if reward_unit == "m" else 1.0)
+        spans = np.array(self.model.span * 2, dtype=np.int64)
+        self.observation_space = spaces.MultiDiscrete(spans + 1)
+        self.action_space = spaces.Discrete(len(self.model.actions))
+        self._sid = self.model.start
+        self._steps = 0
+
+    def _observation(self) -> np.ndarray:
+        return np.array(self.model.observation_vector(self._sid), dtype=np.int64)
+
+    def _info(self) -> dict[str, Any]:
+        mask = np.zeros(len(self.model.actions), dtype=np.int8)
+        mask[list(self.model.transitions(self._sid)[0])] = 1
+        return {"action_mask": mask, "distance": self.model.trunk(self._sid)}
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self._sid = self.model.start
+        self._steps = 0
+        return self._observation(), self._info()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if not self.action_space.contains(action):
+            raise ParameterError(f"action {action!r}: not in {self.action_space}")
+        result = self.model.step(self._sid, int(action))
+        reward = 0.0
+        if result is not None:
+            self._sid, advance = result
+            reward = advance / self.model.resolution * self._scale
+        self._steps += 1
+        info = self._info()
+        terminated = not info["action_mask"].any()
+        truncated = self._steps >= self.m
+        return self._observation(), float(reward), bool(terminated), bool(truncated), info
+
+    def render(self) -> str | None:
+        if self.render_mode != "ansi":
+            return None
+        feet = ", ".join(
+            f"{leg} {u:g}"
+            for leg, u in zip(
+                ("R1", "L1", "R2", "L2", "R3", "L3"), self.model.feet(self._sid), strict=True
+            )
+        )
+        return f"trunk {self.model.trunk(self._sid):g} mm; feet {feet}"
+
+
+if ENV_ID not in gymnasium.registry:
+    gymnasium.register(id=ENV_ID, entry_point="planner.env:HexapodWalkEnv")
