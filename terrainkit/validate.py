@@ -357,13 +357,17 @@ def _decode(raw: bytes) -> tuple[list[Problem], Any]:
             Problem(
                 "json-nonstandard",
                 "error",
-                f"uses {names} ({len(constants)} times), which is not JSON (RFC 8259); "
+                f"uses {names} ({_times(len(constants))}), which is not JSON (RFC 8259); "
                 "other readers refuse the file",
             )
         )
     if duplicates:
         problems.extend(_duplicate_key_problems(data, duplicates))
     return problems, data
+
+
+def _times(n: int) -> str:
+    return "once" if n == 1 else f"{n} times"
 
 
 def _duplicate_key_problems(data: Any, duplicates: list[tuple[int, str]]) -> list[Problem]:
@@ -606,9 +610,9 @@ def _unit_problems(terrain: Terrain, robot: Robot) -> list[Problem]:
             Problem(
                 "units-far",
                 "warning",
-                f"obstacle {_name(terrain.ids[worst], terrain.indices[worst])} lies "
-                f"{far[worst]:.3g} mm from the start, more than 1 km: the coordinates look like "
-                "a projected CRS (e.g. UTM metres), not a local millimetre frame",
+                f"the obstacle lies {far[worst]:.3g} mm from the start, more than 1 km: the "
+                "coordinates look like a projected CRS (e.g. UTM metres), not a local "
+                "millimetre frame",
                 terrain.indices[worst],
                 terrain.ids[worst],
             )

@@ -1,0 +1,171 @@
+"""Every validation check, on its failing and passing example file (tests/data/checks/)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from terrainkit import terrain as terrain_module
+from terrainkit.robot import Robot
+from terrainkit.validate import CHECKS, validate_bytes, validate_file
+
+CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
+DOCS = Path(__file__).resolve().parents[2] / "docs" / "validation.md"
+#: internal-error is not a property of a file but of a bug; it has no example file.
+CODES = sorted(code for code in CHECKS if code != "internal-error")
+
+
+def example(code: str, which: str) -> Path:
+    (path,) = [p for p in CHECKS_DIR.iterdir() if p.name.startswith(f"{code}.{which}.")]
+    return path
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_failing_example_reports_the_check_with_its_severity(code: str) -> None:
+    report = validate_file(example(code, "fail"))
+    found = [p for p in report.problems if p.code == code]
+    assert found, [p.code for p in report.problems]
+    assert {p.severity for p in found} == {CHECKS[code].severity}
+    assert report.valid() == (CHECKS[code].severity == "warning")
+    assert not report.valid(strict=True)
+
+
+@pytest.mark.parametrize("code", CODES)
+def test_passing_example_has_no_problem_at_all(code: str) -> None:
+    report = validate_file(example(code, "pass"))
+    assert report.problems == ()
+    assert report.valid(strict=True)
+
+
+def test_every_core_problem_code_is_a_documented_check() -> None:
+    source = Path(terrain_module.__file__).read_text("utf-8")
+    core_codes = set(re.findall(r'(?:Problem\(|self\.(?:error|warning)\()\s*"([a-z-]+)"', source))
+    core_codes |= set(re.findall(r'"(geometry-empty|coordinates-invalid)" if', source))
+    assert core_codes, "the pattern no longer finds the core's codes"
+    assert core_codes <= set(CHECKS), core_codes - set(CHECKS)
+    assert {c for c, check in CHECKS.items() if check.by == "core"} <= core_codes
+
+
+def test_every_check_is_documented_with_code_and_severity() -> None:
+    text = DOCS.read_text("utf-8")
+    for code, check in CHECKS.items():
+        row = re.search(rf"^\| `{re.escape(code)}` \| (error|warning) \|", text, re.MULTILINE)
+        assert row, f"{code} is not a row of the table in docs/validation.md"
+        assert row.group(1) == check.severity
+
+
+# Hand-computed details of the messages, feature indices and ids.
+
+
+def problems_of(code: str) -> list:
+    return [p for p in validate_file(example(code, "fail")).problems if p.code == code]
+
+
+def test_geometry_invalid_names_the_self_intersection_point() -> None:
+    (problem,) = problems_of("geometry-invalid")
+    # The bow tie (10,25)-(16,45)-(16,25)-(10,45) crosses itself at (13, 35).
+    assert "Self-intersection at (13, 35)" in problem.message
+    assert (problem.feature, problem.id) == (1, "rock-1")
+
+
+def test_ring_unclosed_names_first_and_last_point() -> None:
+    (problem,) = problems_of("ring-unclosed")
+    assert "first point (10, 25), last point (10, 45)" in problem.message
+
+
+def test_opposite_workspace_gives_pair_and_first_trunk_position() -> None:
+    (problem,) = problems_of("opposite-workspace")
+    # Left u 50..64, right u 70..84, front pair LW centre 40 +- 6: the left one is in it for
+    # trunk u in [50 - 46, 64 - 34] = [4, 30], the right one for [24, 50]; first both: 24.
+    assert "pair 1 at trunk position u = 24" in problem.message
+    assert '"rock-3" (left) and "rock-4" (right)' in problem.message
+    assert (problem.feature, problem.id) == (3, "rock-3")
+
+
+def test_impassable_gives_length_and_extent() -> None:
+    (problem,) = problems_of("impassable-on-path")
+    assert "30 mm along the path (u 60 to 90)" in problem.message
+    assert "left side" in problem.message
+    assert (problem.feature, problem.id) == (3, "rock-3")
+
+
+def test_start_on_obstacle_names_the_leg_and_its_position() -> None:
+    (problem,) = problems_of("start-on-obstacle")
+    # Front pair: LW centre 40, rear edge 40 - 12/2 = 34, inside rock-3 (u 30..36), left lane.
+    assert "leg L1 (u = 34" in problem.message
+    assert (problem.feature, problem.id) == (3, "rock-3")
+
+
+def test_overlap_gives_the_area() -> None:
+    (problem,) = problems_of("obstacle-overlap")
+    # rock-1 is u 10..16 x v 25..45, rock-3 u 14..20 x v 40..60: 2 x 5 = 10 mm².
+    assert 'overlaps obstacle "rock-1" (feature 1) by 10 mm²' in problem.message
+    assert (problem.feature, problem.id) == (3, "rock-3")
+
+
+def test_duplicate_and_missing_ids_point_at_the_later_feature() -> None:
+    (dup,) = problems_of("id-duplicate")
+    assert (dup.feature, dup.id) == (2, "rock-1")
+    assert "also the id of feature 1" in dup.message
+    (missing,) = problems_of("id-missing")
+    assert (missing.feature, missing.id) == (2, 2)
+
+
+def test_an_implicit_index_clashing_with_an_explicit_id_is_a_duplicate() -> None:
+    text = (
+        '{"type": "FeatureCollection", "features": ['
+        '{"type": "Feature", "id": 1, "properties": {}, "geometry": {"type": "Polygon", '
+        '"coordinates": [[[100, 0], [101, 0], [101, 1], [100, 0]]]}},'
+        '{"type": "Feature", "properties": {}, "geometry": {"type": "Polygon", '
+        '"coordinates": [[[200, 0], [201, 0], [201, 1], [200, 0]]]}}]}'
+    )
+    codes = [(p.code, p.feature) for p in validate_bytes(text.encode(), "x")]
+    assert ("id-duplicate", 1) in codes and ("id-missing", 1) in codes
+
+
+def test_encoding_problems_name_the_encoding_and_go_on_checking() -> None:
+    (problem,) = problems_of("file-encoding")
+    assert "looks like UTF-16 LE" in problem.message
+    latin = example("ring-unclosed", "fail").read_text("utf-8").replace("rock-1", "réck-1")
+    problems = validate_bytes(latin.encode("latin-1"), "latin.geojson")
+    assert [p.code for p in problems] == ["file-encoding", "ring-unclosed"]
+    assert "Latin-1" in problems[0].message
+    assert problems[1].id == "réck-1"  # decoded as Latin-1, the id reads as the author meant
+
+
+def test_duplicate_key_is_located_in_its_feature() -> None:
+    (problem,) = problems_of("json-duplicate-key")
+    assert problem.feature == 1
+    assert '"height"' in problem.message
+
+
+def test_schema_problems_are_not_repeated_where_the_core_reported() -> None:
+    # coordinates-invalid (core) and the schema's "'16' is not of type 'number'" are one problem.
+    report = validate_file(example("coordinates-invalid", "fail"))
+    assert [p.code for p in report.problems] == ["coordinates-invalid"]
+    (schema,) = problems_of("schema")
+    assert schema.message.startswith("at /bbox:")
+
+
+def test_every_problem_of_a_file_is_reported() -> None:
+    # One file, five unrelated problems in different features.
+    text = example("opposite-workspace", "fail").read_text("utf-8")
+    text = text.replace('"rock-2"', '"rock-1"', 1)  # id-duplicate
+    text = text.replace('"height": 6.0', '"height": "six"')  # height-invalid
+    text = text.replace('"heading": 0.0', '"heading": "north"')
+    problems = validate_bytes(text.encode(), "many.geojson")
+    codes = sorted(p.code for p in problems)
+    assert codes == ["heading-invalid", "height-invalid", "id-duplicate"]
+    assert [p.feature for p in problems if p.code != "id-duplicate"] == [0, 2]
+
+
+def test_path_checks_follow_the_robot_and_the_distance() -> None:
+    path = example("impassable-on-path", "fail")
+    # The 30 mm obstacle starts at u = 60; the section ends at 46 + D: on the path from D = 14.
+    assert [p.code for p in validate_file(path, distance=13).problems] == []
+    assert [p.code for p in validate_file(path, distance=14).problems] == ["impassable-on-path"]
+    # A robot that crosses 30 mm in one action finds it large, not impassable.
+    long_legs = Robot(max_step=16, max_crossing=32, centers=(40, 0, -40))
+    assert validate_file(path, long_legs).problems == ()
