@@ -1,0 +1,16 @@
+"""terrainkit reports: one self-contained HTML page from a study's output folder.
+
+The report reads what ``terrainkit study`` wrote (``results.csv``, ``study.json``,
+``terrains/*.geojson``) as data; it never imports the planner.
+
+>>> from reports import build_report
+>>> build_report("out").html  # doctest: +SKIP
+PosixPath('out/report.html')
+"""
+
+from __future__ import annotations
+
+from reports.build import Report, build_report, compute_numbers
+from reports.data import StudyData, load_study_output
+
+__all__ = ["Report", "StudyData", "build_report", "compute_numbers", "load_study_output"]

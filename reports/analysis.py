@@ -1,0 +1,239 @@
+"""The numbers of a report: the paper's tables, statistics and gait verdicts, from results.
+
+Everything here is a pure function of DataFrames, so that each can be checked on constructed data.
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+__all__ = [
+    "COUNTS",
+    "CycleStats",
+    "Gait",
+    "best_runs",
+    "complexity",
+    "cycle_stats",
+    "gait",
+    "parse_actions",
+    "primary_evaluator",
+    "spearman",
+    "terrain_kind",
+]
+
+#: The four numbers of the paper's terrain description (Table 2).
+COUNTS: tuple[str, ...] = ("small_left", "large_left", "small_right", "large_right")
+#: Significance level of the Jarque-Bera test (the paper's h at 5 %).
+ALPHA = 0.05
+#: Quartiles as MATLAB's ``quantile``/``prctile`` compute them (the paper used MATLAB): the
+#: piecewise-linear interpolation with p_i = (i - 0.5) / n, numpy's "hazen" method.
+QUANTILE_METHOD = "hazen"
+
+
+def primary_evaluator(evaluators: Sequence[str], learners: Iterable[str]) -> str:
+    """The evaluator the paper's Tables 2 and 4 and the gaits are about: the first learner, else
+    the first evaluator that is not the exact optimum, else the first."""
+    learners = set(learners)
+    for name in evaluators:
+        if name in learners:
+            return name
+    for name in evaluators:
+        if name != "optimal":
+            return name
+    return evaluators[0]
+
+
+def best_runs(results: pd.DataFrame, evaluator: str) -> pd.DataFrame:
+    """Per (terrain, m), the run of ``evaluator`` that walked farthest (ties: the lowest run).
+
+    Keeps the row's own columns; terrains keep their order of first appearance.
+    """
+    rows = results[results["evaluator"] == evaluator]
+    if rows.empty:
+        return rows.copy()
+    order = {name: i for i, name in enumerate(dict.fromkeys(rows["terrain"]))}
+    ranked = rows.assign(_t=rows["terrain"].map(order)).sort_values(
+        ["_t", "m", "distance", "run"], ascending=[True, True, False, True], kind="stable"
+    )
+    best = ranked.groupby(["_t", "m"], sort=True).head(1)
+    return best.drop(columns="_t").reset_index(drop=True)
+
+
+def terrain_kind(counts: Mapping[str, Any]) -> str:
+    """``flat`` (no obstacle on the path), ``small`` (small ones only), ``large`` (some large),
+    or ``impassable``, from a terrain's counts."""
+    if int(counts.get("impassable_left", 0)) + int(counts.get("impassable_right", 0)) > 0:
+        return "impassable"
+    if int(counts.get("large_left", 0)) + int(counts.get("large_right", 0)) > 0:
+        return "large"
+    if int(counts.get("small_left", 0)) + int(counts.get("small_right", 0)) > 0:
+        return "small"
+    return "flat"
+
+
+# --------------------------------------------------------------------------------------------
+# Cycles to the maximum: Table 4 and the Jarque-Bera test
+
+
+@dataclass(frozen=True)
+class CycleStats:
+    """Table 4 of one cell: the learning cycles needed to reach the maximum, over its runs.
+
+    ``jb_statistic``, ``jb_p`` and ``jb_h`` are None when the test is undefined for the sample
+    (fewer than 3 values, or all values equal: skewness and kurtosis are 0/0); ``jb_note`` says
+    why.
+    """
+
+    n: int
+    min: float | None
+    max: float | None
+    median: float | None
+    q1: float | None
+    q3: float | None
+    jb_statistic: float | None
+    jb_p: float | None
+    jb_h: int | None
+    jb_note: str
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def cycle_stats(values: Iterable[float], alpha: float = ALPHA) -> CycleStats:
+    """Min, max, median, Q1, Q3 and the Jarque-Bera test (scipy) of one cell's cycle counts.
+
+    Examples
+    --------
+    >>> s = cycle_stats([1, 2, 3, 4])
+    >>> (s.median, s.q1, s.q3)
+    (2.5, 1.5, 3.5)
+    >>> cycle_stats([7] * 10).jb_note
+    'undefined: all 10 values are equal'
+    """
+    x = np.asarray([float(v) for v in values if v is not None and not pd.isna(v)], dtype=float)
+    n = len(x)
+    if n == 0:
+        return CycleStats(0, None, None, None, None, None, None, None, None, "no values")
+    q1, median, q3 = np.quantile(x, [0.25, 0.5, 0.75], method=QUANTILE_METHOD)
+    summary = (n, float(x.min()), float(x.max()), float(median), float(q1), float(q3))
+    if n < 3:
+        return CycleStats(*summary, None, None, None, f"undefined: only {n} value(s)")
+    if np.all(x == x[0]):
+        return CycleStats(*summary, None, None, None, f"undefined: all {n} values are equal")
+    result = stats.jarque_bera(x)
+    statistic, p = float(result.statistic), float(result.pvalue)
+    if not (math.isfinite(statistic) and math.isfinite(p)):
+        return CycleStats(*summary, None, None, None, "undefined: degenerate sample")
+    return CycleStats(*summary, statistic, p, int(p < alpha), "")
+
+
+# --------------------------------------------------------------------------------------------
+# Gaits
+
+
+@dataclass(frozen=True)
+class Gait:
+    """A gait's actions and whether they repeat.
+
+    ``cyclic`` when, after a start-up of at most one period, the actions repeat with a period p
+    over at least 1.5 periods (``period`` and ``transient`` say which); otherwise acyclic.
+    """
+
+    actions: tuple[frozenset[str], ...]
+    cyclic: bool
+    period: int | None
+    transient: int | None
+
+    @property
+    def verdict(self) -> str:
+        if self.cyclic:
+            start = f" after {self.transient} start-up action(s)" if self.transient else ""
+            return f"cyclic (period {self.period}{start})"
+        return "acyclic"
+
+
+def parse_actions(text: str) -> tuple[frozenset[str], ...]:
+    """``"R1+L2+R3,L1+R2+L3"`` -> the swing sets; ``-`` is an action that swings no leg."""
+    if not isinstance(text, str) or not text.strip():
+        return ()
+    return tuple(
+        frozenset() if part.strip() in ("", "-") else frozenset(part.strip().split("+"))
+        for part in text.split(",")
+    )
+
+
+def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
+    """Find the shortest period of a gait; see :class:`Gait` for what counts as cyclic.
+
+    Examples
+    --------
+    >>> gait("R1+L2+R3,L1+R2+L3,R1+L2+R3").verdict
+    'cyclic (period 2)'
+    >>> gait("R1,L1+R2+L3,R1+L2+R3,L1+R2+L3,R1+L2+R3").verdict
+    'cyclic (period 2 after 1 start-up action(s))'
+    >>> gait("R1,L2,R3,L1").verdict
+    'acyclic'
+    """
+    seq = parse_actions(actions) if isinstance(actions, str) else tuple(actions)
+    m = len(seq)
+    for period in range(1, m):
+        for transient in range(0, period + 1):
+            span = m - transient
+            if 2 * span < 3 * period:  # fewer than 1.5 periods after the start-up
+                continue
+            if all(seq[i] == seq[i + period] for i in range(transient, m - period)):
+                return Gait(seq, True, period, transient)
+    return Gait(seq, False, None, None)
+
+
+# --------------------------------------------------------------------------------------------
+# Correlations
+
+
+def spearman(x: Sequence[float], y: Sequence[float]) -> dict[str, Any]:
+    """Spearman's rank correlation, or an honest "undefined" (n < 3 or a constant variable)."""
+    a = np.asarray(x, dtype=float)
+    b = np.asarray(y, dtype=float)
+    keep = np.isfinite(a) & np.isfinite(b)
+    a, b = a[keep], b[keep]
+    n = len(a)
+    if n < 3:
+        return {"rho": None, "p": None, "n": n, "note": f"undefined: only {n} pair(s)"}
+    if np.all(a == a[0]) or np.all(b == b[0]):
+        return {"rho": None, "p": None, "n": n, "note": "undefined: a variable is constant"}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        result = stats.spearmanr(a, b)
+    return {"rho": float(result.statistic), "p": float(result.pvalue), "n": n, "note": ""}
+
+
+def complexity(runs: pd.DataFrame) -> list[dict[str, Any]]:
+    """Rank correlations of walked distance and cycles to the maximum with the obstacles each run
+    overcame (small, large, all), per m and pooled over every m."""
+    runs = runs.assign(
+        small=runs["small_left"] + runs["small_right"],
+        large=runs["large_left"] + runs["large_right"],
+    )
+    runs = runs.assign(obstacles=runs["small"] + runs["large"])
+    rows: list[dict[str, Any]] = []
+    groups: list[tuple[str, pd.DataFrame]] = [("all", runs)]
+    groups += [(str(m), part) for m, part in runs.groupby("m", sort=True)]
+    for label, part in groups:
+        for outcome in ("distance", "cycles_to_max"):
+            y = pd.to_numeric(part[outcome], errors="coerce").astype(float)
+            if y.isna().all():
+                continue
+            for measure in ("small", "large", "obstacles"):
+                rows.append(
+                    {"m": label, "outcome": outcome, "measure": measure}
+                    | spearman(part[measure].to_numpy(float), y.to_numpy(float))
+                )
+    return rows

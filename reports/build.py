@@ -1,0 +1,346 @@
+"""Build the report of a study folder: the numbers (JSON), the figures (SVG), the page (HTML)."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import math
+import platform
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from reports.analysis import (
+    ALPHA,
+    COUNTS,
+    QUANTILE_METHOD,
+    best_runs,
+    complexity,
+    cycle_stats,
+    gait,
+    primary_evaluator,
+    terrain_kind,
+)
+from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
+from reports.data import StudyData, load_study_output
+from terrainkit._io import write_atomic
+
+__all__ = ["Report", "build_report", "compute_numbers", "render_html"]
+
+_COUNT_LABELS = {
+    "small_left": "small, left side",
+    "large_left": "large, left side",
+    "small_right": "small, right side",
+    "large_right": "large, right side",
+}
+
+
+@dataclass(frozen=True)
+class Report:
+    """Where :func:`build_report` wrote the page and its numbers."""
+
+    html: Path
+    json: Path
+    numbers: Mapping[str, Any]
+
+
+def build_report(folder: str | Path, output: str | Path | None = None) -> Report:
+    """Write the HTML report of a study folder and, beside it, a JSON copy of its numbers.
+
+    Parameters
+    ----------
+    folder
+        A folder written by ``terrainkit study`` (``results.csv``, ``study.json``,
+        ``terrains/``).
+    output
+        The HTML file; default ``folder/report.html``. The JSON goes to the same path with the
+        suffix ``.json``.
+
+    Examples
+    --------
+    >>> report = build_report("out")  # doctest: +SKIP
+    >>> report.html.name, report.json.name  # doctest: +SKIP
+    ('report.html', 'report.json')
+    """
+    data = load_study_output(folder)
+    numbers = compute_numbers(data)
+    target = Path(folder) / "report.html" if output is None else Path(output)
+    json_path = target.with_suffix(".json")
+    html = render_html(data, numbers, json_name=json_path.name)
+    write_atomic(target, html)
+    write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False, sort_keys=False) + "\n")
+    return Report(target, json_path, numbers)
+
+
+# --------------------------------------------------------------------------------------------
+# Numbers
+
+
+def _plain(value: Any) -> Any:
+    if isinstance(value, Mapping):
+        return {str(k): _plain(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_plain(v) for v in value]
+    if value is pd.NA or value is None:
+        return None
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
+
+
+def _kinds(data: StudyData) -> dict[str, str]:
+    kinds: dict[str, str] = {}
+    for name in data.terrain_names:
+        document = data.terrains.get(name)
+        counts = (document or {}).get("terrainkit", {}).get("counts")
+        if counts is None:  # no classified terrain: the most any run of it met
+            rows = data.results[data.results["terrain"] == name]
+            counts = {
+                c: int(rows[c].max()) for c in (*COUNTS, "impassable_left", "impassable_right")
+            }
+        kinds[name] = terrain_kind(counts)
+    return kinds
+
+
+def _reference(data: StudyData, table: str, terrain: str, m: int) -> dict[str, Any] | None:
+    frame = data.reference.get(table)
+    if frame is None or frame.empty:
+        return None
+    rows = frame[(frame["terrain"] == terrain) & (frame["m"] == m)]
+    if rows.empty:
+        return None
+    return {k: _plain(v) for k, v in rows.iloc[0].items() if k not in ("terrain", "m")}
+
+
+def compute_numbers(data: StudyData) -> dict[str, Any]:
+    """Every number the report shows, as JSON-able data (the content of ``report.json``)."""
+    results = data.results
+    evaluators = data.evaluators
+    learners = [e for e in evaluators if data.is_learner(e)]
+    primary = primary_evaluator(evaluators, learners)
+    best = best_runs(results, primary)
+    terrains = data.terrain_names
+    ms = sorted(int(m) for m in results["m"].unique())
+    kinds = _kinds(data)
+    has_optimum = "optimal" in evaluators or results["optimal_distance"].notna().any()
+
+    table2 = []
+    for name in terrains:
+        rows = best[best["terrain"] == name].set_index("m")
+        for key in COUNTS:
+            cells = {}
+            for m in ms:
+                paper = _reference(data, "table2", name, m)
+                cells[m] = {
+                    "ours": int(rows.at[m, key]) if m in rows.index else None,
+                    "paper": None if paper is None else paper.get(key),
+                }
+            table2.append(
+                {"terrain": name, "count": key, "label": _COUNT_LABELS[key], "cells": cells}
+            )
+
+    table3 = []
+    for name in terrains:
+        part = results[results["terrain"] == name]
+        cells = {}
+        for m in ms:
+            cell = part[part["m"] == m]
+            paper = _reference(data, "table3", name, m)
+            by_evaluator = {
+                e: float(cell[cell["evaluator"] == e]["distance"].max())
+                for e in evaluators
+                if (cell["evaluator"] == e).any()
+            }
+            optimum = cell["optimal_distance"].dropna()
+            optimal = float(optimum.iloc[0]) if len(optimum) else None
+            learner_rows = cell[cell["evaluator"] == primary]
+            reached = (
+                int((learner_rows["distance"] >= optimal - 1e-9).sum())
+                if optimal is not None
+                else None
+            )
+            cells[m] = {
+                "max": by_evaluator,
+                "optimum": optimal,
+                "paper": None if paper is None else paper.get("distance"),
+                "runs": len(learner_rows),
+                "runs_at_optimum": reached,
+            }
+        table3.append({"terrain": name, "kind": kinds[name], "cells": cells})
+
+    table4 = []
+    jb_rows = []
+    cycles = results[(results["evaluator"] == primary) & results["cycles_to_max"].notna()][
+        ["terrain", "m", "run", "cycles_to_max"]
+    ]
+    if primary in learners:
+        for name in terrains:
+            for m in ms:
+                values = cycles[(cycles["terrain"] == name) & (cycles["m"] == m)]["cycles_to_max"]
+                cell = cycle_stats(values.astype(float))
+                table4.append(
+                    {
+                        "terrain": name,
+                        "m": m,
+                        "ours": cell.to_dict(),
+                        "paper": _reference(data, "table4", name, m),
+                    }
+                )
+                jb_rows.append({"terrain": name, "m": m, "jb_h": cell.jb_h})
+    jb = pd.DataFrame(jb_rows, columns=["terrain", "m", "jb_h"])
+
+    gaits = []
+    for name in terrains:
+        entries = []
+        for row in best[best["terrain"] == name].sort_values("m").itertuples():
+            g = gait(row.actions)
+            entries.append(
+                {
+                    "m": int(row.m),
+                    "run": int(row.run),
+                    "seed": int(row.seed),
+                    "distance": float(row.distance),
+                    "actions": row.actions,
+                    "cyclic": g.cyclic,
+                    "period": g.period,
+                    "transient": g.transient,
+                    "verdict": g.verdict,
+                }
+            )
+        gaits.append({"terrain": name, "gaits": entries})
+
+    runs = results[results["evaluator"] == primary]
+    claims = check_claims(best, cycles, jb, kinds)
+
+    meta = data.meta
+    config = meta.get("config", {})
+    numbers = {
+        "study": {
+            "name": config.get("name"),
+            "study_file": meta.get("study_file"),
+            "config_hash": meta.get("config_hash"),
+            "created": meta.get("created"),
+            "robot": config.get("robot"),
+            "evaluators": evaluators,
+            "learners": learners,
+            "primary_evaluator": primary,
+            "specs": meta.get("specs", {}),
+            "params": config.get("params", {}),
+            "actions": ms,
+            "runs_per_cell": config.get("runs"),
+            "cycles": config.get("cycles"),
+            "seed": config.get("seed"),
+            "seed_derivation": (meta.get("seeds") or {}).get("derivation"),
+            "terrains": [
+                {
+                    "name": n,
+                    "kind": kinds[n],
+                    "sha256": next(
+                        (t.get("sha256") for t in config.get("terrains", []) if t.get("name") == n),
+                        None,
+                    ),
+                    "described_distance": (data.terrains.get(n) or {})
+                    .get("terrainkit", {})
+                    .get("distance"),
+                    "counts": (data.terrains.get(n) or {}).get("terrainkit", {}).get("counts"),
+                }
+                for n in terrains
+            ],
+            "total_runs": len(results),
+            "versions_at_study": meta.get("versions", {}),
+            "versions_at_report": _versions(),
+            "report_created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
+            "has_optimum": bool(has_optimum),
+        },
+        "method": {
+            "quantiles": f"numpy.quantile(method={QUANTILE_METHOD!r}) (MATLAB's prctile)",
+            "jarque_bera": "scipy.stats.jarque_bera, asymptotic chi-square(2) p-value; "
+            f"h = 1 if p < {ALPHA}",
+            "best_run": "per (terrain, m) the run of the primary evaluator that walked farthest "
+            "(ties: lowest run)",
+            "cyclic": "after at most one period of start-up, the actions repeat with period p "
+            "for at least 1.5 periods",
+            "linearity_r2": LINEARITY_R2,
+            "median_trend_rho": MEDIAN_TREND_RHO,
+        },
+        "table2": table2,
+        "table3": table3,
+        "table4": table4,
+        "complexity": complexity(runs) if len(runs) else [],
+        "gaits": gaits,
+        "claims": [c.to_dict() for c in claims],
+    }
+    return _plain(numbers)
+
+
+def _versions() -> dict[str, str]:
+    found = {"python": platform.python_version()}
+    for package in ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "seaborn", "jinja2"):
+        try:
+            found[package] = metadata.version(package)
+        except metadata.PackageNotFoundError:
+            found[package] = "not installed"
+    return found
+
+
+# --------------------------------------------------------------------------------------------
+# The page
+
+
+def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "report.json") -> str:
+    """The self-contained HTML page: the numbers in tables, the figures inline as SVG."""
+    from reports import figures
+    from reports.render import render
+
+    results = data.results
+    primary = numbers["study"]["primary_evaluator"]
+    terrains = data.terrain_names
+    terrain_svgs = [
+        (name, figures.terrain_figure(name, data.terrains[name]))
+        for name in terrains
+        if name in data.terrains
+    ]
+    curves = []
+    for row in numbers["table3"]:
+        for m, cell in row["cells"].items():
+            for evaluator, distance in cell["max"].items():
+                if evaluator != "optimal":
+                    curves.append((row["terrain"], int(m), distance, f"{evaluator} (best run)"))
+            if cell["optimum"] is not None:
+                curves.append((row["terrain"], int(m), cell["optimum"], "exact optimum"))
+            if cell["paper"] is not None:
+                curves.append((row["terrain"], int(m), float(cell["paper"]), "paper (Table 3)"))
+    curve_frame = pd.DataFrame(curves, columns=["terrain", "m", "distance", "source"])
+    fig4 = figures.distance_figure(curve_frame) if len(curve_frame) else None
+    cycles = results[(results["evaluator"] == primary) & results["cycles_to_max"].notna()]
+    paper4 = data.reference.get("table4")
+    fig5 = figures.cycles_figure(cycles, terrains, paper4) if len(cycles) else None
+    runs = results[results["evaluator"] == primary]
+    complexity_svg = figures.complexity_figure(runs) if len(runs) else None
+    gait_svgs = []
+    for entry in numbers["gaits"]:
+        if entry["gaits"]:
+            items = [(g["m"], gait(g["actions"]), g["distance"]) for g in entry["gaits"]]
+            gait_svgs.append((entry["terrain"], figures.gait_figure(entry["terrain"], items)))
+    columns = ["all", *(str(m) for m in numbers["study"]["actions"])]
+    pivot: dict[tuple[str, str], dict[str, Any]] = {}
+    for row in numbers["complexity"]:
+        pivot.setdefault((row["outcome"], row["measure"]), {})[row["m"]] = row
+    return render(
+        numbers=numbers,
+        complexity_columns=columns,
+        complexity_rows=list(pivot.items()),
+        terrain_svgs=terrain_svgs,
+        fig4=fig4,
+        fig5=fig5,
+        complexity_svg=complexity_svg,
+        gait_svgs=gait_svgs,
+        json_name=json_name,
+    )

@@ -1,0 +1,309 @@
+"""The report's figures, drawn with matplotlib/seaborn and returned as inline SVG markup."""
+
+from __future__ import annotations
+
+import io
+import itertools
+import math
+import re
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg")
+
+import matplotlib.pyplot as plt
+import numpy as np
+import pandas as pd
+import seaborn as sns
+from markupsafe import Markup
+from matplotlib.collections import PatchCollection
+from matplotlib.patches import Patch, Polygon
+
+from reports.analysis import Gait
+
+__all__ = [
+    "CATEGORY_COLOURS",
+    "complexity_figure",
+    "cycles_figure",
+    "distance_figure",
+    "gait_figure",
+    "obstacle_category",
+    "terrain_figure",
+    "to_svg",
+]
+
+LEG_ORDER = ("L1", "L2", "L3", "R1", "R2", "R3")
+
+#: Obstacle colours by class and side (on the path at the terrain's described distance).
+CATEGORY_COLOURS: dict[str, str] = {
+    "small, left": "#9ecae1",
+    "large, left": "#2171b5",
+    "small, right": "#fdae6b",
+    "large, right": "#d94801",
+    "small, both sides": "#bcbddc",
+    "large, both sides": "#6a51a3",
+    "impassable": "#cb181d",
+    "off the path": "#d9d9d9",
+}
+
+_STYLE = {
+    "svg.fonttype": "none",  # text stays text: smaller files, selectable labels
+    "svg.hashsalt": "terrainkit",  # the same data give the same SVG
+    "text.parse_math": False,  # a "$" in a terrain id is a dollar sign, not TeX
+    "font.size": 9,
+    "axes.titlesize": 10,
+}
+_counter = itertools.count()
+
+
+def to_svg(fig: Any, label: str) -> Markup:
+    """The figure as ``<svg>`` markup for inlining, with its ids made unique in the page.
+
+    Text from terrain and study files is escaped by matplotlib's SVG writer; the markup is then
+    trusted by the template.
+    """
+    buffer = io.StringIO()
+    fig.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None})
+    plt.close(fig)
+    svg = buffer.getvalue()
+    svg = svg[svg.index("<svg") :]
+    prefix = f"f{next(_counter)}-"
+    svg = re.sub(r'\bid="([^"]+)"', lambda m: f'id="{prefix}{m.group(1)}"', svg)
+    svg = svg.replace("url(#", f"url(#{prefix}").replace('href="#', f'href="#{prefix}')
+    svg = svg.replace("<svg ", f'<svg role="img" aria-label="{_attr(label)}" ', 1)
+    return Markup(svg)
+
+
+def _attr(text: str) -> str:
+    return (
+        str(text)
+        .replace("&", "&amp;")
+        .replace('"', "&quot;")
+        .replace("<", "&lt;")
+        .replace(">", "&gt;")
+    )
+
+
+def obstacle_category(properties: Mapping[str, Any]) -> str:
+    """The legend entry of one classified obstacle feature (its class per side)."""
+    records = properties.get("records") or []
+    by_side: dict[str, str] = {}
+    order = {"small": 0, "large": 1, "impassable": 2}
+    for record in records:
+        side, cls = record.get("side"), record.get("class")
+        known = side in ("left", "right") and cls in order
+        if known and order[cls] > order.get(by_side.get(side, ""), -1):
+            by_side[side] = cls
+    if not by_side:
+        return "off the path"
+    classes = set(by_side.values())
+    if "impassable" in classes:
+        return "impassable"
+    worst = "large" if "large" in classes else "small"
+    if len(by_side) == 2:
+        return f"{worst}, both sides"
+    return f"{worst}, {next(iter(by_side))}"
+
+
+def _rings(geometry: Mapping[str, Any]) -> list[list[list[float]]]:
+    if geometry.get("type") == "Polygon":
+        return [geometry["coordinates"][0]]
+    if geometry.get("type") == "MultiPolygon":
+        return [polygon[0] for polygon in geometry["coordinates"]]
+    return []
+
+
+def terrain_figure(name: str, document: Mapping[str, Any]) -> Markup:
+    """A terrain from above: obstacles coloured by class and side, the lanes, start and heading."""
+    with plt.rc_context(_STYLE):
+        fig, ax = plt.subplots(figsize=(7.5, 3.2))
+        patches: list[Polygon] = []
+        colours: list[str] = []
+        used: list[str] = []
+        start = None
+        for feature in document.get("features", []):
+            properties = feature.get("properties") or {}
+            kind = properties.get("kind", "obstacle")
+            geometry = feature.get("geometry") or {}
+            if kind == "lane":
+                for ring in _rings(geometry):
+                    ax.add_patch(
+                        Polygon(
+                            ring,
+                            closed=True,
+                            facecolor="#f0f0f0",
+                            edgecolor="#888888",
+                            linestyle="--",
+                            linewidth=0.8,
+                            zorder=1,
+                        )
+                    )
+            elif kind == "start":
+                start = (geometry.get("coordinates"), properties)
+            else:
+                category = obstacle_category(properties)
+                if category not in used:
+                    used.append(category)
+                for ring in _rings(geometry):
+                    patches.append(Polygon(ring, closed=True))
+                    colours.append(CATEGORY_COLOURS[category])
+        if patches:
+            ax.add_collection(
+                PatchCollection(
+                    patches, facecolor=colours, edgecolor="#333333", linewidth=0.5, zorder=2
+                )
+            )
+        if start is not None:
+            (x, y), properties = start
+            heading = math.radians(float(properties.get("heading", 0.0)))
+            ax.plot([x], [y], marker="o", color="black", zorder=3)
+            length = max(20.0, 0.15 * float(properties.get("distance") or 0.0))
+            ax.annotate(
+                "",
+                xy=(x + length * math.cos(heading), y + length * math.sin(heading)),
+                xytext=(x, y),
+                arrowprops={"arrowstyle": "->", "color": "black", "lw": 1.5},
+                zorder=3,
+            )
+        ax.set_aspect("equal")
+        ax.autoscale_view()
+        ax.set_xlabel("x [mm]")
+        ax.set_ylabel("y [mm]")
+        ax.set_title(f"{name}: from above (start ●, heading →, lanes dashed)")
+        order = [c for c in CATEGORY_COLOURS if c in used]
+        handles = [
+            Patch(facecolor=CATEGORY_COLOURS[c], edgecolor="#333333", label=c) for c in order
+        ]
+        handles.append(
+            Patch(facecolor="#f0f0f0", edgecolor="#888888", linestyle="--", label="lane")
+        )
+        ax.legend(
+            handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False
+        )
+        return to_svg(fig, f"terrain {name} from above")
+
+
+def distance_figure(curves: pd.DataFrame) -> Markup:
+    """Fig. 4 analogue: maximum walked distance vs m, per terrain (``terrain, m, distance,
+    source``)."""
+    with plt.rc_context(_STYLE):
+        fig, ax = plt.subplots(figsize=(6.5, 3.8))
+        sns.lineplot(
+            data=curves,
+            x="m",
+            y="distance",
+            hue="terrain",
+            style="source",
+            markers=True,
+            dashes=True,
+            ax=ax,
+        )
+        ax.set_xlabel("predefined number m of actions")
+        ax.set_ylabel("maximum walked distance [mm]")
+        ax.set_xticks(sorted(curves["m"].unique()))
+        ax.set_title("Maximum walked distance vs m (cf. the paper's Fig. 4)")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        return to_svg(fig, "maximum walked distance against m")
+
+
+def cycles_figure(
+    cycles: pd.DataFrame, terrains: Sequence[str], paper_medians: pd.DataFrame | None
+) -> Markup:
+    """Fig. 5 analogue: box plots of cycles to the maximum vs m, one panel per terrain."""
+    with plt.rc_context(_STYLE):
+        n = max(1, len(terrains))
+        fig, axes = plt.subplots(1, n, figsize=(3.0 * n + 0.5, 3.4), sharey=True, squeeze=False)
+        ms = sorted(cycles["m"].unique())
+        for ax, (letter, name) in zip(
+            axes[0], zip("ABCDEFGHIJKLMNOPQRSTUVWXYZ", terrains, strict=False), strict=False
+        ):
+            part = cycles[cycles["terrain"] == name].assign(
+                cycles_to_max=lambda f: f["cycles_to_max"].astype(float)
+            )
+            sns.boxplot(
+                data=part, x="m", y="cycles_to_max", order=ms, color="#9ecae1", ax=ax, fliersize=2
+            )
+            if paper_medians is not None and not paper_medians.empty:
+                ref = paper_medians[paper_medians["terrain"] == name]
+                positions = [ms.index(m) for m in ref["m"] if m in ms]
+                values = [v for m, v in zip(ref["m"], ref["median"], strict=True) if m in ms]
+                if positions:
+                    ax.plot(positions, values, "x", color="#cb181d", label="paper's median")
+                    ax.legend(fontsize=7, loc="upper left", frameon=False)
+            ax.set_title(f"({letter}) {name}")
+            ax.set_xlabel("m")
+            ax.set_ylabel("cycles to reach the maximum")
+        fig.suptitle("Cycles to reach the maximum distance vs m (cf. the paper's Fig. 5)")
+        return to_svg(fig, "box plots of learning cycles against m per terrain")
+
+
+def complexity_figure(runs: pd.DataFrame) -> Markup:
+    """Walked distance and cycles against the obstacles each run overcame."""
+    runs = runs.assign(
+        obstacles=runs["small_left"]
+        + runs["small_right"]
+        + runs["large_left"]
+        + runs["large_right"],
+        cycles=pd.to_numeric(runs["cycles_to_max"], errors="coerce").astype(float),
+    )
+    panels = [("distance", "walked distance [mm]")]
+    if runs["cycles"].notna().any():
+        panels.append(("cycles", "cycles to reach the maximum"))
+    with plt.rc_context(_STYLE):
+        fig, axes = plt.subplots(
+            1, len(panels), figsize=(4.2 * len(panels) + 1.2, 3.4), squeeze=False
+        )
+        jitter = np.random.default_rng(0).uniform(-0.15, 0.15, len(runs))  # fixed: stable SVG
+        shown = runs.assign(obstacles_jittered=runs["obstacles"] + jitter)
+        for i, (ax, (column, label)) in enumerate(zip(axes[0], panels, strict=True)):
+            sns.scatterplot(
+                data=shown,
+                x="obstacles_jittered",
+                y=column,
+                hue="terrain",
+                style="m",
+                ax=ax,
+                s=18,
+                legend=(i == len(panels) - 1),
+            )
+            ax.set_xlabel("obstacles overcome (small + large, both sides)")
+            ax.set_ylabel(label)
+        axes[0][-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=7, frameon=False)
+        fig.suptitle("Terrain complexity and outcomes (each point one run)")
+        return to_svg(fig, "walked distance and cycles against obstacles overcome")
+
+
+def gait_figure(name: str, gaits: Sequence[tuple[int, Gait, float]]) -> Markup:
+    """Gait diagrams of one terrain's best runs: per m, legs by actions; black = stance."""
+    with plt.rc_context(_STYLE):
+        rows = max(1, len(gaits))
+        width = max(len(g.actions) for _, g, _ in gaits) if gaits else 1
+        fig, axes = plt.subplots(
+            rows, 1, figsize=(min(9.0, 2.2 + 0.38 * width), 1.25 * rows + 0.6), squeeze=False
+        )
+        for ax, (m, g, distance) in zip(axes[:, 0], gaits, strict=False):
+            grid = np.array(
+                [[0 if leg in action else 1 for action in g.actions] for leg in LEG_ORDER],
+                dtype=float,
+            )
+            ax.imshow(
+                grid,
+                aspect="auto",
+                cmap="Greys",
+                vmin=0,
+                vmax=1.25,
+                interpolation="nearest",
+                extent=(0.5, len(g.actions) + 0.5, len(LEG_ORDER) - 0.5, -0.5),
+            )
+            ax.set_yticks(range(len(LEG_ORDER)), LEG_ORDER, fontsize=7)
+            ax.set_xticks(range(1, len(g.actions) + 1))
+            ax.tick_params(axis="x", labelsize=7)
+            ax.set_xlim(0.5, width + 0.5)
+            ax.axhline(2.5, color="#cb181d", linewidth=0.6)
+            ax.set_title(f"m = {m}: {distance:g} mm, {g.verdict}", fontsize=8, loc="left")
+        axes[-1, 0].set_xlabel("action (black: stance, white: swing)")
+        fig.suptitle(f"{name}: gaits of the best runs")
+        fig.tight_layout()
+        return to_svg(fig, f"gait diagrams of the best runs on {name}")
