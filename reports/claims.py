@@ -296,7 +296,7 @@ def median_cycles_grow(cycles: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
 
 def cycles_not_normal(jb: pd.DataFrame) -> Claim:
     """The Jarque-Bera test rejects normality (h = 1) in every cell where it is defined."""
-    statement = "The numbers of cycles to reach the maximum are not normally distributed (Jarque–Bera h = 1)."
+    statement = "The cycles to reach the maximum are not normally distributed (Jarque–Bera h = 1)."
     if jb.empty:
         return Claim("cycles_not_normal", statement, "not testable", "the evaluator does not learn")
     h = jb["jb_h"]
