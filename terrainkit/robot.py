@@ -79,7 +79,8 @@ def _check(robot: Robot) -> None:
     if not isinstance(robot.name, str) or not robot.name:
         raise RobotConfigError("name: must be a non-empty string")
     for key in ("max_step", "max_crossing", "inner", "outer"):
-        _require_number(key, getattr(robot, key), positive=True)
+        name = f"workspace.{key}" if key in _WORKSPACE_KEYS else key
+        _require_number(name, getattr(robot, key), positive=True)
     _require_number("foot_clearance", robot.foot_clearance, positive=False)
     if not robot.max_step < robot.max_crossing <= 2 * robot.max_step:
         raise RobotConfigError(

@@ -326,10 +326,11 @@ class _Reader:
             self.error("geometry-invalid", '"geometry" must be an object or null', index, fid)
             return
         gtype = geometry.get("type")
-        if gtype not in _GEOMETRY_TYPES:
+        if gtype not in ("Point", *_POLYGONAL):
+            what = "unsupported" if gtype in _GEOMETRY_TYPES else "unknown"
             self.error(
                 "geometry-type-unknown",
-                f"unknown geometry type {_show(gtype)} "
+                f"{what} geometry type {_show(gtype)} "
                 "(obstacles are Polygon or MultiPolygon, the start a Point)",
                 index,
                 fid,

@@ -1,0 +1,130 @@
+"""`terrainkit classify` output formats, output files and exit codes."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import os
+
+from shapely.geometry import box
+
+from terrainkit import load_terrain
+from tests.core.builders import collection, feature, start, write_json
+
+
+def test_table_shows_the_counts_and_each_record(cli, paper_terrain_path):
+    result = cli("classify", paper_terrain_path(2), "--distance", "24")
+    assert result.exit_code == 0
+    lines = result.stdout.splitlines()
+    assert lines[3].split() == ["left", "2", "0", "0"]
+    assert lines[4].split() == ["right", "0", "0", "0"]
+    assert sum(1 for line in lines if line.split()[:2] == ["left", "small"]) == 2
+    assert lines[-1] == "passable"
+
+
+def test_json_has_the_documented_shape(cli, paper_terrain_path):
+    result = cli("classify", paper_terrain_path(3), "--distance", "66", "--format", "json")
+    assert result.exit_code == 1  # the unavoidable violation on terrain 3
+    data = json.loads(result.stdout)
+    assert data["terrain"].endswith("paper-3.geojson")
+    assert data["robot"]["max_step"] == 12.0 and data["robot"]["max_crossing"] == 24.0
+    assert data["distance"] == 66.0
+    assert data["counts"] == {
+        "small_left": 3,
+        "large_left": 1,
+        "small_right": 1,
+        "large_right": 1,
+        "impassable_left": 0,
+        "impassable_right": 0,
+    }
+    first = data["obstacles"][0]
+    assert first == {
+        "ids": ["rock-01"],
+        "side": "left",
+        "length": 6.0,
+        "class": "small",
+        "u_start": 12.0,
+        "u_end": 18.0,
+        "enters_at": 0.0,
+    }
+    assert data["violations"] == [
+        {"pair": 1, "left": ["rock-05"], "right": ["rock-06"], "at": 54.0}
+    ]
+
+
+def test_csv_lists_the_records(cli, paper_terrain_path):
+    result = cli("classify", paper_terrain_path(2), "--distance", "49", "--format", "csv")
+    rows = list(csv.DictReader(io.StringIO(result.stdout)))
+    assert len(rows) == 5
+    assert rows[0] == {
+        "ids": "rock-01",
+        "side": "left",
+        "length": "6.0",
+        "class": "small",
+        "u_start": "10.0",
+        "u_end": "16.0",
+        "enters_at": "0.0",
+    }
+
+
+def test_geojson_adds_class_side_length_and_lanes(cli, tmp_path):
+    data = collection(
+        start(),
+        feature(box(60, 25, 70, 30), "a", height=4.0),
+        feature(box(80, -45, 86, 45), "both"),
+        feature(box(60, -5, 70, 5), "under"),
+    )
+    path = write_json(tmp_path, data)
+    out = tmp_path / "classified.geojson"
+    result = cli("classify", path, "--distance", "100", "--format", "geojson", "-o", out)
+    assert result.exit_code == 0 and result.stdout == ""
+    doc = json.loads(out.read_text())
+    props = {f.get("id"): f["properties"] for f in doc["features"]}
+    assert (props["a"]["class"], props["a"]["side"], props["a"]["length"]) == ("small", "left", 10)
+    assert props["a"]["height"] == 4.0
+    assert props["a"]["records"] == [
+        {"side": "left", "class": "small", "length": 10.0, "ids": ["a"]}
+    ]
+    assert props["both"]["side"] == "both"
+    assert props["under"]["class"] is None and props["under"]["side"] is None
+    lanes = [f for f in doc["features"] if f["properties"].get("kind") == "lane"]
+    assert [lane["properties"]["side"] for lane in lanes] == ["left", "right"]
+    assert lanes[0]["geometry"]["type"] == "Polygon"
+    # The output is a terrain file again, and the input is untouched.
+    assert len(load_terrain(out)) == 3
+    assert json.loads(path.read_text()) == data
+
+
+def test_output_refuses_to_overwrite_the_input(cli, tmp_path):
+    path = write_json(tmp_path, collection(feature(box(60, 25, 70, 30), "a")))
+    before = path.read_bytes()
+    result = cli("classify", path, "--format", "geojson", "-o", path)
+    assert result.exit_code == 2
+    assert "refusing to overwrite" in result.stderr
+    assert path.read_bytes() == before
+
+
+def test_output_is_written_atomically_without_leftovers(cli, tmp_path):
+    path = write_json(tmp_path, collection(feature(box(60, 25, 70, 30), "a")))
+    out = tmp_path / "out" / "result.json"
+    assert cli("classify", path, "--format", "json", "-o", out).exit_code == 0
+    assert json.loads(out.read_text())["counts"]["small_left"] == 1
+    assert os.listdir(out.parent) == ["result.json"]
+
+
+def test_exit_code_1_for_impassable_obstacles(cli, tmp_path):
+    path = write_json(tmp_path, collection(feature(box(60, 25, 90, 30), "wall")))
+    result = cli("classify", path)
+    assert result.exit_code == 1
+    assert result.stdout.splitlines()[-1] == "NOT passable"
+
+
+def test_usage_errors_exit_2(cli, paper_terrain_path):
+    assert cli("classify").exit_code == 2
+    assert cli("classify", paper_terrain_path(1), "--format", "xml").exit_code == 2
+    result = cli("classify", paper_terrain_path(1), "--distance", "-5")
+    assert result.exit_code == 2
+    assert (
+        result.stderr == "terrainkit: error: distance: must be a finite number >= 0 (mm); got -5\n"
+    )

@@ -1,0 +1,82 @@
+"""The bundled paper terrains reproduce every cell of the paper's Table 2 with the default robot."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from shapely.geometry import box
+
+from terrainkit import classify, load_robot, load_terrain, obstacle_intervals, start_conflicts
+from terrainkit._data import data_path
+from tests.core.builders import terrain_of
+
+ROBOT = load_robot()
+KEYS = ("small_left", "large_left", "small_right", "large_right")
+# The paper's Table 2 (counts) at the distances of its Table 3 (mm), read from the paper's text.
+TABLE = {
+    1: {24: (0, 0, 0, 0), 60: (0, 0, 0, 0), 96: (0, 0, 0, 0), 132: (0, 0, 0, 0), 168: (0, 0, 0, 0)},
+    2: {24: (2, 0, 0, 0), 49: (3, 0, 2, 0), 64: (4, 0, 3, 0), 79: (5, 0, 4, 0), 94: (6, 0, 4, 0)},
+    3: {24: (2, 0, 0, 0), 49: (3, 0, 1, 0), 66: (3, 1, 1, 1), 88: (3, 1, 1, 2), 114: (4, 1, 2, 2)},
+}
+CELLS = [(n, d) for n, row in TABLE.items() for d in row]
+
+
+def terrain(n):
+    return load_terrain(data_path("terrains", f"paper-{n}.geojson"))
+
+
+@pytest.mark.parametrize(("n", "distance"), CELLS)
+def test_table_2_cell(n, distance):
+    result = classify(terrain(n), ROBOT, distance)
+    assert tuple(result.counts[k] for k in KEYS) == TABLE[n][distance]
+    assert result.counts["impassable_left"] == result.counts["impassable_right"] == 0
+
+
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_start_pose_is_free_and_start_is_the_papers(n):
+    t = terrain(n)
+    assert (t.start.x, t.start.y, t.start.heading, t.start.distance) == (0, 0, 0, 140)
+    assert start_conflicts(t, ROBOT) == []
+
+
+@pytest.mark.parametrize("n", [1, 2])
+def test_no_violations_on_terrains_1_and_2(n):
+    assert classify(terrain(n), ROBOT, 140).violations == ()
+
+
+def test_terrain_3_has_exactly_the_unavoidable_violations():
+    """Table 2 has one large obstacle per side entering between D = 49 and D = 66: both start in
+    u in (95, 112], less than max_step apart, so pair 1's workspaces meet both at trunk
+    u = max(starts) - 46 <= 66 — see the next test. The file has that one pair and no other."""
+    result = classify(terrain(3), ROBOT, 114)
+    assert [(v.pair, v.left, v.right, v.at) for v in result.violations] == [
+        (1, ("rock-05",), ("rock-06",), 54.0),
+        (2, ("rock-05",), ("rock-06",), 94.0),
+    ]
+    assert classify(terrain(3), ROBOT, 49).violations == ()
+
+
+@settings(max_examples=200, deadline=None)
+@given(
+    a_left=st.floats(95.01, 112),
+    a_right=st.floats(95.01, 112),
+    len_left=st.floats(12.01, 23.99),
+    len_right=st.floats(12.01, 23.99),
+)
+def test_table_2_terrain_3_forces_a_violation_at_d_66(a_left, a_right, len_left, len_right):
+    """Any large left and large right obstacle that both enter between D = 49 and D = 66 (as the
+    paper's Table 2 has them) are in pair 1's workspaces at one trunk position <= 66."""
+    t = terrain_of(
+        box(a_left, 25, a_left + len_left, 30), box(a_right, -30, a_right + len_right, -25)
+    )
+    result = classify(t, ROBOT, 66)
+    assert result.counts["large_left"] == result.counts["large_right"] == 1
+    assert classify(t, ROBOT, 49).counts["large_left"] == 0
+    assert [v.pair for v in result.violations] == [1]
+
+
+def test_lengths_of_the_obstacles_on_terrain_3():
+    intervals = obstacle_intervals(terrain(3), ROBOT)
+    assert intervals.left.lengths.tolist() == [6, 6, 6, 16, 6, 6]
+    assert intervals.right.lengths.tolist() == [6, 15, 14, 6, 6]
