@@ -1,0 +1,177 @@
+"""Single transitions of the walking model, computed by hand.
+
+Default robot: LWs 12 mm long; relative to the trunk, pair 1 spans [34, 46], pair 2 [-6, 6],
+pair 3 [-46, -34]; max_crossing 24. At the start every foot is at the rear of its LW.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from planner.model import WalkingModel
+from terrainkit.errors import ParameterError, TerrainFileError
+from terrainkit.robot import Robot
+
+A = ("R1", "L2", "R3")
+B = ("L1", "R2", "L3")
+START_FEET = (34.0, 34.0, -6.0, -6.0, -46.0, -46.0)  # R1 L1 R2 L2 R3 L3
+
+
+def test_start_pose(flat, robot):
+    model = WalkingModel(flat, robot)
+    assert model.trunk(model.start) == 0.0
+    assert model.feet(model.start) == START_FEET
+    # r: every foot 12 mm behind its LW front; p: every foot could step 12 mm.
+    assert model.observation_vector(model.start) == (12,) * 12
+
+
+def test_flat_first_tripod_walks_nothing_and_lands_at_the_front(flat, robot):
+    (step,) = WalkingModel(flat, robot).walk([A])
+    # The stance feet (tripod B) are at the rear of their LWs: the trunk cannot move.
+    assert step.advance == 0.0
+    assert step.feet_after == (46.0, 34.0, -6.0, 6.0, -34.0, -46.0)
+
+
+def test_flat_second_tripod_walks_a_full_stroke(flat, robot):
+    _first, second = WalkingModel(flat, robot).walk([A, B])
+    # Tripod A stands at the front: 12 mm of room; B's feet fly 24 mm to the new LW fronts.
+    assert second.advance == 12.0
+    assert second.feet_after == (46.0, 58.0, 18.0, 6.0, -34.0, -22.0)
+    assert [travel for _, before, after in second.swings for travel in [after - before]] == [
+        24.0,
+        24.0,
+        24.0,
+    ]
+
+
+def test_flat_single_leg_at_the_front_is_unavailable(flat, robot):
+    model = WalkingModel(flat, robot)
+    after_a = model.step(model.start, A)[0]
+    # R1 is at the front of its LW and the stance feet allow no advance: it cannot move forward.
+    assert model.step(after_a, ("R1",)) is None
+    assert ("R1",) not in model.available(after_a)
+    assert ("L1",) in model.available(after_a)
+
+
+def test_flat_single_leg_after_a_stroke(flat, robot):
+    model = WalkingModel(flat, robot)
+    sid = model.step(model.step(model.start, A)[0], B)[0]
+    # Now A is at the rear, B at the front. Swinging R1 alone: the stance feet of tripod A
+    # (L2, R3) are at the rear, so l = 0, and R1 lands at its LW front, 46 + 12 = 58.
+    nxt, advance = model.step(sid, ("R1",))
+    assert advance == 0.0
+    assert model.feet(nxt)[0] == 58.0
+
+
+def test_small_obstacle_is_stepped_over(make_terrain, robot):
+    # A 10 mm rock on the left at [40, 50]: L1 takes off at 34 and lands at 58 as on flat ground.
+    model = WalkingModel(make_terrain([("left", 40, 50)]), robot)
+    _, second = model.walk([A, B])
+    assert second.advance == 12.0
+    assert second.feet_after[1] == 58.0
+
+
+def test_small_obstacle_shortens_the_landing(make_terrain, robot):
+    # A rock at [55, 60] covers the front of L1's new LW [46, 58]: L1 lands just short, at 54,
+    # and the trunk still advances 12 mm.
+    model = WalkingModel(make_terrain([("left", 55, 60)]), robot)
+    _, second = model.walk([A, B])
+    assert second.advance == 12.0
+    assert second.feet_after[1] == 54.0
+
+
+def test_large_obstacle_reduces_the_advance(make_terrain, robot):
+    # A 14 mm rock at [44, 58]: for l = 10..12 L1's new LW [34 + l, 46 + l] lies inside it
+    # beyond the take-off point, so the largest advance is l = 9 with L1 landing at 43.
+    model = WalkingModel(make_terrain([("left", 44, 58)]), robot)
+    _, second = model.walk([A, B])
+    assert second.advance == 9.0
+    assert second.feet_after[1] == 43.0
+    assert second.feet_after[2] == -6.0 + 9.0 + 12.0  # R2 still flies to its LW front
+
+
+def test_large_obstacle_is_crossed(make_terrain, robot):
+    # A 21 mm rock at [36, 57]: L1 flies from 34 to 58, 24 mm, right over it.
+    model = WalkingModel(make_terrain([("left", 36, 57)]), robot)
+    _, second = model.walk([A, B])
+    assert second.advance == 12.0
+    assert second.feet_after[1] == 58.0
+
+
+def test_impassable_obstacle_blocks_the_leg(make_terrain, robot):
+    # A 25 mm rock at [36, 61]: L1 can only creep to 35 (l = 1), and from there no landing
+    # beyond the rock is within 24 mm: every action that swings L1 is unavailable.
+    model = WalkingModel(make_terrain([("left", 36, 61)]), robot)
+    _, second = model.walk([A, B])
+    assert second.advance == 1.0
+    assert second.feet_after[1] == 35.0
+    sid = model.step(model.step(model.start, A)[0], B)[0]
+    available = model.available(sid)
+    assert available
+    assert not [a for a in available if "L1" in a]
+
+
+def test_walk_reports_unavailable_action(flat, robot):
+    with pytest.raises(ParameterError, match=r"action 2 \(R1\+L2\+R3\) is not available"):
+        WalkingModel(flat, robot).walk([A, A])
+
+
+def test_non_stable_action_is_refused(flat, robot):
+    with pytest.raises(ParameterError, match="R1\\+L1 is not a static-stable action"):
+        WalkingModel(flat, robot).walk([("R1", "L1")])
+
+
+def test_start_foot_on_an_obstacle_is_an_error(make_terrain, robot):
+    terrain = make_terrain([("right", 30, 36)])
+    with pytest.raises(TerrainFileError, match=r"start: foot R1 .* stands on obstacle 'rock-0'"):
+        WalkingModel(terrain, robot)
+
+
+def test_states_are_interned(flat, robot):
+    model = WalkingModel(flat, robot)
+    one = model.walk([A, B, A])
+    again = model.walk([A, B, A])
+    assert one == again
+    before = model.n_states
+    model.walk([A, B, A])
+    assert model.n_states == before
+
+
+def test_flat_gait_repeats_observations(flat, robot):
+    # After one stroke the flat tripod gait alternates between two observations.
+    model = WalkingModel(flat, robot)
+    sid = model.start
+    seen = []
+    for action in [A, B] * 4:
+        sid = model.step(sid, action)[0]
+        seen.append(model.observation(sid))
+    assert seen[2:] == seen[:2] * 3
+
+
+def test_custom_action_subset(flat, robot):
+    model = WalkingModel(flat, robot, actions=[A, B])
+    assert model.actions == (A, B)
+    with pytest.raises(ParameterError, match="R1\\+L1 is not a static-stable action"):
+        WalkingModel(flat, robot, actions=[("R1", "L1")])
+
+
+def test_resolution_is_validated(flat, robot):
+    with pytest.raises(ParameterError, match="The 'resolution' parameter"):
+        WalkingModel(flat, robot, resolution=0)
+
+
+def test_half_millimetre_grid(make_terrain, robot):
+    # On a 0.5 mm grid the foot of the 14 mm rock case lands at 43.5 and the trunk moves 9.5.
+    model = WalkingModel(make_terrain([("left", 44, 58)]), robot, resolution=0.5)
+    _, second = model.walk([A, B])
+    assert second.advance == 9.5
+    assert second.feet_after[1] == 43.5
+
+
+def test_other_robot_geometry(flat):
+    wide = Robot(max_step=20.0, max_crossing=30.0, centers=(50.0, 0.0, -50.0))
+    _, second = WalkingModel(flat, wide).walk([A, B])
+    # A 20 mm stroke, but each swinging foot flies at most 30 mm: rear 40 -> 40 + 30 = 70,
+    # within the new LW [40 + 20, 60 + 20].
+    assert second.advance == 20.0
+    assert second.feet_after[1] == 70.0
