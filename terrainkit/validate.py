@@ -25,6 +25,7 @@ import codecs
 import json
 import math
 import os
+import re
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -200,7 +201,13 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
     for raw in paths:
         path = Path(raw)
         if path.is_dir():
-            matches = {p for pattern in PATTERNS for p in path.rglob(pattern) if p.is_file()}
+            # Dangling links are kept (and reported as file-missing); folders are not files.
+            matches = {
+                p
+                for pattern in PATTERNS
+                for p in path.rglob(pattern)
+                if p.is_file() or (p.is_symlink() and not p.exists())
+            }
             for match in sorted(matches):
                 if not match.name.endswith(".schema.json"):
                     found.setdefault(match)
@@ -936,7 +943,7 @@ def _repair_geometry(geometry: dict[str, Any], label: str, changes: list[str]) -
     shape = shapes[0] if gtype == "Polygon" else shapely.MultiPolygon(shapes)
     if shape.is_valid:
         return shape
-    reason = shapely.is_valid_reason(shape)
+    reason = re.sub(r"\[(\S+) (\S+)\]$", r" at (\1, \2)", shapely.is_valid_reason(shape))
     made = _polygonal(shapely.make_valid(shape))
     if not made.is_empty:
         geometry.clear()

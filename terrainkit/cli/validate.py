@@ -116,16 +116,21 @@ def _print_text(reports: list[FileReport], strict: bool) -> None:
 
 
 def _fix_lines(report: FileReport) -> list[str]:
+    """What --fix did to this file; nothing for a valid file copied as it was."""
     fix = report.fix
     assert fix is not None
     if not fix.written:
         return [f"  fix: not repaired ({fix.reason})"]
-    if not fix.changes:
-        return [f"  fix: copied unchanged to {fix.target}"]
-    lines = [f"  fix: wrote {fix.target}:"] + [f"    - {change}" for change in fix.changes]
     left = [p for p in fix.remaining if p.severity == "error"]
+    lines = []
+    if fix.changes:
+        lines.append(f"  fix: wrote {fix.target}:")
+        lines += [f"    - {change}" for change in fix.changes]
+    elif left:
+        lines.append(f"  fix: copied unchanged to {fix.target}: nothing to repair")
     if left:
-        lines.append(f"    still {_count(len(left), 'error')}: " + "; ".join(p.code for p in left))
+        codes = ", ".join(dict.fromkeys(p.code for p in left))
+        lines.append(f"    still {_count(len(left), 'error')}: {codes}")
     return lines
 
 
@@ -152,7 +157,8 @@ def _print_json(reports: list[FileReport], strict: bool) -> None:
     click.echo(json.dumps(document, indent=2, allow_nan=True))
     # The JSON shape stays exactly the documented one; what --fix did goes to stderr.
     for report in reports:
-        if report.fix is not None and (report.fix.changes or not report.fix.written):
-            click.echo(report.path, err=True)
-            for line in _fix_lines(report):
+        lines = _fix_lines(report) if report.fix is not None else []
+        if lines:
+            click.echo(f"{report.path}:", err=True)
+            for line in lines:
                 click.echo(line, err=True)
