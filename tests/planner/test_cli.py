@@ -1,0 +1,211 @@
+"""``terrainkit plan`` and ``terrainkit evaluators``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+
+def _one_error_line(result) -> str:
+    assert result.exit_code == 2
+    lines = result.stderr.strip().splitlines()
+    assert len(lines) == 1, result.stderr
+    assert lines[0].startswith("terrainkit: error: ")
+    assert "Traceback" not in result.stderr
+    return lines[0]
+
+
+def test_plan_json_optimal(cli, paper_terrain_path):
+    result = cli(
+        "plan", paper_terrain_path(1), "-m", "9", "--evaluator", "optimal", "--format", "json"
+    )
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["evaluator"] == "optimal"
+    assert data["m"] == 9
+    assert data["distance"] == 96.0
+    assert data["cycles_to_max"] is None
+    assert data["actions"][:2] == [["R1", "L2", "R3"], ["L1", "R2", "L3"]]
+    assert data["advances"] == [0.0] + [12.0] * 8
+    assert sum(data["advances"]) == data["distance"]
+
+
+def test_plan_json_qlearning_is_seeded(cli, paper_terrain_path):
+    args = ("plan", paper_terrain_path(1), "-m", "6", "--seed", "1", "--cycles", "300")
+    one = json.loads(cli(*args, "--format", "json").stdout)
+    two = json.loads(cli(*args, "--format", "json").stdout)
+    assert one == two
+    assert one["evaluator"] == "qlearning"
+    assert one["seed"] == 1
+    assert one["cycles"] == 300
+    assert 1 <= one["cycles_to_max"] <= 300
+    assert len(one["learning_curve"]) == 300
+
+
+def test_plan_without_seed_reports_the_drawn_seed(cli, paper_terrain_path):
+    data = json.loads(
+        cli(
+            "plan", paper_terrain_path(1), "-m", "3", "--evaluator", "random", "--format", "json"
+        ).stdout
+    )
+    assert isinstance(data["seed"], int)
+    again = cli(
+        "plan", paper_terrain_path(1), "-m", "3", "--evaluator", "random",
+        "--seed", str(data["seed"]), "--format", "json",
+    )  # fmt: skip
+    assert json.loads(again.stdout)["actions"] == data["actions"]
+
+
+def test_plan_table_has_a_gait_diagram(cli, paper_terrain_path):
+    result = cli("plan", paper_terrain_path(1), "-m", "4", "--evaluator", "tripod")
+    assert result.exit_code == 0
+    lines = result.stdout.splitlines()
+    assert "walked 36 mm in 4 actions" in result.stdout
+    rows = {
+        line.split()[0]: line.split()[1:]
+        for line in lines
+        if line[:2] in ("R1", "L1", "R2", "L2", "R3", "L3")
+    }
+    assert rows["R1"] == ["^", ".", "^", "."]
+    assert rows["L1"] == [".", "^", ".", "^"]
+    advance = next(line for line in lines if line.startswith("advance")).split()[1:]
+    assert advance == ["0", "12", "12", "12"]
+
+
+def test_plan_table_learning_summary(cli, paper_terrain_path):
+    result = cli("plan", paper_terrain_path(1), "-m", "3", "--seed", "0", "--cycles", "100")
+    assert result.exit_code == 0
+    assert "learning: 100 cycles" in result.stdout
+    assert "first reached in cycle" in result.stdout
+
+
+def test_plan_replays_actions(cli, paper_terrain_path):
+    result = cli(
+        "plan", paper_terrain_path(1), "--actions", "R1+L2+R3,L1+R2+L3,R1+L2+R3", "--format", "json"
+    )
+    assert result.exit_code == 0
+    data = json.loads(result.stdout)
+    assert data["evaluator"] == "replay"
+    assert data["m"] == 3
+    assert data["distance"] == 24.0
+
+
+def test_plan_param_option(cli, paper_terrain_path):
+    result = cli(
+        "plan", paper_terrain_path(1), "-m", "3", "--seed", "0", "--cycles", "20",
+        "--param", "temperature_schedule=cycle", "--param", "gamma=0.5", "--format", "json",
+    )  # fmt: skip
+    assert result.exit_code == 0, result.stderr
+    params = json.loads(result.stdout)["params"]
+    assert params["temperature_schedule"] == "cycle"
+    assert params["gamma"] == 0.5
+
+
+@pytest.mark.parametrize(
+    ("args", "message"),
+    [
+        (
+            ("--actions", "R1+L2+R3,L1+R2+L3", "-m", "3"),
+            "-m 3: does not match --actions, which has 2",
+        ),
+        (("--actions", "R1+L1"), "R1+L1) is not a static-stable action"),
+        (("--actions", "R1+L2+R3,R1+L2+R3"), "action 2 (R1+L2+R3) is not available"),
+        (("--actions", "R1+Q7"), "unknown leg 'Q7'"),
+        (("--actions", "R1,,R2"), "action 2 '': empty leg name"),
+        (("--actions", "R1", "--evaluator", "optimal"), "cannot be used with --evaluator optimal"),
+        ((), "-m: missing"),
+        (
+            ("-m", "0", "--evaluator", "optimal"),
+            "The 'm' parameter of optimal must be an int in [1, inf). Got 0",
+        ),
+        (
+            ("-m", "3", "--evaluator", "optimum"),
+            "no evaluator named 'optimum'. Did you mean 'optimal'?",
+        ),
+        (
+            ("-m", "3", "--evaluator", "optimal", "--cycles", "5"),
+            "--cycles: evaluator 'optimal' does not learn",
+        ),
+        (
+            ("-m", "3", "--cycles", "0"),
+            "The 'cycles' parameter of qlearning must be an int in [1, inf)",
+        ),
+        (
+            ("-m", "3", "--param", "gamma=2"),
+            "The 'gamma' parameter of qlearning must be a float in [0, 1). Got 2",
+        ),
+        (("-m", "3", "--param", "gamma"), "--param 'gamma': write NAME=VALUE"),
+        (("-m", "3", "--param", "gama=0.5"), "Did you mean 'gamma'?"),
+    ],
+)
+def test_plan_bad_parameters_exit_2_with_one_line(cli, paper_terrain_path, args, message):
+    line = _one_error_line(cli("plan", paper_terrain_path(1), *args))
+    assert message in line
+
+
+def test_plan_missing_map(cli, tmp_path):
+    line = _one_error_line(cli("plan", tmp_path / "nope.geojson", "-m", "3"))
+    assert "nope.geojson" in line
+
+
+def test_plan_bad_map(cli, tmp_path):
+    bad = tmp_path / "bad.geojson"
+    bad.write_text("{not json")
+    line = _one_error_line(cli("plan", bad, "-m", "3"))
+    assert "bad.geojson" in line
+
+
+def test_plan_map_with_start_on_a_rock(cli, tmp_path):
+    rock = [[30, -45], [36, -45], [36, -25], [30, -25], [30, -45]]
+    doc = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "id": "rock", "properties": {"kind": "obstacle"},
+         "geometry": {"type": "Polygon", "coordinates": [rock]}}]}  # fmt: skip
+    path = tmp_path / "rock.geojson"
+    path.write_text(json.dumps(doc))
+    line = _one_error_line(cli("plan", path, "-m", "3", "--evaluator", "optimal"))
+    assert "rock.geojson: start: foot R1" in line
+
+
+def test_plan_bad_robot(cli, paper_terrain_path, tmp_path):
+    robot = tmp_path / "robot.toml"
+    robot.write_text("max_step = 12.0\nmax_crossing = 40.0\n")
+    line = _one_error_line(cli("plan", paper_terrain_path(1), "-m", "3", "--robot", robot))
+    assert "max_crossing" in line
+
+
+def test_plan_other_robot(cli, paper_terrain_path, tmp_path):
+    robot = tmp_path / "robot.toml"
+    robot.write_text(
+        'name = "long"\nmax_step = 20.0\nmax_crossing = 40.0\n'
+        "[workspace]\ncenters = [50.0, 0.0, -50.0]\n"
+    )
+    result = cli(
+        "plan",
+        paper_terrain_path(1),
+        "-m",
+        "3",
+        "--evaluator",
+        "optimal",
+        "--robot",
+        robot,
+        "--format",
+        "json",
+    )
+    assert result.exit_code == 0, result.stderr
+    data = json.loads(result.stdout)
+    assert data["robot"] == "long"
+    assert data["distance"] == 40.0  # 0 + 20 + 20
+
+
+def test_evaluators_lists_every_builtin_with_parameters(cli):
+    result = cli("evaluators")
+    assert result.exit_code == 0
+    for name in ("qlearning", "optimal", "tripod", "random", "replay"):
+        assert name in result.stdout
+    assert "gamma=0.9" in result.stdout
+    data = json.loads(cli("evaluators", "--format", "json").stdout)
+    by_name = {d["name"]: d for d in data}
+    assert by_name["qlearning"]["parameters"]["cycles"] == 2500
+    assert by_name["qlearning"]["learner"] is True
+    assert by_name["optimal"]["deterministic"] is True
