@@ -6,6 +6,7 @@ import io
 import itertools
 import math
 import re
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -222,9 +223,17 @@ def cycles_figure(
             part = cycles[cycles["terrain"] == name].assign(
                 cycles_to_max=lambda f: f["cycles_to_max"].astype(float)
             )
-            sns.boxplot(
-                data=part, x="m", y="cycles_to_max", order=ms, color="#9ecae1", ax=ax, fliersize=2
-            )
+            with warnings.catch_warnings():  # seaborn 0.13 passes matplotlib's deprecated vert=
+                warnings.simplefilter("ignore", DeprecationWarning)
+                sns.boxplot(
+                    data=part,
+                    x="m",
+                    y="cycles_to_max",
+                    order=ms,
+                    color="#9ecae1",
+                    ax=ax,
+                    fliersize=2,
+                )
             if paper_medians is not None and not paper_medians.empty:
                 ref = paper_medians[paper_medians["terrain"] == name]
                 positions = [ms.index(m) for m in ref["m"] if m in ms]

@@ -17,7 +17,9 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:
     sys.path.insert(0, str(HERE))
 
-from study_fakes import FakeSource  # noqa: E402
+from study_fakes import SMALL, FakeSource  # noqa: E402
+
+__all__ = ["SMALL"]
 
 
 @pytest.fixture
@@ -45,15 +47,3 @@ def write_study(study_dir: Path) -> Callable[..., Path]:
         return path
 
     return write
-
-
-SMALL = """
-[study]
-name = "small"
-terrains = ["terrains/paper-*.geojson"]
-actions = [3, 6]
-runs = 3
-cycles = 20
-evaluators = ["fake-learner"]
-seed = 7
-"""

@@ -110,3 +110,16 @@ class FakeSource:
                     f"The 'delay' parameter of {name} must be >= 0. Got {value!r}."
                 )
         return _FACTORIES[name](**params)
+
+
+#: A small study over the paper's terrains (in a folder laid out by the ``study_dir`` fixture).
+SMALL = """
+[study]
+name = "small"
+terrains = ["terrains/paper-*.geojson"]
+actions = [3, 6]
+runs = 3
+cycles = 20
+evaluators = ["fake-learner"]
+seed = 7
+"""

@@ -6,7 +6,7 @@ import re
 from pathlib import Path
 
 import pytest
-from conftest import SMALL
+from study_fakes import SMALL
 
 from planner.study import load_study, plan_tasks
 from terrainkit.errors import StudyConfigError

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import SMALL
+from study_fakes import SMALL
 
 from planner.executors import DaskExecutor, LocalExecutor
 from planner.study import RESULT_COLUMNS, load_study, plan_tasks, read_results, run_study

@@ -12,7 +12,7 @@ import time
 from pathlib import Path
 
 import pandas as pd
-from conftest import SMALL
+from study_fakes import SMALL
 
 from planner.executors import LocalExecutor
 from planner.study import RESULT_COLUMNS, load_study, read_results, run_study

@@ -8,8 +8,7 @@ from pathlib import Path
 import numpy as np
 import pandas as pd
 import pytest
-from conftest import SMALL
-from study_fakes import FakeLearner, FakeOptimal
+from study_fakes import SMALL, FakeLearner, FakeOptimal
 
 from planner.executors import LocalExecutor
 from planner.study import RESULT_COLUMNS, derive_seed, load_study, read_results, run_study

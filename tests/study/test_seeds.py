@@ -7,7 +7,7 @@ import sys
 import zlib
 
 import numpy as np
-from conftest import SMALL
+from study_fakes import SMALL
 
 from planner.study import derive_seed, load_study, plan_tasks
 

@@ -1,0 +1,132 @@
+"""The report's statistics against independent computations."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from reports.analysis import best_runs, cycle_stats, gait, parse_actions, spearman, terrain_kind
+
+
+def _jarque_bera_by_hand(x: np.ndarray) -> tuple[float, float]:
+    n = len(x)
+    d = x - x.mean()
+    m2, m3, m4 = (d**2).mean(), (d**3).mean(), (d**4).mean()
+    skew, kurt = m3 / m2**1.5, m4 / m2**2
+    jb = n / 6 * (skew**2 + (kurt - 3) ** 2 / 4)
+    return jb, math.exp(-jb / 2)  # chi-square with 2 dof: survival function exp(-x/2)
+
+
+def test_jarque_bera_and_h_at_5_percent() -> None:
+    skewed = np.array([3, 12, 45, 59, 60, 70, 80, 150, 900, 2037], dtype=float)
+    stats = cycle_stats(skewed)
+    jb, p = _jarque_bera_by_hand(skewed)
+    assert stats.jb_statistic == pytest.approx(jb, rel=1e-12)
+    assert stats.jb_p == pytest.approx(p, rel=1e-12)
+    assert stats.jb_h == int(p < 0.05) == 1
+    flat = np.array([10, 11, 12, 13, 14, 15, 16, 17, 18, 19], dtype=float)
+    stats = cycle_stats(flat)
+    assert stats.jb_h == 0 and stats.jb_p == pytest.approx(_jarque_bera_by_hand(flat)[1])
+
+
+def test_quartiles_are_matlabs() -> None:
+    # MATLAB prctile/quantile: sorted x_i sits at p = (i - 0.5) / n, linear in between.
+    # n = 10: Q1 at p = 0.25 -> i = 3 exactly; median between x_5 and x_6; Q3 -> i = 8.
+    x = [7, 1, 9, 3, 5, 2, 8, 4, 10, 6]
+    stats = cycle_stats(x)
+    assert (stats.min, stats.max, stats.q1, stats.median, stats.q3) == (1, 10, 3, 5.5, 8)
+    # n = 4: Q1 at position 1.5 -> halfway between x_1 and x_2
+    assert cycle_stats([10, 20, 30, 40]).q1 == 15
+
+
+@pytest.mark.parametrize(
+    ("values", "note"),
+    [
+        ([42] * 10, "undefined: all 10 values are equal"),
+        ([1, 2], "undefined: only 2 value(s)"),
+        ([], "no values"),
+    ],
+)
+def test_degenerate_samples_are_undefined_not_a_crash(values, note) -> None:
+    stats = cycle_stats(values)
+    assert (stats.jb_statistic, stats.jb_p, stats.jb_h) == (None, None, None)
+    assert stats.jb_note == note
+    if values:
+        assert stats.median == np.median(values)
+
+
+def test_missing_cycles_are_ignored() -> None:
+    assert cycle_stats(pd.array([5, pd.NA, 7], dtype="Int64")).n == 2
+
+
+def test_spearman_matches_ranks_and_reports_constant_input() -> None:
+    x, y = [1, 2, 3, 4, 5], [5, 6, 7, 8, 7]
+    # ranks of y: 1, 2, 3.5, 5, 3.5 -> Pearson correlation of ranks
+    ry = np.array([1, 2, 3.5, 5, 3.5])
+    expected = np.corrcoef(np.arange(1, 6), ry)[0, 1]
+    assert spearman(x, y)["rho"] == pytest.approx(expected)
+    assert spearman(x, [3, 3, 3, 3, 3]) == {
+        "rho": None,
+        "p": None,
+        "n": 5,
+        "note": "undefined: a variable is constant",
+    }
+    assert spearman([1, 2], [2, 1])["note"] == "undefined: only 2 pair(s)"
+
+
+T1, T2 = "R1+L2+R3", "L1+R2+L3"
+
+
+@pytest.mark.parametrize(
+    ("actions", "cyclic", "period", "transient"),
+    [
+        (f"{T1},{T2},{T1}", True, 2, 0),  # the flat optimum for m = 3
+        (",".join([T1, T2] * 7 + [T1]), True, 2, 0),
+        (f"R1,{T2},{T1},{T2},{T1}", True, 2, 1),  # one start-up action, then tripods
+        ("R1,L2,R3,L1", False, None, None),
+        (f"{T1},{T2},R1,L1,{T2},R2", False, None, None),
+        ("R1,L2,R3,R1,L2,R3", True, 3, 0),  # a wave-like period of 3
+        (f"{T1}", False, None, None),
+        ("", False, None, None),
+    ],
+)
+def test_gait_cycles(actions, cyclic, period, transient) -> None:
+    g = gait(actions)
+    assert (g.cyclic, g.period, g.transient) == (cyclic, period, transient)
+
+
+def test_parse_actions_reads_the_plan_syntax() -> None:
+    assert parse_actions("R1+L2,-,L3") == (frozenset({"R1", "L2"}), frozenset(), frozenset({"L3"}))
+
+
+def test_best_run_is_the_farthest_and_ties_take_the_lowest_run() -> None:
+    frame = pd.DataFrame(
+        {
+            "terrain": ["b", "b", "b", "a", "a"],
+            "evaluator": ["q", "q", "q", "q", "x"],
+            "m": [3, 3, 3, 3, 3],
+            "run": [0, 1, 2, 0, 0],
+            "distance": [10.0, 12.0, 12.0, 5.0, 99.0],
+        }
+    )
+    best = best_runs(frame, "q")
+    assert list(zip(best["terrain"], best["run"], best["distance"], strict=True)) == [
+        ("b", 1, 12.0),
+        ("a", 0, 5.0),
+    ]
+
+
+@pytest.mark.parametrize(
+    ("counts", "kind"),
+    [
+        ({}, "flat"),
+        ({"small_left": 2}, "small"),
+        ({"small_left": 2, "large_right": 1}, "large"),
+        ({"impassable_left": 1, "small_left": 3}, "impassable"),
+    ],
+)
+def test_terrain_kind(counts, kind) -> None:
+    assert terrain_kind(counts) == kind

@@ -1,0 +1,159 @@
+"""The HTML page: self-contained, every section there, every string escaped, numbers beside it."""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from html.parser import HTMLParser
+from pathlib import Path
+
+import pandas as pd
+import pytest
+from report_cases import HOSTILE_ID, HOSTILE_NAME, HOSTILE_STUDY
+
+from reports import build_report
+from reports.analysis import cycle_stats
+
+SECTIONS = (
+    "setup",
+    "terrains",
+    "table2",
+    "table3",
+    "table4",
+    "fig4",
+    "fig5",
+    "complexity",
+    "gaits",
+    "claims",
+)
+
+
+class _Tags(HTMLParser):
+    def __init__(self) -> None:
+        super().__init__()
+        self.tags: list[tuple[str, dict[str, str | None]]] = []
+
+    def handle_starttag(self, tag: str, attrs: list[tuple[str, str | None]]) -> None:
+        self.tags.append((tag, dict(attrs)))
+
+
+def _tags(html: str) -> list[tuple[str, dict[str, str | None]]]:
+    parser = _Tags()
+    parser.feed(html)
+    return parser.tags
+
+
+@pytest.fixture(scope="module")
+def built(real_out: Path, tmp_path_factory) -> tuple[Path, str, dict]:
+    target = tmp_path_factory.mktemp("page") / "page.html"
+    report = build_report(real_out, target)
+    assert report.json == target.with_suffix(".json")
+    return target, target.read_text(encoding="utf-8"), json.loads(report.json.read_text())
+
+
+def test_the_page_is_self_contained(built) -> None:
+    _, html, _ = built
+    tags = _tags(html)
+    names = {tag for tag, _ in tags}
+    assert not names & {"script", "link", "img", "iframe", "object", "embed"}
+    for _, attrs in tags:
+        for key in ("src", "href"):
+            value = attrs.get(key) or ""
+            assert not re.match(r"^(https?:)?//", value), value
+    assert "@import" not in html and "url(http" not in html
+
+
+def test_every_section_and_figure_is_there(built, real_out: Path) -> None:
+    _, html, numbers = built
+    ids = {attrs.get("id") for _, attrs in _tags(html)}
+    assert set(SECTIONS) <= ids
+    figures = re.findall(r'<figure class="figure" data-figure="(\w+)">\s*<svg', html)
+    assert sorted(figures) == sorted(
+        ["terrain"] * 3 + ["fig4", "fig5", "complexity"] + ["gait"] * 3
+    )
+    svg_ids = re.findall(r'<(?!svg)[^>]*\bid="([^"]+)"', html)
+    assert len(svg_ids) == len(set(svg_ids)), "ids must be unique across the inline SVGs"
+    assert numbers["study"]["evaluators"] == ["qlearning", "tripod", "optimal"]
+    assert numbers["study"]["primary_evaluator"] == "qlearning"
+
+
+def test_json_numbers_are_the_results(built, real_out: Path) -> None:
+    _, _, numbers = built
+    results = pd.read_csv(real_out / "results.csv")
+    q = results[results.evaluator == "qlearning"]
+    for row in numbers["table3"]:
+        for m, cell in row["cells"].items():
+            part = results[(results.terrain == row["terrain"]) & (results.m == int(m))]
+            assert cell["max"]["qlearning"] == part[part.evaluator == "qlearning"].distance.max()
+            assert cell["max"]["tripod"] == part[part.evaluator == "tripod"].distance.max()
+            assert cell["optimum"] == part[part.evaluator == "optimal"].distance.iloc[0]
+    for row in numbers["table4"]:
+        values = q[(q.terrain == row["terrain"]) & (q.m == row["m"])].cycles_to_max
+        assert row["ours"] == cycle_stats(values).to_dict()
+    paper = {(r["terrain"]): r["cells"]["9"]["paper"] for r in numbers["table3"]}
+    assert paper == {"paper-1": 96, "paper-2": 64, "paper-3": 66}  # read from data/reference
+    assert len(numbers["claims"]) == 7
+
+
+def test_reports_never_import_the_planner(real_out: Path, tmp_path: Path) -> None:
+    code = (
+        "import sys; from reports import build_report; "
+        f"build_report({str(real_out)!r}, {str(tmp_path / 'r.html')!r}); "
+        "print(sorted(m for m in sys.modules if m == 'planner' or m.startswith('planner.')))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=Path.cwd()
+    )
+    assert done.stdout.strip() == "[]"
+
+
+def test_hostile_strings_are_escaped(hostile_out: Path) -> None:
+    report = build_report(hostile_out)
+    html = report.html.read_text(encoding="utf-8")
+    tags = _tags(html)
+    assert not [t for t, _ in tags if t in ("script", "img")]
+    assert not [a for _, attrs in tags for a in attrs if a.startswith("on")]
+    assert "&lt;script&gt;alert(&#34;study&#34;)&lt;/script&gt;" in html  # the study's name
+    assert "&lt;img src=x onerror=alert(1)&gt;" in html  # the terrain's name, also inside SVGs
+    title = re.search(r"<title>(.*?)</title>", html, re.S).group(1)
+    assert "<" not in title
+    numbers = json.loads(report.json.read_text())
+    assert numbers["study"]["name"] == HOSTILE_STUDY  # the data keep the raw strings
+    assert numbers["study"]["terrains"][0]["name"] == HOSTILE_NAME
+    geojson = json.loads((hostile_out / "terrains" / f"{HOSTILE_NAME}.geojson").read_text())
+    assert HOSTILE_ID in [f.get("id") for f in geojson["features"]]
+
+
+def test_cli_report_default_path_and_output_option(cli, real_out: Path, copy_out, tmp_path) -> None:
+    folder = copy_out(real_out)
+    result = cli("report", folder)
+    assert result.exit_code == 0, result.stderr
+    assert (folder / "report.html").is_file() and (folder / "report.json").is_file()
+    result = cli("report", folder, "-o", tmp_path / "elsewhere" / "r.html")
+    assert result.exit_code == 0
+    assert (tmp_path / "elsewhere" / "r.json").is_file()
+
+
+def test_cli_report_of_a_folder_without_results(cli, tmp_path: Path) -> None:
+    result = cli("report", tmp_path)
+    assert result.exit_code == 2
+    assert result.stderr.startswith("terrainkit: error: ") and "no results.csv" in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_degenerate_study_reports_undefined_tests(real_out: Path, copy_out) -> None:
+    folder = copy_out(real_out)
+    results = pd.read_csv(folder / "results.csv")
+    learner = results.evaluator == "qlearning"
+    results.loc[learner, "cycles_to_max"] = 17  # every run needed 17 cycles: JB is 0/0
+    results.to_csv(folder / "results.csv", index=False)
+    report = build_report(folder)
+    numbers = json.loads(report.json.read_text())
+    assert {r["ours"]["jb_note"] for r in numbers["table4"]} == {
+        "undefined: all 4 values are equal"
+    }
+    claim = next(c for c in numbers["claims"] if c["key"] == "cycles_not_normal")
+    assert claim["verdict"] == "not testable"
+    assert "undefined: all 4 values are equal" in report.html.read_text()
