@@ -12,6 +12,7 @@ from __future__ import annotations
 import itertools
 import json
 import math
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import cached_property
 from typing import Any, Literal
@@ -46,6 +47,8 @@ CLASSES: tuple[str, ...] = ("small", "large", "impassable")
 #: lies within 3e-4 x clearance of the exact round one.
 _CLEARANCE_QUAD_SEGS = 64
 _POLYGON = 3
+#: From this many obstacles on, the two lanes are measured in two threads.
+_THREADED_FROM = 5_000
 
 
 @dataclass(frozen=True, eq=False)
@@ -258,15 +261,30 @@ def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
         local = terrain.to_local(terrain.geometries)
         if robot.foot_clearance > 0 and len(local):
             local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
-        sets = {side: _side_intervals(local, terrain.ids, robot, side) for side in SIDES}
+        bounds = shapely.bounds(local)
+        if len(local) < _THREADED_FROM:
+            sets = {
+                side: _side_intervals(local, bounds, terrain.ids, robot, side) for side in SIDES
+            }
+        else:  # shapely releases the GIL: measure both lanes at once
+            with ThreadPoolExecutor(max_workers=2) as pool:
+                futures = {
+                    side: pool.submit(_side_intervals, local, bounds, terrain.ids, robot, side)
+                    for side in SIDES
+                }
+            sets = {side: future.result() for side, future in futures.items()}
     return Intervals(robot, sets["left"], sets["right"])
 
 
 def _side_intervals(
-    local: np.ndarray, ids: tuple[str | int, ...], robot: Robot, side: Side
+    local: np.ndarray,
+    bounds: np.ndarray,
+    ids: tuple[str | int, ...],
+    robot: Robot,
+    side: Side,
 ) -> IntervalSet:
     v_lo, v_hi = _lane(robot, side)
-    starts, ends, owners = _lane_projections(local, v_lo, v_hi)
+    starts, ends, owners = _lane_projections(local, bounds, v_lo, v_hi)
     if not len(starts):
         empty = np.empty(0)
         return IntervalSet(side, empty, empty, np.empty(0, dtype=int), np.zeros(1, dtype=int), ids)
@@ -287,13 +305,12 @@ def _side_intervals(
 
 
 def _lane_projections(
-    local: np.ndarray, v_lo: float, v_hi: float
+    local: np.ndarray, bounds: np.ndarray, v_lo: float, v_hi: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """u-extent of every areal part of every obstacle inside ``v_lo <= v <= v_hi``."""
     if not len(local):
         empty = np.empty(0)
         return empty, empty, np.empty(0, dtype=int)
-    bounds = shapely.bounds(local)
     reaches = (bounds[:, 3] > v_lo) & (bounds[:, 1] < v_hi)
     inside = reaches & (bounds[:, 1] >= v_lo) & (bounds[:, 3] <= v_hi)
     cut = np.flatnonzero(reaches & ~inside)

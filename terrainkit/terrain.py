@@ -272,7 +272,8 @@ def read_terrain(data: Any, source: str = "<terrain>") -> tuple[Terrain | None, 
         ]
     reader = _Reader(source)
     for index, feature in enumerate(features):
-        reader.read_feature(index, feature)
+        if not reader.read_plain_polygon(index, feature):
+            reader.read_feature(index, feature)
     terrain = reader.finish(data, features)
     problems = sorted(reader.problems, key=lambda p: (p.feature is None, p.feature or 0))
     return terrain, problems
@@ -302,6 +303,53 @@ class _Reader:
 
     def warning(self, code: str, message: str, index: int | None = None, fid: Any = None) -> None:
         self.problems.append(Problem(code, "warning", message, index, fid))
+
+    def read_plain_polygon(self, index: int, feature: Any) -> bool:
+        """The common case, read fast: a Polygon obstacle with 2-D numeric positions and nothing
+        unusual. Returns False (having recorded nothing) for anything else, which
+        :meth:`read_feature` then reads with every check and message."""
+        if type(feature) is not dict or feature.get("type") != "Feature":
+            return False
+        properties = feature.get("properties")
+        if properties is None:
+            properties = {}
+        elif type(properties) is not dict:
+            return False
+        if properties.get("kind", "obstacle") != "obstacle":
+            return False
+        height = properties.get("height")
+        if height is not None and not (type(height) in (int, float) and math.isfinite(height)):
+            return False
+        fid = feature["id"] if "id" in feature else properties.get("id", index)
+        if type(fid) not in (str, int):
+            return False
+        geometry = feature.get("geometry")
+        if type(geometry) is not dict or geometry.get("type") != "Polygon":
+            return False
+        rings = geometry.get("coordinates")
+        if type(rings) is not list or not rings:
+            return False
+        arrays = []
+        for ring in rings:
+            if type(ring) is not list:
+                return False
+            try:
+                array = np.asarray(ring, dtype=None)
+            except (ValueError, TypeError):
+                return False
+            if array.ndim != 2 or array.shape[1] != 2 or array.dtype.kind not in "fi":
+                return False
+            arrays.append(array)
+        part = len(self.part_obstacle)
+        self.rings.extend(arrays)
+        self.ring_part.extend([part] * len(arrays))
+        self.ring_number.extend(range(len(arrays)))
+        self.part_obstacle.append(len(self.ids))
+        self.ids.append(fid)
+        self.indices.append(index)
+        self.heights.append(None if height is None else float(height))
+        self.multi.append(False)
+        return True
 
     def read_feature(self, index: int, feature: Any) -> None:
         if not isinstance(feature, dict) or feature.get("type") != "Feature":
