@@ -26,6 +26,8 @@ import json
 import math
 import os
 import re
+import sys
+import warnings
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass, field
@@ -38,7 +40,7 @@ import shapely
 
 from terrainkit._data import data_path
 from terrainkit.classify import classify, obstacle_intervals, start_conflicts
-from terrainkit.errors import ParameterError, TerrainkitError
+from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Problem, Terrain, read_terrain
 
@@ -259,14 +261,14 @@ def validate_bytes(
             return problems
         return problems + validate_document(data, source, robot, distance)
     except Exception as exc:  # one broken file must never stop the others
-        return [_internal(exc, "reading")]
+        return [_internal(exc, "terrainkit.validate")]
 
 
-def _internal(exc: BaseException, stage: str) -> Problem:
+def _internal(exc: BaseException, where: str) -> Problem:
     return Problem(
         "internal-error",
         "error",
-        f"terrainkit failed while {stage} this file ({type(exc).__name__}: {exc}); "
+        f"terrainkit failed in {where} ({type(exc).__name__}: {exc}); "
         "please report it with the file",
     )
 
@@ -292,6 +294,18 @@ def _guess_encoding(raw: bytes) -> tuple[str, str]:
     if len(raw) >= 2 and not raw[0] and raw[1]:
         return "utf-16-be", "UTF-16 BE"
     return "latin-1", "Latin-1 (or another 8-bit code page)"
+
+
+_HUGE_INT = re.compile(r"\d{309}")
+
+
+def _parse_int(digits: str) -> int | float:
+    if len(digits.lstrip("-")) < 309:
+        return int(digits)
+    value = math.inf if len(digits.lstrip("-")) > 400 else int(digits)
+    if isinstance(value, int) and abs(value) <= sys.float_info.max:
+        return value
+    return -math.inf if digits.startswith("-") else math.inf
 
 
 def _decode(raw: bytes) -> tuple[list[Problem], Any]:
@@ -344,8 +358,13 @@ def _decode(raw: bytes) -> tuple[list[Problem], Any]:
         constants.append(name)
         return float(name)
 
+    # Integers beyond a double's range (or beyond Python's 4300-digit limit) are read as
+    # infinite, so the structural checks report them where they are as non-finite numbers.
+    parse_int = _parse_int if _HUGE_INT.search(text) else None
     try:
-        data = json.loads(text, object_pairs_hook=pairs, parse_constant=constant)
+        data = json.loads(
+            text, object_pairs_hook=pairs, parse_constant=constant, parse_int=parse_int
+        )
     except json.JSONDecodeError as exc:
         problems.append(
             Problem(
@@ -422,37 +441,51 @@ def validate_document(
 
     The core reads the document (:func:`terrainkit.terrain.read_terrain`); the schema, identity,
     overlap and unit checks come next; the path checks (:mod:`terrainkit.classify`) run when the
-    core could build the terrain.
+    core could build the terrain. A stage that fails unexpectedly becomes an ``internal-error``
+    problem naming it; the other stages still run.
     """
     robot = default_robot() if robot is None else robot
-    try:
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        # Overflowing arithmetic on absurd coordinates is reported as problems, not as warnings.
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _validate_document(data, source, robot, distance)
+
+
+def _validate_document(
+    data: Any, source: str, robot: Robot, distance: float | None
+) -> list[Problem]:
+    problems: list[Problem] = []
+    terrain: Terrain | None = None
+    core: list[Problem] = []
+
+    def read() -> list[Problem]:
+        nonlocal terrain, core
         terrain, core = read_terrain(data, source)
+        return list(core)
+
+    stages: list[tuple[str, Callable[[], list[Problem]]]] = [
+        ("terrainkit.terrain.read_terrain", read),
+        ("the schema check", lambda: _schema_problems(data, core)),
+        ("the id check", lambda: _id_problems(data)),
+        ("the crs check", lambda: _crs_problems(data)),
+    ]
+    for name, stage in stages:
+        problems += _run(name, stage)
+    if terrain is not None:
+        built = terrain
+        problems += _run("the overlap check", lambda: _overlap_problems(built))
+        problems += _run("the unit check", lambda: _unit_problems(built, robot))
+        problems += _run("terrainkit.classify", lambda: _path_problems(built, robot, distance))
+    return problems
+
+
+def _run(name: str, stage: Callable[[], list[Problem]]) -> list[Problem]:
+    try:
+        return stage()
     except RecursionError:
         return [Problem("json-invalid", "error", "nested too deeply to be checked")]
-    except Exception as exc:  # a core bug must not stop a dataset run
-        return [_internal(exc, "reading")]
-    problems = list(core)
-    stages: list[Callable[[], list[Problem]]] = [
-        lambda: _schema_problems(data, core),
-        lambda: _id_problems(data),
-        lambda: _crs_problems(data),
-    ]
-    if terrain is not None:
-        stages += [
-            lambda: _overlap_problems(terrain),
-            lambda: _unit_problems(terrain, robot),
-            lambda: _path_problems(terrain, robot, distance),
-        ]
-    for stage in stages:
-        try:
-            problems += stage()
-        except TerrainkitError as exc:
-            problems.append(Problem("internal-error", "error", str(exc)))
-        except RecursionError:
-            problems.append(Problem("json-invalid", "error", "nested too deeply to be checked"))
-        except Exception as exc:  # reported as internal-error, never raised
-            problems.append(_internal(exc, "checking"))
-    return problems
+    except Exception as exc:  # reported as internal-error, never raised: the run goes on
+        return [_internal(exc, name)]
 
 
 def _schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
@@ -694,7 +727,7 @@ def _validate_one(
             report = FileReport(report.path, report.problems, fix)
         return report
     except Exception as exc:  # one broken file never stops the others
-        return FileReport(str(path), (_internal(exc, "reading"),))
+        return FileReport(str(path), (_internal(exc, "terrainkit.validate"),))
 
 
 def validate_paths(

@@ -1,0 +1,266 @@
+"""Fuzzing: mutated terrain files never make ``validate`` or ``classify`` crash.
+
+Valid terrain files are mutated (truncation, wrong types, swapped fields, huge and tiny numbers,
+deep nesting, deleted and duplicated members, wrong encodings incl. UTF-16, Latin-1 and a BOM,
+flipped bytes). ``validate`` and ``classify`` — through the ``cli`` fixture and through the
+Python API — must answer with a result or a terrainkit error, never an unhandled exception or
+a traceback. The smallest inputs the fuzzer found crashing the core are kept as plain tests at
+the end of this file.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from pathlib import Path
+from typing import Any
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from terrainkit.classify import classify
+from terrainkit.errors import TerrainFileError, TerrainkitError
+from terrainkit.generate import dumps_terrain, generate_terrain
+from terrainkit.robot import Robot
+from terrainkit.terrain import load_terrain, parse_terrain, read_terrain
+from terrainkit.validate import validate_file
+
+CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
+ROBOT = Robot()
+
+BASES: tuple[str, ...] = (
+    (CHECKS_DIR / "opposite-workspace.pass.geojson").read_text("utf-8"),
+    # MultiPolygons, holes and non-convex shapes, one feature per line
+    dumps_terrain(
+        generate_terrain(small_left=2, large_left=1, small_right=2, large_right=1, seed=3)
+    ),
+)
+
+WRONG_VALUES = st.one_of(
+    st.none(),
+    st.booleans(),
+    st.integers(),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.text(max_size=8),
+    st.lists(st.integers(-5, 5), max_size=4),
+    st.dictionaries(
+        st.sampled_from(["type", "coordinates", "kind", "id"]), st.integers(), max_size=2
+    ),
+    st.sampled_from(["Feature", "Polygon", "MultiPolygon", "Point", "start", "obstacle", "lane"]),
+    st.just([]),
+    st.just([[]]),
+    st.just([[[]]]),
+    st.just({}),
+)
+NUMBERS = st.sampled_from(
+    [1e308, -1e308, 5e-324, -5e-324, 1e-300, 0, -0.0, 2**63, -(2**64) - 1, 10**400, 1e16 + 1]
+)
+NEST = "__nest__"
+ENCODINGS = ["utf-16", "utf-16-le", "utf-16-be", "utf-32", "latin-1", "cp1252", "utf-8-sig"]
+
+
+def nodes(value: Any, path: tuple = ()) -> list[tuple]:
+    """Paths of every node under ``value`` (not the root)."""
+    found = []
+    children = (
+        value.items()
+        if isinstance(value, dict)
+        else enumerate(value)
+        if isinstance(value, list)
+        else ()
+    )
+    for key, child in children:
+        found.append((*path, key))
+        found += nodes(child, (*path, key))
+    return found
+
+
+def get(data: Any, path: tuple) -> Any:
+    for key in path:
+        data = data[key]
+    return data
+
+
+def put(data: Any, path: tuple, value: Any) -> None:
+    get(data, path[:-1])[path[-1]] = value
+
+
+@st.composite
+def mutated(draw: st.DrawFn) -> bytes:
+    data = json.loads(draw(st.sampled_from(BASES)))
+    nest = ""
+    for _ in range(draw(st.integers(1, 3))):
+        paths = nodes(data)
+        if not paths:
+            break
+        path = draw(st.sampled_from(paths))
+        how = draw(st.sampled_from(["retype", "swap", "number", "nest", "delete", "copy"]))
+        if how == "retype":
+            put(data, path, draw(WRONG_VALUES))
+        elif how == "swap":
+            other = draw(st.sampled_from(paths))
+            if other[: len(path)] != path and path[: len(other)] != other:
+                a, b = copy.deepcopy(get(data, path)), copy.deepcopy(get(data, other))
+                put(data, path, b)
+                put(data, other, a)
+        elif how == "number":
+            numeric = [p for p in paths if isinstance(get(data, p), int | float)]
+            if numeric:
+                put(data, draw(st.sampled_from(numeric)), draw(NUMBERS))
+        elif how == "nest" and not nest:
+            depth = draw(st.sampled_from([2, 60, 400, 3000]))
+            bracket = draw(st.sampled_from(["[]", "{}"]))
+            inner = json.dumps(get(data, path))
+            if bracket == "[]":
+                nest = "[" * depth + inner + "]" * depth
+            else:
+                nest = '{"a": ' * depth + inner + "}" * depth
+            put(data, path, NEST)
+        elif how == "delete":
+            container = get(data, path[:-1])
+            del container[path[-1]]
+        elif how == "copy":
+            container = get(data, path[:-1])
+            if isinstance(container, list):
+                container.append(copy.deepcopy(get(data, path)))
+    text = json.dumps(data, allow_nan=True, ensure_ascii=False)
+    if nest:
+        text = text.replace(json.dumps(NEST), nest, 1)
+    if draw(st.booleans()):
+        text = text.replace("rock", "röck€", draw(st.integers(1, 3)))
+    raw = text.encode("utf-8")
+    layer = draw(st.sampled_from(["none", "none", "truncate", "encode", "flip"]))
+    if layer == "truncate":
+        raw = raw[: draw(st.integers(0, max(0, len(raw) - 1)))]
+    elif layer == "encode":
+        raw = text.encode(draw(st.sampled_from(ENCODINGS)), errors="replace")
+    elif layer == "flip":
+        flipped = bytearray(raw)
+        for _ in range(draw(st.integers(1, 4))):
+            at = draw(st.integers(0, len(flipped) - 1))
+            flipped[at] = draw(st.integers(0, 255))
+        raw = bytes(flipped)
+    return raw
+
+
+@pytest.fixture(scope="module")
+def folder(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    return tmp_path_factory.mktemp("fuzz")
+
+
+def write(folder: Path, raw: bytes) -> Path:
+    path = folder / "mutant.geojson"
+    path.write_bytes(raw)
+    return path
+
+
+FUZZ = settings(
+    max_examples=120,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+CORE_STAGES = ("terrainkit.terrain.read_terrain", "terrainkit.classify")
+
+
+@FUZZ
+@given(raw=mutated())
+def test_fuzz_validate_api_reports_problems_never_raises(folder: Path, raw: bytes) -> None:
+    report = validate_file(write(folder, raw), ROBOT)
+    for problem in report.problems:
+        assert problem.severity in ("error", "warning")
+        if problem.code == "internal-error":
+            # Failures of validation's own stages are bugs of this module: none allowed. The
+            # core's crashes are pinned down by the test_core_* tests below.
+            assert any(stage in problem.message for stage in CORE_STAGES), problem.message
+
+
+@FUZZ
+@given(raw=mutated())
+def test_fuzz_validate_cli_answers_in_json(cli, folder: Path, raw: bytes) -> None:
+    result = cli("validate", write(folder, raw), "--format", "json")
+    assert result.exit_code in (0, 1), result.stderr
+    assert "Traceback" not in result.stdout + result.stderr
+    report = json.loads(result.stdout)
+    assert report["summary"]["files"] == 1
+    assert report["files"][0]["valid"] == (result.exit_code == 0)
+
+
+@FUZZ
+@given(raw=mutated())
+def test_fuzz_classify_api_raises_only_terrainkit_errors(folder: Path, raw: bytes) -> None:
+    try:
+        terrain = load_terrain(write(folder, raw))
+        classify(terrain, ROBOT)
+    except TerrainkitError:
+        pass
+
+
+@FUZZ
+@given(raw=mutated())
+def test_fuzz_classify_cli_answers_or_exits_2(cli, folder: Path, raw: bytes) -> None:
+    result = cli("classify", write(folder, raw), "--format", "json")
+    assert result.exit_code in (0, 1, 2)
+    assert "Traceback" not in result.stdout + result.stderr
+    if result.exit_code == 2:
+        (line,) = result.stderr.splitlines()
+        assert line.startswith("terrainkit: error: ")
+
+
+# The smallest inputs found crashing the core (terrainkit.terrain). They fail until the core
+# handles them; validate already reports them without crashing.
+
+BASE = json.loads(BASES[0])
+
+
+def _with(path: tuple, value: Any) -> dict:
+    data = copy.deepcopy(BASE)
+    put(data, path, value)
+    return data
+
+
+RING = ("features", 1, "geometry", "coordinates")
+CORE_CRASHES = {
+    # Polygon coordinates [[]]: an empty exterior ring -> ValueError from np.concatenate
+    "empty-ring": _with(RING, [[]]),
+    # integers beyond a double's range -> OverflowError converting them to float
+    "huge-int-coordinate": _with((*RING, 0, 1), [10**400, 25]),
+    "huge-int-heading": _with(("features", 0, "properties", "heading"), 10**400),
+    "huge-int-distance": _with(("features", 0, "properties", "distance"), 10**400),
+    "huge-int-height": _with(("features", 1, "properties", "height"), 10**400),
+    "huge-int-start": _with(("features", 0, "geometry", "coordinates"), [10**400, 0]),
+}
+
+
+@pytest.mark.parametrize("case", sorted(CORE_CRASHES))
+def test_core_read_terrain_reports_instead_of_crashing(case: str) -> None:
+    terrain, problems = read_terrain(CORE_CRASHES[case], "crash.geojson")
+    assert terrain is None
+    assert [p.severity for p in problems] == ["error"]
+    with pytest.raises(TerrainFileError):
+        parse_terrain(CORE_CRASHES[case], "crash.geojson")
+
+
+def test_core_load_terrain_survives_a_number_of_5000_digits(tmp_path: Path) -> None:
+    # json.loads raises ValueError (not JSONDecodeError) past Python's 4300-digit int limit.
+    text = (CHECKS_DIR / "opposite-workspace.pass.geojson").read_text("utf-8")
+    path = tmp_path / "digits.geojson"
+    path.write_text(text.replace('"height": 4.0', '"height": ' + "1" * 5000))
+    with pytest.raises(TerrainFileError):
+        load_terrain(path)
+
+
+def test_core_rejects_booleans_among_coordinates() -> None:
+    # [true, 25] is read as (1, 25) when the other positions are numbers: numpy turns True to 1.
+    data = _with((*RING, 0, 1), [True, 25])
+    terrain, problems = read_terrain(data, "bool.geojson")
+    assert terrain is None
+    assert [p.code for p in problems] == ["coordinates-invalid"]
+
+
+@pytest.mark.parametrize("case", sorted(CORE_CRASHES))
+def test_validate_reports_the_core_crash_inputs_without_crashing(case: str) -> None:
+    from terrainkit.validate import validate_document
+
+    problems = validate_document(CORE_CRASHES[case], "crash.geojson", ROBOT)
+    assert any(p.severity == "error" for p in problems)
