@@ -30,7 +30,10 @@ what each gives):
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from collections.abc import Mapping
+from itertools import accumulate
+from operator import itemgetter
 from typing import Any, ClassVar
 
 import numpy as np
@@ -174,7 +177,7 @@ class QLearningEvaluator(BaseEvaluator):
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
         l_required = model.distance() if self.l_required is None else float(self.l_required)
-        q_table, curve = self._learn(model, m, l_required, seed, progress)
+        q_table, curve, _ = self._learn(model, m, l_required, seed, progress)
         actions, advances = _greedy(model, q_table, m)
         best = max(curve)
         return self._result(
@@ -196,8 +199,9 @@ class QLearningEvaluator(BaseEvaluator):
         seed: int | None,
         progress: Progress | None,
         trace: list[tuple[int, int, int, float, float, float, float, float]] | None = None,
-    ) -> tuple[dict[int, list[float]], list[float]]:
-        """Run the learning cycles; return the Q-table (observation -> row) and the curve.
+    ) -> tuple[dict[int, list[float]], list[float], int]:
+        """Run the learning cycles; return the Q-table (observation -> row), the curve and the
+        number of Q-updates made.
 
         ``trace`` (for tests) receives one ``(state, action, next state, c, max Q', alpha,
         Q before, Q after)`` per update.
@@ -220,7 +224,9 @@ class QLearningEvaluator(BaseEvaluator):
         q_table: dict[int, list[float]] = {}
         counts: dict[int, list[int]] = {}
         visits: dict[int, list[int]] = {}
-        # Per model state: (actions, next states, rewards, advances, Q row, count row, visits).
+        # Per model state: (actions, next states, rewards, advances, Q row, count row, visits,
+        # a C-level getter of the row's values of the available actions). A state with one
+        # action gets itemgetter(a, a): max() of its pair is that action's value.
         table: list[tuple | None] = []
         transitions = model.transitions
         observation = model.observation
@@ -235,6 +241,12 @@ class QLearningEvaluator(BaseEvaluator):
                 row = q_table[oid] = [0.0] * n_actions
                 counts[oid] = [0] * n_actions
                 visits[oid] = [0]
+            if len(acts) > 1:
+                getter = itemgetter(*acts)
+            elif acts:
+                getter = itemgetter(acts[0], acts[0])
+            else:
+                getter = None
             built = (
                 acts,
                 nexts,
@@ -243,11 +255,13 @@ class QLearningEvaluator(BaseEvaluator):
                 row,
                 counts[oid],
                 visits[oid],
+                getter,
             )
             table[sid] = built
             return built
 
         curve: list[float] = []
+        updates = 0
         start = model.start
         e_cycle = e0
         every = max(1, self.cycles // 100)
@@ -259,7 +273,7 @@ class QLearningEvaluator(BaseEvaluator):
                 ent = table[sid] if sid < len(table) else None
                 if ent is None:
                     ent = entry(sid)
-                acts, nexts, rewards, advances, row, count, seen = ent
+                acts, nexts, rewards, advances, row, count, seen, getter = ent
                 k = len(acts)
                 if not k:
                     break
@@ -277,29 +291,23 @@ class QLearningEvaluator(BaseEvaluator):
                             r_next = 0
                         u = randoms[r_next]
                         r_next += 1
-                        values = [row[a] for a in acts]
+                        values = getter(row)
                         top = max(values)
                         if e > 0.0:
-                            weights = [exp((v - top) / e) for v in values]
+                            cumulative = list(accumulate([exp((v - top) / e) for v in values]))
                         else:
-                            weights = [1.0 if v == top else 0.0 for v in values]
-                        target = u * sum(weights)
-                        j = 0
-                        acc = weights[0]
-                        while acc <= target and j < k - 1:
-                            j += 1
-                            acc += weights[j]
+                            cumulative = list(accumulate([float(v == top) for v in values]))
+                        # The first action whose cumulative weight exceeds u * total.
+                        j = bisect_right(cumulative, u * cumulative[-1])
+                        if j == k:
+                            j = k - 1
                     a = acts[j]
                     nxt = nexts[j]
                     ent2 = table[nxt] if nxt < len(table) else None
                     if ent2 is None:
                         ent2 = entry(nxt)
-                    acts2 = ent2[0]
-                    if acts2:
-                        row2 = ent2[4]
-                        best = max([row2[b] for b in acts2])
-                    else:
-                        best = 0.0
+                    getter2 = ent2[7]
+                    best = max(getter2(ent2[4])) if getter2 is not None else 0.0
                     n = count[a]
                     count[a] = n + 1
                     before = row[a]
@@ -311,10 +319,11 @@ class QLearningEvaluator(BaseEvaluator):
                 sid = nxt
                 steps += 1
             curve.append(walked * model.resolution)
+            updates += steps
             e_cycle = e_min + beta * (e_cycle - e_min)
             if progress is not None and ((cycle + 1) % every == 0 or cycle + 1 == self.cycles):
                 progress(cycle + 1, self.cycles)
-        return q_table, curve
+        return q_table, curve, updates * repetitions
 
 
 def _greedy(

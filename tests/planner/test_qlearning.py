@@ -58,7 +58,8 @@ def _trace(terrain, robot, m, cycles, seed, **params):
     model = WalkingModel(terrain, robot)
     learner = QLearningEvaluator(cycles=cycles, **params)
     trace = []
-    q_table, curve = learner._learn(model, m, model.distance(), seed, None, trace)
+    q_table, curve, updates = learner._learn(model, m, model.distance(), seed, None, trace)
+    assert updates == len(trace)
     return model, q_table, curve, trace
 
 
