@@ -257,7 +257,7 @@ def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
 
     Only parts with area count: an obstacle that merely touches a lane's edge is not in it.
     """
-    with gc_paused():
+    with gc_paused(), np.errstate(all="ignore"):
         local = terrain.to_local(terrain.geometries)
         if robot.foot_clearance > 0 and len(local):
             local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
@@ -393,9 +393,10 @@ def classify(
     distance = float(distance)
     if not math.isfinite(distance) or distance < 0:
         raise ParameterError(f"distance: must be a finite number >= 0 (mm); got {distance:g}")
-    with gc_paused():
+    with gc_paused(), np.errstate(all="ignore"):
         records = _records(terrain, robot, intervals, distance)
-    violations = _violations(robot, intervals, distance)
+    with np.errstate(all="ignore"):
+        violations = _violations(robot, intervals, distance)
     return Classification(terrain, robot, distance, records, violations, intervals)
 
 

@@ -160,7 +160,11 @@ class Terrain:
         """The terrain as a GeoJSON FeatureCollection (the input features, unchanged)."""
         document = {k: v for k, v in self.document.items() if k != "features"}
         document["type"] = "FeatureCollection"
-        document["features"] = [json.loads(json.dumps(f)) for f in self.features]
+        features = [json.loads(json.dumps(f)) for f in self.features]
+        shapes = shapely.to_geojson(self.geometries) if len(self.geometries) else []
+        for index, shape in zip(self.indices, shapes, strict=True):
+            features[index]["geometry"] = json.loads(shape)
+        document["features"] = features
         return document
 
 
@@ -240,13 +244,18 @@ def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, lis
                 f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
             )
         ]
+    except ValueError as exc:  # e.g. an integer past Python's 4300-digit conversion limit
+        return None, [Problem("json-invalid", "error", f"not valid JSON: {exc}")]
     except RecursionError:
         return None, [Problem("json-invalid", "error", "not valid JSON: nested too deeply")]
+    booleans = "true" in text or "false" in text
     with gc_paused():
-        return read_terrain(data, source)
+        return read_terrain(data, source, _booleans=booleans)
 
 
-def read_terrain(data: Any, source: str = "<terrain>") -> tuple[Terrain | None, list[Problem]]:
+def read_terrain(
+    data: Any, source: str = "<terrain>", *, _booleans: bool = True
+) -> tuple[Terrain | None, list[Problem]]:
     """Check parsed GeoJSON against the terrain format, collecting every problem.
 
     Returns the terrain (``None`` when any problem is an error) and the problems, in feature
@@ -270,11 +279,12 @@ def read_terrain(data: Any, source: str = "<terrain>") -> tuple[Terrain | None, 
                 f'"features" must be a list of Feature objects; got {_show(features)}',
             )
         ]
-    reader = _Reader(source)
+    reader = _Reader(source, scan_booleans=_booleans)
     for index, feature in enumerate(features):
         if not reader.read_plain_polygon(index, feature):
             reader.read_feature(index, feature)
-    terrain = reader.finish(data, features)
+    with np.errstate(all="ignore"):  # extreme coordinates are reported, not warned about
+        terrain = reader.finish(data, features)
     problems = sorted(reader.problems, key=lambda p: (p.feature is None, p.feature or 0))
     return terrain, problems
 
@@ -282,8 +292,11 @@ def read_terrain(data: Any, source: str = "<terrain>") -> tuple[Terrain | None, 
 class _Reader:
     """Walks the features once; polygon rings are gathered and built by vectorized shapely."""
 
-    def __init__(self, source: str) -> None:
+    def __init__(self, source: str, scan_booleans: bool = True) -> None:
         self.source = source
+        # numpy reads a JSON true among numbers as 1: look for booleans in coordinates, unless
+        # the caller knows the text has none (then the scan would only cost time).
+        self.scan_booleans = scan_booleans
         self.problems: list[Problem] = []
         self.starts: list[Start] = []
         self.ids: list[str | int] = []
@@ -318,7 +331,7 @@ class _Reader:
         if properties.get("kind", "obstacle") != "obstacle":
             return False
         height = properties.get("height")
-        if height is not None and not (type(height) in (int, float) and math.isfinite(height)):
+        if height is not None and not (type(height) in (int, float) and _finite(height)):
             return False
         fid = feature["id"] if "id" in feature else properties.get("id", index)
         if type(fid) not in (str, int):
@@ -338,6 +351,8 @@ class _Reader:
             except (ValueError, TypeError):
                 return False
             if array.ndim != 2 or array.shape[1] != 2 or array.dtype.kind not in "fi":
+                return False
+            if self.scan_booleans and any(type(c) is bool for p in ring for c in p):
                 return False
             arrays.append(array)
         part = len(self.part_obstacle)
@@ -421,13 +436,13 @@ class _Reader:
         if isinstance(position, str):
             self.error("coordinates-invalid", f"start point: {position}", index, fid)
             return
-        if not all(math.isfinite(c) for c in position):
+        if not all(_finite(c) for c in position):
             self.error(
                 "coordinates-nonfinite", "start point coordinates are not finite", index, fid
             )
             return
         heading = properties.get("heading", 0.0)
-        if not _is_number(heading) or not math.isfinite(heading):
+        if not _is_number(heading) or not _finite(heading):
             self.error(
                 "heading-invalid",
                 f"heading must be a finite number; got {_show(heading)}",
@@ -437,7 +452,7 @@ class _Reader:
             return
         distance = properties.get("distance")
         if distance is not None and (
-            not _is_number(distance) or not math.isfinite(distance) or distance < 0
+            not _is_number(distance) or not _finite(distance) or distance < 0
         ):
             self.error(
                 "distance-invalid",
@@ -467,7 +482,7 @@ class _Reader:
 
     def read_obstacle(self, index: int, fid: Any, geometry: dict, properties: dict) -> None:
         height = properties.get("height")
-        if height is not None and (not _is_number(height) or not math.isfinite(height)):
+        if height is not None and (not _is_number(height) or not _finite(height)):
             self.error(
                 "height-invalid", f"height must be a number; got {_show(height)}", index, fid
             )
@@ -500,7 +515,7 @@ class _Reader:
                 )
                 return
             for ring_number, ring in enumerate(polygon):
-                array = _coordinate_array(ring)
+                array = _coordinate_array(ring, self.scan_booleans)
                 if isinstance(array, str):
                     name = _ring_name(geometry["type"] == "MultiPolygon", part, ring_number)
                     self.error("coordinates-invalid", f"{name}: {array}", index, fid)
@@ -607,7 +622,7 @@ class _Reader:
             indices=tuple(self.indices),
             geometries=geometries,
             heights=tuple(self.heights),
-            features=tuple(features),
+            features=_without_obstacle_geometries(features, self.indices),
             document=document,
         )
 
@@ -649,7 +664,17 @@ class _Reader:
             )
 
 
-def _coordinate_array(ring: Any) -> np.ndarray | str:
+def _without_obstacle_geometries(features: list, obstacles: list[int]) -> tuple[Any, ...]:
+    """The features, each obstacle's geometry left out: it lives on in ``Terrain.geometries``
+    (the same float64 coordinates), and dropping the parsed coordinate lists keeps millions of
+    small objects of a large map from being retained (and rescanned by the cyclic GC)."""
+    kept = list(features)
+    for index in obstacles:
+        kept[index] = {k: v for k, v in features[index].items() if k != "geometry"}
+    return tuple(kept)
+
+
+def _coordinate_array(ring: Any, scan_booleans: bool = True) -> np.ndarray | str:
     """A ring's positions as an (n, 2) float array, or what is wrong with them."""
     if not isinstance(ring, list):
         return f"a ring must be a list of positions; got {_show(ring)}"
@@ -663,8 +688,9 @@ def _coordinate_array(ring: Any) -> np.ndarray | str:
             checked = _position(position)
             if isinstance(checked, str):
                 return checked
-        array = np.array([_position(p)[:2] for p in ring], dtype=float)
-        return array
+        return np.array([_position(p)[:2] for p in ring], dtype=float).reshape(-1, 2)
+    if scan_booleans and any(type(c) is bool for position in ring for c in position):
+        return "coordinates must be numbers; got true/false"
     if array.shape[1] not in (2, 3):
         return f"a position has {array.shape[1]} numbers; expected 2 (x, y) or 3 (x, y, z)"
     return array[:, :2].astype(float, copy=False)
@@ -676,7 +702,19 @@ def _position(value: Any) -> tuple[float, ...] | str:
     for number in value:
         if not _is_number(number):
             return f"coordinates must be numbers; got {_show(number)}"
-    return tuple(float(n) for n in value)
+    return tuple(_as_float(n) for n in value)
+
+
+def _as_float(value: int | float) -> float:
+    """``float(value)``, with integers too large for a float as infinity (not OverflowError)."""
+    try:
+        return float(value)
+    except OverflowError:
+        return math.inf if value > 0 else -math.inf
+
+
+def _finite(value: int | float) -> bool:
+    return math.isfinite(_as_float(value))
 
 
 def _is_number(value: Any) -> bool:

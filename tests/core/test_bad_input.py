@@ -133,6 +133,27 @@ CASES = {
         "an obstacle must be a Polygon or MultiPolygon, not a Point",
     ),
     "deep-nesting": ("[" * 100_000 + "]" * 100_000, "json-invalid", "nested too deeply"),
+    "boolean-coordinate": (
+        collection(polygon([[0, 20], [10, 20], [True, 30], [0, 20]])),
+        "coordinates-invalid",
+        "coordinates must be numbers; got true/false",
+    ),
+    "empty-ring": (collection(polygon([])), "ring-too-short", "exterior ring has 0 positions"),
+    "integer-too-large-for-a-float": (
+        collection(polygon([[0, 20], [10**400, 20], [10, 30], [0, 20]])),
+        "coordinates-nonfinite",
+        "coordinate is not finite (inf, 20)",
+    ),
+    "heading-too-large": (
+        collection(start(heading=10**400), GOOD),
+        "heading-invalid",
+        "heading must be a finite number",
+    ),
+    "number-of-5000-digits": (
+        '{"type": "FeatureCollection", "features": [], "x": ' + "1" * 5000 + "}",
+        "json-invalid",
+        "not valid JSON: Exceeds the limit",
+    ),
 }
 
 
