@@ -142,11 +142,16 @@ class DaskExecutor:
     workers
         Workers of the local cluster (one thread each); default ``os.cpu_count()``. Ignored with
         ``scheduler``.
+    timeout
+        Seconds to wait for ``scheduler`` to answer.
     """
 
-    def __init__(self, scheduler: str | None = None, workers: int | None = None) -> None:
+    def __init__(
+        self, scheduler: str | None = None, workers: int | None = None, timeout: float = 10.0
+    ) -> None:
         self.scheduler = scheduler
         self.workers = _check_workers(workers)
+        self.timeout = timeout
         self._cluster: Any = None
         self._client: Any = None
 
@@ -181,7 +186,7 @@ class DaskExecutor:
                 self._client = distributed.Client(self._cluster)
             else:
                 try:
-                    self._client = distributed.Client(self.scheduler, timeout="10s")
+                    self._client = distributed.Client(self.scheduler, timeout=f"{self.timeout}s")
                 except OSError as exc:
                     raise StudyConfigError(
                         f"--scheduler: cannot reach a Dask scheduler at {self.scheduler} ({exc})"
