@@ -1,7 +1,7 @@
 """Benchmark of the planner: Q-learning speed and the paper's whole grid on all cores.
 
     python benchmarks/plan.py                 # steps/s and the 150-run paper grid
-    python benchmarks/plan.py --alternatives  # + the Q-learning parameter alternatives on paper-1
+    python benchmarks/plan.py --alternatives 1 2  # + Q-learning parameter alternatives
     python benchmarks/plan.py --workers 1     # the grid on one core
 
 The grid is the paper's: terrains paper-1..3 x m in {3, 6, 9, 12, 15} x 10 runs (seeds 0..9)
@@ -137,15 +137,15 @@ ALTERNATIVES: list[tuple[str, dict[str, Any]]] = [
 ]
 
 
-def alternatives(workers: int) -> None:
-    """Fraction of 10 seeds whose greedy walk reaches the optimum on paper-1, per variant."""
-    model = _model(1)
+def alternatives(workers: int, n: int = 1) -> None:
+    """Fraction of 10 seeds whose greedy walk reaches the optimum on paper-n, per variant."""
+    model = _model(n)
     best = {m: optimal_values(model, m)[0] * model.resolution for m in MS}
     print()
-    print("paper-1, 10 seeds: runs whose final walk reaches the optimum; median cycles_to_max")
-    print(f"{'reward unit, eq. (3) n counts':30}" + "".join(f"{'m=' + str(m):>12}" for m in MS))
+    print(f"paper-{n}, 10 seeds: runs whose final walk reaches the optimum (median cycles_to_max)")
+    print(f"{'reward unit, eq. (3) n counts':30}" + "".join(f"{'m=' + str(m):>15}" for m in MS))
     tasks_of = {
-        label: [(1, m, s, params) for m in MS for s in SEEDS] for label, params in ALTERNATIVES
+        label: [(n, m, s, params) for m in MS for s in SEEDS] for label, params in ALTERNATIVES
     }
     with ProcessPoolExecutor(max_workers=workers) as pool:
         for label, tasks in tasks_of.items():
@@ -156,20 +156,27 @@ def alternatives(workers: int) -> None:
                 reached = sum(r["distance"] == best[m] for r in rows)
                 ctm = statistics.median(r["cycles_to_max"] for r in rows)
                 cells.append(f"{reached:>2}/10 ({ctm:g})")
-            print(f"{label:30}" + "".join(f"{c:>12}" for c in cells))
+            print(f"{label:30}" + "".join(f"{c:>15}" for c in cells))
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--workers", type=int, default=os.cpu_count() or 1)
-    parser.add_argument("--alternatives", action="store_true")
+    parser.add_argument(
+        "--alternatives",
+        type=int,
+        nargs="*",
+        metavar="N",
+        help="also compare the Q-learning parameter alternatives on paper-N (default 1)",
+    )
     args = parser.parse_args()
     print(f"python {sys.version.split()[0]}, {os.cpu_count()} cores, {args.workers} worker(s)")
     steps_per_second()
     results = grid(args.workers)
     summary(results)
-    if args.alternatives:
-        alternatives(args.workers)
+    if args.alternatives is not None:
+        for n in args.alternatives or [1]:
+            alternatives(args.workers, n)
 
 
 if __name__ == "__main__":
