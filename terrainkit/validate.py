@@ -426,12 +426,67 @@ def _duplicate_key_problems(data: Any, duplicates: list[tuple[int, str]]) -> lis
 # Documents
 
 
-@lru_cache(maxsize=1)
-def _schema_validator() -> Any:
+@lru_cache(maxsize=2)
+def _schema_validator(part: str = "document") -> Any:
+    """The terrain schema's validator: of a whole ``document``, or of one ``feature``."""
     import jsonschema  # imported on first use: validation is the only user
 
     schema = json.loads(data_path("schema", "terrain.schema.json").read_text("utf-8"))
+    if part == "feature":
+        schema = {key: schema[key] for key in ("$schema", "$defs")} | {"$ref": "#/$defs/feature"}
     return jsonschema.Draft202012Validator(schema)
+
+
+#: Signatures of features known to be valid under the schema (per process, bounded).
+_VALID_FEATURES: dict[Any, None] = {}
+_VALID_FEATURES_MAX = 4096
+
+
+def _signature(value: Any, key: Any = None) -> Any:
+    """What the schema can see of a value: its structure, types, array lengths, number signs
+    and the strings of ``type`` and ``kind`` members (the only strings it constrains)."""
+    if value is None or isinstance(value, bool):
+        return value
+    if isinstance(value, int | float):
+        sign = "nan" if value != value else (value > 0) - (value < 0)
+        return (type(value).__name__, sign, math.isinf(value) if sign != "nan" else False)
+    if isinstance(value, str):
+        return value if key in ("type", "kind") else ("str",)
+    if isinstance(value, list):
+        return ("list", tuple(_signature(item) for item in value))
+    if isinstance(value, dict):
+        return ("dict", tuple(sorted((k, _signature(v, k)) for k, v in value.items())))
+    return ("other", type(value).__name__)
+
+
+def _schema_errors(
+    data: Any, covered: set[int | None], vetted: bool = True
+) -> Iterator[tuple[list[Any], str]]:
+    """``(path, message)`` of every schema error outside the ``covered`` features.
+
+    Features are checked one by one, and a feature whose :func:`_signature` has passed before
+    is not walked again: datasets repeat a handful of feature shapes thousands of times.
+    ``vetted``: the core has read every feature (so :func:`_skeleton` may skip coordinates).
+    """
+    skeleton = _skeleton(data, covered) if vetted else data
+    if not isinstance(skeleton, dict) or not isinstance(skeleton.get("features"), list):
+        for error in _schema_validator().iter_errors(skeleton):
+            yield list(error.absolute_path), error.message
+        return
+    for error in _schema_validator().iter_errors({**skeleton, "features": []}):
+        yield list(error.absolute_path), error.message
+    feature_validator = _schema_validator("feature")
+    for index, feature in enumerate(skeleton["features"]):
+        if index in covered:
+            continue
+        signature = _signature(feature)
+        if signature in _VALID_FEATURES:
+            continue
+        errors = list(feature_validator.iter_errors(feature))
+        if not errors and len(_VALID_FEATURES) < _VALID_FEATURES_MAX:
+            _VALID_FEATURES[signature] = None
+        for error in errors:
+            yield ["features", index, *error.absolute_path], error.message
 
 
 def validate_document(
@@ -493,15 +548,52 @@ def _schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
     covered = {p.feature for p in core if p.severity == "error" or p.code == "geometry-missing"}
     top_level = any(p.feature is None and p.severity == "error" for p in core)
     problems = []
-    for error in _schema_validator().iter_errors(data):
-        where = list(error.absolute_path)
+    # The core reads no feature of a document it refuses at the top level.
+    vetted = not any(p.code in _UNREAD_CODES for p in core)
+    for where, text in _schema_errors(data, covered, vetted):
         feature = where[1] if len(where) > 1 and where[0] == "features" else None
         if (feature is None and top_level) or (feature is not None and feature in covered):
             continue
         pointer = "/" + "/".join(str(p) for p in where)
-        message = error.message if len(error.message) <= 120 else error.message[:117] + "..."
+        message = text if len(text) <= 120 else text[:117] + "..."
         problems.append(Problem("schema", "error", f"at {pointer}: {message}", feature))
     return sorted(problems, key=lambda p: (p.feature is None, p.feature or 0, p.message))
+
+
+_UNREAD_CODES = ("not-feature-collection", "features-invalid")
+_STAND_IN = {"type": "Feature", "geometry": None, "properties": {"kind": "lane"}}
+_PLACEHOLDER = {
+    "Point": [0.0, 0.0],
+    "Polygon": [[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]],
+    "MultiPolygon": [[[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]]],
+}
+
+
+def _skeleton(data: Any, covered: set[int | None]) -> Any:
+    """What the schema still has to look at, with the same JSON pointers as ``data``.
+
+    Features the core reported are replaced by a valid stand-in (their schema errors would be
+    dropped anyway), and the coordinates of obstacles and starts the core accepted by a valid
+    placeholder: the core's coordinate rules include the schema's, and walking every position
+    through the schema was three quarters of the time validation took.
+    """
+    if not isinstance(data, dict) or not isinstance(data.get("features"), list):
+        return data
+    features = []
+    for index, feature in enumerate(data["features"]):
+        if index in covered:
+            features.append(_STAND_IN)
+            continue
+        geometry = feature.get("geometry") if isinstance(feature, dict) else None
+        properties = feature.get("properties") if isinstance(feature, dict) else None
+        lane = isinstance(properties, dict) and properties.get("kind") == "lane"
+        gtype = geometry.get("type") if isinstance(geometry, dict) else None
+        if lane or not isinstance(gtype, str) or gtype not in _PLACEHOLDER:
+            features.append(feature)
+            continue
+        geometry = {**geometry, "coordinates": _PLACEHOLDER[gtype]}
+        features.append({**feature, "geometry": geometry})
+    return {**data, "features": features}
 
 
 def _features(data: Any) -> list[tuple[int, dict[str, Any], dict[str, Any]]]:
@@ -679,8 +771,9 @@ def _path_problems(terrain: Terrain, robot: Robot, distance: float | None) -> li
                 ids[0],
             )
         )
-    impassable = result.records[result.records["class"] == "impassable"]
-    for row in impassable.to_dict("records"):
+    records = result.records
+    impassable = records["class"].to_numpy() == "impassable"
+    for row in records[impassable].to_dict("records") if impassable.any() else ():
         ids = tuple(row["ids"])
         problems.append(
             Problem(

@@ -207,6 +207,35 @@ def test_fuzz_classify_cli_answers_or_exits_2(cli, folder: Path, raw: bytes) -> 
         assert line.startswith("terrainkit: error: ")
 
 
+@FUZZ
+@given(raw=mutated())
+def test_fuzz_schema_fast_path_reports_what_the_full_schema_reports(raw: bytes) -> None:
+    # validate skips what the core vetted and remembers valid feature shapes; on any input it
+    # must report exactly the schema errors a plain walk of the whole document reports.
+    from terrainkit.validate import _decode, _schema_errors, _schema_validator
+
+    _, data = _decode(raw)
+    if not isinstance(data, dict | list):
+        return
+    try:
+        _, core = read_terrain(data, "x")
+        full = [(list(e.absolute_path), e.message) for e in _schema_validator().iter_errors(data)]
+    except (RecursionError, ValueError, OverflowError):
+        return  # too deep for jsonschema, or a known core crash (test_core_* below)
+    covered = {p.feature for p in core if p.severity == "error" or p.code == "geometry-missing"}
+
+    def outside(errors: list) -> list:
+        keep = [
+            (path, text)
+            for path, text in errors
+            if not (len(path) > 1 and path[0] == "features" and path[1] in covered)
+        ]
+        return sorted(keep, key=repr)
+
+    vetted = not any(p.code in ("not-feature-collection", "features-invalid") for p in core)
+    assert outside(list(_schema_errors(data, covered, vetted))) == outside(full)
+
+
 # The smallest inputs found crashing the core (terrainkit.terrain). They fail until the core
 # handles them; validate already reports them without crashing.
 
