@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import seaborn as sns
-from markupsafe import Markup
+from markupsafe import Markup, escape
 from matplotlib.collections import PatchCollection
 from matplotlib.patches import Patch, Polygon
 
@@ -285,34 +285,53 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
 
 
 def gait_figure(name: str, gaits: Sequence[tuple[int, Gait, float]]) -> Markup:
-    """Gait diagrams of one terrain's best runs: per m, legs by actions; black = stance."""
-    with plt.rc_context(_STYLE):
-        rows = max(1, len(gaits))
-        width = max(len(g.actions) for _, g, _ in gaits) if gaits else 1
-        fig, axes = plt.subplots(
-            rows, 1, figsize=(min(9.0, 2.2 + 0.38 * width), 1.25 * rows + 0.6), squeeze=False
+    """Gait diagrams of one terrain's best runs: per m, legs by actions; black = stance.
+
+    Drawn as SVG rectangles directly (no matplotlib): a study has one per terrain and m, and
+    this keeps a report of many cells fast and light.
+    """
+    cell_w, cell_h, left, top, gap, title_h = 22, 11, 34, 30, 22, 16
+    width = max((len(g.actions) for _, g, _ in gaits), default=1)
+    block = title_h + cell_h * len(LEG_ORDER) + gap
+    total_w = max(left + cell_w * width + 12, 560)  # room for the titles
+    total_h = top + block * len(gaits) + 20
+    label = f"gait diagrams of the best runs on {name}"
+    parts = [
+        f'<svg xmlns="http://www.w3.org/2000/svg" role="img" width="{total_w}" height="{total_h}" '
+        f'viewBox="0 0 {total_w} {total_h}" aria-label="{escape(label)}" '
+        'font-family="sans-serif" font-size="9">',
+        f'<text x="0" y="14" font-size="12" font-weight="bold">{escape(name)}: gaits of the best '
+        "runs (black: stance, white: swing)</text>",
+    ]
+    for row, (m, g, distance) in enumerate(gaits):
+        y0 = top + row * block
+        parts.append(
+            f'<text x="0" y="{y0 + 11}" font-size="10">m = {m}: {distance:g} mm, '
+            f"{escape(g.verdict)}</text>"
         )
-        for ax, (m, g, distance) in zip(axes[:, 0], gaits, strict=False):
-            grid = np.array(
-                [[0 if leg in action else 1 for action in g.actions] for leg in LEG_ORDER],
-                dtype=float,
+        y1 = y0 + title_h
+        for k, leg in enumerate(LEG_ORDER):
+            y = y1 + k * cell_h
+            parts.append(
+                f'<text x="{left - 6}" y="{y + cell_h - 2}" text-anchor="end">{leg}</text>'
             )
-            ax.imshow(
-                grid,
-                aspect="auto",
-                cmap="Greys",
-                vmin=0,
-                vmax=1.25,
-                interpolation="nearest",
-                extent=(0.5, len(g.actions) + 0.5, len(LEG_ORDER) - 0.5, -0.5),
-            )
-            ax.set_yticks(range(len(LEG_ORDER)), LEG_ORDER, fontsize=7)
-            ax.set_xticks(range(1, len(g.actions) + 1))
-            ax.tick_params(axis="x", labelsize=7)
-            ax.set_xlim(0.5, width + 0.5)
-            ax.axhline(2.5, color="#cb181d", linewidth=0.6)
-            ax.set_title(f"m = {m}: {distance:g} mm, {g.verdict}", fontsize=8, loc="left")
-        axes[-1, 0].set_xlabel("action (black: stance, white: swing)")
-        fig.suptitle(f"{name}: gaits of the best runs")
-        fig.tight_layout()
-        return to_svg(fig, f"gait diagrams of the best runs on {name}")
+            for j, action in enumerate(g.actions):
+                fill = "#ffffff" if leg in action else "#222222"
+                parts.append(
+                    f'<rect x="{left + j * cell_w}" y="{y}" width="{cell_w}" height="{cell_h}" '
+                    f'fill="{fill}" stroke="#999999" stroke-width="0.5"/>'
+                )
+        # the trunk's two sides: left legs above the line, right legs below
+        y_mid = y1 + 3 * cell_h
+        x_end = left + cell_w * len(g.actions)
+        parts.append(
+            f'<line x1="{left}" y1="{y_mid}" x2="{x_end}" y2="{y_mid}" stroke="#cb181d" '
+            'stroke-width="1"/>'
+        )
+        for j in range(len(g.actions)):
+            if j == 0 or (j + 1) % 5 == 0:
+                x = left + j * cell_w + cell_w / 2
+                y_label = y1 + len(LEG_ORDER) * cell_h + 9
+                parts.append(f'<text x="{x}" y="{y_label}" text-anchor="middle">{j + 1}</text>')
+    parts.append("</svg>")
+    return Markup("".join(parts))

@@ -72,8 +72,8 @@ def test_report_renders_in_chromium_without_errors(real_out: Path, tmp_path: Pat
                 assert svg.is_visible(), f"figure {i} is not visible"
                 box = svg.bounding_box()
                 assert box is not None and box["width"] > 100 and box["height"] > 50, box
-                # matplotlib drew something: paths with real geometry
-                assert svg.locator("path").count() > 5
+                # something was drawn: matplotlib's paths, or the gait diagrams' cells
+                assert svg.locator("path, rect").count() > 5
             tables = page.locator("table")
             assert tables.count() >= 9
             for i in range(tables.count()):
