@@ -13,6 +13,8 @@ cycles, never an evaluation's walk.
 from __future__ import annotations
 
 import inspect
+import threading
+import weakref
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol, runtime_checkable
@@ -23,7 +25,7 @@ from planner.model import WalkingModel
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["BaseEvaluator", "Evaluation", "Evaluator", "Progress"]
+__all__ = ["BaseEvaluator", "Evaluation", "Evaluator", "Progress", "shared_model"]
 
 #: Called by learners as ``progress(cycles_done, cycles_total)``.
 Progress = Callable[[int, int], None]
@@ -163,7 +165,7 @@ class BaseEvaluator:
         _params.check(self.name, "m", m, _params.Integral(1))
         _params.check(self.name, "seed", seed, _params.NoneOr(_params.Integral(0)))
         if model is None or model.terrain is not terrain or model.robot != robot:
-            model = WalkingModel(terrain, robot)
+            model = shared_model(terrain, robot)
         return self._evaluate(model, int(m), seed, progress)
 
     def _evaluate(
@@ -192,6 +194,30 @@ class BaseEvaluator:
             params=self.params,
             **learning,
         )
+
+
+_shared = threading.local()
+
+
+def shared_model(terrain: Terrain, robot: Robot) -> WalkingModel:
+    """The :class:`~planner.model.WalkingModel` of ``terrain`` and ``robot`` that evaluations in
+    this thread share while the terrain object lives.
+
+    A model only memoises (interned states, transitions), so sharing it changes no result; it
+    saves recomputing the transitions when one terrain is evaluated many times, as studies do.
+    Models are not shared between threads: interning is not thread-safe.
+    """
+    cache = getattr(_shared, "models", None)
+    if cache is None:
+        cache = _shared.models = weakref.WeakKeyDictionary()
+    try:
+        per_terrain = cache.setdefault(terrain, {})
+    except TypeError:  # a terrain stand-in that cannot be weakly referenced
+        return WalkingModel(terrain, robot)
+    model = per_terrain.get(robot)
+    if model is None:
+        model = per_terrain[robot] = WalkingModel(terrain, robot)
+    return model
 
 
 def _same(a: Any, b: Any) -> bool:

@@ -175,3 +175,12 @@ def test_other_robot_geometry(flat):
     # within the new LW [40 + 20, 60 + 20].
     assert second.advance == 20.0
     assert second.feet_after[1] == 70.0
+
+
+def test_evaluations_share_one_model_per_terrain_and_thread(flat, robot):
+    from planner.evaluation import shared_model
+
+    assert shared_model(flat, robot) is shared_model(flat, robot)
+    assert shared_model(flat, Robot(max_step=10.0, max_crossing=20.0)) is not shared_model(
+        flat, robot
+    )

@@ -206,3 +206,27 @@ def test_paper1_reaches_the_optimum_in_most_seeds(paper_terrain_path, robot, m):
         for s in range(10)
     ]
     assert sum(reached) >= 6
+
+
+def test_result_does_not_depend_on_what_the_model_has_cached(make_terrain, robot):
+    # State ids are interned in discovery order; a model warmed by other runs numbers its states
+    # differently, and the result must not change.
+    terrain = make_terrain([("left", 60, 66), ("right", 80, 95), ("left", 120, 135)])
+    fresh = WalkingModel(terrain, robot)
+    warm = WalkingModel(terrain, robot)
+    for seed in (7, 8):
+        QLearningEvaluator(cycles=200).evaluate(terrain, robot, 12, seed=seed, model=warm)
+    one = QLearningEvaluator(cycles=300).evaluate(terrain, robot, 9, seed=1, model=fresh)
+    two = QLearningEvaluator(cycles=300).evaluate(terrain, robot, 9, seed=1, model=warm)
+    assert fresh.state(fresh.start) == warm.state(warm.start)
+    assert one == two
+
+
+def test_progress_is_reported(flat, robot):
+    calls = []
+    QLearningEvaluator(cycles=250).evaluate(
+        flat, robot, 3, seed=0, progress=lambda done, total: calls.append((done, total))
+    )
+    assert calls[-1] == (250, 250)
+    assert [d for d, _ in calls] == sorted(d for d, _ in calls)
+    assert len(calls) > 10
