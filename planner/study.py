@@ -672,6 +672,9 @@ def run_study(
     runs_dir = out / "runs"
     stored = _stored_keys(runs_dir, plan)
     pending = [task for task in plan.tasks if task.key not in stored]
+    # Longest first (runs grow with m), so that no long run starts last and idles the other
+    # workers; the order of execution changes nothing in the results.
+    pending.sort(key=lambda task: -task.m)
     total = len(plan.tasks)
     done = total - len(pending)
     if progress is not None:
