@@ -3,7 +3,8 @@
 Dynamic programming over the model's states: the states reachable in ``k`` actions are found
 layer by layer from the start (the model interns them, so two sequences that lead to the same
 feet and trunk positions are one state), then ``V_k(s) = max_t (l(s, t) + V_{k+1}(s'))`` is
-computed backwards, with ``V_m = 0`` and ``V = 0`` in a state with no available action.
+computed backwards, with ``V_m = 0`` and ``V = 0`` in a state with no available action. States
+that provably cannot beat a known legal walk are not expanded (branch and bound).
 """
 
 from __future__ import annotations
@@ -11,32 +12,61 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
+from planner.actions import TRIPODS
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
 from planner.model import WalkingModel
 
 __all__ = ["OptimalEvaluator", "optimal_values"]
 
 
+def _lower_bound(model: WalkingModel, m: int) -> int:
+    """Distance (ticks) of a quick legal walk: tripods when available, else the action that
+    advances farthest. Any legal walk bounds the optimum from below."""
+    tripods = [model.action_index[t] for t in TRIPODS if t in model.action_index]
+    sid = model.start
+    for k in range(m):
+        acts, nexts, advances = model.transitions(sid)
+        if not acts:
+            break
+        due = [t for t in tripods[k % 2 :] + tripods[: k % 2] if t in acts]
+        j = acts.index(due[0]) if due else max(range(len(acts)), key=advances.__getitem__)
+        sid = nexts[j]
+    return model.state(sid)[0] - model.state(model.start)[0]
+
+
 def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[int]]:
     """Exact optimum of ``m`` actions from the start: ``(distance in ticks, action indices,
-    advances in ticks)``; ties go to the earlier action of ``model.actions``."""
+    advances in ticks)``; ties go to the earlier action of ``model.actions``.
+
+    A state's trunk position is the distance walked to reach it, and no action advances more
+    than one workspace length ``S``, so a state ``k`` actions in whose trunk is more than
+    ``(m - k) S`` behind a known legal walk cannot lie on an optimal walk and is not expanded.
+    """
+    stroke = max(model.span)
+    origin = model.state(model.start)[0]
+    bound = _lower_bound(model, m)
     layers: list[list[int]] = [[model.start]]
-    for _ in range(m):
+    for k in range(m):
+        reach = bound - (m - k - 1) * stroke  # a state k + 1 actions in must be at least here
         seen: dict[int, None] = {}
         for sid in layers[-1]:
             for nxt in model.transitions(sid)[1]:
-                seen[nxt] = None
+                if model.state(nxt)[0] - origin >= reach:
+                    seen[nxt] = None
         layers.append(list(seen))
-    value: dict[int, int] = dict.fromkeys(layers[m], 0)
-    values: list[dict[int, int]] = [{} for _ in range(m)] + [value]
+    values: list[dict[int, int]] = [{} for _ in range(m)] + [dict.fromkeys(layers[m], 0)]
+    missing = -(10**18)  # pruned states: no optimal walk passes them
     for k in range(m - 1, -1, -1):
         after = values[k + 1]
         here: dict[int, int] = {}
         for sid in layers[k]:
-            _, nexts, advances = model.transitions(sid)
-            best = 0
+            acts, nexts, advances = model.transitions(sid)
+            if not acts:
+                here[sid] = 0
+                continue
+            best = missing
             for nxt, adv in zip(nexts, advances, strict=True):
-                v = adv + after[nxt]
+                v = adv + after.get(nxt, missing)
                 if v > best:
                     best = v
             here[sid] = best
@@ -51,7 +81,7 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         target = values[k][sid]
         after = values[k + 1]
         for a, nxt, adv in zip(acts, nexts, advances, strict=True):
-            if adv + after[nxt] == target:
+            if adv + after.get(nxt, missing) == target:
                 actions.append(a)
                 advances_taken.append(adv)
                 sid = nxt
