@@ -105,3 +105,34 @@ def test_optimum_never_drops_as_m_grows(make_terrain, robot, obstacles):
     values = [optimal_values(model, m)[0] for m in range(1, 9)]
     assert values == sorted(values)
     assert values[-1] <= 12 * 7  # a 12 mm stroke per action at most, none for the first
+
+
+def _unpruned_optimum(model, m):
+    """Plain memoised recursion over every reachable state, no bound."""
+    memo = {}
+
+    def best(sid, left):
+        if left == 0:
+            return 0
+        key = (sid, left)
+        if key not in memo:
+            _, nexts, advances = model.transitions(sid)
+            memo[key] = max(
+                (adv + best(nxt, left - 1) for nxt, adv in zip(nexts, advances, strict=True)),
+                default=0,
+            )
+        return memo[key]
+
+    return best(model.start, m)
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(obstacles=terrains, m=st.integers(1, 10))
+def test_branch_and_bound_loses_nothing(make_terrain, robot, obstacles, m):
+    model = _model(make_terrain, robot, obstacles)
+    value, actions, advances = optimal_values(model, m)
+    assert value == _unpruned_optimum(model, m)
+    assert sum(advances) == value
+    assert sum(s.advance for s in model.walk(actions)) == value * model.resolution
