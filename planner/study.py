@@ -501,6 +501,11 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> _Plan:
         "cycles": study.cycles,
         "evaluators": evaluators,
         "params": {name: _jsonable(params[name]) for name in evaluators},
+        # the values every parameter takes, defaults included: a changed default is a changed study
+        "effective_params": {
+            name: _jsonable({**dict(getattr(specs[name], "parameters", {}) or {}), **params[name]})
+            for name in evaluators
+        },
         "seed": study.seed,
     }
     return _Plan(

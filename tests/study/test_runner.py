@@ -11,7 +11,14 @@ import pytest
 from study_fakes import SMALL, FakeLearner, FakeOptimal
 
 from planner.executors import LocalExecutor
-from planner.study import RESULT_COLUMNS, derive_seed, load_study, read_results, run_study
+from planner.study import (
+    RESULT_COLUMNS,
+    derive_seed,
+    load_study,
+    plan_tasks,
+    read_results,
+    run_study,
+)
 from terrainkit._data import data_path
 from terrainkit.classify import classify
 from terrainkit.errors import StudyConfigError
@@ -142,3 +149,16 @@ def test_same_results_whatever_the_number_of_workers(write_study, source, tmp_pa
     a, b = (read_results(tmp_path / n) for n in ("one", "two"))
     pd.testing.assert_frame_equal(results_only(a), results_only(b))
     assert np.all(a["wall_s"].to_numpy() >= 0)
+
+
+def test_a_changed_evaluator_default_changes_the_hash(write_study, source, monkeypatch) -> None:
+    import dataclasses
+
+    import study_fakes
+
+    study = load_study(write_study(SMALL))
+    before = plan_tasks(study, source).config_hash
+    spec = study_fakes._SPECS["fake-learner"]
+    changed = dataclasses.replace(spec, parameters={**spec.parameters, "delay": 0.5})
+    monkeypatch.setitem(study_fakes._SPECS, "fake-learner", changed)
+    assert plan_tasks(study, source).config_hash != before
