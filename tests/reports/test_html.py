@@ -157,3 +157,29 @@ def test_degenerate_study_reports_undefined_tests(real_out: Path, copy_out) -> N
     claim = next(c for c in numbers["claims"] if c["key"] == "cycles_not_normal")
     assert claim["verdict"] == "not testable"
     assert "undefined: all 4 values are equal" in report.html.read_text()
+
+
+def test_a_study_without_learner_or_paper_terrains_still_reports(real_out: Path, copy_out) -> None:
+    folder = copy_out(real_out)
+    results = pd.read_csv(folder / "results.csv")
+    results = results[results.evaluator != "qlearning"]
+    results.loc[results.terrain == "paper-2", "terrain"] = "my-map"
+    results.to_csv(folder / "results.csv", index=False)
+    (folder / "terrains" / "paper-2.geojson").rename(folder / "terrains" / "my-map.geojson")
+    meta = json.loads((folder / "study.json").read_text())
+    meta["config"]["evaluators"] = ["tripod", "optimal"]
+    for terrain in meta["config"]["terrains"]:
+        if terrain["name"] == "paper-2":
+            terrain["name"] = "my-map"
+    (folder / "study.json").write_text(json.dumps(meta))
+    report = build_report(folder)
+    numbers = json.loads(report.json.read_text())
+    assert numbers["study"]["primary_evaluator"] == "tripod"
+    assert numbers["table4"] == []
+    verdicts = {c["key"]: c["verdict"] for c in numbers["claims"]}
+    assert verdicts["median_cycles_grow"] == verdicts["cycles_not_normal"] == "not testable"
+    mine = next(r for r in numbers["table3"] if r["terrain"] == "my-map")
+    assert {c["paper"] for c in mine["cells"].values()} == {None}
+    html = report.html.read_text()
+    assert "tripod does not learn" in html
+    assert html.count('data-figure="terrain"') == 3
