@@ -36,6 +36,8 @@ __all__ = [
 ]
 
 LEG_ORDER = ("L1", "L2", "L3", "R1", "R2", "R3")
+#: Scatter plots with more points than this are rasterized inside their SVG.
+RASTER_ABOVE = 1500
 
 #: Obstacle colours by class and side (on the path at the terrain's described distance).
 CATEGORY_COLOURS: dict[str, str] = {
@@ -276,6 +278,9 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
                 ax=ax,
                 s=18,
                 legend=(i == len(panels) - 1),
+                # thousands of markers as SVG paths would make the page heavy: embed them as an
+                # image inside the SVG instead (axes and text stay vector)
+                rasterized=len(shown) > RASTER_ABOVE,
             )
             ax.set_xlabel("obstacles overcome (small + large, both sides)")
             ax.set_ylabel(label)

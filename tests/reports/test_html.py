@@ -104,7 +104,11 @@ def test_reports_never_import_the_planner(real_out: Path, tmp_path: Path) -> Non
         "print(sorted(m for m in sys.modules if m == 'planner' or m.startswith('planner.')))"
     )
     done = subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, check=True, cwd=Path.cwd()
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd=Path(__file__).resolve().parents[2],
     )
     assert done.stdout.strip() == "[]"
 

@@ -5,11 +5,14 @@ from __future__ import annotations
 import subprocess
 import sys
 import zlib
+from pathlib import Path
 
 import numpy as np
 from study_fakes import SMALL
 
 from planner.study import derive_seed, load_study, plan_tasks
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
 def test_seed_is_the_documented_seed_sequence() -> None:
@@ -36,7 +39,7 @@ def test_seeds_do_not_depend_on_the_process() -> None:
             capture_output=True,
             text=True,
             check=True,
-            env={"PYTHONHASHSEED": str(h), "PYTHONPATH": str(__import__("pathlib").Path.cwd())},
+            env={"PYTHONHASHSEED": str(h), "PYTHONPATH": str(ROOT)},
         ).stdout.strip()
         for h in (1, 2)
     }
