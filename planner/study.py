@@ -44,6 +44,7 @@ from terrainkit.errors import (
     RobotConfigError,
     StudyConfigError,
     TerrainFileError,
+    TerrainkitError,
 )
 from terrainkit.robot import Robot, load_robot
 
@@ -575,7 +576,22 @@ def execute_task(task: Task) -> dict[str, Any]:
     """Run one task and return its record: ``{"key", "result", "timing"}`` (plain JSON data).
 
     Runs in a worker process; terrains and evaluators are cached per process.
+
+    Raises
+    ------
+    StudyConfigError
+        The evaluator or the classification refused the terrain, robot or parameters; the message
+        names the run.
     """
+    try:
+        return _execute(task)
+    except TerrainkitError as exc:
+        # Re-raised as a plain StudyConfigError: it names the run, and it survives the trip back
+        # from a worker process (pickling), which not every error class with a richer __init__ does.
+        raise StudyConfigError(f"run {task.key}: {exc}") from None
+
+
+def _execute(task: Task) -> dict[str, Any]:
     from terrainkit.classify import classify, obstacle_intervals
     from terrainkit.terrain import parse_terrain
 

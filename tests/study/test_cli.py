@@ -138,3 +138,28 @@ def test_ctrl_c_stops_cleanly_and_the_rerun_completes(real_study: Path, tmp_path
     pd.testing.assert_frame_equal(
         read_results(out)[list(RESULT_COLUMNS)], read_results(whole)[list(RESULT_COLUMNS)]
     )
+
+
+def test_a_run_the_evaluator_refuses_is_one_clear_line(
+    cli, write_study, study_dir, tmp_path
+) -> None:
+    # an obstacle under the rear left foot at the start (u = -40 - 12/2, inside the left lane)
+    import json
+
+    document = json.loads((study_dir / "terrains" / "paper-1.geojson").read_text())
+    ring = [[-48.0, 25.0], [-44.0, 25.0], [-44.0, 35.0], [-48.0, 35.0], [-48.0, 25.0]]
+    document["features"].append(
+        {
+            "type": "Feature",
+            "id": "under-foot",
+            "properties": {"kind": "obstacle"},
+            "geometry": {"type": "Polygon", "coordinates": [ring]},
+        }
+    )
+    (study_dir / "terrains" / "paper-1.geojson").write_text(json.dumps(document))
+    robot = str(ROOT / "data" / "robots" / "default.toml")
+    path = write_study(REAL.format(robot=robot).replace("paper-*", "paper-1"))
+    result = cli("study", path, "-o", tmp_path / "out", "--workers", "1")
+    assert result.exit_code == 2
+    assert result.stderr.startswith("terrainkit: error: run paper-1/")
+    assert "under-foot" in result.stderr and len(result.stderr.strip().splitlines()) == 1
