@@ -233,6 +233,7 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
             "primary_evaluator": primary,
             "specs": meta.get("specs", {}),
             "params": config.get("params", {}),
+            "effective_params": config.get("effective_params", {}),
             "actions": ms,
             "runs_per_cell": config.get("runs"),
             "cycles": config.get("cycles"),

@@ -130,3 +130,24 @@ def test_best_run_is_the_farthest_and_ties_take_the_lowest_run() -> None:
 )
 def test_terrain_kind(counts, kind) -> None:
     assert terrain_kind(counts) == kind
+
+
+@pytest.mark.parametrize(
+    ("records", "category"),
+    [
+        ([], "off the path"),
+        ([{"side": "left", "class": "small"}], "small, left"),
+        ([{"side": "right", "class": "large"}], "large, right"),
+        (
+            [{"side": "left", "class": "small"}, {"side": "right", "class": "large"}],
+            "large, both sides",
+        ),
+        ([{"side": "left", "class": "small"}, {"side": "left", "class": "large"}], "large, left"),
+        ([{"side": "right", "class": "impassable"}], "impassable"),
+    ],
+)
+def test_obstacle_colour_category_by_class_and_side(records, category) -> None:
+    from reports.figures import CATEGORY_COLOURS, obstacle_category
+
+    assert obstacle_category({"records": records}) == category
+    assert category in CATEGORY_COLOURS
