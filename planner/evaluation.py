@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import inspect
 import threading
-import weakref
+from collections import OrderedDict
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol, runtime_checkable
@@ -197,26 +197,34 @@ class BaseEvaluator:
 
 
 _shared = threading.local()
+#: Terrains whose models each thread keeps (least recently used first out).
+SHARED_MODELS = 8
 
 
 def shared_model(terrain: Terrain, robot: Robot) -> WalkingModel:
     """The :class:`~planner.model.WalkingModel` of ``terrain`` and ``robot`` that evaluations in
-    this thread share while the terrain object lives.
+    this thread share, for the :data:`SHARED_MODELS` terrain objects used most recently.
 
     A model only memoises (interned states, transitions), so sharing it changes no result; it
     saves recomputing the transitions when one terrain is evaluated many times, as studies do.
     Models are not shared between threads: interning is not thread-safe.
     """
-    cache = getattr(_shared, "models", None)
+    cache: OrderedDict[int, tuple[Terrain, dict[Robot, WalkingModel]]] | None = getattr(
+        _shared, "models", None
+    )
     if cache is None:
-        cache = _shared.models = weakref.WeakKeyDictionary()
-    try:
-        per_terrain = cache.setdefault(terrain, {})
-    except TypeError:  # a terrain stand-in that cannot be weakly referenced
-        return WalkingModel(terrain, robot)
-    model = per_terrain.get(robot)
+        cache = _shared.models = OrderedDict()
+    key = id(terrain)
+    entry = cache.get(key)
+    if entry is None or entry[0] is not terrain:
+        entry = cache[key] = (terrain, {})  # holding the terrain keeps its id from being reused
+        while len(cache) > SHARED_MODELS:
+            cache.popitem(last=False)
+    cache.move_to_end(key)
+    models = entry[1]
+    model = models.get(robot)
     if model is None:
-        model = per_terrain[robot] = WalkingModel(terrain, robot)
+        model = models[robot] = WalkingModel(terrain, robot)
     return model
 
 

@@ -184,3 +184,13 @@ def test_evaluations_share_one_model_per_terrain_and_thread(flat, robot):
     assert shared_model(flat, Robot(max_step=10.0, max_crossing=20.0)) is not shared_model(
         flat, robot
     )
+
+
+def test_shared_models_are_bounded(make_terrain, robot):
+    from planner.evaluation import SHARED_MODELS, _shared, shared_model
+
+    terrains = [make_terrain([("left", 60 + k, 66 + k)]) for k in range(SHARED_MODELS + 3)]
+    for terrain in terrains:
+        shared_model(terrain, robot)
+    assert len(_shared.models) == SHARED_MODELS
+    assert shared_model(terrains[-1], robot) is shared_model(terrains[-1], robot)
