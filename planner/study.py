@@ -55,6 +55,7 @@ __all__ = [
     "PlannerSource",
     "Study",
     "StudyOutcome",
+    "StudyPlan",
     "Task",
     "TerrainInput",
     "config_hash",
@@ -428,7 +429,9 @@ class Task:
 
 
 @dataclass(frozen=True)
-class _Plan:
+class StudyPlan:
+    """A study expanded into tasks, with its evaluators' specs and parameters and config hash."""
+
     study: Study
     robot: Robot
     terrains: tuple[TerrainInput, ...]
@@ -440,7 +443,7 @@ class _Plan:
     config_hash: str
 
 
-def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> _Plan:
+def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan:
     """Expand a study into its tasks, validating evaluator names and parameters.
 
     Deterministic evaluators get one task per (terrain, m), with run 0; the others ``study.runs``.
@@ -509,7 +512,7 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> _Plan:
         },
         "seed": study.seed,
     }
-    return _Plan(
+    return StudyPlan(
         study=study,
         robot=robot,
         terrains=terrains,
@@ -723,7 +726,7 @@ def run_study(
     )
 
 
-def _prepare_out(out: Path, plan: _Plan, force: bool) -> None:
+def _prepare_out(out: Path, plan: StudyPlan, force: bool) -> None:
     meta_path = out / "study.json"
     if meta_path.is_file():
         try:
@@ -787,7 +790,7 @@ def _clear(out: Path) -> None:
         (out / name).unlink(missing_ok=True)
 
 
-def _stored_keys(runs_dir: Path, plan: _Plan) -> set[str]:
+def _stored_keys(runs_dir: Path, plan: StudyPlan) -> set[str]:
     keys = {task.key for task in plan.tasks}
     stored: set[str] = set()
     if not runs_dir.is_dir():
@@ -809,7 +812,7 @@ def _store_run(path: Path, record: Mapping[str, Any], digest: str) -> None:
     write_atomic(path, json.dumps(document, sort_keys=True, allow_nan=False) + "\n")
 
 
-def _assemble(plan: _Plan, runs_dir: Path) -> Any:
+def _assemble(plan: StudyPlan, runs_dir: Path) -> Any:
     import pandas as pd
 
     rows: list[dict[str, Any]] = []
