@@ -13,7 +13,11 @@ intervals of the along-track coordinate u, in the *grown* space the classificati
 - a large obstacle has at least ``max_step`` of free ground before and after it in its lane, and
   no large obstacle on the other side closer than ``max_step`` along u, which is exactly the
   condition for no leg pair ever having large obstacles in both of its workspaces (no
-  opposite-workspace violation).
+  opposite-workspace violation);
+- no two legs can deadlock: a foot stopped behind an obstacle holds the trunk back, and no other
+  leg may need the trunk further on to cross its own obstacle at the same time (see
+  :func:`_deadlocks`); and every obstacle stays crossable within ``max_crossing`` on a walking
+  model's 1 mm grid (lengths up to ``max_crossing - 2 mm``, when the robot leaves that room).
 
 Every candidate is then classified with :func:`terrainkit.classify.classify` exactly as it will be
 written (after the JSON round trip); a candidate that does not classify to the requested counts,
@@ -64,6 +68,8 @@ SHAPES: tuple[str, ...] = ("rect", "convex", "any")
 Shape = Literal["rect", "convex", "any"]
 
 _MAX_ATTEMPTS = 200
+#: Grid (mm) of the walking models the terrains must be walkable by (the planner's default).
+_GRID = 1.0
 
 
 @dataclass(frozen=True)
@@ -103,6 +109,7 @@ class _Limits:
     small_length: tuple[float, float]
     large_length: tuple[float, float]
     decimals: int
+    walk_margin: float
 
 
 def _limits(robot: Robot, distance: float) -> _Limits:
@@ -112,8 +119,14 @@ def _limits(robot: Robot, distance: float) -> _Limits:
     tol = min(0.02 * s, (lmax - s) / 10)
     min_gap = s / 4
     base = 2 * c + 0.05 * s  # a drawn polygon keeps a positive size once the clearance is taken off
-    small = (max(0.25 * s, base), s - tol)
-    large = (max(s + tol, base), lmax - tol)
+    # A walking model on a grid loses up to a grid step at each end of an obstacle (the foot
+    # takes off a step before it and lands a step after it): keep every obstacle crossable in
+    # max_crossing with that slack, for grids up to _GRID mm.
+    slack = 2 * _GRID + tol
+    if lmax - slack <= s + 2 * tol:  # no room for that slack: walkability is not guaranteed
+        slack = (lmax - s) / 3
+    small = (max(0.25 * s, base), min(s - tol, lmax - slack))
+    large = (max(s + tol, base), lmax - slack)
     if small[0] >= small[1]:
         raise ParameterError(
             f"cannot draw small obstacles for robot {robot.name!r}: with foot_clearance "
@@ -138,6 +151,7 @@ def _limits(robot: Robot, distance: float) -> _Limits:
         small_length=small,
         large_length=large,
         decimals=decimals,
+        walk_margin=min(2.5 * _GRID, s / 4),
     )
 
 
@@ -247,6 +261,7 @@ def _place_one(
         else:
             continue
         forbidden.append((other.start - gap - length, other.end + gap))
+    forbidden += _deadlocks(side, length, placed, lim)
     # Open forbidden intervals leave their end points allowed; nudge them inwards a hair so that
     # rounding the written coordinates can never bring two intervals into contact.
     eps = 10.0**-lim.decimals * 4
@@ -267,6 +282,37 @@ def _place_one(
             a, b = segments[k]
             start = rng.uniform(a, b)
     return Placed(side, kind, float(start), float(start + length))
+
+
+def _deadlocks(
+    side: str, length: float, placed: list[Placed], lim: _Limits
+) -> list[tuple[float, float]]:
+    """Starts of a new obstacle that would let two legs wait for each other for ever.
+
+    A foot stopped behind an obstacle ``[p, q]`` holds the trunk at ``T <= p - a`` (``a``, ``b``:
+    the rear and front of its workspace relative to the trunk) and can only swing over it while
+    the trunk reaches ``T >= q - b``. Two legs that do not swing together deadlock when each
+    needs the trunk beyond where the other holds it: ``lo_j < hi_i`` and ``lo_i < hi_j`` for
+    their windows ``(lo, hi) = (p - a, q - b)``. ``walk_margin`` allows for the walking model's
+    grid. Pairs of legs of one side, or of one pair, never swing together; others may, but this
+    does not count on it.
+    """
+    s, delta = lim.robot.max_step, lim.walk_margin
+    rears = [c - s / 2 for c in lim.robot.centers]
+    forbidden = []
+    for other in placed:
+        for i, rear_i in enumerate(rears):
+            if other.start <= rear_i:
+                continue  # that foot starts ahead of the obstacle: it never has to cross it
+            lo_i, hi_i = other.start - rear_i, other.end - (rear_i + s)
+            for j, rear_j in enumerate(rears):
+                if other.side == side and i == j:
+                    continue  # one leg crosses its obstacles one after the other
+                lo = max(lo_i - length + rear_j + s - delta, rear_j)
+                hi = hi_i + rear_j + delta
+                if hi > lo:
+                    forbidden.append((lo, hi))
+    return forbidden
 
 
 def plan_layout(

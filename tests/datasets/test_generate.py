@@ -84,6 +84,50 @@ def test_other_robots_with_foot_clearance_get_exact_counts(counts, seed) -> None
     assert validate_document(data, "generated", OTHER) == []
 
 
+def walking_model_reaches(terrain, robot: Robot, distance: float, cap: int = 100_000) -> bool:
+    """Whether the planner's walking model can carry the trunk to ``distance`` (best-first)."""
+    import heapq
+
+    from planner import WalkingModel
+
+    model = WalkingModel(terrain, robot)
+    seen = {model.start}
+    frontier = [(-model.trunk(model.start), model.start)]
+    while frontier and len(seen) < cap:
+        trunk, state = heapq.heappop(frontier)
+        if -trunk >= distance:
+            return True
+        for successor in model.transitions(state)[1]:
+            if successor not in seen:
+                seen.add(successor)
+                heapq.heappush(frontier, (-model.trunk(successor), successor))
+    return False
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    counts=st.tuples(st.integers(0, 6), st.integers(0, 2), st.integers(0, 6), st.integers(0, 2)),
+    distance=st.floats(40, 200),
+    seed=st.integers(0, 10**6),
+    robot=st.sampled_from(
+        [DEFAULT, Robot(max_step=10, max_crossing=15), Robot(foot_clearance=0.5)]
+    ),
+)
+def test_generated_terrains_are_walkable_by_the_planner_model(
+    counts, distance, seed, robot
+) -> None:
+    # Terrains drawn by the first rules alone (gaps, free ground around large obstacles) had one
+    # in three deadlocked for the planner: a foot behind an obstacle holding the trunk back
+    # while another leg needed the trunk further on to cross its own (see _deadlocks).
+    wanted = dict(zip(COUNT_KEYS, counts, strict=True))
+    try:
+        data = generate_terrain(robot, **wanted, distance=distance, seed=seed)
+    except ParameterError:
+        return  # a dense request the placement could not meet; refusals are tested apart
+    terrain = parse_terrain(data, "generated")
+    assert walking_model_reaches(terrain, robot, distance)
+
+
 def test_same_seed_same_bytes_other_seed_other_terrain() -> None:
     args = dict(small_left=3, large_left=1, small_right=2, large_right=1, distance=140)
     first = dumps_terrain(generate_terrain(seed=11, **args))
