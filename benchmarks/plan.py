@@ -49,7 +49,7 @@ def _run(task: tuple[int, int, int, dict[str, Any]]) -> dict[str, Any]:
     model = _model(n)
     evaluator = QLearningEvaluator(**params)
     evaluator.validate()
-    l_required = model.distance() if evaluator.l_required is None else evaluator.l_required
+    l_required = evaluator.required_distance(model)
     started = time.perf_counter()
     q_table, curve, updates = evaluator._learn(model, m, l_required, seed, None)
     _, advances = _greedy(model, q_table, m)

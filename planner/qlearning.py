@@ -118,7 +118,8 @@ class QLearningEvaluator(BaseEvaluator):
     temperature_schedule
         ``"state"`` or ``"cycle"``: what eq. (3)'s ``n`` counts.
     l_required
-        Distance (mm) that ends a learning cycle; ``None``: the terrain's distance.
+        Distance (mm) that ends a learning cycle; ``None``: the terrain's distance (its start's
+        ``distance``, else up to its farthest obstacle; no cut when that is 0).
     """
 
     name = "qlearning"
@@ -173,11 +174,18 @@ class QLearningEvaluator(BaseEvaluator):
                 f"{self.e0:g}]. Got {self.e_min!r} instead."
             )
 
+    def required_distance(self, model: WalkingModel) -> float:
+        """``l_required`` (mm) for this model: the parameter, else the terrain's distance; a
+        terrain without one (distance 0: no start distance and no obstacle) cuts nothing."""
+        if self.l_required is not None:
+            return float(self.l_required)
+        distance = model.distance()
+        return distance if distance > 0 else math.inf
+
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
-        l_required = model.distance() if self.l_required is None else float(self.l_required)
-        q_table, curve, _ = self._learn(model, m, l_required, seed, progress)
+        q_table, curve, _ = self._learn(model, m, self.required_distance(model), seed, progress)
         actions, advances = _greedy(model, q_table, m)
         best = max(curve)
         return self._result(

@@ -230,3 +230,16 @@ def test_progress_is_reported(flat, robot):
     assert calls[-1] == (250, 250)
     assert [d for d, _ in calls] == sorted(d for d, _ in calls)
     assert len(calls) > 10
+
+
+def test_terrain_without_a_distance_cuts_no_learning_cycle(make_terrain, robot):
+    # No start distance and no obstacle: default_distance is 0, which must not end every
+    # learning cycle before its first action.
+    terrain = make_terrain([], distance=None)
+    learner = QLearningEvaluator(cycles=100)
+    assert learner.required_distance(WalkingModel(terrain, robot)) == math.inf
+    result = learner.evaluate(terrain, robot, 4, seed=0)
+    assert max(result.learning_curve) > 0
+    with_obstacle = make_terrain([("left", 100, 110)], distance=None)
+    # ... else up to the farthest obstacle: 110 - 46 = 64 mm.
+    assert learner.required_distance(WalkingModel(with_obstacle, robot)) == 64.0
