@@ -15,8 +15,8 @@ Examples
 --------
 >>> from terrainkit._data import data_path
 >>> report = validate_file(data_path("terrains", "paper-2.geojson"))
->>> report.valid(), report.problems
-(True, ())
+>>> report.valid(), [(p.code, p.severity, p.feature, p.id) for p in report.problems]
+(True, [('obstacle-overlap', 'warning', 16, 'off-lane-2')])
 """
 
 from __future__ import annotations

@@ -236,8 +236,8 @@ def test_fuzz_schema_fast_path_reports_what_the_full_schema_reports(raw: bytes) 
     assert outside(list(_schema_errors(data, covered, vetted))) == outside(full)
 
 
-# The smallest inputs found crashing the core (terrainkit.terrain). They fail until the core
-# handles them; validate already reports them without crashing.
+# The smallest inputs the fuzzer found crashing the core (terrainkit.terrain), kept as
+# regression tests (the core handles them since e4876e4); validate reported them all along.
 
 BASE = json.loads(BASES[0])
 
