@@ -9,6 +9,7 @@ from collections.abc import Iterator
 import click
 
 from terrainkit.cli._common import resolve_robot, robot_option
+from terrainkit.errors import ParameterError
 from terrainkit.terrain import Problem
 from terrainkit.validate import FileReport, find_terrain_files, fix_targets, validate_paths
 
@@ -62,6 +63,10 @@ def validate(
     """
     robot = resolve_robot(robot_path)
     files = find_terrain_files(paths)
+    if not files:
+        raise ParameterError(
+            f"no terrain files (*.geojson, *.json) in {', '.join(paths)}; nothing to validate"
+        )
     targets = fix_targets(files, fix_dir) if fix_dir is not None else None
     reports = validate_paths(files, robot, distance, jobs=jobs, fix_to=targets)
     collected = list(_with_progress(reports, len(files)))

@@ -117,6 +117,13 @@ def test_usage_errors_exit_2_with_one_line(cli, args) -> None:
     assert result.stdout == ""
 
 
+def test_a_folder_without_terrain_files_is_a_usage_error(cli, tmp_path: Path) -> None:
+    (tmp_path / "notes.txt").write_text("no terrain here")
+    result = cli("validate", tmp_path)
+    assert result.exit_code == 2
+    assert "no terrain files (*.geojson, *.json)" in result.stderr
+
+
 def test_robot_and_distance_options_reach_the_path_checks(cli, tmp_path: Path) -> None:
     bad = CHECKS_DIR / "impassable-on-path.fail.geojson"
     assert cli("validate", bad, "--distance", "13").exit_code == 0
