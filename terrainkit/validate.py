@@ -811,12 +811,13 @@ def _names(ids: Sequence[Any]) -> str:
 
 
 def _validate_one(
-    path: Path, robot: Robot, distance: float | None, fix_to: dict[Path, Path] | None
+    item: tuple[Path, Path | None], robot: Robot, distance: float | None
 ) -> FileReport:
+    path, fix_target = item
     try:
         report = validate_file(path, robot, distance)
-        if fix_to is not None:
-            fix = fix_file(path, fix_to[path], robot, distance)
+        if fix_target is not None:
+            fix = fix_file(path, fix_target, robot, distance)
             report = FileReport(report.path, report.problems, fix)
         return report
     except Exception as exc:  # one broken file never stops the others
@@ -852,13 +853,14 @@ def validate_paths(
         raise ParameterError(f"The 'jobs' parameter must be an int >= 0. Got {jobs!r} instead.")
     workers = jobs or ((os.cpu_count() or 1) if len(files) >= 64 else 1)
     workers = min(workers, max(1, len(files)))
-    one = partial(_validate_one, robot=robot, distance=distance, fix_to=fix_to)
+    items = [(f, None if fix_to is None else fix_to[f]) for f in files]
+    one = partial(_validate_one, robot=robot, distance=distance)
     if workers == 1:
-        yield from map(one, files)
+        yield from map(one, items)
         return
-    chunk = max(1, min(64, len(files) // (workers * 8)))
+    chunk = max(1, min(64, len(items) // (workers * 8)))
     with ProcessPoolExecutor(max_workers=workers) as pool:
-        yield from pool.map(one, files, chunksize=chunk)
+        yield from pool.map(one, items, chunksize=chunk)
 
 
 # --------------------------------------------------------------------------------------------

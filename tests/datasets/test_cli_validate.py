@@ -148,10 +148,13 @@ def test_folders_are_searched_recursively_and_sorted(mixed: Path) -> None:
     assert len(names) == 8  # the file given again is not validated twice
 
 
-def test_fix_writes_repaired_copies_that_validate(cli, mixed: Path, tmp_path: Path) -> None:
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_fix_writes_repaired_copies_that_validate(
+    cli, mixed: Path, tmp_path: Path, jobs: str
+) -> None:
     before = {p: p.read_bytes() for p in mixed.rglob("*") if p.is_file()}
     out = tmp_path / "fixed"
-    result = cli("validate", mixed, "--fix", out)
+    result = cli("validate", mixed, "--fix", out, "-j", jobs)
     assert result.exit_code == 1  # the inputs are what is reported
     assert {p: p.read_bytes() for p in mixed.rglob("*") if p.is_file()} == before
     assert "closed the exterior ring (appended its first position (10, 25))" in result.stdout
