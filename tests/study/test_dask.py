@@ -67,3 +67,23 @@ def test_a_killed_dask_worker_loses_and_duplicates_nothing(write_study, source, 
     assert outcome.ran == len(keys)
     assert len(list((tmp_path / "dask" / "runs").glob("*.json"))) == len(keys)
     pd.testing.assert_frame_equal(_results(tmp_path / "local"), _results(tmp_path / "dask"))
+
+
+def test_real_planner_on_dask_matches_local(write_study, tmp_path) -> None:
+    text = """
+[study]
+terrains = ["terrains/paper-2.geojson", "terrains/paper-3.geojson"]
+actions = [3, 6]
+runs = 2
+cycles = 300
+evaluators = ["qlearning", "tripod"]
+seed = 11
+"""
+    study = load_study(write_study(text))  # the planner's own registry: no fakes
+    with LocalExecutor(workers=2) as pool:
+        run_study(study, tmp_path / "local", executor=pool)
+    with DaskExecutor(workers=2) as dask:
+        run_study(study, tmp_path / "dask", executor=dask)
+    local = _results(tmp_path / "local")
+    assert set(local["evaluator"]) == {"qlearning", "tripod", "optimal"}
+    pd.testing.assert_frame_equal(local, _results(tmp_path / "dask"))
