@@ -133,7 +133,7 @@ def gait_figure() -> None:
         side = "right" if leg[0] == "R" else "left"
         us = [steps[0].feet_before[i]] + [s.feet_after[i] for s in steps]
         track.step(xs, us, where="post", color=SIDE_COLOUR[side],
-                   ls="-" if leg[1] != "2" else "--", label=leg)  # fmt: skip
+                   ls={"1": "-", "2": "--", "3": ":"}[leg[1]], label=leg)  # fmt: skip
     trunk = [0.0] + [s.trunk_after for s in steps]
     track.step(xs, trunk, where="post", color="#2ca02c", lw=2, label="trunk")
     track.set_ylabel("ground position u (mm)")
