@@ -11,15 +11,12 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 import matplotlib
-
-matplotlib.use("Agg")
-
-import matplotlib.pyplot as plt
 import numpy as np
 import pandas as pd
 import seaborn as sns
 from markupsafe import Markup, escape
 from matplotlib.collections import PatchCollection
+from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Polygon
 
 from reports.analysis import Gait
@@ -69,7 +66,6 @@ def to_svg(fig: Any, label: str) -> Markup:
     """
     buffer = io.StringIO()
     fig.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None})
-    plt.close(fig)
     svg = buffer.getvalue()
     svg = svg[svg.index("<svg") :]
     prefix = f"f{next(_counter)}-"
@@ -120,8 +116,9 @@ def _rings(geometry: Mapping[str, Any]) -> list[list[list[float]]]:
 
 def terrain_figure(name: str, document: Mapping[str, Any]) -> Markup:
     """A terrain from above: obstacles coloured by class and side, the lanes, start and heading."""
-    with plt.rc_context(_STYLE):
-        fig, ax = plt.subplots(figsize=(7.5, 3.2))
+    with matplotlib.rc_context(_STYLE):
+        fig = Figure(figsize=(7.5, 3.2))
+        ax = fig.subplots()
         patches: list[Polygon] = []
         colours: list[str] = []
         used: list[str] = []
@@ -191,8 +188,9 @@ def terrain_figure(name: str, document: Mapping[str, Any]) -> Markup:
 def distance_figure(curves: pd.DataFrame) -> Markup:
     """Fig. 4 analogue: maximum walked distance vs m, per terrain (``terrain, m, distance,
     source``)."""
-    with plt.rc_context(_STYLE):
-        fig, ax = plt.subplots(figsize=(6.5, 3.8))
+    with matplotlib.rc_context(_STYLE):
+        fig = Figure(figsize=(6.5, 3.8))
+        ax = fig.subplots()
         sns.lineplot(
             data=curves,
             x="m",
@@ -215,9 +213,10 @@ def cycles_figure(
     cycles: pd.DataFrame, terrains: Sequence[str], paper_medians: pd.DataFrame | None
 ) -> Markup:
     """Fig. 5 analogue: box plots of cycles to the maximum vs m, one panel per terrain."""
-    with plt.rc_context(_STYLE):
+    with matplotlib.rc_context(_STYLE):
         n = max(1, len(terrains))
-        fig, axes = plt.subplots(1, n, figsize=(3.0 * n + 0.5, 3.4), sharey=True, squeeze=False)
+        fig = Figure(figsize=(3.0 * n + 0.5, 3.4))
+        axes = fig.subplots(1, n, sharey=True, squeeze=False)
         ms = sorted(cycles["m"].unique())
         for ax, (letter, name) in zip(
             axes[0], zip("ABCDEFGHIJKLMNOPQRSTUVWXYZ", terrains, strict=False), strict=False
@@ -262,10 +261,9 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
     panels = [("distance", "walked distance [mm]")]
     if runs["cycles"].notna().any():
         panels.append(("cycles", "cycles to reach the maximum"))
-    with plt.rc_context(_STYLE):
-        fig, axes = plt.subplots(
-            1, len(panels), figsize=(4.2 * len(panels) + 1.2, 3.4), squeeze=False
-        )
+    with matplotlib.rc_context(_STYLE):
+        fig = Figure(figsize=(4.2 * len(panels) + 1.2, 3.4))
+        axes = fig.subplots(1, len(panels), squeeze=False)
         jitter = np.random.default_rng(0).uniform(-0.15, 0.15, len(runs))  # fixed: stable SVG
         shown = runs.assign(obstacles_jittered=runs["obstacles"] + jitter)
         for i, (ax, (column, label)) in enumerate(zip(axes[0], panels, strict=True)):
