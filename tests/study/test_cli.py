@@ -94,17 +94,40 @@ def test_bad_study_files_exit_2_with_one_line(cli, write_study, tmp_path: Path) 
     assert "gamma" in result.stderr
 
 
-def test_ctrl_c_stops_cleanly_and_the_rerun_completes(real_study: Path, tmp_path: Path) -> None:
-    text = real_study.read_text().replace("actions = [3, 6]", "actions = [6, 9]")
+@pytest.fixture(scope="module")
+def whole_interrupt_study(tmp_path_factory) -> tuple[str, pd.DataFrame]:
+    """The study the interruption tests interrupt, and its uninterrupted results."""
+    from planner.executors import LocalExecutor
+    from planner.study import load_study, run_study
+
+    folder = tmp_path_factory.mktemp("whole")
+    (folder / "terrains").mkdir()
+    for n in (1, 2, 3):
+        (folder / "terrains" / f"paper-{n}.geojson").write_bytes(
+            (ROOT / "data" / "terrains" / f"paper-{n}.geojson").read_bytes()
+        )
+    text = REAL.format(robot=str(ROOT / "data" / "robots" / "default.toml"))
+    text = text.replace("actions = [3, 6]", "actions = [6, 9]")
     text = text.replace("cycles = 200", "cycles = 2500").replace("runs = 2", "runs = 3")
-    real_study.write_text(text)
+    (folder / "study.toml").write_text(text)
+    with LocalExecutor(workers=2) as pool:
+        run_study(load_study(folder / "study.toml"), folder / "out", executor=pool)
+    return text, read_results(folder / "out")[list(RESULT_COLUMNS)]
+
+
+@pytest.mark.parametrize("how", ["ctrl-c", "kill-9"])
+def test_interrupted_cli_study_resumes_to_the_uninterrupted_results(
+    how: str, write_study, whole_interrupt_study, tmp_path: Path
+) -> None:
+    text, whole = whole_interrupt_study
+    study = write_study(text)
     out = tmp_path / "out"
-    command = [sys.executable, "-m", "terrainkit", "study", str(real_study), "-o", str(out)]
+    command = [sys.executable, "-m", "terrainkit", "study", str(study), "-o", str(out)]
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
     process = subprocess.Popen(
         command,
         env=env,
-        start_new_session=True,
+        start_new_session=True,  # its own process group: the group a terminal signals
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
@@ -114,30 +137,24 @@ def test_ctrl_c_stops_cleanly_and_the_rerun_completes(real_study: Path, tmp_path
         if (out / "runs").is_dir() and len(list((out / "runs").glob("*.json"))) >= 4:
             break
         time.sleep(0.02)
-    os.killpg(process.pid, signal.SIGINT)  # what a terminal sends its foreground group on Ctrl-C
+    # Ctrl-C: SIGINT to the foreground group; kill -9: SIGKILL to the CLI and its workers
+    os.killpg(process.pid, signal.SIGINT if how == "ctrl-c" else signal.SIGKILL)
     _, stderr = process.communicate(timeout=30)
     if process.returncode == 0:
         pytest.skip("the study finished before it could be interrupted")
-    assert process.returncode == 130, stderr
-    assert "interrupted:" in stderr and "run the same command again" in stderr
-    assert "Traceback" not in stderr
+    if how == "ctrl-c":
+        assert process.returncode == 130, stderr
+        assert "interrupted:" in stderr and "run the same command again" in stderr
+        assert "Traceback" not in stderr
+    else:
+        assert process.returncode == -signal.SIGKILL
     kept = len(list((out / "runs").glob("*.json")))
-    assert kept < 24
+    assert 4 <= kept < 24
+    assert not (out / "results.csv").exists()
     done = subprocess.run(command, env=env, capture_output=True, text=True, timeout=120)
     assert done.returncode == 0, done.stderr
-    assert f"{kept} already stored" in done.stdout
-    whole = tmp_path / "whole"
-    subprocess.run(
-        [*command[:-1], str(whole)],
-        env=env,
-        capture_output=True,
-        text=True,
-        timeout=120,
-        check=True,
-    )
-    pd.testing.assert_frame_equal(
-        read_results(out)[list(RESULT_COLUMNS)], read_results(whole)[list(RESULT_COLUMNS)]
-    )
+    assert f"({24 - kept} run now, {kept} already stored)" in done.stdout
+    pd.testing.assert_frame_equal(read_results(out)[list(RESULT_COLUMNS)], whole)
 
 
 def test_a_run_the_evaluator_refuses_is_one_clear_line(
