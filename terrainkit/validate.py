@@ -426,14 +426,19 @@ def _duplicate_key_problems(data: Any, duplicates: list[tuple[int, str]]) -> lis
 # Documents
 
 
-@lru_cache(maxsize=2)
+@lru_cache(maxsize=3)
 def _schema_validator(part: str = "document") -> Any:
-    """The terrain schema's validator: of a whole ``document``, or of one ``feature``."""
+    """The terrain schema's validator: of a whole ``document``, of one ``feature``, or of the
+    ``features`` list as a whole (without its items)."""
     import jsonschema  # imported on first use: validation is the only user
 
     schema = json.loads(data_path("schema", "terrain.schema.json").read_text("utf-8"))
+    base = {key: schema[key] for key in ("$schema", "$defs")}
     if part == "feature":
-        schema = {key: schema[key] for key in ("$schema", "$defs")} | {"$ref": "#/$defs/feature"}
+        schema = base | {"$ref": "#/$defs/feature"}
+    elif part == "features":  # what the schema says of the list as a whole (one start at most)
+        features = schema["properties"]["features"]
+        schema = base | {key: value for key, value in features.items() if key != "items"}
     return jsonschema.Draft202012Validator(schema)
 
 
@@ -461,8 +466,8 @@ def _signature(value: Any, key: Any = None) -> Any:
 
 def _schema_errors(
     data: Any, covered: set[int | None], vetted: bool = True
-) -> Iterator[tuple[list[Any], str]]:
-    """``(path, message)`` of every schema error outside the ``covered`` features.
+) -> Iterator[tuple[list[Any], str, str]]:
+    """``(path, message, keyword)`` of every schema error outside the ``covered`` features.
 
     Features are checked one by one, and a feature whose :func:`_signature` has passed before
     is not walked again: datasets repeat a handful of feature shapes thousands of times.
@@ -471,10 +476,12 @@ def _schema_errors(
     skeleton = _skeleton(data, covered) if vetted else data
     if not isinstance(skeleton, dict) or not isinstance(skeleton.get("features"), list):
         for error in _schema_validator().iter_errors(skeleton):
-            yield list(error.absolute_path), error.message
+            yield list(error.absolute_path), error.message, str(error.validator)
         return
     for error in _schema_validator().iter_errors({**skeleton, "features": []}):
-        yield list(error.absolute_path), error.message
+        yield list(error.absolute_path), error.message, str(error.validator)
+    for error in _schema_validator("features").iter_errors(data["features"]):
+        yield ["features", *error.absolute_path], error.message, str(error.validator)
     feature_validator = _schema_validator("feature")
     for index, feature in enumerate(skeleton["features"]):
         if index in covered:
@@ -486,7 +493,7 @@ def _schema_errors(
         if not errors and len(_VALID_FEATURES) < _VALID_FEATURES_MAX:
             _VALID_FEATURES[signature] = None
         for error in errors:
-            yield ["features", index, *error.absolute_path], error.message
+            yield ["features", index, *error.absolute_path], error.message, str(error.validator)
 
 
 def validate_document(
@@ -550,9 +557,13 @@ def _schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
     problems = []
     # The core reads no feature of a document it refuses at the top level.
     vetted = not any(p.code in _UNREAD_CODES for p in core)
-    for where, text in _schema_errors(data, covered, vetted):
+    # The schema's "at most one start" is the core's start-multiple, which names the feature.
+    starts_reported = any(p.code == "start-multiple" for p in core)
+    for where, text, keyword in _schema_errors(data, covered, vetted):
         feature = where[1] if len(where) > 1 and where[0] == "features" else None
         if (feature is None and top_level) or (feature is not None and feature in covered):
+            continue
+        if starts_reported and where == ["features"] and keyword == "maxContains":
             continue
         pointer = "/" + "/".join(str(p) for p in where)
         message = text if len(text) <= 120 else text[:117] + "..."

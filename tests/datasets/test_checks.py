@@ -2,13 +2,18 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
+import jsonschema
 import pytest
 
 from terrainkit import terrain as terrain_module
-from terrainkit.robot import Robot
+from terrainkit._data import data_path
+from terrainkit.classify import classify
+from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import load_terrain
 from terrainkit.validate import CHECKS, validate_bytes, validate_file
 
 CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
@@ -169,3 +174,71 @@ def test_path_checks_follow_the_robot_and_the_distance() -> None:
     # A robot that crosses 30 mm in one action finds it large, not impassable.
     long_legs = Robot(max_step=16, max_crossing=32, centers=(40, 0, -40))
     assert validate_file(path, long_legs).problems == ()
+
+
+# The schema itself
+
+
+def test_the_schema_is_valid_draft_2020_12_and_accepts_the_terrains_we_write(tmp_path) -> None:
+    schema = json.loads(data_path("schema", "terrain.schema.json").read_text("utf-8"))
+    assert schema["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+    jsonschema.Draft202012Validator.check_schema(schema)
+    validator = jsonschema.Draft202012Validator(schema)
+    written = [
+        CHECKS_DIR.parent / "generated-any.geojson",
+        *data_path("terrains").glob("*.geojson"),
+    ]
+    for path in written:
+        assert list(validator.iter_errors(json.loads(path.read_text("utf-8")))) == [], path
+    # `terrainkit classify --format geojson` output (lanes, class/side/length) reads back clean.
+    terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
+    output = classify(terrain, default_robot(), 49).to_geojson()
+    assert [f["properties"]["kind"] for f in output["features"][-2:]] == ["lane", "lane"]
+    assert list(validator.iter_errors(output)) == []
+    target = tmp_path / "classified.geojson"
+    target.write_text(json.dumps(output))
+    assert validate_file(target, distance=49).problems == ()
+
+
+@pytest.mark.parametrize(
+    ("document", "pointer"),
+    [
+        ({"type": "FeatureCollection", "features": [], "bbox": [0, 0]}, "/bbox"),
+        ({"type": "FeatureCollection", "features": "x"}, "/features"),
+        (
+            {
+                "type": "FeatureCollection",
+                "features": [
+                    {
+                        "type": "Feature",
+                        "geometry": {"type": "Point", "coordinates": [0, 0]},
+                        "properties": {"kind": "start"},
+                    },
+                    {
+                        "type": "Feature",
+                        "geometry": {"type": "Point", "coordinates": [1, 0]},
+                        "properties": {"kind": "start"},
+                    },
+                ],
+            },
+            "/features",  # at most one start
+        ),
+        (
+            {
+                "type": "FeatureCollection",
+                "features": [
+                    {
+                        "type": "Feature",
+                        "properties": {"kind": "obstacle"},
+                        "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [1, 0], [0, 0]]]},
+                    }
+                ],
+            },
+            "/features/0/geometry/coordinates/0",  # a ring of 3 positions
+        ),
+    ],
+)
+def test_the_schema_refuses_what_the_format_forbids(document, pointer) -> None:
+    schema = json.loads(data_path("schema", "terrain.schema.json").read_text("utf-8"))
+    errors = list(jsonschema.Draft202012Validator(schema).iter_errors(document))
+    assert pointer in ["/" + "/".join(str(p) for p in e.absolute_path) for e in errors]

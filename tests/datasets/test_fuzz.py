@@ -21,7 +21,6 @@ from hypothesis import strategies as st
 
 from terrainkit.classify import classify
 from terrainkit.errors import TerrainFileError, TerrainkitError
-from terrainkit.generate import dumps_terrain, generate_terrain
 from terrainkit.robot import Robot
 from terrainkit.terrain import load_terrain, parse_terrain, read_terrain
 from terrainkit.validate import validate_file
@@ -31,10 +30,9 @@ ROBOT = Robot()
 
 BASES: tuple[str, ...] = (
     (CHECKS_DIR / "opposite-workspace.pass.geojson").read_text("utf-8"),
-    # MultiPolygons, holes and non-convex shapes, one feature per line
-    dumps_terrain(
-        generate_terrain(small_left=2, large_left=1, small_right=2, large_right=1, seed=3)
-    ),
+    # A MultiPolygon, a hole and non-convex shapes, one feature per line: a file (not generated
+    # here) so that the strategy stays the same when the generator changes.
+    (CHECKS_DIR.parent / "generated-any.geojson").read_text("utf-8"),
 )
 
 WRONG_VALUES = st.one_of(
@@ -48,10 +46,8 @@ WRONG_VALUES = st.one_of(
         st.sampled_from(["type", "coordinates", "kind", "id"]), st.integers(), max_size=2
     ),
     st.sampled_from(["Feature", "Polygon", "MultiPolygon", "Point", "start", "obstacle", "lane"]),
-    st.just([]),
-    st.just([[]]),
-    st.just([[[]]]),
-    st.just({}),
+    # fresh objects each time: mutations later in a draw must not change the strategy itself
+    st.sampled_from(["[]", "[[]]", "[[[]]]", "{}"]).map(json.loads),
 )
 NUMBERS = st.sampled_from(
     [1e308, -1e308, 5e-324, -5e-324, 1e-300, 0, -0.0, 2**63, -(2**64) - 1, 10**400, 1e16 + 1]
@@ -219,15 +215,18 @@ def test_fuzz_schema_fast_path_reports_what_the_full_schema_reports(raw: bytes) 
         return
     try:
         _, core = read_terrain(data, "x")
-        full = [(list(e.absolute_path), e.message) for e in _schema_validator().iter_errors(data)]
+        full = [
+            (list(e.absolute_path), e.message, str(e.validator))
+            for e in _schema_validator().iter_errors(data)
+        ]
     except (RecursionError, ValueError, OverflowError):
         return  # too deep for jsonschema, or a known core crash (test_core_* below)
     covered = {p.feature for p in core if p.severity == "error" or p.code == "geometry-missing"}
 
     def outside(errors: list) -> list:
         keep = [
-            (path, text)
-            for path, text in errors
+            (path, text, keyword)
+            for path, text, keyword in errors
             if not (len(path) > 1 and path[0] == "features" and path[1] in covered)
         ]
         return sorted(keep, key=repr)
