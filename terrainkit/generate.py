@@ -44,8 +44,10 @@ import shapely
 from shapely.geometry import MultiPoint, MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
+from terrainkit.classify import classify, obstacle_intervals, start_conflicts
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import parse_terrain
 
 __all__ = [
     "COUNT_KEYS",
@@ -572,9 +574,6 @@ def generate_terrain(
 
 def _verify(data: dict[str, Any], robot: Robot, counts: Mapping[str, int], distance: float) -> bool:
     """Classify the candidate with the real method; True when it is exactly what was asked for."""
-    from terrainkit.classify import classify, obstacle_intervals, start_conflicts
-    from terrainkit.terrain import parse_terrain
-
     terrain = parse_terrain(data, "<generated>")
     intervals = obstacle_intervals(terrain, robot)
     result = classify(terrain, robot, distance, intervals=intervals)
