@@ -29,6 +29,7 @@ import shutil
 import time
 import tomllib
 import zlib
+from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from importlib import metadata
@@ -571,8 +572,21 @@ def _jsonable(value: Any) -> Any:
 # --------------------------------------------------------------------------------------------
 # The worker side
 
-_TERRAINS: dict[str, tuple[Any, Any]] = {}  # digest -> (Terrain, Intervals), per process
-_EVALUATORS: dict[str, Any] = {}
+#: Per worker process: the last few terrains parsed (with their intervals) and evaluators made.
+#: Bounded, so that a study over many large maps does not keep them all in memory.
+_CACHE_SIZE = 16
+_TERRAINS: OrderedDict[str, tuple[Any, Any]] = OrderedDict()
+_EVALUATORS: OrderedDict[str, Any] = OrderedDict()
+
+
+def _cached(cache: OrderedDict[str, Any], key: str, make: Callable[[], Any]) -> Any:
+    if key in cache:
+        cache.move_to_end(key)
+        return cache[key]
+    value = cache[key] = make()
+    while len(cache) > _CACHE_SIZE:
+        cache.popitem(last=False)
+    return value
 
 
 def execute_task(task: Task) -> dict[str, Any]:
@@ -600,15 +614,18 @@ def _execute(task: Task) -> dict[str, Any]:
 
     start = time.perf_counter()
     robot = Robot(**{**task.robot, "centers": tuple(task.robot["centers"])})
-    cache_key = task.terrain.digest + json.dumps(task.robot, sort_keys=True)
-    if cache_key not in _TERRAINS:
+
+    def read() -> tuple[Any, Any]:
         terrain = parse_terrain(task.terrain.data, task.terrain.source)
-        _TERRAINS[cache_key] = (terrain, obstacle_intervals(terrain, robot))
-    terrain, intervals = _TERRAINS[cache_key]
+        return terrain, obstacle_intervals(terrain, robot)
+
+    terrain_key = task.terrain.digest + json.dumps(task.robot, sort_keys=True)
+    terrain, intervals = _cached(_TERRAINS, terrain_key, read)
     evaluator_key = task.evaluator + json.dumps(_jsonable(task.params), sort_keys=True)
-    if evaluator_key not in _EVALUATORS:
-        _EVALUATORS[evaluator_key] = task.source.create(task.evaluator, task.params)
-    evaluation = _EVALUATORS[evaluator_key].evaluate(terrain, robot, task.m, seed=task.seed)
+    evaluator = _cached(
+        _EVALUATORS, evaluator_key, lambda: task.source.create(task.evaluator, task.params)
+    )
+    evaluation = evaluator.evaluate(terrain, robot, task.m, seed=task.seed)
     description = classify(terrain, robot, float(evaluation.distance), intervals=intervals)
     counts = {key: int(description.counts[key]) for key in _COUNT_KEYS}
     curve = evaluation.learning_curve
