@@ -187,3 +187,22 @@ def test_a_study_without_learner_or_paper_terrains_still_reports(real_out: Path,
     html = report.html.read_text()
     assert "tripod does not learn" in html
     assert html.count('data-figure="terrain"') == 3
+
+
+def test_a_bare_results_table_still_reports(real_out: Path, copy_out) -> None:
+    import shutil
+
+    folder = copy_out(real_out)
+    (folder / "study.json").unlink()
+    shutil.rmtree(folder / "terrains")
+    report = build_report(folder)
+    numbers = json.loads(report.json.read_text())
+    # without specs, learners are recognised by their cycles; kinds by the counts the runs met
+    assert numbers["study"]["primary_evaluator"] == "qlearning"
+    assert {t["name"]: t["kind"] for t in numbers["study"]["terrains"]} == {
+        "paper-1": "flat",
+        "paper-2": "small",
+        "paper-3": "large",
+    }
+    html = report.html.read_text()
+    assert "does not record its robot" in html and 'data-figure="terrain"' not in html
