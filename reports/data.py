@@ -77,6 +77,7 @@ class StudyData:
         return bool(rows["cycles_to_max"].notna().any())
 
     def is_deterministic(self, evaluator: str) -> bool:
+        """Whether the study ran ``evaluator`` once per (terrain, m) as deterministic."""
         spec = self.meta.get("specs", {}).get(evaluator, {})
         return bool(spec.get("deterministic"))
 

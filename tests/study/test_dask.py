@@ -6,6 +6,7 @@ from __future__ import annotations
 import json
 import os
 import signal
+import time
 from pathlib import Path
 
 import pandas as pd
@@ -51,9 +52,11 @@ def test_a_killed_dask_worker_loses_and_duplicates_nothing(write_study, source, 
             if record is not None:
                 seen.append(record["key"])
             if done >= 4 and not killed:
-                processing = dask.client.processing()
                 pids = dask.client.run(os.getpid)
-                busy = [address for address, keys in processing.items() if keys]
+                deadline = time.monotonic() + 5
+                busy: list[str] = []
+                while not busy and time.monotonic() < deadline:  # a worker between two tasks
+                    busy = [a for a, keys in dask.client.processing().items() if keys]
                 assert busy, "no worker was running a task"
                 killed.append(pids[busy[0]])
                 os.kill(pids[busy[0]], signal.SIGKILL)
