@@ -5,6 +5,7 @@ Everything here is a pure function of DataFrames, so that each can be checked on
 
 from __future__ import annotations
 
+import functools
 import math
 import warnings
 from collections.abc import Iterable, Mapping, Sequence
@@ -23,6 +24,7 @@ __all__ = [
     "complexity",
     "cycle_stats",
     "gait",
+    "jb_small_sample_p",
     "parse_actions",
     "primary_evaluator",
     "spearman",
@@ -36,6 +38,10 @@ ALPHA = 0.05
 #: Quartiles as MATLAB's ``quantile``/``prctile`` compute them (the paper used MATLAB): the
 #: piecewise-linear interpolation with p_i = (i - 0.5) / n, numpy's "hazen" method.
 QUANTILE_METHOD = "hazen"
+#: The small-sample Jarque-Bera p-value: Monte-Carlo draws of the statistic under normality (as
+#: MATLAB's ``jbtest`` tabulates it, which the paper used), for samples of at most MC_MAX_N values.
+MC_DRAWS = 20_000
+MC_MAX_N = 200
 
 
 def primary_evaluator(evaluators: Sequence[str], learners: Iterable[str]) -> str:
@@ -87,9 +93,10 @@ def terrain_kind(counts: Mapping[str, Any]) -> str:
 class CycleStats:
     """Table 4 of one cell: the learning cycles needed to reach the maximum, over its runs.
 
-    ``jb_statistic``, ``jb_p`` and ``jb_h`` are None when the test is undefined for the sample
-    (fewer than 3 values, or all values equal: skewness and kurtosis are 0/0); ``jb_note`` says
-    why.
+    ``jb_statistic``, ``jb_p`` and ``jb_h`` (scipy's asymptotic chi-square(2) test) are None
+    when the test is undefined for the sample (fewer than 3 values, or all values equal: skewness
+    and kurtosis are 0/0); ``jb_note`` says why. ``jb_p_small`` and ``jb_h_small`` are the same
+    test with the small-sample distribution of the statistic (:func:`jb_small_sample_p`).
     """
 
     n: int
@@ -102,6 +109,8 @@ class CycleStats:
     jb_p: float | None
     jb_h: int | None
     jb_note: str
+    jb_p_small: float | None = None
+    jb_h_small: int | None = None
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -132,7 +141,42 @@ def cycle_stats(values: Iterable[float], alpha: float = ALPHA) -> CycleStats:
     statistic, p = float(result.statistic), float(result.pvalue)
     if not (math.isfinite(statistic) and math.isfinite(p)):
         return CycleStats(*summary, None, None, None, "undefined: degenerate sample")
-    return CycleStats(*summary, statistic, p, int(p < alpha), "")
+    p_small = jb_small_sample_p(statistic, n)
+    h_small = None if p_small is None else int(p_small < alpha)
+    return CycleStats(*summary, statistic, p, int(p < alpha), "", p_small, h_small)
+
+
+def _jb_statistics(x: np.ndarray) -> np.ndarray:
+    """The Jarque-Bera statistic of each row of ``x`` (the formula scipy uses)."""
+    d = x - x.mean(axis=1, keepdims=True)
+    m2, m3, m4 = (d**2).mean(axis=1), (d**3).mean(axis=1), (d**4).mean(axis=1)
+    n = x.shape[1]
+    return n / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
+
+
+@functools.lru_cache(maxsize=32)
+def _jb_null(n: int) -> np.ndarray:
+    rng = np.random.default_rng(np.random.SeedSequence([0x4A42, n]))  # fixed: same report, same p
+    return np.sort(_jb_statistics(rng.standard_normal((MC_DRAWS, n))))
+
+
+def jb_small_sample_p(statistic: float, n: int) -> float | None:
+    """P(JB >= statistic) for n normal values, by Monte Carlo (MC_DRAWS draws, fixed seed).
+
+    The asymptotic chi-square(2) p-value is far too large for small samples (at n = 10 the 5 %
+    critical value is about 2.5, not 5.99), so scipy's test rarely rejects there; MATLAB's
+    ``jbtest`` uses a Monte-Carlo table instead. None for n < 3 or n > MC_MAX_N.
+
+    Examples
+    --------
+    >>> 0.04 < jb_small_sample_p(2.46, 10) < 0.06
+    True
+    """
+    if n < 3 or n > MC_MAX_N or not math.isfinite(statistic):
+        return None
+    null = _jb_null(n)
+    exceed = len(null) - np.searchsorted(null, statistic, side="left")
+    return float((exceed + 1) / (len(null) + 1))
 
 
 # --------------------------------------------------------------------------------------------

@@ -18,6 +18,8 @@ import pandas as pd
 from reports.analysis import (
     ALPHA,
     COUNTS,
+    MC_DRAWS,
+    MC_MAX_N,
     QUANTILE_METHOD,
     best_runs,
     complexity,
@@ -193,8 +195,10 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
                         "paper": _reference(data, "table4", name, m),
                     }
                 )
-                jb_rows.append({"terrain": name, "m": m, "jb_h": cell.jb_h})
-    jb = pd.DataFrame(jb_rows, columns=["terrain", "m", "jb_h"])
+                jb_rows.append(
+                    {"terrain": name, "m": m, "jb_h": cell.jb_h, "jb_h_small": cell.jb_h_small}
+                )
+    jb = pd.DataFrame(jb_rows, columns=["terrain", "m", "jb_h", "jb_h_small"])
 
     gaits = []
     for name in terrains:
@@ -264,6 +268,7 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
             "quantiles": f"numpy.quantile(method={QUANTILE_METHOD!r}) (MATLAB's prctile)",
             "jarque_bera": "scipy.stats.jarque_bera, asymptotic chi-square(2) p-value; "
             f"h = 1 if p < {ALPHA}",
+            "jarque_bera_small": f"{MC_DRAWS} draws per n, for n <= {MC_MAX_N}",
             "best_run": "per (terrain, m) the run of the primary evaluator that walked farthest "
             "(ties: lowest run)",
             "cyclic": "after at most one period of start-up, the actions repeat with period p "

@@ -319,9 +319,18 @@ def cycles_not_normal(jb: pd.DataFrame) -> Claim:
             "the test is undefined in every cell",
             numbers,
         )
+    if "jb_h_small" in jb.columns:
+        small = jb["jb_h_small"].dropna()
+        numbers["small_sample_defined"] = len(small)
+        numbers["small_sample_rejected_normality"] = int((small == 1).sum())
     reason = f"h = 1 in {rejected} of {len(defined)} cells where the test is defined"
     if numbers["undefined_cells"]:
         reason += f" ({len(numbers['undefined_cells'])} undefined)"
+    if numbers.get("small_sample_defined"):
+        reason += (
+            f"; with small-sample critical values (as MATLAB's jbtest) h = 1 in "
+            f"{numbers['small_sample_rejected_normality']} of {numbers['small_sample_defined']}"
+        )
     verdict: Verdict = "holds" if rejected == len(defined) else "does not hold"
     return Claim("cycles_not_normal", statement, verdict, reason, numbers)
 

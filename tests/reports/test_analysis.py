@@ -151,3 +151,29 @@ def test_obstacle_colour_category_by_class_and_side(records, category) -> None:
 
     assert obstacle_category({"records": records}) == category
     assert category in CATEGORY_COLOURS
+
+
+def test_small_sample_jarque_bera_against_an_independent_simulation() -> None:
+    from scipy import stats as sps
+
+    from reports.analysis import jb_small_sample_p
+
+    # 4000 samples of 10 normal values, tested by scipy itself with another generator
+    rng = np.random.default_rng(12345)
+    draws = np.array([sps.jarque_bera(rng.standard_normal(10)).statistic for _ in range(4000)])
+    critical = float(np.quantile(draws, 0.95))
+    assert 2.2 < critical < 2.8  # far below chi-square(2)'s 5.99: the asymptotic test under-rejects
+    assert jb_small_sample_p(critical, 10) == pytest.approx(0.05, abs=0.012)
+    assert jb_small_sample_p(5.99, 10) < 0.05 / 2
+    # monotone in the statistic, None where no small-sample table applies
+    ps = [jb_small_sample_p(x, 10) for x in (0.5, 1.0, 2.0, 4.0, 8.0)]
+    assert ps == sorted(ps, reverse=True)
+    assert jb_small_sample_p(3.0, 2) is None and jb_small_sample_p(3.0, 10_000) is None
+
+
+def test_cycle_stats_carry_both_jarque_bera_decisions() -> None:
+    # a sample the asymptotic test keeps and the small-sample test rejects
+    x = np.array([1, 2, 2, 3, 3, 3, 4, 4, 9, 12], dtype=float)
+    stats = cycle_stats(x)
+    assert stats.jb_h == 0 and stats.jb_p > 0.05
+    assert stats.jb_h_small == 1 and stats.jb_p_small < 0.05

@@ -206,3 +206,11 @@ def test_check_claims_lists_all_seven_in_order() -> None:
         "all_overcome",
     ]
     assert all(isinstance(c.to_dict()["numbers"], dict) for c in claims)
+
+
+def test_cycles_not_normal_reports_the_small_sample_decisions_beside() -> None:
+    jb = pd.DataFrame({"terrain": ["a", "a"], "m": [3, 6], "jb_h": [1, 0], "jb_h_small": [1, 1]})
+    claim = cycles_not_normal(jb)
+    assert claim.verdict == "does not hold"  # decided by scipy's test, as the issue asks
+    assert claim.numbers["small_sample_rejected_normality"] == 2
+    assert "as MATLAB's jbtest) h = 1 in 2 of 2" in claim.reason
