@@ -43,6 +43,12 @@ class TerrainFileError(TerrainkitError):
         self.reason = message
         super().__init__(_locate(source, feature, feature_id) + message)
 
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        # Keyword-only arguments are not restored by the default pickling of exceptions, and
+        # errors raised in worker processes must reach the CLI intact.
+        keywords = {"feature": self.feature, "feature_id": self.feature_id, "code": self.code}
+        return _rebuild_terrain_file_error, (self.source, self.reason, keywords)
+
 
 class RobotConfigError(TerrainkitError):
     """A robot file or robot geometry that breaks a rule; the message names the key."""
@@ -58,6 +64,12 @@ class ParameterError(TerrainkitError, ValueError):
 
 class EvaluatorNotFound(TerrainkitError, LookupError):
     """An evaluator name that is not registered."""
+
+
+def _rebuild_terrain_file_error(
+    source: str, message: str, keywords: dict[str, object]
+) -> TerrainFileError:
+    return TerrainFileError(source, message, **keywords)  # type: ignore[arg-type]
 
 
 def _locate(source: str, feature: int | None, feature_id: str | int | None) -> str:
