@@ -258,7 +258,9 @@ def test_cli_refuses_bad_robot_files(name, cli, tmp_path, paper_terrain_path):
 def test_terrain_file_errors_survive_pickling_between_processes():
     import pickle
 
-    error = TerrainFileError("map.geojson", "ring is not closed", feature=3, feature_id="r", code="x")
+    error = TerrainFileError(
+        "map.geojson", "ring is not closed", feature=3, feature_id="r", code="x"
+    )
     again = pickle.loads(pickle.dumps(error))
     assert type(again) is TerrainFileError
     assert str(again) == str(error) == 'map.geojson: feature 3 ("r"): ring is not closed'
