@@ -6,6 +6,7 @@ import csv
 import io
 import json
 import os
+from pathlib import Path
 
 from shapely.geometry import box
 
@@ -23,11 +24,14 @@ def test_table_shows_the_counts_and_each_record(cli, paper_terrain_path):
     assert lines[-1] == "passable"
 
 
-def test_json_has_the_documented_shape(cli, paper_terrain_path):
-    result = cli("classify", paper_terrain_path(3), "--distance", "66", "--format", "json")
-    assert result.exit_code == 1  # the unavoidable violation on terrain 3
+EXACT = Path(__file__).resolve().parent.parent / "data" / "paper-3-table2.geojson"
+
+
+def test_json_has_the_documented_shape(cli):
+    result = cli("classify", EXACT, "--distance", "66", "--format", "json")
+    assert result.exit_code == 1  # Table 2's terrain 3 forces an opposite-workspace violation
     data = json.loads(result.stdout)
-    assert data["terrain"].endswith("paper-3.geojson")
+    assert data["terrain"].endswith("paper-3-table2.geojson")
     assert data["robot"]["max_step"] == 12.0 and data["robot"]["max_crossing"] == 24.0
     assert data["distance"] == 66.0
     assert data["counts"] == {
@@ -56,16 +60,17 @@ def test_json_has_the_documented_shape(cli, paper_terrain_path):
 def test_csv_lists_the_records(cli, paper_terrain_path):
     result = cli("classify", paper_terrain_path(2), "--distance", "49", "--format", "csv")
     rows = list(csv.DictReader(io.StringIO(result.stdout)))
-    assert len(rows) == 5
+    assert len(rows) == 5  # Table 2, terrain 2, m = 6: 3 small left, 2 small right
     assert rows[0] == {
         "ids": "rock-01",
         "side": "left",
-        "length": "6.0",
+        "length": str(15.4 - 4.1),
         "class": "small",
-        "u_start": "10.0",
-        "u_end": "16.0",
+        "u_start": "4.1",
+        "u_end": "15.4",
         "enters_at": "0.0",
     }
+    assert [row["side"] for row in rows] == ["left", "left", "right", "left", "right"]
 
 
 def test_geojson_adds_class_side_length_and_lanes(cli, tmp_path):

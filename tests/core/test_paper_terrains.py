@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -26,11 +28,23 @@ def terrain(n):
     return load_terrain(data_path("terrains", f"paper-{n}.geojson"))
 
 
+TABLE_2_EXACT = Path(__file__).resolve().parent.parent / "data" / "paper-3-table2.geojson"
+# The one cell the bundled terrain 3 cannot match without an opposite-workspace violation.
+DEVIATION = {(3, 66): (3, 1, 1, 0)}
+
+
 @pytest.mark.parametrize(("n", "distance"), CELLS)
 def test_table_2_cell(n, distance):
     result = classify(terrain(n), ROBOT, distance)
-    assert tuple(result.counts[k] for k in KEYS) == TABLE[n][distance]
+    expected = DEVIATION.get((n, distance), TABLE[n][distance])
+    assert tuple(result.counts[k] for k in KEYS) == expected
     assert result.counts["impassable_left"] == result.counts["impassable_right"] == 0
+
+
+@pytest.mark.parametrize("distance", sorted(TABLE[3]))
+def test_the_exact_variant_of_terrain_3_matches_every_cell_of_table_2(distance):
+    result = classify(load_terrain(TABLE_2_EXACT), ROBOT, distance)
+    assert tuple(result.counts[k] for k in KEYS) == TABLE[3][distance]
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
@@ -40,21 +54,39 @@ def test_start_pose_is_free_and_start_is_the_papers(n):
     assert start_conflicts(t, ROBOT) == []
 
 
-@pytest.mark.parametrize("n", [1, 2])
-def test_no_violations_on_terrains_1_and_2(n):
+@pytest.mark.parametrize("n", [1, 2, 3])
+def test_no_violations_on_the_bundled_terrains(n):
     assert classify(terrain(n), ROBOT, 140).violations == ()
 
 
-def test_terrain_3_has_exactly_the_unavoidable_violations():
+def test_the_exact_variant_of_terrain_3_has_exactly_the_unavoidable_violations():
     """Table 2 has one large obstacle per side entering between D = 49 and D = 66: both start in
     u in (95, 112], less than max_step apart, so pair 1's workspaces meet both at trunk
     u = max(starts) - 46 <= 66 — see the next test. The file has that one pair and no other."""
-    result = classify(terrain(3), ROBOT, 114)
+    result = classify(load_terrain(TABLE_2_EXACT), ROBOT, 114)
     assert [(v.pair, v.left, v.right, v.at) for v in result.violations] == [
         (1, ("rock-05",), ("rock-06",), 54.0),
         (2, ("rock-05",), ("rock-06",), 94.0),
     ]
-    assert classify(terrain(3), ROBOT, 49).violations == ()
+    assert classify(load_terrain(TABLE_2_EXACT), ROBOT, 49).violations == ()
+
+
+def test_terrain_3_keeps_its_large_obstacles_just_out_of_each_others_way():
+    """The bundled terrain 3's left large obstacle ends 12.3 mm before the right one starts:
+    0.3 mm more than max_step, the nearest miss the opposite-workspace check allows."""
+    intervals = obstacle_intervals(terrain(3), ROBOT)
+    left_large = [
+        (a, b)
+        for a, b in zip(intervals.left.starts, intervals.left.ends, strict=True)
+        if b - a > 12
+    ]
+    right_large = [
+        (a, b)
+        for a, b in zip(intervals.right.starts, intervals.right.ends, strict=True)
+        if b - a > 12
+    ]
+    assert left_large == [(95.5, 107.7)]
+    assert right_large[0][0] - left_large[0][1] == pytest.approx(12.3)
 
 
 @settings(max_examples=200, deadline=None)
@@ -78,5 +110,5 @@ def test_table_2_terrain_3_forces_a_violation_at_d_66(a_left, a_right, len_left,
 
 def test_lengths_of_the_obstacles_on_terrain_3():
     intervals = obstacle_intervals(terrain(3), ROBOT)
-    assert intervals.left.lengths.tolist() == [6, 6, 6, 16, 6, 6]
-    assert intervals.right.lengths.tolist() == [6, 15, 14, 6, 6]
+    assert intervals.left.lengths.round(6).tolist() == [5.9, 11.0, 8.9, 12.2, 5.3, 7.4]
+    assert intervals.right.lengths.round(6).tolist() == [10.5, 12.2, 12.5, 5.2, 5.0]
