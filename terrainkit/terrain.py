@@ -233,9 +233,13 @@ def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, lis
                 f"not UTF-8 text (byte {exc.start}: {exc.reason}); GeoJSON files are UTF-8",
             )
         ]
+    with gc_paused():  # one pause for parsing and reading: see gc_paused
+        return _parse_and_read(text, source)
+
+
+def _parse_and_read(text: str, source: str) -> tuple[Terrain | None, list[Problem]]:
     try:
-        with gc_paused():
-            data = json.loads(text)
+        data = json.loads(text)
     except json.JSONDecodeError as exc:
         return None, [
             Problem(
@@ -248,9 +252,7 @@ def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, lis
         return None, [Problem("json-invalid", "error", f"not valid JSON: {exc}")]
     except RecursionError:
         return None, [Problem("json-invalid", "error", "not valid JSON: nested too deeply")]
-    booleans = "true" in text or "false" in text
-    with gc_paused():
-        return read_terrain(data, source, _booleans=booleans)
+    return read_terrain(data, source, _booleans="true" in text or "false" in text)
 
 
 def read_terrain(
@@ -623,7 +625,7 @@ class _Reader:
             geometries=geometries,
             heights=tuple(self.heights),
             features=_without_obstacle_geometries(features, self.indices),
-            document=document,
+            document={key: value for key, value in document.items() if key != "features"},
         )
 
     def build_geometries(self) -> np.ndarray:
