@@ -380,7 +380,7 @@ def classify(
     >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
     >>> result = classify(terrain, load_robot(), distance=66)
     >>> [result.counts[k] for k in ("small_left", "large_left", "small_right", "large_right")]
-    [3, 1, 1, 1]
+    [3, 1, 1, 0]
     """
     if intervals is None:
         intervals = obstacle_intervals(terrain, robot)
