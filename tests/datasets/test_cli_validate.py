@@ -189,21 +189,23 @@ def test_fix_in_json_mode_keeps_stdout_pure_json(cli, tmp_path: Path) -> None:
     assert "closed the exterior ring" in result.stderr
 
 
-def test_bundled_terrains_have_no_structural_problem() -> None:
+def test_bundled_terrains_have_no_problem_at_all() -> None:
     files = find_terrain_files([data_path()])
     assert {p.name for p in files} >= {"paper-1.geojson", "paper-2.geojson", "paper-3.geojson"}
     for path in files:
-        report = validate_file(path)
-        errors = [p.code for p in report.problems if p.severity == "error"]
-        # paper-3 reproduces Table 2, whose m >= 9 columns put its two large obstacles in the
-        # front pair's workspaces at once (from u = 54 on): see docs/validation.md.
-        allowed = {"opposite-workspace"} if path.name == "paper-3.geojson" else set()
-        assert set(errors) <= allowed, (path, errors)
+        assert validate_file(path).problems == (), path
 
 
-def test_bundled_terrains_validate_clean_before_paper_3s_violation(cli) -> None:
-    terrains = data_path("terrains")
-    assert cli("validate", terrains, "--distance", "53").exit_code == 0
-    result = cli("validate", terrains, "--format", "json")
-    verdicts = {Path(f["path"]).name: f["valid"] for f in json.loads(result.stdout)["files"]}
-    assert verdicts["paper-1.geojson"] and verdicts["paper-2.geojson"]
+def test_bundled_data_validates_clean(cli) -> None:
+    result = cli("validate", data_path(), "--strict", "--format", "json")
+    assert result.exit_code == 0
+    report = json.loads(result.stdout)
+    assert report["summary"]["errors"] == report["summary"]["warnings"] == 0
+    assert all(f["valid"] for f in report["files"])
+
+
+def test_the_exact_table_2_terrain_fails_only_the_opposite_workspace_check(cli) -> None:
+    exact = CHECKS_DIR.parent / "paper-3-table2.geojson"
+    report = validate_file(exact)
+    assert {p.code for p in report.problems} == {"opposite-workspace"}
+    assert cli("validate", exact, "--distance", "53").exit_code == 0
