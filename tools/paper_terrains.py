@@ -21,24 +21,50 @@ TESTS = Path(__file__).resolve().parent.parent / "tests" / "data"
 # Placed so that the exact optimum of planner's walking model comes close to the paper's Table 3
 # (found by a seeded search over positions and lengths within Table 2's constraints).
 TERRAIN_2 = [
-    (+1, 4.1, 15.4), (+1, 37.7, 45.5), (+1, 73.7, 84.9), (+1, 98.6, 108.8), (+1, 121.0, 132.6),
-    (+1, 133.4, 145.3), (+1, 146.3, 155.7), (+1, 183.7, 193.5),
-    (-1, 72.9, 82.2), (-1, 90.6, 100.3), (-1, 101.7, 111.5), (-1, 120.9, 131.2), (-1, 144.8, 155.4),
+    (+1, 4.1, 15.4),
+    (+1, 37.7, 45.5),
+    (+1, 73.7, 84.9),
+    (+1, 98.6, 108.8),
+    (+1, 121.0, 132.6),
+    (+1, 133.4, 145.3),
+    (+1, 146.3, 155.7),
+    (+1, 183.7, 193.5),
+    (-1, 72.9, 82.2),
+    (-1, 90.6, 100.3),
+    (-1, 101.7, 111.5),
+    (-1, 120.9, 131.2),
+    (-1, 144.8, 155.4),
     (-1, 177.3, 186.1),
 ]
 # Table 2 wants one large obstacle per side entering between D = 49 and D = 66; no placement can
 # do that without an opposite-workspace violation (docs/method.md). This terrain keeps the method's
 # condition: its right-hand large obstacle enters at D = 74 instead, one cell off Table 2.
 TERRAIN_3 = [
-    (+1, 6.2, 12.1), (+1, 38.6, 49.6), (+1, 76.9, 85.8), (+1, 95.5, 107.7), (+1, 153.7, 159.0),
+    (+1, 6.2, 12.1),
+    (+1, 38.6, 49.6),
+    (+1, 76.9, 85.8),
+    (+1, 95.5, 107.7),
+    (+1, 153.7, 159.0),
     (+1, 185.1, 192.5),
-    (-1, 90.2, 100.7), (-1, 120.0, 132.2), (-1, 134.0, 146.5), (-1, 154.0, 159.2),
+    (-1, 90.2, 100.7),
+    (-1, 120.0, 132.2),
+    (-1, 134.0, 146.5),
+    (-1, 154.0, 159.2),
     (-1, 170.6, 175.6),
 ]
 # Every cell of Table 2 exactly, and therefore the unavoidable violation: tests/data only.
 TERRAIN_3_TABLE_2 = [
-    (+1, 12, 18), (+1, 52, 58), (+1, 76, 82), (+1, 98, 114), (+1, 145, 151), (+1, 170, 176),
-    (-1, 84, 90), (-1, 100, 115), (-1, 128, 142), (-1, 150, 156), (-1, 175, 181),
+    (+1, 12, 18),
+    (+1, 52, 58),
+    (+1, 76, 82),
+    (+1, 98, 114),
+    (+1, 145, 151),
+    (+1, 170, 176),
+    (-1, 84, 90),
+    (-1, 100, 115),
+    (-1, 128, 142),
+    (-1, 150, 156),
+    (-1, 175, 181),
 ]
 # Obstacles no foot meets: under the trunk (between the lanes) and beyond the lanes' outer edges.
 DISTRACTORS = [
