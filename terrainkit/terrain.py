@@ -113,7 +113,9 @@ class Terrain:
 
     Obstacles are kept column-wise (``ids``, ``indices``, ``geometries``, ``heights``) so that
     maps of 100k obstacles are measured with vectorized shapely calls; :attr:`obstacles` gives
-    them one by one.
+    them one by one. ``features`` are the input features in file order, obstacles without their
+    ``geometry`` member (it is ``geometries``, the same float64 coordinates); ``document`` is the
+    collection's other top-level members. :meth:`to_geojson` puts the two back together.
     """
 
     source: str
