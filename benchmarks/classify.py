@@ -1,10 +1,12 @@
 """Benchmark: classification of maps with 1k, 10k and 100k obstacles along a long path.
 
 For each map it prints the seconds ``load_terrain`` + ``classify`` take, obstacles per second,
-and the *floor* measured on the same file in the same run: parsing the JSON plus building the
-polygons and one vectorized shapely intersection of all obstacles with a lane — the least any
-exact implementation must do. Targets (issue #2): 100k obstacles within 2x the floor, and the
-step 10k -> 100k at most 12x the time.
+and the *floor* measured on the same file in the same run: parsing the JSON, building the
+polygons and one vectorized shapely intersection of all obstacles with the two lanes (along the
+path, in map coordinates). terrainkit beats that floor because it intersects only the obstacles
+whose bounds cross a lane edge, so the table also shows the *parse floor* (JSON + polygons, no
+geometry at all), the least any reader must do. Targets (issue #2): 100k obstacles within 2x the
+floor, and the step 10k -> 100k at most 12x the time.
 
 Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3]``.
 """
@@ -60,8 +62,28 @@ def make_map(n: int, seed: int = 0) -> dict:
     return {"type": "FeatureCollection", "features": features}
 
 
-def floor(path: Path) -> float:
-    """JSON parse + polygon construction + one vectorized intersection with a lane."""
+def lanes_of(data: dict, robot: Robot, length: float) -> shapely.MultiPolygon:
+    """Both lanes of ``robot`` along the map's start heading, ``length`` mm long, in map
+    coordinates: the regions the obstacles must be intersected with."""
+    start = next(f for f in data["features"] if f["geometry"]["type"] == "Point")
+    x0, y0 = start["geometry"]["coordinates"]
+    heading = np.radians(start["properties"].get("heading", 0.0))
+    rear, front = robot.reach
+    local = [
+        shapely.box(rear, robot.inner, front + length, robot.outer),
+        shapely.box(rear, -robot.outer, front + length, -robot.inner),
+    ]
+    c, s = np.cos(heading), np.sin(heading)
+    world = shapely.transform(
+        np.array(local), lambda uv: uv @ np.array([[c, s], [-s, c]]) + [x0, y0]
+    )
+    return shapely.MultiPolygon(list(world))
+
+
+def floor(path: Path, robot: Robot, *, intersect: bool = True) -> float:
+    """JSON parse + polygon construction + one vectorized intersection of all obstacles with
+    the lanes (both lanes, along the path, in map coordinates). ``intersect=False``: parsing
+    and construction alone, the least any reader must do."""
     gc.disable()  # as terrainkit does while parsing: the fastest floor, not a strawman
     t0 = time.perf_counter()
     data = json.loads(path.read_text())
@@ -73,8 +95,8 @@ def floor(path: Path) -> float:
     coords = np.concatenate(rings)
     index = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
     polygons = shapely.polygons(shapely.linearrings(coords, indices=index))
-    lane = shapely.box(-1e9, 20, 1e9, 50)
-    shapely.intersection(polygons, lane)
+    if intersect:
+        shapely.intersection(polygons, lanes_of(data, robot, 2.5 * len(rings) + 100))
     elapsed = time.perf_counter() - t0
     gc.enable()
     return elapsed
@@ -98,19 +120,23 @@ def main() -> None:
         f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
         f"python {platform.python_version()}, shapely {shapely.__version__}"
     )
-    print(f"{'obstacles':>10} {'seconds':>9} {'obst/s':>10} {'floor s':>9} {'x floor':>8}  records")
+    print(
+        f"{'obstacles':>10} {'seconds':>9} {'obst/s':>10} {'floor s':>9} {'x floor':>8} "
+        f"{'parse s':>9} {'x parse':>8}  records"
+    )
     times = {}
     with tempfile.TemporaryDirectory() as tmp:
         for n in args.sizes:
             path = Path(tmp) / f"map-{n}.geojson"
             path.write_text(json.dumps(make_map(n)))
             best = min(ours(path, robot)[0] for _ in range(args.repeat))
-            base = min(floor(path) for _ in range(args.repeat))
+            base = min(floor(path, robot) for _ in range(args.repeat))
+            parse = min(floor(path, robot, intersect=False) for _ in range(args.repeat))
             _, result = ours(path, robot)
             times[n] = best
             print(
-                f"{n:>10} {best:>9.3f} {n / best:>10.0f} {base:>9.3f} {best / base:>8.2f}  "
-                f"{len(result.records)}"
+                f"{n:>10} {best:>9.3f} {n / best:>10.0f} {base:>9.3f} {best / base:>8.2f} "
+                f"{parse:>9.3f} {best / parse:>8.2f}  {len(result.records)}"
             )
     if 10_000 in times and 100_000 in times:
         print(f"10k -> 100k: {times[100_000] / times[10_000]:.1f}x the time")
