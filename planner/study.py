@@ -27,7 +27,6 @@ import platform
 import re
 import shutil
 import time
-import tomllib
 import zlib
 from collections import OrderedDict
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -38,7 +37,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from terrainkit._io import write_atomic
+from terrainkit._io import read_toml, write_atomic
 from terrainkit.errors import (
     EvaluatorNotFound,
     ParameterError,
@@ -174,16 +173,7 @@ def load_study(path: str | Path) -> Study:
     (3, 6, 9, 12, 15)
     """
     source = Path(path)
-    try:
-        raw = tomllib.loads(source.read_bytes().decode("utf-8"))
-    except FileNotFoundError:
-        raise StudyConfigError(f"{source}: no such file") from None
-    except IsADirectoryError:
-        raise StudyConfigError(f"{source}: is a directory, not a study file") from None
-    except UnicodeDecodeError as exc:
-        raise StudyConfigError(f"{source}: not UTF-8 text ({exc.reason})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise StudyConfigError(f"{source}: not valid TOML ({exc})") from None
+    raw = read_toml(source, StudyConfigError, "study file")
     return parse_study(raw, source=str(source), base=source.resolve().parent, stem=source.stem)
 
 

@@ -4,9 +4,35 @@ from __future__ import annotations
 
 import os
 import secrets
+import tomllib
 from pathlib import Path
+from typing import Any
 
-__all__ = ["write_atomic"]
+from terrainkit.errors import TerrainkitError
+
+__all__ = ["read_toml", "write_atomic"]
+
+
+def read_toml(
+    path: str | os.PathLike[str], error: type[TerrainkitError], what: str
+) -> dict[str, Any]:
+    """Read a UTF-8 TOML file; every way it can fail is an ``error`` naming the file.
+
+    ``what`` names the kind of file in messages (``"robot file"``, ``"study file"``).
+    """
+    source = Path(path)
+    try:
+        return tomllib.loads(source.read_bytes().decode("utf-8"))
+    except FileNotFoundError:
+        raise error(f"{source}: no such file") from None
+    except IsADirectoryError:
+        raise error(f"{source}: is a directory, not a {what}") from None
+    except OSError as exc:
+        raise error(f"{source}: cannot read: {exc.strerror}") from None
+    except UnicodeDecodeError as exc:
+        raise error(f"{source}: not UTF-8 text ({exc.reason})") from None
+    except tomllib.TOMLDecodeError as exc:
+        raise error(f"{source}: not valid TOML ({exc})") from None
 
 
 def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:

@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import math
 import os
-import tomllib
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
 
 from terrainkit._data import data_path
+from terrainkit._io import read_toml
 from terrainkit.errors import RobotConfigError
 
 __all__ = ["LEGS", "Robot", "default_robot", "load_robot"]
@@ -131,17 +131,7 @@ def load_robot(path: str | os.PathLike[str] | None = None) -> Robot:
         The file is missing, is not TOML, has unknown keys or breaks a geometry rule.
     """
     source = Path(path) if path is not None else data_path("robots", "default.toml")
-    try:
-        text = source.read_bytes().decode("utf-8")
-        raw = tomllib.loads(text)
-    except FileNotFoundError:
-        raise RobotConfigError(f"{source}: no such file") from None
-    except IsADirectoryError:
-        raise RobotConfigError(f"{source}: is a directory, not a robot file") from None
-    except UnicodeDecodeError as exc:
-        raise RobotConfigError(f"{source}: not UTF-8 text ({exc.reason})") from None
-    except tomllib.TOMLDecodeError as exc:
-        raise RobotConfigError(f"{source}: not valid TOML ({exc})") from None
+    raw = read_toml(source, RobotConfigError, "robot file")
     try:
         return _robot_from_mapping(raw)
     except RobotConfigError as exc:

@@ -265,3 +265,21 @@ def test_terrain_file_errors_survive_pickling_between_processes():
     assert type(again) is TerrainFileError
     assert str(again) == str(error) == 'map.geojson: feature 3 ("r"): ring is not closed'
     assert (again.feature, again.feature_id, again.code) == (3, "r", "x")
+
+
+def test_unreadable_robot_file_is_a_clear_error(cli, tmp_path, paper_terrain_path):
+    import os
+
+    if os.geteuid() == 0:  # root reads anything; a directory stands in for an unreadable file
+        robot = tmp_path / "robot.toml"
+        robot.mkdir()
+        expected = "is a directory, not a robot file"
+    else:
+        robot = tmp_path / "robot.toml"
+        robot.write_text("name = 'x'\n")
+        robot.chmod(0)
+        expected = "cannot read"
+    result = cli("classify", paper_terrain_path(1), "--robot", robot)
+    assert result.exit_code == 2
+    assert result.stderr.startswith(f"terrainkit: error: {robot}: ")
+    assert expected in result.stderr
