@@ -2,14 +2,21 @@
 
 from __future__ import annotations
 
+import os
 from collections.abc import Callable
 from pathlib import Path
 
 import pytest
 from click.testing import CliRunner, Result
+from hypothesis import settings
 
 from terrainkit._data import data_path
 from terrainkit.cli import main
+
+# No per-example deadline (a busy 2-core CI machine is not a slow implementation); in CI the
+# examples are derived from the test itself, so a run is reproducible and never flaky.
+settings.register_profile("terrainkit", deadline=None, derandomize=bool(os.environ.get("CI")))
+settings.load_profile("terrainkit")
 
 DATA = data_path()
 TERRAINS = data_path("terrains")
