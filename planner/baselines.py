@@ -30,9 +30,6 @@ class TripodEvaluator(BaseEvaluator):
     learner = False
     constraints: ClassVar[Mapping[str, Any]] = {}
 
-    def __init__(self) -> None:
-        pass
-
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
@@ -61,9 +58,6 @@ class RandomEvaluator(BaseEvaluator):
     deterministic = False
     learner = False
     constraints: ClassVar[Mapping[str, Any]] = {}
-
-    def __init__(self) -> None:
-        pass
 
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None

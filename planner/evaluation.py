@@ -111,6 +111,9 @@ class BaseEvaluator:
     learner: ClassVar[bool] = False
     constraints: ClassVar[Mapping[str, Any]] = {}
 
+    def __init__(self) -> None:
+        """No hyperparameters; evaluators with some take them as keyword-only arguments."""
+
     @classmethod
     def parameter_defaults(cls) -> dict[str, Any]:
         """Hyperparameter names and defaults, from the constructor's keyword arguments."""

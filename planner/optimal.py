@@ -101,9 +101,6 @@ class OptimalEvaluator(BaseEvaluator):
     learner = False
     constraints: ClassVar[Mapping[str, Any]] = {}
 
-    def __init__(self) -> None:
-        pass
-
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
