@@ -9,9 +9,8 @@ import click
 
 from terrainkit._io import write_atomic
 from terrainkit.errors import ParameterError
-from terrainkit.robot import Robot, load_robot
 
-__all__ = ["emit", "resolve_robot", "robot_option"]
+__all__ = ["emit", "robot_option"]
 
 robot_option = click.option(
     "--robot",
@@ -20,10 +19,6 @@ robot_option = click.option(
     default=None,
     help="Robot geometry (TOML). Default: the bundled data/robots/default.toml.",
 )
-
-
-def resolve_robot(robot_path: str | None) -> Robot:
-    return load_robot(robot_path)
 
 
 def emit(text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str], ...] = ()) -> None:

@@ -9,7 +9,8 @@ import click
 
 from terrainkit.classify import Classification, start_conflicts
 from terrainkit.classify import classify as classify_terrain
-from terrainkit.cli._common import emit, resolve_robot, robot_option
+from terrainkit.cli._common import emit, robot_option
+from terrainkit.robot import load_robot
 from terrainkit.terrain import load_terrain
 
 __all__ = ["classify"]
@@ -43,7 +44,7 @@ def classify(
     path, 2 bad input.
     """
     terrain = load_terrain(map_path)
-    robot = resolve_robot(robot_path)
+    robot = load_robot(robot_path)
     result = classify_terrain(terrain, robot, distance)
     if fmt == "json":
         text = json.dumps(result.to_dict(), indent=2) + "\n"

@@ -9,9 +9,10 @@ import click
 import numpy as np
 
 from terrainkit._io import write_atomic
-from terrainkit.cli._common import resolve_robot, robot_option
+from terrainkit.cli._common import robot_option
 from terrainkit.errors import ParameterError
 from terrainkit.generate import COUNT_KEYS, SHAPES, dumps_terrain, generate_terrains
+from terrainkit.robot import load_robot
 
 __all__ = ["generate"]
 
@@ -105,7 +106,7 @@ def generate(
     is verified with `terrainkit classify`'s own method before it is written. Requests that
     cannot fit in the path section are refused with the reason.
     """
-    robot = resolve_robot(robot_path)
+    robot = load_robot(robot_path)
     counts = {
         "small_left": small_left,
         "large_left": large_left,

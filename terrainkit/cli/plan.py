@@ -10,9 +10,9 @@ from typing import Any
 
 import click
 
-from terrainkit.cli._common import resolve_robot, robot_option
+from terrainkit.cli._common import robot_option
 from terrainkit.errors import ParameterError
-from terrainkit.robot import LEGS
+from terrainkit.robot import LEGS, load_robot
 from terrainkit.terrain import load_terrain
 
 __all__ = ["evaluators", "plan"]
@@ -104,7 +104,7 @@ def plan(
         params["cycles"] = cycles
     evaluator = get_evaluator(name, **params)
     terrain = load_terrain(map_path)
-    robot = resolve_robot(robot_path)
+    robot = load_robot(robot_path)
     if seed is None and not spec.deterministic:
         seed = secrets.randbelow(2**31)
     with ExitStack() as stack:

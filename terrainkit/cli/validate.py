@@ -8,8 +8,9 @@ from collections.abc import Iterator
 
 import click
 
-from terrainkit.cli._common import resolve_robot, robot_option
+from terrainkit.cli._common import robot_option
 from terrainkit.errors import ParameterError
+from terrainkit.robot import load_robot
 from terrainkit.terrain import Problem
 from terrainkit.validate import FileReport, find_terrain_files, fix_targets, validate_paths
 
@@ -61,7 +62,7 @@ def validate(
     are listed in docs/validation.md. Exit status: 0 all files valid (warnings allowed unless
     --strict), 1 problems found, 2 usage error.
     """
-    robot = resolve_robot(robot_path)
+    robot = load_robot(robot_path)
     files = find_terrain_files(paths)
     if not files:
         raise ParameterError(
