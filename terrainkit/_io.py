@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import os
 import secrets
+import stat
 import tomllib
 from pathlib import Path
 from typing import Any
 
-from terrainkit.errors import TerrainkitError
+from terrainkit.errors import OutputError, TerrainkitError
 
-__all__ = ["read_toml", "write_atomic"]
+__all__ = ["encode_text", "read_toml", "write_atomic"]
 
 
 def read_toml(
@@ -35,15 +36,46 @@ def read_toml(
         raise error(f"{source}: not valid TOML ({exc})") from None
 
 
+def encode_text(text: str) -> bytes:
+    """UTF-8 bytes of ``text``; a character UTF-8 cannot hold (a lone surrogate such as
+    ``"\\ud800"`` read from a JSON escape) is written as its escape ``\\ud800``, never a crash.
+
+    In JSON strings that escape means the same character again, so JSON output round-trips.
+    """
+    return text.encode("utf-8", errors="backslashreplace")
+
+
 def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     """Write ``data`` to ``path`` so that readers see the old file or the whole new one.
 
     The file gets the usual permissions (0666 less the umask), as with ``open(path, "w")``.
+    An existing special file (a FIFO, a character device such as ``/dev/stdout``) is written to
+    as a stream, never replaced. Every way the write can fail is an
+    :class:`~terrainkit.errors.OutputError` naming the path.
     """
     target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    raw = data.encode("utf-8") if isinstance(data, str) else data
-    tmp = target.with_name(f".{target.name}.{os.getpid()}.{secrets.token_hex(4)}.tmp")
+    raw = encode_text(data) if isinstance(data, str) else data
+    try:
+        mode = target.stat().st_mode
+    except OSError:
+        mode = None
+    try:
+        if mode is not None and stat.S_ISDIR(mode):
+            raise OutputError(f"{target}: is a directory; give a file name")
+        if mode is not None and not stat.S_ISREG(mode):
+            with open(target, "wb") as stream:  # a FIFO or device: its reader gets the bytes
+                stream.write(raw)
+            return target
+        target.parent.mkdir(parents=True, exist_ok=True)
+        _replace_with(target, raw)
+    except OSError as exc:
+        raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
+    return target
+
+
+def _replace_with(target: Path, raw: bytes) -> None:
+    # A short temporary name, so that a target name near the file-system limit still works.
+    tmp = target.with_name(f".tk-{secrets.token_hex(8)}.tmp")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as handle:
@@ -54,4 +86,3 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
-    return target

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = [
     "EvaluatorNotFound",
+    "OutputError",
     "ParameterError",
     "RobotConfigError",
     "StudyConfigError",
@@ -60,6 +61,10 @@ class StudyConfigError(TerrainkitError):
 
 class ParameterError(TerrainkitError, ValueError):
     """A parameter outside its allowed range; the message names the parameter."""
+
+
+class OutputError(TerrainkitError):
+    """An output that cannot be written where it was asked for (a folder, an input, no room)."""
 
 
 class EvaluatorNotFound(TerrainkitError, LookupError):
