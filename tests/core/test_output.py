@@ -13,7 +13,7 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from terrainkit._csv import neutralise, neutralise_frame, restore, restore_frame
+from terrainkit._csv_cells import neutralise, neutralise_frame, restore, restore_frame
 from terrainkit._io import write_atomic
 from terrainkit.errors import OutputError
 
