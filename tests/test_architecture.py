@@ -1,39 +1,108 @@
-"""Dependency direction: the core imports neither planner nor reports."""
+"""Dependency direction: reports -> planner -> terrainkit core, never upwards.
+
+Checked twice: statically (every ``import`` in the source, wherever it sits, lazily inside a
+function included) and dynamically (import every module, then look at ``sys.modules``).
+"""
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
+from pathlib import Path
 
-CORE = [
-    "terrainkit",
-    "terrainkit.terrain",
-    "terrainkit.robot",
-    "terrainkit.classify",
-    "terrainkit.validate",
-    "terrainkit.generate",
-]
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_core_imports_nothing_from_planner_or_reports():
-    code = (
-        "import importlib, sys\n"
-        f"for name in {CORE!r}:\n"
-        "    try:\n"
-        "        importlib.import_module(name)\n"
-        "    except ModuleNotFoundError as exc:\n"
-        "        if exc.name != name: raise\n"
-        "bad = sorted(m for m in sys.modules if m.split('.')[0] in ('planner', 'reports'))\n"
-        "print(','.join(bad))\n"
+def _imported_modules(path: Path) -> list[tuple[int, str]]:
+    """(line, module) of every absolute import in ``path``, and of every literal module name
+    given to ``importlib.import_module`` or ``__import__``."""
+    found: list[tuple[int, str]] = []
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"), filename=str(path))):
+        if isinstance(node, ast.Import):
+            found += [(node.lineno, alias.name) for alias in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            found.append((node.lineno, node.module))
+        elif isinstance(node, ast.Call) and node.args:
+            func = node.func
+            name = func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", None)
+            first = node.args[0]
+            if name in ("import_module", "__import__") and isinstance(first, ast.Constant):
+                found.append((node.lineno, str(first.value)))
+    return found
+
+
+def _upward_imports(package: str, forbidden: tuple[str, ...]) -> list[str]:
+    bad = []
+    for path in sorted((ROOT / package).rglob("*.py")):
+        for line, module in _imported_modules(path):
+            if module.split(".")[0] in forbidden:
+                bad.append(f"{path.relative_to(ROOT)}:{line}: imports {module}")
+    return bad
+
+
+def _modules_loaded_by_importing_all_of(package: str, watched: tuple[str, ...]) -> list[str]:
+    """Import every module of ``package`` in a fresh interpreter; the ``watched`` ones loaded."""
+    code = f"""
+import importlib, pkgutil, sys
+package = importlib.import_module({package!r})
+names = [m.name for m in pkgutil.walk_packages(package.__path__, {package!r} + ".")]
+names = [name for name in names if not name.endswith(".__main__")]  # that one runs the CLI
+for name in names:
+    try:
+        importlib.import_module(name)
+    except ModuleNotFoundError as exc:
+        # an optional third-party extra (dask, gymnasium) may be missing; our own modules not
+        if (exc.name or "").split(".")[0] in ("terrainkit", "planner", "reports"):
+            raise
+print(len(names))
+print("loaded:" + ",".join(sorted(m for m in sys.modules if m.split(".")[0] in {watched!r})))
+"""
+    done = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, check=False
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
+    assert done.returncode == 0, done.stderr
+    count, loaded = done.stdout.splitlines()[-2:]
+    assert int(count) > 5  # really walked the package
+    return [m for m in loaded.removeprefix("loaded:").split(",") if m]
 
 
-def test_planner_does_not_import_reports():
-    code = (
-        "import sys, planner\n"
-        "print(','.join(sorted(m for m in sys.modules if m.split('.')[0] == 'reports')))\n"
+def test_the_import_scan_sees_every_kind_of_import(tmp_path):
+    source = tmp_path / "sample.py"
+    source.write_text(
+        "import os\n"
+        "import planner.model as m\n"
+        "from reports import build_report\n"
+        "from . import sibling\n"
+        "def later():\n"
+        "    import importlib\n"
+        "    importlib.import_module('planner.cli')\n",
+        encoding="utf-8",
     )
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() == ""
+    assert _imported_modules(source) == [
+        (1, "os"),
+        (2, "planner.model"),
+        (3, "reports"),
+        (6, "importlib"),
+        (7, "planner.cli"),
+    ]
+
+
+@pytest.mark.parametrize(
+    ("package", "forbidden"),
+    [("terrainkit", ("planner", "reports")), ("planner", ("reports",))],
+)
+def test_no_module_imports_upwards_statically(package, forbidden):
+    assert _upward_imports(package, forbidden) == []
+
+
+def test_importing_every_core_module_loads_neither_planner_nor_reports():
+    # terrainkit.cli.* included: the CLI finds the planner's and reports' commands by entry
+    # point, so importing the core's CLI must not pull them in.
+    assert _modules_loaded_by_importing_all_of("terrainkit", ("planner", "reports")) == []
+
+
+def test_importing_every_planner_module_loads_no_reports():
+    assert _modules_loaded_by_importing_all_of("planner", ("reports",)) == []

@@ -1,56 +1,118 @@
-"""The ``terrainkit`` command line: the one place that wires core, planner and reports together.
+"""The ``terrainkit`` command line: a click group that finds its commands by entry point.
 
-Each command lives in a module of its own and is imported only when it runs, so that
-``terrainkit classify`` never pays for the planner or the report machinery.
+Every command is an entry point of the group ``terrainkit.commands`` (the pattern of rasterio's
+``rio``): the core registers ``classify``, ``validate`` and ``generate``, ``planner`` registers
+``plan``, ``evaluators`` and ``study``, ``reports`` registers ``report``, and a third-party
+package adds a command the same way, in its ``pyproject.toml``::
+
+    [project.entry-points."terrainkit.commands"]
+    lint = "mypackage.cli:lint"
+
+So the core names no package above it. A command's module is imported only when that command
+runs (or ``--help`` lists it): ``terrainkit classify`` never pays for the planner or the
+report machinery. A command whose entry point cannot be loaded costs one warning line in the
+listing and a one-line error when it is run; the other commands work as before.
 """
 
 from __future__ import annotations
 
-import importlib
+import functools
 import sys
+from importlib.metadata import EntryPoint, entry_points
 
 import click
 
+from terrainkit.cli._common import error_line
 from terrainkit.errors import TerrainkitError
 
-__all__ = ["main"]
+__all__ = ["COMMAND_GROUP", "main"]
 
-#: command name -> "module:attribute" of its click command.
-COMMANDS: dict[str, str] = {
-    "classify": "terrainkit.cli.classify:classify",
-    "plan": "terrainkit.cli.plan:plan",
-    "evaluators": "terrainkit.cli.plan:evaluators",
-    "study": "terrainkit.cli.study:study",
-    "report": "terrainkit.cli.report:report",
-    "validate": "terrainkit.cli.validate:validate",
-    "generate": "terrainkit.cli.generate:generate",
-}
+#: The entry-point group every ``terrainkit`` command is registered in.
+COMMAND_GROUP = "terrainkit.commands"
+
+#: The distribution whose commands win when another one registers the same name.
+_OWN_DISTRIBUTION = "terrainkit"
 
 
-class _LazyGroup(click.Group):
+@functools.cache
+def _command_entry_points() -> dict[str, EntryPoint]:
+    """Command name -> its entry point; terrainkit's own wins a name, then the first found."""
+    found: dict[str, EntryPoint] = {}
+    for entry_point in entry_points(group=COMMAND_GROUP):
+        current = found.get(entry_point.name)
+        if current is None or (_is_own(entry_point) and not _is_own(current)):
+            found[entry_point.name] = entry_point
+    return found
+
+
+def _is_own(entry_point: EntryPoint) -> bool:
+    dist = getattr(entry_point, "dist", None)
+    return dist is not None and dist.name == _OWN_DISTRIBUTION
+
+
+@functools.cache
+def _load(entry_point: EntryPoint) -> click.Command:
+    """The click command behind ``entry_point``, or a stand-in saying why it cannot be loaded."""
+    try:
+        command = entry_point.load()
+    except Exception as exc:  # a broken plugin must not take the CLI down with it
+        return _BrokenCommand(entry_point, f"{type(exc).__name__}: {exc}")
+    if not isinstance(command, click.Command):
+        return _BrokenCommand(entry_point, f"it is a {type(command).__name__}, not a click command")
+    return command
+
+
+class _BrokenCommand(click.Command):
+    """Stands in for a command that could not be loaded: lists as broken, fails in one line."""
+
+    def __init__(self, entry_point: EntryPoint, reason: str) -> None:
+        self.reason = " ".join(reason.split())
+        self.problem = (
+            f"command {entry_point.name!r} could not be loaded from {entry_point.value} "
+            f"({self.reason})"
+        )
+        super().__init__(
+            entry_point.name,
+            callback=self._fail,
+            help=f"Could not be loaded from {entry_point.value}: {self.reason}",
+            short_help="(could not be loaded; see the warning above)",
+            context_settings={"ignore_unknown_options": True, "allow_extra_args": True},
+        )
+
+    def _fail(self) -> None:
+        raise TerrainkitError(self.problem)
+
+
+class _EntryPointGroup(click.Group):
+    """A click group whose commands are the entry points of :data:`COMMAND_GROUP`."""
+
     def list_commands(self, ctx: click.Context) -> list[str]:
-        return sorted(COMMANDS)
+        return sorted(set(self.commands) | set(_command_entry_points()))
 
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
-        target = COMMANDS.get(cmd_name)
-        if target is None:
-            return None
-        module_name, attribute = target.split(":")
-        return getattr(importlib.import_module(module_name), attribute)
+        if cmd_name in self.commands:
+            return self.commands[cmd_name]
+        entry_point = _command_entry_points().get(cmd_name)
+        return None if entry_point is None else _load(entry_point)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        for name in self.list_commands(ctx):
+            command = self.get_command(ctx, name)
+            if isinstance(command, _BrokenCommand):
+                click.echo(f"terrainkit: warning: {command.problem}", err=True)
+        super().format_commands(ctx, formatter)
 
     def invoke(self, ctx: click.Context):  # type: ignore[no-untyped-def]
         try:
             return super().invoke(ctx)
         except TerrainkitError as exc:
-            click.echo(f"terrainkit: error: {_one_line(str(exc))}", err=True)
+            name = ctx.invoked_subcommand
+            command = None if name is None else self.get_command(ctx, name)
+            click.echo(error_line(exc, command), err=True)
             ctx.exit(2)
 
 
-def _one_line(message: str) -> str:
-    return " ".join(message.split())
-
-
-@click.group(cls=_LazyGroup, context_settings={"help_option_names": ["-h", "--help"]})
+@click.group(cls=_EntryPointGroup, context_settings={"help_option_names": ["-h", "--help"]})
 @click.version_option(package_name="terrainkit")
 def main() -> None:
     """Describe how hard a terrain is for a six-legged walker, and what it does to its gait."""

@@ -1,16 +1,22 @@
-"""Helpers shared by the CLI commands: options, output, exit codes."""
+"""Helpers shared by every command, the core's and those of other packages: options, output and
+the one-line error.
+
+``planner`` and ``reports`` import this module for their commands (they build on the core); the
+core never imports them.
+"""
 
 from __future__ import annotations
 
 import os
+import re
 from pathlib import Path
 
 import click
 
 from terrainkit._io import write_atomic
-from terrainkit.errors import ParameterError
+from terrainkit.errors import ParameterError, TerrainkitError
 
-__all__ = ["emit", "robot_option"]
+__all__ = ["emit", "error_line", "one_line", "option_flag", "robot_option"]
 
 robot_option = click.option(
     "--robot",
@@ -31,3 +37,50 @@ def emit(text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str],
         if target.exists() and Path(given).exists() and target.samefile(given):
             raise ParameterError(f"-o {output}: is an input file; refusing to overwrite it")
     write_atomic(target, text)
+
+
+def one_line(message: str) -> str:
+    """``message`` with every run of white space (newlines included) turned into one space."""
+    return " ".join(message.split())
+
+
+def option_flag(command: click.Command | None, parameter: str) -> str | None:
+    """The flag of ``command``'s option whose Python name is ``parameter`` (``"--distance"``).
+
+    The longest spelling is the most readable (``--distance`` rather than ``-d``); an option with
+    a single short spelling gives it (``-m``). ``None`` when the command has no such option.
+    """
+    if command is None:
+        return None
+    for param in command.params:
+        if isinstance(param, click.Option) and param.name == parameter and param.opts:
+            return max(param.opts, key=len)
+    return None
+
+
+def error_line(error: TerrainkitError, command: click.Command | None = None) -> str:
+    """The one line the CLI prints for ``error`` raised while ``command`` ran.
+
+    A :class:`~terrainkit.errors.ParameterError` names the library's parameter in its
+    ``parameter`` attribute; when ``command`` has an option of that name the user typed a flag,
+    so the line names the flag: ``The 'distance' parameter of classify must be ...`` becomes
+    ``--distance must be ...``.
+
+    Examples
+    --------
+    >>> error = ParameterError("The 'm' parameter of plan must be an int in [1, inf); got 0.")
+    >>> error.parameter = "m"
+    >>> command = click.Command("plan", params=[click.Option(["-m", "m"], type=int)])
+    >>> error_line(error, command)
+    'terrainkit: error: -m must be an int in [1, inf); got 0.'
+    """
+    message = str(error)
+    parameter = getattr(error, "parameter", None)
+    if isinstance(error, ParameterError) and isinstance(parameter, str) and parameter:
+        flag = option_flag(command, parameter)
+        if flag is not None:
+            library_name = re.compile(rf"\bThe {re.escape(repr(parameter))} parameter of \S+")
+            message, found = library_name.subn(flag, message, count=1)
+            if not found and flag not in message:
+                message = f"{flag}: {message}"
+    return f"terrainkit: error: {one_line(message)}"
