@@ -22,9 +22,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from terrainkit._io import write_atomic
+from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.generate import dumps_terrain, generate_terrains
 from terrainkit.robot import default_robot
-from terrainkit.validate import find_terrain_files, validate_paths
 
 
 def main() -> None:

@@ -33,8 +33,10 @@ from terrainkit.errors import (
     TerrainFileError,
     TerrainkitError,
 )
+from terrainkit.io import load_terrain, read_terrain
+from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot, default_robot, load_robot
-from terrainkit.terrain import Obstacle, Problem, Start, Terrain, load_terrain, parse_terrain
+from terrainkit.terrain import Obstacle, Start, Terrain
 
 try:
     __version__ = version("terrainkit")
@@ -65,6 +67,15 @@ __all__ = [
     "load_terrain",
     "obstacle_class",
     "obstacle_intervals",
-    "parse_terrain",
+    "read_terrain",
     "start_conflicts",
 ]
+
+
+def __getattr__(name: str) -> object:
+    # parse_terrain(data, source) was the reader of parsed GeoJSON; load_terrain reads any source.
+    if name == "parse_terrain":
+        from terrainkit import terrain
+
+        return terrain.__getattr__("parse_terrain")
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

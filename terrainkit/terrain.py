@@ -1,37 +1,49 @@
-"""Terrain files: GeoJSON FeatureCollections of obstacle polygons in planar millimetres.
+"""The terrain model and the rules of the terrain format.
 
-Reading is lazy in the sense of validation: :func:`read_terrain` collects every problem it finds
-(each a :class:`Problem` with a stable code) instead of stopping at the first, so that
-``terrainkit validate`` can report them all; :func:`load_terrain` raises the first error.
+A terrain file is a GeoJSON FeatureCollection of obstacle polygons in planar millimetres. This
+module holds the :class:`Terrain` model and the format's rules: a feature's identity
+(:func:`feature_id`), its kind (:func:`feature_kind`), ring names and why a polygon is invalid,
+and the walk over a parsed document (:func:`read_document`) that collects every problem
+(:class:`~terrainkit.problems.Problem`, codes in :data:`terrainkit.problems.CATALOGUE`)
+instead of stopping at the first. Sources (files, bytes, stdin) are read by
+:mod:`terrainkit.io`, the one reader, which ends here.
+
+The module is longer than most: the walker is one idea (each rule of the format, checked once
+per feature with a message naming the place), kept beside the model it builds; its fast path
+for plain polygons and its vectorized ring checks are what make 100k-obstacle maps quick.
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
 import re
+import warnings
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import shapely
 
-from terrainkit._util import gc_paused
-from terrainkit.errors import TerrainFileError
+from terrainkit.problems import Problem, Severity
 
 __all__ = [
     "KINDS",
     "Obstacle",
     "Problem",
+    "Severity",
     "Start",
     "Terrain",
-    "load_terrain",
-    "parse_terrain",
-    "read_terrain",
-    "read_terrain_file",
+    "explain_invalid",
+    "feature_id",
+    "feature_kind",
+    "features_of",
+    "id_key",
+    "is_obstacle",
+    "read_document",
+    "ring_name",
 ]
 
 #: The feature kinds a terrain file may hold. ``lane`` features are written by
@@ -51,38 +63,6 @@ _GEOMETRY_TYPES = (
 #: A whole map inside this many units that also fits in [-180, 180] x [-90, 90] is taken for
 #: longitude/latitude degrees: no hexapod terrain in millimetres is under 1 mm across.
 _DEGREE_MAP_EXTENT = 1.0
-
-Severity = Literal["error", "warning"]
-
-
-@dataclass(frozen=True)
-class Problem:
-    """One thing wrong with a terrain file.
-
-    ``code`` is stable (documented in ``docs/validation.md``); ``feature`` is the index of the
-    feature in the collection and ``id`` its identity, when the problem belongs to one.
-    """
-
-    code: str
-    severity: Severity
-    message: str
-    feature: int | None = None
-    id: str | int | None = None
-
-    def to_error(self, source: str) -> TerrainFileError:
-        """This problem as the exception :func:`load_terrain` raises."""
-        return TerrainFileError(
-            source, self.message, feature=self.feature, feature_id=self.id, code=self.code
-        )
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "code": self.code,
-            "severity": self.severity,
-            "message": self.message,
-            "feature": self.feature,
-            "id": self.id,
-        }
 
 
 @dataclass(frozen=True)
@@ -181,89 +161,90 @@ def _heading_cos_sin(heading: float) -> tuple[float, float]:
 
 
 # --------------------------------------------------------------------------------------------
-# Reading
+# The format's rules: identity, kind, ring names, why a polygon is invalid
 
 
-def load_terrain(path: str | os.PathLike[str]) -> Terrain:
-    """Read a terrain file; raise :class:`~terrainkit.errors.TerrainFileError` on its first error.
+def feature_id(feature: dict[str, Any], properties: dict[str, Any], default: Any = None) -> Any:
+    """A feature's identity: its ``id`` member, else ``properties.id``, else ``default`` (the
+    reader passes the feature's index).
 
     Examples
     --------
-    >>> from terrainkit._data import data_path
-    >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
-    >>> terrain.start.distance
-    140.0
+    >>> feature_id({"id": "rock-1", "properties": {"id": 7}}, {"id": 7}), feature_id({}, {}, 4)
+    ('rock-1', 4)
     """
-    terrain, problems = read_terrain_file(path)
-    return _raise_first_error(terrain, problems, str(path))
+    return feature["id"] if "id" in feature else properties.get("id", default)
 
 
-def parse_terrain(data: Any, source: str = "<terrain>") -> Terrain:
-    """Build a terrain from already-parsed GeoJSON; raise on its first error."""
-    terrain, problems = read_terrain(data, source)
-    return _raise_first_error(terrain, problems, source)
+def feature_kind(properties: dict[str, Any], geometry_type: Any) -> Any:
+    """A feature's kind: ``properties.kind``, by default ``obstacle`` for polygonal features
+    (``None`` for others: a Point must say it is the start)."""
+    return properties.get("kind", "obstacle" if geometry_type in _POLYGONAL else None)
 
 
-def _raise_first_error(terrain: Terrain | None, problems: list[Problem], source: str) -> Terrain:
-    for problem in problems:
-        if problem.severity == "error":
-            raise problem.to_error(source)
-    assert terrain is not None
-    return terrain
+def is_obstacle(feature: dict[str, Any], properties: dict[str, Any]) -> bool:
+    """Whether a Feature object is an obstacle by the format's kind rule."""
+    geometry = feature.get("geometry")
+    gtype = geometry.get("type") if isinstance(geometry, dict) else None
+    return feature_kind(properties, gtype) == "obstacle"
 
 
-def read_terrain_file(path: str | os.PathLike[str]) -> tuple[Terrain | None, list[Problem]]:
-    """Read a terrain file, collecting every problem; the terrain is ``None`` if any is an error."""
-    source = str(path)
-    try:
-        raw = Path(path).read_bytes()
-    except FileNotFoundError:
-        return None, [Problem("file-missing", "error", "no such file")]
-    except IsADirectoryError:
-        return None, [Problem("file-unreadable", "error", "is a directory, not a terrain file")]
-    except OSError as exc:
-        return None, [Problem("file-unreadable", "error", f"cannot read: {exc.strerror}")]
-    if not raw.strip():
-        return None, [Problem("file-empty", "error", "file is empty")]
-    try:
-        text = raw.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        return None, [
-            Problem(
-                "file-encoding",
-                "error",
-                f"not UTF-8 text (byte {exc.start}: {exc.reason}); GeoJSON files are UTF-8",
-            )
-        ]
-    with gc_paused():  # one pause for parsing and reading: see gc_paused
-        return _parse_and_read(text, source)
+def features_of(data: Any) -> list[tuple[int, dict[str, Any], dict[str, Any]]]:
+    """``(index, feature, properties)`` of every Feature object of a parsed document (what is
+    not a Feature is the reader's problem), ``properties`` ``{}`` when not an object."""
+    features = data.get("features") if isinstance(data, dict) else None
+    if not isinstance(features, list):
+        return []
+    rows = []
+    for index, feature in enumerate(features):
+        if isinstance(feature, dict) and feature.get("type") == "Feature":
+            properties = feature.get("properties")
+            rows.append((index, feature, properties if isinstance(properties, dict) else {}))
+    return rows
 
 
-def _parse_and_read(text: str, source: str) -> tuple[Terrain | None, list[Problem]]:
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        return None, [
-            Problem(
-                "json-invalid",
-                "error",
-                f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}",
-            )
-        ]
-    except ValueError as exc:  # e.g. an integer past Python's 4300-digit conversion limit
-        return None, [Problem("json-invalid", "error", f"not valid JSON: {exc}")]
-    except RecursionError:
-        return None, [Problem("json-invalid", "error", "not valid JSON: nested too deeply")]
-    return read_terrain(data, source, _booleans="true" in text or "false" in text)
+def id_key(value: Any) -> tuple[str] | tuple[float] | None:
+    """What makes two ids the same id: equal strings, or equal numbers (``1`` is ``1.0``);
+    ``None`` for a value that is no id (``true``, ``NaN``, an object)."""
+    if isinstance(value, bool):
+        return None
+    if isinstance(value, str):
+        return (value,)
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, int | float):
+        return (float(value),)
+    return None
 
 
-def read_terrain(
+def ring_name(multi: bool, part: int, ring: int) -> str:
+    """How messages name a ring: ``exterior ring``, ``polygon 1 interior ring 2``, ..."""
+    which = "exterior ring" if ring == 0 else f"interior ring {ring}"
+    return f"polygon {part} {which}" if multi else which
+
+
+def explain_invalid(reason: str) -> str:
+    """Shapely's validity reason for people: ``'Self-intersection[5 5]'`` ->
+    ``'Self-intersection at (5, 5)'``."""
+    match = re.fullmatch(r"(.*?)\[([-0-9.e+]+) ([-0-9.e+]+)\]", reason)
+    if not match:
+        return reason
+    what, x, y = match.groups()
+    return f"{what} at ({float(x):g}, {float(y):g})"
+
+
+# --------------------------------------------------------------------------------------------
+# Reading a parsed document (bytes and JSON are terrainkit.io's)
+
+
+def read_document(
     data: Any, source: str = "<terrain>", *, _booleans: bool = True
 ) -> tuple[Terrain | None, list[Problem]]:
     """Check parsed GeoJSON against the terrain format, collecting every problem.
 
     Returns the terrain (``None`` when any problem is an error) and the problems, in feature
-    order.
+    order. Files, bytes and JSON text are read by :func:`terrainkit.io.read_terrain`, which
+    ends here.
     """
     if not isinstance(data, dict) or data.get("type") != "FeatureCollection":
         found = data.get("type") if isinstance(data, dict) else type(data).__name__
@@ -332,12 +313,12 @@ class _Reader:
             properties = {}
         elif type(properties) is not dict:
             return False
-        if properties.get("kind", "obstacle") != "obstacle":
+        if properties.get("kind", "obstacle") != "obstacle":  # Polygon: see feature_kind
             return False
         height = properties.get("height")
         if height is not None and not (type(height) in (int, float) and _finite(height)):
             return False
-        fid = feature["id"] if "id" in feature else properties.get("id", index)
+        fid = feature_id(feature, properties, index)
         if type(fid) not in (str, int):
             return False
         geometry = feature.get("geometry")
@@ -381,7 +362,7 @@ class _Reader:
         elif not isinstance(properties, dict):
             self.error("properties-invalid", '"properties" must be an object or null', index)
             return
-        fid = feature["id"] if "id" in feature else properties.get("id", index)
+        fid = feature_id(feature, properties, index)
         if isinstance(fid, bool) or not isinstance(fid, str | int | float) or _nonfinite(fid):
             self.error("id-invalid", f"id must be a string or a number; got {_show(fid)}", index)
             return
@@ -403,7 +384,7 @@ class _Reader:
                 fid,
             )
             return
-        kind = properties.get("kind", "obstacle" if gtype in _POLYGONAL else None)
+        kind = feature_kind(properties, gtype)
         if kind == "start" or (kind is None and gtype == "Point"):
             if gtype != "Point":
                 self.error("kind-geometry", f"the start must be a Point, not a {gtype}", index, fid)
@@ -521,7 +502,7 @@ class _Reader:
             for ring_number, ring in enumerate(polygon):
                 array = _coordinate_array(ring, self.scan_booleans)
                 if isinstance(array, str):
-                    name = _ring_name(geometry["type"] == "MultiPolygon", part, ring_number)
+                    name = ring_name(geometry["type"] == "MultiPolygon", part, ring_number)
                     self.error("coordinates-invalid", f"{name}: {array}", index, fid)
                     return
                 rings.append((part, ring_number, array))
@@ -568,7 +549,7 @@ class _Reader:
                 continue
             failed.add(obstacle)
             part = int(ring_part[ring]) - int(np.searchsorted(part_obstacle, obstacle))
-            name = _ring_name(self.multi[obstacle], part, self.ring_number[ring])
+            name = ring_name(self.multi[obstacle], part, self.ring_number[ring])
             points = coords[begins[ring] : ends[ring]]
             index, fid = self.indices[obstacle], self.ids[obstacle]
             if sizes[ring] < 4:
@@ -611,7 +592,7 @@ class _Reader:
             reason = shapely.is_valid_reason(geometries[position])
             self.error(
                 "geometry-invalid",
-                f"polygon is not valid: {_explain_invalid(reason)}",
+                f"polygon is not valid: {explain_invalid(reason)}",
                 self.indices[position],
                 self.ids[position],
             )
@@ -737,20 +718,6 @@ def _part_name(geometry: dict, part: int) -> str:
     return "polygon" if geometry["type"] == "Polygon" else f"polygon {part}"
 
 
-def _ring_name(multi: bool, part: int, ring: int) -> str:
-    which = "exterior ring" if ring == 0 else f"interior ring {ring}"
-    return f"polygon {part} {which}" if multi else which
-
-
-def _explain_invalid(reason: str) -> str:
-    """``'Self-intersection[5 5]'`` -> ``'Self-intersection at (5, 5)'``."""
-    match = re.fullmatch(r"(.*?)\[([-0-9.e+]+) ([-0-9.e+]+)\]", reason)
-    if not match:
-        return reason
-    what, x, y = match.groups()
-    return f"{what} at ({float(x):g}, {float(y):g})"
-
-
 def _show(value: Any) -> str:
     text = json.dumps(value) if _json_able(value) else repr(value)
     return text if len(text) <= 60 else text[:57] + "..."
@@ -762,3 +729,33 @@ def _json_able(value: Any) -> bool:
     except (TypeError, ValueError, RecursionError):
         return False
     return True
+
+
+#: Old names of the reader, kept for a release: ``name -> (replacement, how to call it)``.
+_DEPRECATED = {
+    "load_terrain": "terrainkit.io.load_terrain(source)",
+    "parse_terrain": "terrainkit.io.load_terrain(data, name=source)",
+    "read_terrain_file": "terrainkit.io.read_terrain(path)",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name not in _DEPRECATED:
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
+    warnings.warn(
+        f"terrainkit.terrain.{name} is deprecated; use {_DEPRECATED[name]}",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    from terrainkit import io
+
+    if name == "load_terrain":
+        return io.load_terrain
+    if name == "read_terrain_file":
+        return io.read_terrain
+
+    def parse_terrain(data: Any, source: str = "<terrain>") -> Terrain:
+        """Deprecated: ``terrainkit.io.load_terrain(data, name=source)``."""
+        return io.load_terrain(data, name=source)
+
+    return parse_terrain

@@ -7,11 +7,11 @@ import json
 
 import click
 
-from terrainkit.classify import Classification, start_conflicts
+from terrainkit.classify import Classification
 from terrainkit.classify import classify as classify_terrain
-from terrainkit.cli._common import emit, robot_option
+from terrainkit.cli._common import emit, load_map, robot_option
 from terrainkit.robot import load_robot
-from terrainkit.terrain import load_terrain
+from terrainkit.validate import path_problems
 
 __all__ = ["classify"]
 
@@ -40,10 +40,10 @@ def classify(
 ) -> None:
     """Classify the obstacles on the walking path of MAP (a GeoJSON terrain file).
 
-    Exit status: 0 passable, 1 impassable obstacles or opposite-workspace violations on the
-    path, 2 bad input.
+    Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
+    violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
     """
-    terrain = load_terrain(map_path)
+    terrain = load_map(map_path)
     robot = load_robot(robot_path)
     result = classify_terrain(terrain, robot, distance)
     if fmt == "json":
@@ -55,7 +55,8 @@ def classify(
     else:
         text = _table(result)
     emit(text, output, inputs=(map_path,) + ((robot_path,) if robot_path else ()))
-    raise SystemExit(0 if result.passable else 1)
+    findings = path_problems(result)
+    raise SystemExit(1 if any(p.severity == "error" for p in findings) else 0)
 
 
 def _csv(result: Classification) -> str:
@@ -99,7 +100,8 @@ def _table(result: Classification) -> str:
             f"u = {v.at:g} mm (left {', '.join(map(str, v.left))}; "
             f"right {', '.join(map(str, v.right))})"
         )
-    for leg, ids in start_conflicts(result.terrain, result.robot, result.intervals):
-        lines.append(f"warning: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
-    lines.append("passable" if result.passable else "NOT passable")
+    conflicts = result.survey.start_conflicts
+    for leg, ids in conflicts:
+        lines.append(f"error: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
+    lines.append("passable" if result.passable and not conflicts else "NOT passable")
     return "\n".join(lines) + "\n"

@@ -9,10 +9,12 @@ from collections.abc import Iterator
 import click
 
 from terrainkit.cli._common import robot_option
+from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.errors import ParameterError
+from terrainkit.problems import Problem
+from terrainkit.repair import fix_targets
 from terrainkit.robot import load_robot
-from terrainkit.terrain import Problem
-from terrainkit.validate import FileReport, find_terrain_files, fix_targets, validate_paths
+from terrainkit.validate import FileReport
 
 __all__ = ["validate"]
 

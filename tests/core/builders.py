@@ -8,7 +8,7 @@ from typing import Any
 
 import shapely
 
-from terrainkit import Terrain, parse_terrain
+from terrainkit import Terrain, load_terrain
 
 
 def feature(geometry: shapely.Geometry | dict, fid: Any = None, **properties: Any) -> dict:
@@ -37,7 +37,7 @@ def terrain_of(*geometries: shapely.Geometry, start_feature: dict | None = None)
     features = [feature(g, f"o{i}") for i, g in enumerate(geometries)]
     if start_feature is not None:
         features.append(start_feature)
-    return parse_terrain(collection(*features), "test.geojson")
+    return load_terrain(collection(*features), name="test.geojson")
 
 
 def write_json(directory: Path, data: Any, name: str = "map.geojson") -> Path:

@@ -6,7 +6,7 @@ import json
 
 import pytest
 
-from terrainkit import TerrainFileError, load_terrain
+from terrainkit import TerrainFileError, load_terrain, read_terrain
 from tests.core.builders import collection, start, write_json
 
 SQUARE = [[0, 20], [10, 20], [10, 30], [0, 30], [0, 20]]
@@ -75,8 +75,8 @@ CASES = {
     "nan-coordinate": (
         '{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {},'
         ' "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [NaN, 1], [1, 1], [0, 0]]]}}]}',
-        "coordinates-nonfinite",
-        "coordinate is not finite (nan, 1)",
+        "json-nonstandard",
+        "feature 0: uses NaN (once), which is not JSON",
     ),
     "infinite-coordinate": (
         '{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {},'
@@ -149,10 +149,17 @@ CASES = {
         "heading-invalid",
         "heading must be a finite number",
     ),
-    "number-of-5000-digits": (
-        '{"type": "FeatureCollection", "features": [], "x": ' + "1" * 5000 + "}",
-        "json-invalid",
-        "not valid JSON: Exceeds the limit",
+    "coordinate-of-5000-digits": (
+        '{"type": "FeatureCollection", "features": [{"type": "Feature", "properties": {},'
+        ' "geometry": {"type": "Polygon", "coordinates": [[[0, 0], [' + "1" * 5000 + ", 1],"
+        " [1, 1], [0, 0]]]}}]}",
+        "coordinates-nonfinite",
+        "feature 0: exterior ring: coordinate is not finite (inf, 1)",
+    ),
+    "lone-surrogate-id": (
+        collection(polygon(SQUARE, fid="\ud800")),
+        "json-lone-surrogate",
+        'feature 0: the string "\\ud800" holds a lone UTF-16 surrogate',
     ),
 }
 
@@ -194,22 +201,34 @@ def test_utf16_file_is_refused_as_not_utf8(cli, tmp_path):
     assert "not UTF-8 text" in result.stderr
 
 
-def test_utf8_bom_is_accepted(cli, tmp_path):
+def test_utf8_bom_is_read_with_one_warning_line(cli, tmp_path):
     path = tmp_path / "bom.geojson"
     path.write_bytes(b"\xef\xbb\xbf" + json.dumps(collection(GOOD)).encode())
-    assert cli("classify", path).exit_code == 0
+    result = cli("classify", path)
+    assert result.exit_code == 0
+    assert result.stderr == (
+        f"terrainkit: warning: {path}: starts with a UTF-8 byte-order mark; JSON text must not "
+        "(RFC 8259), and some readers refuse it\n"
+    )
+
+
+def test_a_number_of_5000_digits_outside_the_terrain_is_read(tmp_path):
+    # Valid JSON, past Python's 4300-digit limit: read as infinite, and nothing of the terrain
+    # depends on it.
+    text = '{"type": "FeatureCollection", "features": [], "note": ' + "1" * 5000 + "}"
+    terrain, problems = read_terrain(text.encode())
+    assert problems == []
+    assert terrain is not None and terrain.document["note"] == float("inf")
 
 
 def test_every_problem_is_collected_not_only_the_first(tmp_path):
-    from terrainkit.terrain import read_terrain_file
-
     data = collection(
         polygon([[0, 0], [10, 10], [10, 0], [0, 10], [0, 0]], "a"),
         polygon([[0, 0], [1, 1], [0, 0]], "b"),
         start(heading=None),
         GOOD,
     )
-    terrain, problems = read_terrain_file(write_json(tmp_path, data))
+    terrain, problems = read_terrain(write_json(tmp_path, data))
     assert terrain is None
     assert [(p.feature, p.code) for p in problems] == [
         (0, "geometry-invalid"),

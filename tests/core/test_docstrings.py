@@ -7,7 +7,16 @@ import importlib
 
 import pytest
 
-MODULES = ["terrainkit", "terrainkit.terrain", "terrainkit.robot", "terrainkit.classify"]
+MODULES = [
+    "terrainkit",
+    "terrainkit.terrain",
+    "terrainkit.robot",
+    "terrainkit.classify",
+    "terrainkit.io",
+    "terrainkit.problems",
+    "terrainkit.validate",
+    "terrainkit.datasets",
+]
 
 
 @pytest.mark.parametrize("name", MODULES)

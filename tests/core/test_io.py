@@ -8,6 +8,7 @@ import stat
 import pytest
 
 from terrainkit._io import write_atomic
+from terrainkit.errors import OutputError
 
 
 def test_write_atomic_replaces_the_whole_file_and_leaves_nothing_behind(tmp_path):

@@ -1,0 +1,118 @@
+"""Terrain datasets: finding the files of folders and validating many files in parallel.
+
+This is the batch side of ``terrainkit validate``; the checks of one file are
+:mod:`terrainkit.validate` and the repairs of ``--fix`` :mod:`terrainkit.repair`.
+
+Examples
+--------
+>>> from terrainkit._data import data_path
+>>> files = find_terrain_files([data_path("terrains")])
+>>> [f.name for f in files]
+['paper-1.geojson', 'paper-2.geojson', 'paper-3.geojson']
+>>> [report.errors for report in validate_paths(files)]
+[0, 0, 0]
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
+from pathlib import Path
+
+from terrainkit.errors import ParameterError
+from terrainkit.io import internal_error
+from terrainkit.repair import fix_file
+from terrainkit.robot import Robot, default_robot
+from terrainkit.validate import FileReport, validate_file
+
+__all__ = ["PATTERNS", "find_terrain_files", "validate_paths"]
+
+#: File name patterns searched in folders; ``*.schema.json`` files (JSON Schemas) are skipped.
+PATTERNS: tuple[str, ...] = ("*.geojson", "*.json")
+
+
+def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
+    """The terrain files named by ``paths``: files as given, folders searched recursively.
+
+    Folders yield ``*.geojson`` and ``*.json`` files (not ``*.schema.json``), sorted, without
+    duplicates; the order is the order of ``paths``.
+
+    Raises
+    ------
+    ParameterError
+        A path that does not exist.
+    """
+    found: dict[Path, None] = {}
+    for raw in paths:
+        path = Path(raw)
+        if path.is_dir():
+            # Dangling links are kept (and reported as file-missing); folders are not files.
+            matches = {
+                p
+                for pattern in PATTERNS
+                for p in path.rglob(pattern)
+                if p.is_file() or (p.is_symlink() and not p.exists())
+            }
+            for match in sorted(matches):
+                if not match.name.endswith(".schema.json"):
+                    found.setdefault(match)
+        elif path.exists() or path.is_symlink():
+            found.setdefault(path)
+        else:
+            raise ParameterError(f"{path}: no such file or folder")
+    return list(found)
+
+
+def _validate_one(
+    item: tuple[Path, Path | None], robot: Robot, distance: float | None
+) -> FileReport:
+    path, fix_target = item
+    try:
+        report = validate_file(path, robot, distance)
+        if fix_target is not None:
+            fix = fix_file(path, fix_target, robot, distance)
+            report = FileReport(report.path, report.problems, fix)
+        return report
+    except Exception as exc:  # one broken file never stops the others
+        return FileReport(str(path), (internal_error(exc, "terrainkit.validate"),))
+
+
+def validate_paths(
+    paths: Sequence[str | os.PathLike[str]],
+    robot: Robot | None = None,
+    distance: float | None = None,
+    *,
+    jobs: int | None = None,
+    fix_to: dict[Path, Path] | None = None,
+) -> Iterator[FileReport]:
+    """Validate files, in the order given, in parallel when there are many.
+
+    Parameters
+    ----------
+    paths
+        Files (see :func:`find_terrain_files` to expand folders).
+    robot, distance
+        As for :func:`validate_file`.
+    jobs
+        Worker processes; ``None`` or 0: one per CPU when there are at least 64 files, else 1.
+        The reports always come back in the order of ``paths``.
+    fix_to
+        Also write a repaired copy of each file to ``fix_to[path]`` (see :func:`fix_file` and
+        :func:`fix_targets`); each report then carries its :class:`FixResult`.
+    """
+    robot = default_robot() if robot is None else robot
+    files = [Path(p) for p in paths]
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 0):
+        raise ParameterError(f"The 'jobs' parameter must be an int >= 0. Got {jobs!r} instead.")
+    workers = jobs or ((os.cpu_count() or 1) if len(files) >= 64 else 1)
+    workers = min(workers, max(1, len(files)))
+    items = [(f, None if fix_to is None else fix_to[f]) for f in files]
+    one = partial(_validate_one, robot=robot, distance=distance)
+    if workers == 1:
+        yield from map(one, items)
+        return
+    chunk = max(1, min(64, len(items) // (workers * 8)))
+    with ProcessPoolExecutor(max_workers=workers) as pool:
+        yield from pool.map(one, items, chunksize=chunk)

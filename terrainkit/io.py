@@ -1,0 +1,442 @@
+"""THE terrain reader: any source to a :class:`~terrainkit.terrain.Terrain` or its problems.
+
+Every command reads terrain files here and nowhere else, so that one file gets one verdict:
+``classify``, ``validate``, ``plan``, ``study``, ``generate``'s verification and ``report``.
+A source is a path (``str`` or ``os.PathLike``), ``"-"`` for standard input, ``bytes``, or an
+already-parsed GeoJSON-like mapping. The bytes and JSON layer is decided here once:
+
+- UTF-8 only; a UTF-8 byte-order mark is read, with the warning ``encoding-bom``. Other
+  encodings are an error (``file-encoding``), but the text is decoded as what it looks like
+  (UTF-16, Latin-1) so that the rest is still checked and reported.
+- ``NaN``/``Infinity`` tokens are not JSON (``json-nonstandard``, an error naming the feature);
+  numbers beyond a double's range, ``1e999`` or integers of any length (past Python's
+  4300-digit limit too), are read as infinite, which the format's checks then report where
+  they matter (``coordinates-nonfinite``, ``heading-invalid``, ...).
+- Repeated keys keep the last value (``json-duplicate-key``, a warning); strings holding a lone
+  surrogate such as ``"\\ud800"`` are not Unicode text (``json-lone-surrogate``, an error);
+  nesting too deep for the parser is ``json-invalid``.
+
+Then the terrain format's rules (:func:`terrainkit.terrain.read_document`) apply. Codes,
+severities and summaries are those of :data:`terrainkit.problems.CATALOGUE`.
+
+Examples
+--------
+>>> from terrainkit._data import data_path
+>>> terrain, problems = read_terrain(data_path("terrains", "paper-2.geojson"))
+>>> len(terrain), problems
+(17, [])
+>>> terrain, problems = read_terrain(b'{"type": "Feature"}', name="inline")
+>>> terrain, [p.code for p in problems]
+(None, ['not-feature-collection'])
+"""
+
+from __future__ import annotations
+
+import codecs
+import json
+import math
+import os
+import re
+import sys
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from terrainkit._util import gc_paused
+from terrainkit.errors import ParameterError
+from terrainkit.problems import Problem, first_error
+from terrainkit.terrain import Terrain, read_document
+
+__all__ = [
+    "Reading",
+    "describe",
+    "load_terrain",
+    "load_terrain_and_warnings",
+    "read_source",
+    "read_terrain",
+]
+
+#: What a source may be.
+Source = str | os.PathLike[str] | bytes | bytearray | memoryview | Mapping[str, Any]
+
+_BOMS: tuple[tuple[bytes, str, str], ...] = (
+    (codecs.BOM_UTF32_LE, "utf-32-le", "UTF-32 LE"),
+    (codecs.BOM_UTF32_BE, "utf-32-be", "UTF-32 BE"),
+    (codecs.BOM_UTF16_LE, "utf-16-le", "UTF-16 LE"),
+    (codecs.BOM_UTF16_BE, "utf-16-be", "UTF-16 BE"),
+)
+#: A JSON escape of a UTF-16 surrogate; only such files can hold a lone one.
+_SURROGATE_ESCAPE = re.compile(r"\\u[dD][89a-fA-F][0-9a-fA-F]{2}")
+#: Python refuses to convert integer literals longer than this (``sys.get_int_max_str_digits``).
+_INT_DIGITS_MESSAGE = "Exceeds the limit"
+
+
+@dataclass(frozen=True)
+class Reading:
+    """Everything the reader learnt of a source.
+
+    ``parsed`` says whether the source was JSON at all; ``data`` is then the parsed JSON.
+    ``raw`` are the bytes read (``None`` for a mapping or a file that could not be read),
+    ``terrain`` the terrain (``None`` when any problem is an error) and ``problems`` every
+    problem, those of the bytes and the JSON first, then feature by feature.
+    """
+
+    source: str
+    raw: bytes | None
+    parsed: bool
+    data: Any
+    terrain: Terrain | None
+    problems: tuple[Problem, ...]
+
+
+def read_terrain(
+    source: Source, *, name: str | None = None
+) -> tuple[Terrain | None, list[Problem]]:
+    """Read a terrain from any source, collecting every problem; never raises for its content.
+
+    Parameters
+    ----------
+    source
+        A path, ``"-"`` (standard input), ``bytes`` or a parsed GeoJSON mapping.
+    name
+        The name messages and :attr:`Terrain.source <terrainkit.terrain.Terrain.source>` use;
+        default: the path, ``<stdin>``, ``<bytes>`` or ``<terrain>``.
+
+    Returns
+    -------
+    terrain, problems
+        The terrain (``None`` if any problem is an error) and every problem found.
+    """
+    reading = read_source(source, name=name)
+    return reading.terrain, list(reading.problems)
+
+
+def load_terrain(source: Source, *, name: str | None = None) -> Terrain:
+    """Read a terrain from any source; raise its first error.
+
+    Raises
+    ------
+    TerrainFileError
+        The first error of the source, naming it, the feature and what is wrong.
+
+    Examples
+    --------
+    >>> from terrainkit._data import data_path
+    >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
+    >>> terrain.start.distance
+    140.0
+    """
+    reading = read_source(source, name=name)
+    error = first_error(reading.problems)
+    if error is not None:
+        raise error.to_error(reading.source)
+    assert reading.terrain is not None
+    return reading.terrain
+
+
+def load_terrain_and_warnings(
+    source: Source, *, name: str | None = None
+) -> tuple[Terrain, list[Problem]]:
+    """As :func:`load_terrain`, also returning the source's warnings (say ``encoding-bom``),
+    which a command shows on stderr (:func:`describe`) before its result."""
+    reading = read_source(source, name=name)
+    error = first_error(reading.problems)
+    if error is not None:
+        raise error.to_error(reading.source)
+    assert reading.terrain is not None
+    return reading.terrain, list(reading.problems)
+
+
+def describe(problem: Problem, source: str) -> str:
+    """One line naming the source, the feature and the problem:
+    ``map.geojson: feature 4 ("rock-2"): ring is not closed ...``."""
+    return " ".join(str(problem.to_error(source)).split())
+
+
+def read_source(source: Source, *, name: str | None = None) -> Reading:
+    """Read ``source`` and keep what was read on the way (see :class:`Reading`)."""
+    if isinstance(source, Mapping):
+        label = "<terrain>" if name is None else name
+        return _read_data(label, None, source, [], booleans=True)
+    if isinstance(source, bytes | bytearray | memoryview):
+        return _read_bytes("<bytes>" if name is None else name, bytes(source))
+    if isinstance(source, str | os.PathLike):
+        if isinstance(source, str) and source == "-":
+            return _read_bytes("<stdin>" if name is None else name, sys.stdin.buffer.read())
+        label = str(source) if name is None else name
+        try:
+            raw = Path(source).read_bytes()
+        except FileNotFoundError:
+            return _unreadable(label, None, Problem.of("file-missing", "no such file"))
+        except IsADirectoryError:
+            message = "is a directory, not a terrain file"
+            return _unreadable(label, None, Problem.of("file-unreadable", message))
+        except OSError as exc:
+            message = f"cannot read: {exc.strerror or exc}"
+            return _unreadable(label, None, Problem.of("file-unreadable", message))
+        return _read_bytes(label, raw)
+    raise ParameterError(
+        "The 'source' parameter of read_terrain must be a path, '-', bytes or a mapping; "
+        f"got {type(source).__name__} instead."
+    )
+
+
+def _unreadable(source: str, raw: bytes | None, *problems: Problem) -> Reading:
+    return Reading(source, raw, False, None, None, tuple(problems))
+
+
+def _read_bytes(source: str, raw: bytes) -> Reading:
+    if not raw.strip():
+        return _unreadable(source, raw, Problem.of("file-empty", "file is empty"))
+    problems, text = _decode_text(raw)
+    with gc_paused():  # one pause for parsing and reading: see gc_paused
+        data, json_problems = _parse_json(text)
+        problems += json_problems
+        if data is _NOT_JSON:
+            return _unreadable(source, raw, *problems)
+        return _read_data(source, raw, data, problems, booleans="true" in text or "false" in text)
+
+
+def _read_data(
+    source: str, raw: bytes | None, data: Any, problems: list[Problem], *, booleans: bool
+) -> Reading:
+    try:
+        terrain, found = read_document(data, source, _booleans=booleans)
+    except RecursionError:
+        found = [Problem.of("json-invalid", "nested too deeply to be read")]
+        terrain = None
+    except Exception as exc:  # a bug must not hide the file's other problems
+        found = [internal_error(exc, "terrainkit.terrain.read_document")]
+        terrain = None
+    problems = problems + found
+    if terrain is not None and first_error(problems) is not None:
+        terrain = None
+    return Reading(source, raw, True, data, terrain, tuple(problems))
+
+
+def internal_error(exc: BaseException, where: str) -> Problem:
+    """The ``internal-error`` problem for an exception terrainkit raised in ``where``."""
+    return Problem.of(
+        "internal-error",
+        f"terrainkit failed in {where} ({type(exc).__name__}: {exc}); "
+        "please report it with the file",
+    )
+
+
+# --------------------------------------------------------------------------------------------
+# Bytes -> text
+
+
+def _decode_text(raw: bytes) -> tuple[list[Problem], str]:
+    """The text of a file, and the problems of its encoding (the text is always usable)."""
+    problems: list[Problem] = []
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        codec, name = guess_encoding(raw)
+        problems.append(
+            Problem.of(
+                "file-encoding",
+                f"not UTF-8 text (byte {exc.start}: {exc.reason}); it looks like {name}, "
+                "but GeoJSON files are UTF-8 (RFC 8259); the rest was checked as decoded "
+                f"from {name}",
+            )
+        )
+        try:
+            text = raw.decode(codec)
+        except UnicodeDecodeError:
+            text = raw.decode("latin-1", errors="replace")
+    if text.startswith("\ufeff"):
+        text = text[1:]
+        if not problems:
+            problems.append(
+                Problem.of(
+                    "encoding-bom",
+                    "starts with a UTF-8 byte-order mark; JSON text must not (RFC 8259), and "
+                    "some readers refuse it",
+                )
+            )
+    return problems, text
+
+
+def guess_encoding(raw: bytes) -> tuple[str, str]:
+    """``(codec, name)`` a non-UTF-8 file most likely uses, to go on checking what it says."""
+    for bom, codec, name in _BOMS:
+        if raw.startswith(bom):
+            return codec, name
+    # JSON text starts with ASCII, so UTF-16 without a BOM shows a zero byte next to it.
+    if len(raw) >= 2 and raw[0] and not raw[1]:
+        return "utf-16-le", "UTF-16 LE"
+    if len(raw) >= 2 and not raw[0] and raw[1]:
+        return "utf-16-be", "UTF-16 BE"
+    return "latin-1", "Latin-1 (or another 8-bit code page)"
+
+
+# --------------------------------------------------------------------------------------------
+# Text -> JSON
+
+_NOT_JSON = object()
+
+
+def _huge_int(digits: str) -> int | float:
+    """An integer literal; past a double's range, infinity (the format's checks report it)."""
+    if len(digits.lstrip("-")) < 309:
+        return int(digits)
+    return -math.inf if digits.startswith("-") else math.inf
+
+
+def _parse_json(text: str) -> tuple[Any, list[Problem]]:
+    """Text -> parsed JSON (or ``_NOT_JSON``) and the problems found on the way."""
+    duplicates: list[tuple[int, str]] = []
+    constants: list[str] = []
+
+    def pairs(items: list[tuple[str, Any]]) -> dict[str, Any]:
+        obj = dict(items)
+        if len(obj) != len(items):
+            seen: set[str] = set()
+            for key, _ in items:
+                if key in seen:
+                    duplicates.append((id(obj), key))
+                seen.add(key)
+        return obj
+
+    def constant(name: str) -> float:
+        constants.append(name)
+        return float(name)
+
+    def parse(parse_int: Any = None) -> Any:
+        return json.loads(
+            text, object_pairs_hook=pairs, parse_constant=constant, parse_int=parse_int
+        )
+
+    try:
+        try:
+            data = parse()
+        except json.JSONDecodeError:
+            raise
+        except ValueError as exc:
+            if _INT_DIGITS_MESSAGE not in str(exc):
+                raise
+            # An integer past Python's conversion limit: read every long one as infinite.
+            duplicates.clear()
+            constants.clear()
+            data = parse(_huge_int)
+    except json.JSONDecodeError as exc:
+        message = f"not valid JSON: {exc.msg} at line {exc.lineno}, column {exc.colno}"
+        return _NOT_JSON, [Problem.of("json-invalid", message)]
+    except ValueError as exc:
+        return _NOT_JSON, [Problem.of("json-invalid", f"not valid JSON: {exc}")]
+    except RecursionError:
+        return _NOT_JSON, [Problem.of("json-invalid", "not valid JSON: nested too deeply")]
+    problems: list[Problem] = []
+    owners = _FeatureOwners(data) if constants or duplicates else None
+    if constants:
+        problems += _nonstandard_problems(data, constants, owners)
+    if "\\u" in text and _SURROGATE_ESCAPE.search(text):
+        problems += _surrogate_problems(data)
+    if duplicates:
+        assert owners is not None
+        problems += _duplicate_key_problems(duplicates, owners)
+    return data, problems
+
+
+def _times(n: int) -> str:
+    return "once" if n == 1 else f"{n} times"
+
+
+class _FeatureOwners:
+    """Which feature each parsed object belongs to (by ``id()``), found on first use."""
+
+    def __init__(self, data: Any) -> None:
+        self.data = data
+        self._owner: dict[int, int] | None = None
+
+    def features(self) -> list[Any]:
+        features = self.data.get("features") if isinstance(self.data, dict) else None
+        return features if isinstance(features, list) else []
+
+    def of(self, obj_id: int) -> int | None:
+        if self._owner is None:
+            self._owner = {}
+            for index, feature in enumerate(self.features()):
+                for obj in _walk(feature):
+                    if isinstance(obj, dict):
+                        self._owner.setdefault(id(obj), index)
+        return self._owner.get(obj_id)
+
+
+def _walk(value: Any) -> list[Any]:
+    """Every object, list and scalar inside ``value`` (iteratively: nesting may be deep)."""
+    out, stack = [], [value]
+    while stack:
+        item = stack.pop()
+        out.append(item)
+        if isinstance(item, dict):
+            stack.extend(item.values())
+            stack.extend(item.keys())
+        elif isinstance(item, list):
+            stack.extend(item)
+    return out
+
+
+def _nonstandard_problems(
+    data: Any, constants: list[str], owners: _FeatureOwners | None
+) -> list[Problem]:
+    names = ", ".join(sorted(set(constants)))
+    text = f"uses {names} ({_times(len(constants))}), which is not JSON (RFC 8259); "
+    text += "other readers refuse the file"
+    assert owners is not None
+    features = [
+        index
+        for index, feature in enumerate(owners.features())
+        if any(isinstance(v, float) and not math.isfinite(v) for v in _walk(feature))
+    ]
+    # Named at the first feature that holds one (a top-level member: the file as a whole).
+    return [Problem.of("json-nonstandard", text, features[0] if features else None)]
+
+
+def _surrogate_problems(data: Any) -> list[Problem]:
+    features = data.get("features") if isinstance(data, dict) else None
+    where: list[tuple[int | None, Any]] = []
+    if isinstance(features, list):
+        where = list(enumerate(features))
+    where.append((None, {k: v for k, v in data.items() if k != "features"} if where else data))
+    problems = []
+    for index, value in where:
+        bad = [s for s in _walk(value) if isinstance(s, str) and _has_lone_surrogate(s)]
+        if bad:
+            shown = json.dumps(bad[0])
+            shown = shown if len(shown) <= 40 else shown[:37] + "..."
+            problems.append(
+                Problem.of(
+                    "json-lone-surrogate",
+                    f"the string {shown} holds a lone UTF-16 surrogate, which is not Unicode "
+                    "text; it cannot be written as UTF-8",
+                    index,
+                )
+            )
+    return problems
+
+
+def _has_lone_surrogate(text: str) -> bool:
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:
+        return True
+    return False
+
+
+def _duplicate_key_problems(
+    duplicates: list[tuple[int, str]], owners: _FeatureOwners
+) -> list[Problem]:
+    problems = [
+        Problem.of(
+            "json-duplicate-key",
+            f"key {json.dumps(key)} appears more than once in an object; readers keep "
+            "different ones (terrainkit keeps the last)",
+            owners.of(obj_id),
+        )
+        for obj_id, key in duplicates
+    ]
+    return sorted(problems, key=lambda p: (p.feature is None, p.feature or 0))
