@@ -10,10 +10,9 @@ from typing import Any
 
 import click
 
-from terrainkit.cli._common import robot_option
+from terrainkit.cli._common import load_map, robot_option
 from terrainkit.errors import ParameterError
-from terrainkit.robot import LEGS, load_robot
-from terrainkit.terrain import load_terrain
+from terrainkit.robot import LEG_NAMES, load_robot
 
 __all__ = ["evaluators", "plan"]
 
@@ -103,7 +102,7 @@ def plan(
             raise ParameterError(f"--cycles: evaluator {name!r} does not learn (no 'cycles')")
         params["cycles"] = cycles
     evaluator = get_evaluator(name, **params)
-    terrain = load_terrain(map_path)
+    terrain = load_map(map_path)
     robot = load_robot(robot_path)
     if seed is None and not spec.deterministic:
         seed = secrets.randbelow(2**31)
@@ -138,7 +137,7 @@ def _table(source: str, robot: str, result: Any) -> str:
     ]
     width = max(3, *(len(f"{a:g}") + 1 for a in result.advances)) if n else 3
     lines.append("action " + "".join(f"{k + 1:>{width}}" for k in range(n)))
-    for leg in LEGS:
+    for leg in LEG_NAMES:
         marks = "".join(f"{'^' if leg in a else '.':>{width}}" for a in result.actions)
         lines.append(f"{leg:<7}" + marks)
     lines.append("advance" + "".join(f"{a:>{width}g}" for a in result.advances))

@@ -15,8 +15,10 @@ import click
 
 from terrainkit._io import write_atomic
 from terrainkit.errors import ParameterError, TerrainkitError
+from terrainkit.io import describe, load_terrain_and_warnings
+from terrainkit.terrain import Terrain
 
-__all__ = ["emit", "error_line", "one_line", "option_flag", "robot_option"]
+__all__ = ["emit", "error_line", "load_map", "one_line", "option_flag", "robot_option"]
 
 robot_option = click.option(
     "--robot",
@@ -37,6 +39,18 @@ def emit(text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str],
         if target.exists() and Path(given).exists() and target.samefile(given):
             raise ParameterError(f"-o {output}: is an input file; refusing to overwrite it")
     write_atomic(target, text)
+
+
+def load_map(path: str) -> Terrain:
+    """The terrain file a command was given, read by the one reader (:mod:`terrainkit.io`).
+
+    Its warnings (say a UTF-8 byte-order mark) go to stderr, one line each, before the result;
+    its first error is raised as :class:`~terrainkit.errors.TerrainFileError`.
+    """
+    terrain, warnings = load_terrain_and_warnings(path)
+    for problem in warnings:
+        click.echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
+    return terrain
 
 
 def one_line(message: str) -> str:

@@ -43,6 +43,7 @@ not_a_command = 42
 
 
 def _forget_discovered_commands() -> None:
+    tk_cli._own_entry_points.cache_clear()
     tk_cli._command_entry_points.cache_clear()
     tk_cli._load.cache_clear()
 

@@ -130,6 +130,8 @@ def test_usage_errors_exit_2(cli, paper_terrain_path):
     assert cli("classify", paper_terrain_path(1), "--format", "xml").exit_code == 2
     result = cli("classify", paper_terrain_path(1), "--distance", "-5")
     assert result.exit_code == 2
-    assert (
-        result.stderr == "terrainkit: error: distance: must be a finite number >= 0 (mm); got -5\n"
-    )
+    # the library's check, naming the flag the user typed rather than the library's parameter
+    (line,) = result.stderr.splitlines()
+    assert line.startswith("terrainkit: error: --distance must be ")
+    assert "a float in [0, inf); got -5.0 instead." in line
+    assert "parameter of" not in line

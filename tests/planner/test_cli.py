@@ -117,7 +117,7 @@ def test_plan_param_option(cli, paper_terrain_path):
         ((), "-m: missing"),
         (
             ("-m", "0", "--evaluator", "optimal"),
-            "The 'm' parameter of optimal must be an int in [1, inf). Got 0",
+            "terrainkit: error: -m must be an int in [1, inf); got 0 instead.",
         ),
         (
             ("-m", "3", "--evaluator", "optimum"),
@@ -129,11 +129,12 @@ def test_plan_param_option(cli, paper_terrain_path):
         ),
         (
             ("-m", "3", "--cycles", "0"),
-            "The 'cycles' parameter of qlearning must be an int in [1, inf)",
+            "terrainkit: error: --cycles must be an int in [1, inf); got 0 instead.",
         ),
         (
             ("-m", "3", "--param", "gamma=2"),
-            "The 'gamma' parameter of qlearning must be a float in [0, 1). Got 2",
+            # no flag of its own: the evaluator's parameter name, as given to --param
+            "The 'gamma' parameter of qlearning must be a float in [0, 1); got 2 instead.",
         ),
         (("-m", "3", "--param", "gamma"), "--param 'gamma': write NAME=VALUE"),
         (("-m", "3", "--param", "gama=0.5"), "Did you mean 'gamma'?"),
