@@ -38,9 +38,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from planner import _params
+from planner import _qkernel
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
 from planner.model import WalkingModel
+from terrainkit import _validation
 from terrainkit.errors import ParameterError
 
 __all__ = ["QLearningEvaluator", "boltzmann", "learning_rate", "temperature"]
@@ -126,17 +127,17 @@ class QLearningEvaluator(BaseEvaluator):
     deterministic = False
     learner = True
     constraints: ClassVar[Mapping[str, Any]] = {
-        "cycles": _params.Integral(1),
-        "alpha0": _params.Real(0.0, 1.0, "right"),
-        "n0": _params.Real(0.0, math.inf, "neither"),
-        "gamma": _params.Real(0.0, 1.0, "left"),
-        "e0": _params.Real(0.0, math.inf, "left"),
-        "e_min": _params.Real(0.0, math.inf, "left"),
-        "beta": _params.Real(0.0, 1.0, "both"),
-        "repetitions": _params.Integral(1),
-        "reward_unit": _params.Options(("m", "mm")),
-        "temperature_schedule": _params.Options(("state", "cycle")),
-        "l_required": _params.NoneOr(_params.Real(0.0, math.inf, "neither")),
+        "cycles": _validation.Integral(1),
+        "alpha0": _validation.Real(0.0, 1.0, "right"),
+        "n0": _validation.Real(0.0, math.inf, "neither"),
+        "gamma": _validation.Real(0.0, 1.0, "left"),
+        "e0": _validation.Real(0.0, math.inf, "left"),
+        "e_min": _validation.Real(0.0, math.inf, "left"),
+        "beta": _validation.Real(0.0, 1.0, "both"),
+        "repetitions": _validation.Integral(1),
+        "reward_unit": _validation.SHARED["reward_unit"],
+        "temperature_schedule": _validation.Options(("state", "cycle")),
+        "l_required": _validation.NoneOr(_validation.Real(0.0, math.inf, "neither")),
     }
 
     def __init__(
@@ -169,9 +170,9 @@ class QLearningEvaluator(BaseEvaluator):
     def validate(self) -> None:
         super().validate()
         if self.e_min > self.e0:
+            allowed = f"a float in [0, e0] = [0, {self.e0:g}]"
             raise ParameterError(
-                f"The 'e_min' parameter of qlearning must be a float in [0, e0] = [0, "
-                f"{self.e0:g}]. Got {self.e_min!r} instead."
+                _validation.message(self.name, "e_min", allowed, self.e_min), parameter="e_min"
             )
 
     def required_distance(self, model: WalkingModel) -> float:
@@ -207,23 +208,124 @@ class QLearningEvaluator(BaseEvaluator):
         seed: int | None,
         progress: Progress | None,
         trace: list[tuple[int, int, int, float, float, float, float, float]] | None = None,
+        *,
+        compiled: bool | None = None,
     ) -> tuple[dict[int, list[float]], list[float], int]:
-        """Run the learning cycles; return the Q-table (observation -> row), the curve and the
-        number of Q-updates made.
+        """Run the learning cycles; return the Q-table (observation -> row; observations never
+        updated may be missing, and read as all zeros), the curve and the number of Q-updates.
 
-        ``trace`` (for tests) receives one ``(state, action, next state, c, max Q', alpha,
-        Q before, Q after)`` per update.
+        ``compiled``: ``None`` (default) runs the compiled kernel when numba is installed (the
+        ``fast`` extra), else the reference; ``True``/``False`` force one. Both give the same
+        numbers bit for bit. ``trace`` (for tests) receives one ``(state, action, next state, c,
+        max Q', alpha, Q before, Q after)`` per update; it runs the reference.
         """
+        if compiled is None:
+            compiled = trace is None and _qkernel.compiled_kernel() is not None
+        if compiled:
+            if trace is not None:
+                raise ValueError("trace is recorded by the reference implementation only")
+            return self._learn_compiled(model, m, l_required, seed, progress)
+        return self._learn_reference(model, m, l_required, seed, progress, trace)
+
+    def _learn_compiled(
+        self,
+        model: WalkingModel,
+        m: int,
+        l_required: float,
+        seed: int | None,
+        progress: Progress | None,
+    ) -> tuple[dict[int, list[float]], list[float], int]:
+        """:meth:`_learn` by :func:`planner._qkernel.learning_cycles` (needs numba)."""
+        kernel = _qkernel.compiled_kernel()
+        if kernel is None:
+            raise RuntimeError("the compiled Q-learning kernel needs numba (the 'fast' extra)")
+        table = _qkernel.state_table(model)
+        width = table.width
+        rng = np.random.default_rng(seed)
+        randoms = np.empty(0)
+        capacity = max(256, table.observations)
+        q = np.zeros((capacity, width))
+        counts = np.zeros((capacity, width), dtype=np.int64)
+        visits = np.zeros(capacity, dtype=np.int64)
+        weights = np.empty(width)
+        curve = np.empty(self.cycles)
+        ints = np.zeros(_qkernel.N_INTS, dtype=np.int64)
+        floats = np.array([float(self.e0)])
+        every = max(1, self.cycles // 100)
+        stop = self.cycles if progress is None else min(every, self.cycles)
+        constants = (
+            m,
+            int(self.repetitions),
+            model.start,
+            l_required / model.resolution - 1e-9,
+            model.resolution / (1000.0 if self.reward_unit == "m" else 1.0),
+            float(self.gamma),
+            float(self.alpha0) * float(self.n0),
+            float(self.n0),
+            float(self.e0),
+            float(self.e_min),
+            float(self.beta),
+            self.temperature_schedule == "state",
+            model.resolution,
+        )
+        while True:
+            code = kernel(
+                table.nact,
+                table.acts,
+                table.nexts,
+                table.advs,
+                table.obs,
+                q,
+                counts,
+                visits,
+                randoms,
+                weights,
+                curve,
+                ints,
+                floats,
+                stop,
+                *constants,
+            )
+            if code == _qkernel.NEED_STATE:
+                table.expand(int(ints[_qkernel.NEED]))
+                if table.observations > len(q):
+                    grown = max(2 * len(q), table.observations)
+                    q = _grow(q, grown)
+                    counts = _grow(counts, grown)
+                    visits = _grow(visits, grown)
+            elif code == _qkernel.NEED_RANDOMS:
+                randoms = rng.random(_BLOCK)
+                ints[_qkernel.RPOS] = 0
+            else:
+                if progress is not None:
+                    progress(stop, self.cycles)
+                if stop == self.cycles:
+                    break
+                stop = min(stop + every, self.cycles)
+        updated = np.flatnonzero(counts.any(axis=1))
+        q_table = dict(zip(updated.tolist(), q[updated].tolist(), strict=True))
+        updates = int(ints[_qkernel.UPDATES]) * int(self.repetitions)
+        return q_table, curve.tolist(), updates
+
+    def _learn_reference(
+        self,
+        model: WalkingModel,
+        m: int,
+        l_required: float,
+        seed: int | None,
+        progress: Progress | None,
+        trace: list[tuple[int, int, int, float, float, float, float, float]] | None = None,
+    ) -> tuple[dict[int, list[float]], list[float], int]:
+        """:meth:`_learn` in plain Python: the reference the compiled kernel is tested against."""
         n_actions = len(model.actions)
         unit = model.resolution / (1000.0 if self.reward_unit == "m" else 1.0)
         gamma = float(self.gamma)
-        a0n0 = float(self.alpha0) * float(self.n0)
+        alpha0 = float(self.alpha0)
         n0 = float(self.n0)
         e0, e_min, beta = float(self.e0), float(self.e_min), float(self.beta)
         by_state = self.temperature_schedule == "state"
         repetitions = int(self.repetitions)
         required = l_required / model.resolution - 1e-9
-        exp = math.exp
 
         rng = np.random.default_rng(seed)
         randoms: list[float] = []
@@ -287,7 +389,7 @@ class QLearningEvaluator(BaseEvaluator):
                     break
                 for _ in range(repetitions):
                     if by_state:
-                        e = e_min + beta ** seen[0] * (e0 - e_min)
+                        e = temperature(e0, e_min, beta, seen[0])
                         seen[0] += 1
                     else:
                         e = e_cycle
@@ -299,12 +401,7 @@ class QLearningEvaluator(BaseEvaluator):
                             r_next = 0
                         u = randoms[r_next]
                         r_next += 1
-                        values = getter(row)
-                        top = max(values)
-                        if e > 0.0:
-                            cumulative = list(accumulate([exp((v - top) / e) for v in values]))
-                        else:
-                            cumulative = list(accumulate([float(v == top) for v in values]))
+                        cumulative = list(accumulate(_weights(getter(row), e)))
                         # The first action whose cumulative weight exceeds u * total.
                         j = bisect_right(cumulative, u * cumulative[-1])
                         if j == k:
@@ -319,9 +416,9 @@ class QLearningEvaluator(BaseEvaluator):
                     n = count[a]
                     count[a] = n + 1
                     before = row[a]
-                    row[a] = before + a0n0 / (n0 + n) * (rewards[j] + gamma * best - before)
+                    alpha = learning_rate(alpha0, n0, n)
+                    row[a] = before + alpha * (rewards[j] + gamma * best - before)
                     if trace is not None:
-                        alpha = a0n0 / (n0 + n)
                         trace.append((sid, a, nxt, rewards[j], best, alpha, before, row[a]))
                 walked += advances[j]
                 sid = nxt
@@ -332,6 +429,12 @@ class QLearningEvaluator(BaseEvaluator):
             if progress is not None and ((cycle + 1) % every == 0 or cycle + 1 == self.cycles):
                 progress(cycle + 1, self.cycles)
         return q_table, curve, updates * repetitions
+
+
+def _grow(array: np.ndarray, rows: int) -> np.ndarray:
+    grown = np.zeros((rows, *array.shape[1:]), dtype=array.dtype)
+    grown[: len(array)] = array
+    return grown
 
 
 def _greedy(

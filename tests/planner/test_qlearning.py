@@ -9,7 +9,13 @@ import pytest
 
 from planner.model import WalkingModel
 from planner.optimal import optimal_values
-from planner.qlearning import QLearningEvaluator, boltzmann, learning_rate, temperature
+from planner.qlearning import (
+    QLearningEvaluator,
+    _greedy,
+    boltzmann,
+    learning_rate,
+    temperature,
+)
 from terrainkit.errors import ParameterError
 
 
@@ -165,14 +171,14 @@ def test_parameter_alternatives_change_the_learning(flat, robot):
 @pytest.mark.parametrize(
     ("params", "message"),
     [
-        ({"gamma": 1.5}, "The 'gamma' parameter of qlearning must be a float in [0, 1). Got 1.5"),
-        ({"gamma": 1.0}, "The 'gamma' parameter of qlearning must be a float in [0, 1)."),
-        ({"cycles": 0}, "The 'cycles' parameter of qlearning must be an int in [1, inf)."),
+        ({"gamma": 1.5}, "The 'gamma' parameter of qlearning must be a float in [0, 1); got 1.5"),
+        ({"gamma": 1.0}, "The 'gamma' parameter of qlearning must be a float in [0, 1);"),
+        ({"cycles": 0}, "The 'cycles' parameter of qlearning must be an int in [1, inf);"),
         ({"cycles": 2.5}, "The 'cycles' parameter of qlearning must be an int"),
-        ({"alpha0": 0.0}, "The 'alpha0' parameter of qlearning must be a float in (0, 1]."),
-        ({"n0": -1.0}, "The 'n0' parameter of qlearning must be a float in (0, inf)."),
-        ({"beta": 1.1}, "The 'beta' parameter of qlearning must be a float in [0, 1]."),
-        ({"e0": float("nan")}, "The 'e0' parameter of qlearning must be a float in [0, inf)."),
+        ({"alpha0": 0.0}, "The 'alpha0' parameter of qlearning must be a float in (0, 1];"),
+        ({"n0": -1.0}, "The 'n0' parameter of qlearning must be a float in (0, inf);"),
+        ({"beta": 1.1}, "The 'beta' parameter of qlearning must be a float in [0, 1];"),
+        ({"e0": float("nan")}, "The 'e0' parameter of qlearning must be a float in [0, inf);"),
         ({"e_min": 1.0}, "The 'e_min' parameter of qlearning must be a float in [0, e0]"),
         ({"repetitions": 0}, "The 'repetitions' parameter of qlearning must be an int"),
         ({"reward_unit": "cm"}, "The 'reward_unit' parameter of qlearning must be a str among"),
@@ -243,3 +249,103 @@ def test_terrain_without_a_distance_cuts_no_learning_cycle(make_terrain, robot):
     with_obstacle = make_terrain([("left", 100, 110)], distance=None)
     # ... else up to the farthest obstacle: 110 - 46 = 64 mm.
     assert learner.required_distance(WalkingModel(with_obstacle, robot)) == 64.0
+
+
+# ---------------------------------------------------------------- the compiled kernel
+
+_VARIANTS = [
+    {},
+    {"reward_unit": "mm"},
+    {"temperature_schedule": "cycle"},
+    {"reward_unit": "mm", "temperature_schedule": "cycle", "beta": 0.99},
+    {"repetitions": 3, "gamma": 0.5, "alpha0": 0.7, "n0": 2.0},
+    {"e0": 0.0},
+    {"e0": 0.5, "e_min": 0.01, "beta": 1.0},
+    {"l_required": 45.0, "beta": 0.0},
+]
+
+
+def _both(model, m, seed, params, cycles=300, progress=None):
+    learner = QLearningEvaluator(cycles=cycles, **params)
+    required = learner.required_distance(model)
+    reference = learner._learn(model, m, required, seed, progress, compiled=False)
+    compiled = learner._learn(model, m, required, seed, progress, compiled=True)
+    return reference, compiled
+
+
+def _same_learning(reference, compiled):
+    (q_ref, curve_ref, updates_ref), (q_fast, curve_fast, updates_fast) = reference, compiled
+    assert curve_fast == curve_ref  # every cycle's distance, bit for bit
+    assert updates_fast == updates_ref
+    # The compiled table holds the updated rows; the reference also rows only read (all 0).
+    assert set(q_fast) <= set(q_ref)
+    for observation, row in q_ref.items():
+        assert q_fast.get(observation, [0.0] * len(row)) == row
+
+
+@pytest.mark.parametrize("params", _VARIANTS, ids=lambda p: ",".join(map(str, p.items())) or "0")
+def test_compiled_kernel_learns_exactly_what_the_reference_learns(make_terrain, robot, params):
+    pytest.importorskip("numba")
+    terrain = make_terrain([("left", 60, 66), ("right", 80, 95), ("left", 120, 135)])
+    for seed in (0, 11):
+        model = WalkingModel(terrain, robot)
+        _same_learning(*_both(model, 12, seed, params))
+
+
+@pytest.mark.parametrize(("n", "m"), [(2, 15), (3, 9), (3, 15)])
+def test_compiled_kernel_matches_the_reference_on_the_paper_terrains(
+    paper_terrain_path, robot, n, m
+):
+    # The paper's 2,500 cycles, where the temperature falls low enough for eq. (2) to underflow
+    # and the Q-values to tie: the places where two implementations would part first.
+    pytest.importorskip("numba")
+    from terrainkit import load_terrain
+
+    model = WalkingModel(load_terrain(paper_terrain_path(n)), robot)
+    reference, compiled = _both(model, m, 4, {}, cycles=2500)
+    _same_learning(reference, compiled)
+    # The greedy walk reads a missing row as zeros, as the reference's rows never updated.
+    assert _greedy(model, compiled[0], m) == _greedy(model, reference[0], m)
+
+
+def test_evaluations_are_the_same_with_and_without_the_kernel(monkeypatch, make_terrain, robot):
+    terrain = make_terrain([("left", 60, 66), ("right", 80, 95), ("left", 120, 135)])
+    default = QLearningEvaluator(cycles=400).evaluate(terrain, robot, 12, seed=3)
+    monkeypatch.setenv("TERRAINKIT_QLEARNING_KERNEL", "python")
+    reference = QLearningEvaluator(cycles=400).evaluate(terrain, robot, 12, seed=3)
+    assert default == reference  # distance, actions, advances, cycles_to_max, learning curve
+
+
+def test_compiled_kernel_resumes_across_progress_calls_and_new_states(make_terrain, robot):
+    # A fresh model makes the kernel stop at every new state; progress stops it every 1%.
+    pytest.importorskip("numba")
+    terrain = make_terrain([("left", 60, 66), ("right", 80, 95)])
+    calls: dict[bool, list[tuple[int, int]]] = {False: [], True: []}
+    results = {}
+    for compiled in (False, True):
+        model = WalkingModel(terrain, robot)
+        learner = QLearningEvaluator(cycles=250)
+        results[compiled] = learner._learn(
+            model,
+            9,
+            140.0,
+            5,
+            lambda done, total, c=compiled: calls[c].append((done, total)),
+            compiled=compiled,
+        )
+    _same_learning(results[False], results[True])
+    assert calls[True] == calls[False]
+    assert calls[True][-1] == (250, 250)
+
+
+def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
+    from planner import _qkernel
+
+    monkeypatch.setenv("TERRAINKIT_QLEARNING_KERNEL", "python")
+    assert _qkernel.compiled_kernel() is None
+    with pytest.raises(RuntimeError, match="needs numba"):
+        QLearningEvaluator(cycles=1)._learn(
+            WalkingModel(flat, robot), 3, 140.0, 0, None, compiled=True
+        )
+    result = QLearningEvaluator(cycles=20).evaluate(flat, robot, 3, seed=0)
+    assert result.distance > 0
