@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import functools
 import sys
-from importlib.metadata import EntryPoint, entry_points
+from importlib.metadata import EntryPoint, PackageNotFoundError, distribution, entry_points
 
 import click
 
@@ -32,6 +32,17 @@ COMMAND_GROUP = "terrainkit.commands"
 
 #: The distribution whose commands win when another one registers the same name.
 _OWN_DISTRIBUTION = "terrainkit"
+
+
+@functools.cache
+def _own_entry_points() -> dict[str, EntryPoint]:
+    """terrainkit's own commands: reading one distribution's metadata is a fraction of the cost
+    of scanning every installed one, so running a built-in command starts no slower."""
+    try:
+        own = distribution(_OWN_DISTRIBUTION)
+    except PackageNotFoundError:  # run from a source tree that was never installed
+        return {}
+    return {ep.name: ep for ep in own.entry_points.select(group=COMMAND_GROUP)}
 
 
 @functools.cache
@@ -92,7 +103,7 @@ class _EntryPointGroup(click.Group):
     def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
         if cmd_name in self.commands:
             return self.commands[cmd_name]
-        entry_point = _command_entry_points().get(cmd_name)
+        entry_point = _own_entry_points().get(cmd_name) or _command_entry_points().get(cmd_name)
         return None if entry_point is None else _load(entry_point)
 
     def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
