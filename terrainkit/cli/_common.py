@@ -77,8 +77,8 @@ def error_line(error: TerrainkitError, command: click.Command | None = None) -> 
 
     A :class:`~terrainkit.errors.ParameterError` names the library's parameter in its
     ``parameter`` attribute; when ``command`` has an option of that name the user typed a flag,
-    so the line names the flag: ``The 'distance' parameter of classify must be ...`` becomes
-    ``--distance must be ...``.
+    so the line names the flag: ``The 'distance' parameter of classify must be None or a float
+    ...`` becomes ``--distance must be a float ...`` (a flag is left out, not given None).
 
     Examples
     --------
@@ -95,6 +95,9 @@ def error_line(error: TerrainkitError, command: click.Command | None = None) -> 
         if flag is not None:
             library_name = re.compile(rf"\bThe {re.escape(repr(parameter))} parameter of \S+")
             message, found = library_name.subn(flag, message, count=1)
-            if not found and flag not in message:
+            if found:
+                # a flag cannot be given None (leaving it out is how to ask for the default)
+                message = message.replace(f"{flag} must be None or ", f"{flag} must be ", 1)
+            elif flag not in message:
                 message = f"{flag}: {message}"
     return f"terrainkit: error: {one_line(message)}"

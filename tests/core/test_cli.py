@@ -213,6 +213,13 @@ def test_option_flag_is_the_longest_spelling_of_an_option(parameter, flag):
             "m",
             "-m must be an int in [1, inf); got 0 instead.",
         ),
+        # None is not something to type: leaving the flag out asks for the default
+        (
+            "The 'distance' parameter of classify must be None or a float in [0, inf); got -1.0"
+            " instead.",
+            "distance",
+            "--distance must be a float in [0, inf); got -1.0 instead.",
+        ),
         # a message in another wording is prefixed with the flag
         ("seed must be below 2**63", "seed", "--seed: seed must be below 2**63"),
         # a parameter the command has no option for, or no parameter at all: unchanged
