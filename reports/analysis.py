@@ -20,11 +20,14 @@ __all__ = [
     "COUNTS",
     "CycleStats",
     "Gait",
+    "OptimumCycles",
     "best_runs",
     "complexity",
     "cycle_stats",
+    "cycles_to_optimum",
     "gait",
     "jb_small_sample_p",
+    "optimum_cycle_stats",
     "parse_actions",
     "primary_evaluator",
     "spearman",
@@ -146,6 +149,110 @@ def cycle_stats(values: Iterable[float], alpha: float = ALPHA) -> CycleStats:
     return CycleStats(*summary, statistic, p, int(p < alpha), "", p_small, h_small)
 
 
+@dataclass(frozen=True)
+class OptimumCycles:
+    """The cycles each run of one cell needed to reach the exact optimum, with censoring.
+
+    A run whose distance equals the optimum reached it at its ``cycles_to_max``; a run that never
+    reached it is *censored*: all that is known is that it needed more than the cycles it ran.
+    The statistics treat censored runs as larger than every run that reached the optimum; a
+    statistic that depends on a censored run is a lower bound, listed in ``lower_bounds`` (shown
+    as ``> value``), its value computed with each censored run at the cycles it ran.
+    """
+
+    n: int
+    reached: int
+    censored: int
+    min: float | None
+    max: float | None
+    median: float | None
+    q1: float | None
+    q3: float | None
+    lower_bounds: tuple[str, ...] = ()
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self) | {"lower_bounds": list(self.lower_bounds)}
+
+
+def cycles_to_optimum(runs: pd.DataFrame) -> pd.DataFrame:
+    """Each learner run's cycles to the exact optimum (``optimal_distance``), or censored.
+
+    Adds ``reached_optimum`` (None where the optimum is unknown), ``cycles_to_optimum`` (the
+    run's ``cycles_to_max`` where its distance equals the optimum, else None) and ``censored_at``
+    (the cycles a run that never reached the optimum ran, else None).
+
+    Examples
+    --------
+    >>> runs = pd.DataFrame({"distance": [24.0, 20.0], "optimal_distance": [24.0, 24.0],
+    ...                      "cycles_to_max": [54, 7], "cycles": [2500, 2500]})
+    >>> cycles_to_optimum(runs)[["reached_optimum", "cycles_to_optimum", "censored_at"]].values
+    array([[True, 54.0, None],
+           [False, None, 2500.0]], dtype=object)
+    """
+    optimum = pd.to_numeric(runs["optimal_distance"], errors="coerce").astype(float)
+    distance = runs["distance"].astype(float)
+    known = optimum.notna().to_numpy()
+    reached = (distance >= optimum - 1e-9).to_numpy()
+    cycles = pd.to_numeric(runs["cycles_to_max"], errors="coerce").astype(float).to_numpy()
+    ran = pd.to_numeric(runs["cycles"], errors="coerce").astype(float).to_numpy()
+    out = runs.copy()
+    out["reached_optimum"] = pd.Series(
+        [bool(r) if k else None for r, k in zip(reached, known, strict=True)],
+        index=runs.index,
+        dtype=object,
+    )
+    out["cycles_to_optimum"] = pd.Series(
+        [float(c) if k and r else None for c, r, k in zip(cycles, reached, known, strict=True)],
+        index=runs.index,
+        dtype=object,
+    )
+    out["censored_at"] = pd.Series(
+        [float(c) if k and not r else None for c, r, k in zip(ran, reached, known, strict=True)],
+        index=runs.index,
+        dtype=object,
+    )
+    return out
+
+
+def optimum_cycle_stats(
+    cycles: Iterable[float | None], censored_at: Iterable[float | None]
+) -> OptimumCycles:
+    """Min, max, median, Q1 and Q3 of cycles to the optimum, with censored runs as lower bounds.
+
+    ``cycles`` and ``censored_at`` are parallel (one of each per run; None where it does not
+    apply, as :func:`cycles_to_optimum` gives them).
+
+    Examples
+    --------
+    Four runs reached the optimum, one never did in its 2500 cycles; Q3 (MATLAB's, between the
+    4th and 5th values) and the maximum depend on the censored run, so they are lower bounds:
+
+    >>> s = optimum_cycle_stats([10, 20, 30, 40, None], [None] * 4 + [2500])
+    >>> (s.reached, s.censored, s.median, s.q3, s.lower_bounds)
+    (4, 1, 30.0, 655.0, ('q3', 'max'))
+    """
+    values, limits = [], []
+    for c, limit in zip(cycles, censored_at, strict=True):
+        if c is not None and not pd.isna(c):
+            values.append(float(c))
+        elif limit is not None and not pd.isna(limit):
+            limits.append(float(limit))
+    n, reached, censored = len(values) + len(limits), len(values), len(limits)
+    if n == 0:
+        return OptimumCycles(0, 0, 0, None, None, None, None, None)
+    at_limit = np.array(values + limits)
+    beyond = np.array(values + [1e18] * censored)  # any censored run could have needed more
+    keys = ("min", "q1", "median", "q3", "max")
+    probabilities = (0.0, 0.25, 0.5, 0.75, 1.0)
+    low = np.quantile(at_limit, probabilities, method=QUANTILE_METHOD)
+    high = np.quantile(beyond, probabilities, method=QUANTILE_METHOD)
+    bounds = tuple(k for k, a, b in zip(keys, low, high, strict=True) if b != a)
+    got = dict(zip(keys, (float(v) for v in low), strict=True))
+    return OptimumCycles(
+        n, reached, censored, got["min"], got["max"], got["median"], got["q1"], got["q3"], bounds
+    )
+
+
 def _jb_statistics(x: np.ndarray) -> np.ndarray:
     """The Jarque-Bera statistic of each row of ``x`` (the formula scipy uses)."""
     d = x - x.mean(axis=1, keepdims=True)
@@ -183,24 +290,46 @@ def jb_small_sample_p(statistic: float, n: int) -> float | None:
 # Gaits
 
 
+#: At most this many start-up actions may precede a gait's repeated pattern.
+MAX_START_UP = 1
+#: A pattern must repeat for at least this many full periods for its gait to be cyclic.
+MIN_PERIODS = 2
+#: Fewer actions than this cannot show two full periods of any pattern of two or more actions:
+#: such a gait is "too short to tell" unless it repeats one action (see :func:`gait`).
+SHORTEST_TO_TELL = 2 * MIN_PERIODS
+
+
 @dataclass(frozen=True)
 class Gait:
-    """A gait's actions and whether they repeat.
+    """A gait's actions and whether they repeat (the rule: :func:`gait`).
 
-    ``cyclic`` when, after a start-up of at most one period, the actions repeat with a period p
-    over at least 1.5 periods (``period`` and ``transient`` say which); otherwise acyclic.
+    ``period`` and ``start_up`` say how a cyclic gait repeats (None for the others); ``judged``
+    is False for a gait too short to show two full periods of any pattern of two or more
+    actions (fewer than :data:`SHORTEST_TO_TELL` actions) that is not cyclic: it is neither
+    called cyclic nor acyclic.
     """
 
     actions: tuple[frozenset[str], ...]
     cyclic: bool
     period: int | None
-    transient: int | None
+    start_up: int | None
+
+    @property
+    def judged(self) -> bool:
+        return self.cyclic or len(self.actions) >= SHORTEST_TO_TELL
+
+    @property
+    def transient(self) -> int | None:
+        """The old name of :attr:`start_up`."""
+        return self.start_up
 
     @property
     def verdict(self) -> str:
         if self.cyclic:
-            start = f" after {self.transient} start-up action(s)" if self.transient else ""
+            start = " after 1 start-up action" if self.start_up else ""
             return f"cyclic (period {self.period}{start})"
+        if not self.judged:
+            return f"too short to tell ({len(self.actions)} actions)"
         return "acyclic"
 
 
@@ -215,26 +344,40 @@ def parse_actions(text: str) -> tuple[frozenset[str], ...]:
 
 
 def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
-    """Find the shortest period of a gait; see :class:`Gait` for what counts as cyclic.
+    """Whether a gait is cyclic, and with which period.
+
+    The rule: a gait of m actions is **cyclic** when, after at most one start-up action
+    (:data:`MAX_START_UP`), its actions repeat one pattern of p actions for at least two full
+    periods (:data:`MIN_PERIODS`): action i equals action i + p for every i after the start-up,
+    and at least 2p actions follow the start-up (the tail after the last full period may be a
+    prefix of the pattern). The shortest such p is reported, without start-up if possible.
+    Otherwise the gait is **acyclic** -- or **too short to tell** when it has fewer than
+    :data:`SHORTEST_TO_TELL` actions (no pattern of two or more actions can repeat twice in it).
 
     Examples
     --------
-    >>> gait("R1+L2+R3,L1+R2+L3,R1+L2+R3").verdict
+    With A = R1+L2+R3 and B = L1+R2+L3, the two tripods:
+
+    >>> A, B = "R1+L2+R3", "L1+R2+L3"
+    >>> gait(f"{A},{B},{A},{B}").verdict
     'cyclic (period 2)'
-    >>> gait("R1,L1+R2+L3,R1+L2+R3,L1+R2+L3,R1+L2+R3").verdict
-    'cyclic (period 2 after 1 start-up action(s))'
-    >>> gait("R1,L2,R3,L1").verdict
+    >>> gait(f"R1,{A},{B},{A},{B}").verdict
+    'cyclic (period 2 after 1 start-up action)'
+    >>> gait(f"{A},{B},{A},{B},{A}").verdict  # the tail is a prefix of the pattern
+    'cyclic (period 2)'
+    >>> gait(f"{A},{B},{A}").verdict  # 1.5 periods only
+    'too short to tell (3 actions)'
+    >>> gait(f"{A},{B},{A},{B},R1+L2,L1+R3,{A},{B},{A}").verdict
     'acyclic'
     """
     seq = parse_actions(actions) if isinstance(actions, str) else tuple(actions)
     m = len(seq)
-    for period in range(1, m):
-        for transient in range(0, period + 1):
-            span = m - transient
-            if 2 * span < 3 * period:  # fewer than 1.5 periods after the start-up
+    for period in range(1, m // MIN_PERIODS + 1):
+        for start_up in range(0, MAX_START_UP + 1):
+            if m - start_up < MIN_PERIODS * period:
                 continue
-            if all(seq[i] == seq[i + period] for i in range(transient, m - period)):
-                return Gait(seq, True, period, transient)
+            if all(seq[i] == seq[i + period] for i in range(start_up, m - period)):
+                return Gait(seq, True, period, start_up)
     return Gait(seq, False, None, None)
 
 

@@ -6,7 +6,9 @@ data. The inputs:
 ``best``
     One row per (terrain, m): the farthest run of the evaluator under study, with ``terrain, m,
     distance, actions`` and the counts ``small_left ... large_right, impassable_left,
-    impassable_right, violations`` at its walked distance.
+    impassable_right, violations`` at its walked distance; optionally ``optimal_distance`` and
+    ``crossings`` (the run's :class:`reports.feet.Crossing` tuple, None where it could not be
+    replayed).
 ``cycles``
     One row per run of the learner: ``terrain, m, cycles_to_max`` (empty if it is no learner).
 ``jb``
@@ -14,18 +16,24 @@ data. The inputs:
 ``kinds``
     Terrain name -> ``flat``, ``small``, ``large`` or ``impassable``
     (:func:`reports.analysis.terrain_kind`).
+``runs``
+    Optional, every run of the evaluator under study (the columns of ``best``): with it, each
+    verdict also states its support, the share of bootstrap resamples of the runs in which the
+    claim holds (:mod:`reports.support`).
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
-from reports.analysis import gait, spearman
+from reports.analysis import ALPHA, gait, spearman
+from reports.support import RESAMPLES, best_support, no_farther_support, resample_cells
 
 __all__ = [
     "LINEARITY_R2",
@@ -59,9 +67,32 @@ class Claim:
     verdict: Verdict
     reason: str
     numbers: Mapping[str, Any] = field(default_factory=dict)
+    #: Share of bootstrap resamples of the runs in which the claim holds (None: not resampled).
+    support: float | None = None
+    resamples: int = 0
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self) | {"numbers": _plain(self.numbers)}
+        return asdict(self) | {"numbers": _plain(self.numbers), "how_sure": self.how_sure}
+
+    @property
+    def how_sure(self) -> str:
+        """The support in words: ``holds in 93% of 1000 resamples of the runs``."""
+        if self.support is None:
+            return ""
+        return f"holds in {_percent(self.support)} of {self.resamples} resamples of the runs"
+
+
+def _percent(share: float) -> str:
+    value = 100 * share
+    if 0 < value < 1:
+        return "<1%"
+    if 99 < value < 100:
+        return ">99%"
+    return f"{value:.0f}%"
+
+
+def _join(values: Any) -> str:
+    return ", ".join(str(v) for v in values)
 
 
 def _plain(value: Any) -> Any:
@@ -113,26 +144,42 @@ def flat_linear_and_cyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Clai
         total = float(np.sum((d - d.mean()) ** 2))
         r2 = 1.0 - float(np.sum(residuals**2)) / total if total > 0 else float("nan")
         rows = best[best["terrain"] == name].sort_values("m")
-        verdicts = {int(r.m): gait(r.actions).verdict for r in rows.itertuples()}
+        gaits = {int(r.m): gait(r.actions) for r in rows.itertuples()}
+        verdicts = {m_: g.verdict for m_, g in gaits.items()}
         numbers[name] = {
             "distance_by_m": distances,
             "slope_mm_per_action": float(slope),
             "intercept_mm": float(intercept),
             "r2": r2,
+            "r2_margin": r2 - LINEARITY_R2,
             "max_abs_residual_mm": float(np.max(np.abs(residuals))),
             "gait_by_m": verdicts,
         }
         if not (r2 >= LINEARITY_R2):
             failures.append(f"{name}: R² = {r2:.4f} < {LINEARITY_R2}")
-        acyclic = [m_ for m_, v in verdicts.items() if v == "acyclic"]
+        acyclic = [m_ for m_, g in gaits.items() if g.judged and not g.cyclic]
         if acyclic:
-            failures.append(f"{name}: acyclic gait at m = {', '.join(map(str, acyclic))}")
+            failures.append(f"{name}: acyclic gait at m = {_join(acyclic)}")
+        if not any(g.judged for g in gaits.values()):
+            return Claim(
+                "flat_linear_cyclic",
+                statement,
+                "not testable",
+                f"{name}: every gait is too short to tell whether it repeats",
+                numbers,
+            )
     if failures:
         return Claim("flat_linear_cyclic", statement, "does not hold", "; ".join(failures), numbers)
-    parts = [
-        f"{n}: {v['slope_mm_per_action']:.2f} mm per action, R² = {v['r2']:.4f}, all gaits cyclic"
-        for n, v in numbers.items()
-    ]
+    parts = []
+    for n, v in numbers.items():
+        short = [m_ for m_, text in v["gait_by_m"].items() if text.startswith("too short")]
+        judged = "all gaits cyclic" + (
+            f" (at m = {_join(short)} too short to tell)" if short else ""
+        )
+        parts.append(
+            f"{n}: {v['slope_mm_per_action']:.2f} mm per action, R² = {v['r2']:.4f} "
+            f"(threshold {LINEARITY_R2}), {judged}"
+        )
     return Claim("flat_linear_cyclic", statement, "holds", "; ".join(parts), numbers)
 
 
@@ -156,13 +203,13 @@ def obstacles_reduce_distance(best: pd.DataFrame, kinds: Mapping[str, str]) -> C
             failures.append(f"{name}: no m in common with {flats[0]}")
         elif any(v < 0 for v in deficit.values()):
             worse = [m for m, v in deficit.items() if v < 0]
-            failures.append(f"{name} walks farther than {flats[0]} at m = {worse}")
+            failures.append(f"{name} walks farther than {flats[0]} at m = {_join(worse)}")
         elif not any(v > 0 for v in deficit.values()):
             failures.append(f"{name} walks as far as {flats[0]} at every m")
     if failures:
         return Claim("obstacles_reduce", statement, "does not hold", "; ".join(failures), numbers)
     parts = [
-        f"{n}: {max(v['deficit_by_m'].values()):g} mm less than {flats[0]} at most"
+        f"{n}: up to {max(v['deficit_by_m'].values()):g} mm less than {flats[0]}, never farther"
         for n, v in numbers.items()
         if n != "baseline"
     ]
@@ -204,42 +251,49 @@ def small_reduce_more_than_large(best: pd.DataFrame, kinds: Mapping[str, str]) -
             if not shared:
                 failures.append(f"{s} and {big} share no m")
             elif any(v < 0 for v in gap.values()):
-                failures.append(
-                    f"{s} walks farther than {big} at m = {[m for m in gap if gap[m] < 0]}"
-                )
+                worse = [m for m in gap if gap[m] < 0]
+                by = ", ".join(f"{-gap[m]:g} mm at m = {m}" for m in worse)
+                failures.append(f"{s} walks farther than {big}: {by}")
             elif not any(v > 0 for v in gap.values()):
                 failures.append(f"{s} and {big} walk equally far at every m")
     if failures:
         return Claim(
             "small_more_than_large", statement, "does not hold", "; ".join(failures), numbers
         )
-    parts = [f"{k}: up to {max(v['gap_by_m'].values()):g} mm shorter" for k, v in numbers.items()]
+    parts = [
+        f"{k.split(' vs ')[0]} walks up to {max(v['gap_by_m'].values()):g} mm less than "
+        f"{k.split(' vs ')[1]}, never farther"
+        for k, v in numbers.items()
+    ]
     return Claim("small_more_than_large", statement, "holds", "; ".join(parts), numbers)
 
 
 def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
-    """Wherever a best walk crossed a large obstacle, its gait is acyclic."""
+    """Every best walk whose section holds a large obstacle has an acyclic gait (gaits too
+    short to tell count neither way)."""
     statement = "Gaits in the terrain with large obstacles are acyclic."
     larges = _by_kind(kinds, "large")
     if not larges:
         return Claim("large_acyclic", statement, "not testable", "no terrain with large obstacles")
     numbers: dict[str, Any] = {}
     cyclic: list[str] = []
+    tested = 0
     for name in larges:
         rows = best[best["terrain"] == name].sort_values("m")
         crossing = rows[(rows["large_left"] + rows["large_right"]) > 0]
+        gaits = {int(r.m): gait(r.actions) for r in crossing.itertuples()}
         numbers[name] = {
             "gait_by_m": {int(r.m): gait(r.actions).verdict for r in rows.itertuples()},
             "m_with_large_obstacles_overcome": [int(m) for m in crossing["m"]],
         }
-        cyclic += [f"{name} m={int(r.m)}" for r in crossing.itertuples() if gait(r.actions).cyclic]
-    tested = sum(len(v["m_with_large_obstacles_overcome"]) for v in numbers.values())
+        tested += sum(g.judged for g in gaits.values())
+        cyclic += [f"{name} at m = {m} ({g.verdict})" for m, g in gaits.items() if g.cyclic]
     if tested == 0:
         return Claim(
             "large_acyclic",
             statement,
             "not testable",
-            "no best walk overcame a large obstacle",
+            "no best walk long enough to tell had a large obstacle on its section",
             numbers,
         )
     if cyclic:
@@ -254,7 +308,7 @@ def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim
         "large_acyclic",
         statement,
         "holds",
-        f"all {tested} best walks that overcame a large obstacle are acyclic",
+        f"all {tested} best walks with a large obstacle on their section are acyclic",
         numbers,
     )
 
@@ -290,7 +344,10 @@ def median_cycles_grow(cycles: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
             failures.append(f"{name}: rho = {trend['rho']:.2f} < {MEDIAN_TREND_RHO}")
     if failures:
         return Claim("median_cycles_grow", statement, "does not hold", "; ".join(failures), numbers)
-    parts = [f"{n}: rho = {v['spearman_rho']:.2f}" for n, v in numbers.items()]
+    parts = [
+        f"{n}: rho = {v['spearman_rho']:.2f} (threshold {MEDIAN_TREND_RHO})"
+        for n, v in numbers.items()
+    ]
     return Claim("median_cycles_grow", statement, "holds", "; ".join(parts), numbers)
 
 
@@ -323,7 +380,10 @@ def cycles_not_normal(jb: pd.DataFrame) -> Claim:
         small = jb["jb_h_small"].dropna()
         numbers["small_sample_defined"] = len(small)
         numbers["small_sample_rejected_normality"] = int((small == 1).sum())
-    reason = f"h = 1 in {rejected} of {len(defined)} cells where the test is defined"
+    reason = (
+        f"h = 1 in {rejected} of {len(defined)} cells where the test is defined (cycles to each "
+        "run's own maximum, the paper's quantity)"
+    )
     if numbers["undefined_cells"]:
         reason += f" ({len(numbers['undefined_cells'])} undefined)"
     if numbers.get("small_sample_defined"):
@@ -335,49 +395,207 @@ def cycles_not_normal(jb: pd.DataFrame) -> Claim:
     return Claim("cycles_not_normal", statement, verdict, reason, numbers)
 
 
+#: How many obstacles that were only reached claim 7's reason names (all are in its numbers).
+SHOWN_REACHED = 4
+
+
+def _where(row: Any) -> str:
+    return f"{row.terrain} at m = {int(row.m)}"
+
+
+def _short_of_optimum(row: Any) -> float | None:
+    optimum = getattr(row, "optimal_distance", None)
+    if optimum is None or pd.isna(optimum):
+        return None
+    gap = float(optimum) - float(row.distance)
+    return gap if gap > 1e-9 else None
+
+
 def all_obstacles_overcome(best: pd.DataFrame) -> Claim:
-    """Every best walk advanced, with no impassable obstacle or opposite-workspace violation."""
+    """Every obstacle counted for a best walk was crossed: a foot of its side landed beyond its
+    far end (:mod:`reports.feet`); and no section holds an impassable obstacle.
+
+    Without footholds (no ``crossings`` column, or a walk that could not be replayed) the claim
+    falls back to the weaker reading "every best walk advanced through a section with no
+    impassable obstacle and no opposite-workspace violation", and says so.
+    """
     statement = "All obstacles (small and large) were overcome."
     if best.empty:
         return Claim("all_overcome", statement, "not testable", "no runs")
-    blocked = best[
-        (best["impassable_left"] + best["impassable_right"] > 0)
-        | (best["violations"] > 0)
-        | (best["distance"] <= 0)
-    ]
-    overcome = int((best[["small_left", "large_left", "small_right", "large_right"]].sum()).sum())
-    numbers = {
+    rows = list(best.itertuples())
+    feet = "crossings" in best.columns and all(r.crossings is not None for r in rows)
+    stuck = [r for r in rows if r.distance <= 0]
+    impassable = [r for r in rows if r.impassable_left + r.impassable_right > 0]
+    violations = [r for r in rows if r.violations > 0]
+
+    def section_note(r: Any) -> str:
+        gap = _short_of_optimum(r)
+        return _where(r) + (
+            f" (the walk stopped {gap:g} mm short of the optimum)"
+            if gap
+            else " (the walk reached the optimum)"
+            if gap is None and not pd.isna(getattr(r, "optimal_distance", np.nan))
+            else ""
+        )
+
+    numbers: dict[str, Any] = {
+        "reading": "crossed: a foot of the obstacle's side landed beyond its far end"
+        if feet
+        else "advanced: distance > 0 through a section with no impassable obstacle and no "
+        "opposite-workspace violation",
         "cells": len(best),
-        "obstacles_overcome_summed": overcome,
-        "blocked_cells": [
+        "obstacles_counted": int(
+            best[["small_left", "large_left", "small_right", "large_right"]].sum().sum()
+        ),
+        "sections_with_impassable_obstacles": [section_note(r) for r in impassable],
+        "sections_with_opposite_workspace_violations": [section_note(r) for r in violations],
+        "walks_that_did_not_advance": [_where(r) for r in stuck],
+        "walks_short_of_the_optimum": {
+            _where(r): _short_of_optimum(r) for r in rows if _short_of_optimum(r)
+        },
+    }
+    notes = []
+    if violations:
+        notes.append(
+            "opposite-workspace violation (the counts do not describe the path there) at "
+            + ", ".join(numbers["sections_with_opposite_workspace_violations"])
+        )
+    if not feet:
+        blocked = [
+            r
+            for r in {id(r): r for r in stuck + impassable + violations}.values()
+            if r.distance <= 0 or _short_of_optimum(r)
+        ]
+        failures = [f"impassable obstacle at {section_note(r)}" for r in impassable]
+        failures += [f"{_where(r)} did not advance" for r in stuck]
+        failures += [f"violation at {section_note(r)}" for r in violations]
+        why = "the walks could not be replayed, so it says nothing of the feet"
+        reading = f"reading: every best walk advanced ({why})"
+        if failures:
+            reason = f"{reading}; " + "; ".join(failures)
+            if blocked:
+                reason += "; blocked at " + ", ".join(_where(r) for r in blocked)
+            return Claim("all_overcome", statement, "does not hold", reason, numbers)
+        return Claim(
+            "all_overcome",
+            statement,
+            "holds",
+            f"{reading}; all {len(best)} best walks advanced (distance > 0) through sections "
+            "with no impassable obstacle and no opposite-workspace violation",
+            numbers,
+        )
+
+    obstacles = []
+    for r in rows:
+        for c in r.crossings:
+            obstacles.append((r, c))
+    crossed = sum(c.crossed for _, c in obstacles)
+    reached = [(r, c) for r, c in obstacles if not c.crossed]
+    numbers |= {
+        "obstacles_crossed": crossed,
+        "obstacles_only_reached": len(reached),
+        "walks": [
             {
                 "terrain": r.terrain,
                 "m": int(r.m),
                 "distance": float(r.distance),
-                "impassable": int(r.impassable_left + r.impassable_right),
-                "violations": int(r.violations),
+                "short_of_optimum_mm": _short_of_optimum(r),
+                "obstacles": [c.to_dict() for c in r.crossings],
             }
-            for r in blocked.itertuples()
+            for r in rows
         ],
     }
-    if len(blocked):
-        where = ", ".join(f"{b['terrain']} m={b['m']}" for b in numbers["blocked_cells"])
-        return Claim("all_overcome", statement, "does not hold", f"blocked at {where}", numbers)
-    return Claim(
-        "all_overcome",
-        statement,
-        "holds",
-        f"all {len(best)} best walks advanced (distance > 0) through sections with no impassable "
-        "obstacle and no opposite-workspace violation",
-        numbers,
-    )
+    reading = "reading: an obstacle is overcome when a foot of its side landed beyond its far end"
+    counted = f"{crossed} of {len(obstacles)} obstacles counted for the {len(rows)} best walks"
+    failures = []
+    if reached:
+        shown = "; ".join(f"{_where(r)}: {c.describe()}" for r, c in reached[:SHOWN_REACHED])
+        more = len(reached) - SHOWN_REACHED
+        failures.append(
+            f"{len(reached)} only reached — {shown}" + (f"; and {more} more" if more > 0 else "")
+        )
+    failures += [f"impassable obstacle on the section at {section_note(r)}" for r in impassable]
+    failures += [f"{_where(r)} did not advance" for r in stuck]
+    tail = "".join(f"; {n}" for n in notes)
+    if failures:
+        reason = f"{reading}; {counted} crossed; " + "; ".join(failures) + tail
+        return Claim("all_overcome", statement, "does not hold", reason, numbers)
+    every = f"all {len(obstacles)} obstacles counted for the {len(rows)} best walks were crossed"
+    return Claim("all_overcome", statement, "holds", f"{reading}; {every}{tail}", numbers)
+
+
+def _median_support(
+    cycles: pd.DataFrame, kinds: Mapping[str, str], resamples: int, stream: int
+) -> float | None:
+    """Claim 5 on resampled cycles: each terrain's rho(m, median) >= MEDIAN_TREND_RHO."""
+    others = set(_by_kind(kinds, "small", "large"))
+    rows = cycles[cycles["terrain"].isin(others)].dropna(subset=["cycles_to_max"])
+    if rows.empty:
+        return None
+    rows = rows.reset_index(drop=True)
+    values = rows["cycles_to_max"].astype(float).to_numpy()
+    keys, draws = resample_cells(rows, resamples, stream)
+    medians = {key: np.median(values[d], axis=1) for key, d in zip(keys, draws, strict=True)}
+    holds = np.ones(resamples, dtype=bool)
+    for name in dict.fromkeys(t for t, _ in keys):
+        ms = [m for t, m in keys if t == name]
+        if len(ms) < 3:
+            return 0.0
+        y = stats.rankdata(np.column_stack([medians[name, m] for m in ms]), axis=1)
+        x = stats.rankdata(ms)
+        yc = y - y.mean(axis=1, keepdims=True)
+        xc = x - x.mean()
+        spread = np.sqrt((yc**2).sum(axis=1) * (xc**2).sum())
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rho = (yc @ xc) / spread
+        holds &= np.nan_to_num(rho, nan=-np.inf) >= MEDIAN_TREND_RHO
+    return float(holds.mean())
+
+
+def _jb_support(cycles: pd.DataFrame, resamples: int, stream: int) -> float | None:
+    """Claim 6 on resampled cycles: scipy's asymptotic test rejects in every defined cell."""
+    rows = cycles.dropna(subset=["cycles_to_max"]).reset_index(drop=True)
+    if rows.empty:
+        return None
+    values = rows["cycles_to_max"].astype(float).to_numpy()
+    _, draws = resample_cells(rows, resamples, stream)
+    rejected = np.ones(resamples, dtype=bool)
+    defined = np.zeros(resamples, dtype=bool)
+    for d in draws:
+        if d.shape[1] < 3:
+            continue
+        x = values[d]
+        dev = x - x.mean(axis=1, keepdims=True)
+        m2, m3, m4 = (dev**2).mean(axis=1), (dev**3).mean(axis=1), (dev**4).mean(axis=1)
+        ok = m2 > 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            jb = d.shape[1] / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
+        p = np.exp(-jb / 2)  # chi-square(2) survival function, as scipy's test
+        rejected &= ~ok | (p < ALPHA)
+        defined |= ok
+    return float((rejected & defined).mean())
+
+
+def _supported(claim: Claim, support: float | None, resamples: int) -> Claim:
+    if support is None:
+        return claim
+    return replace(claim, support=support, resamples=resamples)
 
 
 def check_claims(
-    best: pd.DataFrame, cycles: pd.DataFrame, jb: pd.DataFrame, kinds: Mapping[str, str]
+    best: pd.DataFrame,
+    cycles: pd.DataFrame,
+    jb: pd.DataFrame,
+    kinds: Mapping[str, str],
+    runs: pd.DataFrame | None = None,
+    resamples: int = RESAMPLES,
 ) -> list[Claim]:
-    """Every claim, in the order of the paper's abstract and discussion."""
-    return [
+    """Every claim, in the order of the paper's abstract and discussion.
+
+    With ``runs`` (every run of the evaluator under study, the columns of ``best``) each claim
+    also carries its support over ``resamples`` bootstrap resamples of the runs of each cell.
+    """
+    claims = [
         flat_linear_and_cyclic(best, kinds),
         obstacles_reduce_distance(best, kinds),
         small_reduce_more_than_large(best, kinds),
@@ -386,3 +604,70 @@ def check_claims(
         cycles_not_normal(jb),
         all_obstacles_overcome(best),
     ]
+    if runs is None or runs.empty or resamples <= 0:
+        return claims
+    read = ("terrain", "m", "run", "distance", "actions", "optimal_distance", "crossings")
+    counts = ["small_left", "small_right", "large_left", "large_right"]
+    counts += ["impassable_left", "impassable_right", "violations"]
+    keep = [c for c in (*read, *counts) if c in runs.columns]
+    runs = runs[keep]
+    # what each decision reads of a run, reduced to what can change the verdict, so that a claim
+    # is decided once per distinct combination over the cells (reports.support)
+    gaits = [gait(a) for a in runs["actions"]]
+    large_on_section = (runs["large_left"] + runs["large_right"] > 0).to_numpy()
+    runs = runs.assign(
+        _gait=["short" if not g.judged else "cyclic" if g.cyclic else "acyclic" for g in gaits],
+        _large_gait=[
+            "-" if not (on_section and g.judged) else "cyclic" if g.cyclic else "acyclic"
+            for g, on_section in zip(gaits, large_on_section, strict=True)
+        ],
+    )
+    if "crossings" in runs.columns:
+        blocked = (runs["impassable_left"] + runs["impassable_right"] > 0) | (runs["distance"] <= 0)
+        runs = runs.assign(
+            _overcome=[
+                None if c is None else bool(not b and all(x.crossed for x in c))
+                for c, b in zip(runs["crossings"], blocked, strict=True)
+            ]
+        )
+    large = ["large_left", "large_right", "impassable_left", "impassable_right", "violations"]
+    complete_feet = "_overcome" in runs.columns and runs["_overcome"].notna().all()
+
+    def on(*wanted: str) -> pd.DataFrame:
+        return runs[runs["terrain"].isin(_by_kind(kinds, *wanted))]
+
+    def holds(check: Any) -> Any:
+        return lambda frame: check(frame).verdict == "holds"
+
+    by_best = [
+        (0, on("flat"), holds(lambda b: flat_linear_and_cyclic(b, kinds)), ["distance", "_gait"]),
+        (3, on("large"), holds(lambda b: large_terrain_acyclic(b, kinds)), ["_large_gait"]),
+        (
+            6,
+            runs,
+            holds(all_obstacles_overcome),
+            ["_overcome"] if complete_feet else ["distance", *large],
+        ),
+    ]
+    out = list(claims)
+    for index, frame, decide, reads in by_best:
+        if claims[index].verdict == "not testable" or frame.empty:
+            continue
+        support = best_support(frame, decide, reads, resamples, index)
+        out[index] = _supported(claims[index], support, resamples)
+    flats, smalls = _by_kind(kinds, "flat"), _by_kind(kinds, "small")
+    others, larges = _by_kind(kinds, "small", "large"), _by_kind(kinds, "large")
+    pairs = {
+        1: [(flats[0], name) for name in others] if flats else [],
+        2: [(big, name) for name in smalls for big in larges],
+    }
+    for index, wanted in pairs.items():
+        if claims[index].verdict != "not testable" and wanted:
+            frame = runs[runs["terrain"].isin({t for pair in wanted for t in pair})]
+            support = no_farther_support(frame, wanted, resamples, index)
+            out[index] = _supported(claims[index], support, resamples)
+    if claims[4].verdict != "not testable":
+        out[4] = _supported(claims[4], _median_support(cycles, kinds, resamples, 4), resamples)
+    if claims[5].verdict != "not testable":
+        out[5] = _supported(claims[5], _jb_support(cycles, resamples, 5), resamples)
+    return out

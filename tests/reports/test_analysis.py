@@ -77,25 +77,67 @@ def test_spearman_matches_ranks_and_reports_constant_input() -> None:
     assert spearman([1, 2], [2, 1])["note"] == "undefined: only 2 pair(s)"
 
 
-T1, T2 = "R1+L2+R3", "L1+R2+L3"
+T1, T2 = "R1+L2+R3", "L1+R2+L3"  # the two tripods, A and B
 
 
 @pytest.mark.parametrize(
-    ("actions", "cyclic", "period", "transient"),
+    ("actions", "verdict", "period", "start_up"),
     [
-        (f"{T1},{T2},{T1}", True, 2, 0),  # the flat optimum for m = 3
-        (",".join([T1, T2] * 7 + [T1]), True, 2, 0),
-        (f"R1,{T2},{T1},{T2},{T1}", True, 2, 1),  # one start-up action, then tripods
-        ("R1,L2,R3,L1", False, None, None),
-        (f"{T1},{T2},R1,L1,{T2},R2", False, None, None),
-        ("R1,L2,R3,R1,L2,R3", True, 3, 0),  # a wave-like period of 3
-        (f"{T1}", False, None, None),
-        ("", False, None, None),
+        # the example: 1.5 periods of a period-6 pattern is not a cycle
+        (f"{T1},{T2},{T1},{T2},R1+L2,L1+R3,{T1},{T2},{T1}", "acyclic", None, None),
+        (f"{T1},{T2},{T1},{T2}", "cyclic (period 2)", 2, 0),  # exactly two full periods
+        (f"{T1},{T2},{T1},{T2},{T1}", "cyclic (period 2)", 2, 0),  # tail: a prefix of A, B
+        (",".join([T1, T2] * 7 + [T1]), "cyclic (period 2)", 2, 0),
+        (f"R1,{T1},{T2},{T1},{T2}", "cyclic (period 2 after 1 start-up action)", 2, 1),
+        (f"R1,{T1},{T2},{T1}", "acyclic", None, None),  # 1.5 periods after the start-up
+        (f"R1,L2,{T1},{T2},{T1},{T2}", "acyclic", None, None),  # two start-up actions
+        (f"{T1},{T2},{T1}", "too short to tell (3 actions)", None, None),  # the flat m = 3
+        ("R1,R1,R1", "cyclic (period 1)", 1, 0),  # one action repeated: two periods are 2
+        ("R1,L2,R3,R1,L2,R3", "cyclic (period 3)", 3, 0),
+        ("R1,L2,R3,R1,L2", "acyclic", None, None),  # period 3 needs 6 actions
+        ("R1,L2,R3,L1", "acyclic", None, None),
+        (f"{T1},{T2},R1,L1,{T2},R2", "acyclic", None, None),
+        (f"{T1}", "too short to tell (1 actions)", None, None),
+        ("", "too short to tell (0 actions)", None, None),
     ],
 )
-def test_gait_cycles(actions, cyclic, period, transient) -> None:
+def test_the_cyclic_rule_on_hand_written_gaits(actions, verdict, period, start_up) -> None:
     g = gait(actions)
-    assert (g.cyclic, g.period, g.transient) == (cyclic, period, transient)
+    assert g.verdict == verdict
+    assert (g.period, g.start_up) == (period, start_up)
+    assert g.cyclic == verdict.startswith("cyclic")
+
+
+def test_cycles_to_the_optimum_with_censoring() -> None:
+    from reports.analysis import cycles_to_optimum, optimum_cycle_stats
+
+    # a cell of 6 runs, optimum 64: runs 0, 2, 3 and 5 walked it; 1 and 4 stopped at 61
+    runs = pd.DataFrame(
+        {
+            "distance": [64.0, 61.0, 64.0, 64.0, 61.0, 64.0],
+            "optimal_distance": [64.0] * 6,
+            "cycles_to_max": [300, 12, 80, 1500, 9, 41],
+            "cycles": [2500] * 6,
+        }
+    )
+    out = cycles_to_optimum(runs)
+    assert list(out["reached_optimum"]) == [True, False, True, True, False, True]
+    assert list(out["cycles_to_optimum"]) == [300.0, None, 80.0, 1500.0, None, 41.0]
+    assert list(out["censored_at"]) == [None, 2500.0, None, None, 2500.0, None]
+    stats = optimum_cycle_stats(out["cycles_to_optimum"], out["censored_at"])
+    assert (stats.n, stats.reached, stats.censored) == (6, 4, 2)
+    # sorted with the censored runs last: 41, 80, 300, 1500, >2500, >2500. MATLAB's quartiles sit
+    # at positions n*p + 0.5: Q1 = 1.5+0.5 = 2 -> 80; median 3.5 -> (300 + 1500) / 2 = 900;
+    # Q3 = 5 -> a censored run: a lower bound, 2500 (as is the maximum)
+    assert (stats.min, stats.q1, stats.median) == (41.0, 80.0, 900.0)
+    assert (stats.q3, stats.max) == (2500.0, 2500.0)
+    assert stats.lower_bounds == ("q3", "max")
+    # more than half censored: the median itself is only bounded
+    half = optimum_cycle_stats([5.0, None, None, None], [None, 2500.0, 2500.0, 2500.0])
+    assert "median" in half.lower_bounds and half.median == 2500.0
+    # no optimum known: nothing reached, nothing censored
+    unknown = cycles_to_optimum(runs.assign(optimal_distance=float("nan")))
+    assert unknown["reached_optimum"].isna().all() and unknown["censored_at"].isna().all()
 
 
 def test_parse_actions_reads_the_plan_syntax() -> None:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pandas as pd
 import pytest
 
@@ -123,7 +124,8 @@ def test_small_reduce_more_than_large_both_ways() -> None:
     swapped = PAPERLIKE.copy()
     swapped.loc[(swapped.terrain == "small") & (swapped.m == 9), "distance"] = 70.0
     claim = small_reduce_more_than_large(swapped, KINDS)
-    assert claim.verdict == "does not hold" and "m = [9]" in claim.reason
+    assert claim.verdict == "does not hold"
+    assert claim.reason == "small walks farther than large: 4 mm at m = 9"  # 70 - 66, plain words
     assert small_reduce_more_than_large(PAPERLIKE, {"flat": "flat"}).verdict == "not testable"
 
 
@@ -134,7 +136,7 @@ def test_large_terrain_acyclic_both_ways() -> None:
     cyclic = PAPERLIKE.copy()
     cyclic.loc[(cyclic.terrain == "large") & (cyclic.m == 9), "actions"] = tripods(9)
     claim = large_terrain_acyclic(cyclic, KINDS)
-    assert claim.verdict == "does not hold" and "large m=9" in claim.reason
+    assert claim.reason == "cyclic gaits: large at m = 9 (cyclic (period 2))"
     no_large = PAPERLIKE[PAPERLIKE.m < 9]
     assert large_terrain_acyclic(no_large, KINDS).verdict == "not testable"
 
@@ -187,7 +189,9 @@ def test_all_obstacles_overcome_both_ways() -> None:
     blocked = PAPERLIKE.copy()
     blocked.loc[(blocked.terrain == "large") & (blocked.m == 9), "violations"] = 1
     claim = all_obstacles_overcome(blocked)
-    assert claim.verdict == "does not hold" and "large m=9" in claim.reason
+    assert claim.verdict == "does not hold" and "violation at large at m = 9" in claim.reason
+    assert "reading: every best walk advanced" in claim.reason
+    assert "blocked" not in claim.reason  # no optimum known: nothing says the walk fell short
     stuck = PAPERLIKE.copy()
     stuck.loc[stuck.index[0], "distance"] = 0.0
     assert all_obstacles_overcome(stuck).verdict == "does not hold"
@@ -214,3 +218,227 @@ def test_cycles_not_normal_reports_the_small_sample_decisions_beside() -> None:
     assert claim.verdict == "does not hold"  # decided by scipy's test, as the issue asks
     assert claim.numbers["small_sample_rejected_normality"] == 2
     assert "as MATLAB's jbtest) h = 1 in 2 of 2" in claim.reason
+
+
+def test_flat_claim_leaves_gaits_too_short_to_tell_out() -> None:
+    claim = flat_linear_and_cyclic(PAPERLIKE, KINDS)
+    assert claim.numbers["flat"]["gait_by_m"][3] == "too short to tell (3 actions)"
+    assert "(at m = 3 too short to tell)" in claim.reason
+    only_short = PAPERLIKE[PAPERLIKE.m == 3]
+    three = pd.concat([only_short.assign(m=k) for k in (1, 2, 3)])  # every gait too short
+    three["actions"] = [tripods(k) for k in three["m"]]
+    three["distance"] = [0.0, 12.0, 24.0] * 3
+    assert flat_linear_and_cyclic(three, KINDS).verdict == "not testable"
+
+
+# --------------------------------------------------------------------------------------------
+# Claim 7 from the feet
+
+
+def crossing(side: str, start: float, end: float, crossed: bool, leg: str, u: float):
+    from reports.feet import Crossing
+
+    return Crossing(side, "small", ("rock",), start, end, crossed, leg, u, 2 if crossed else None)
+
+
+def test_all_overcome_reads_the_feet_and_lists_what_was_only_reached() -> None:
+    walks = PAPERLIKE.assign(crossings=[() for _ in range(len(PAPERLIKE))])
+    walks["crossings"] = walks["crossings"].astype(object)
+    one = walks.index[(walks.terrain == "large") & (walks.m == 9)][0]
+    walks.at[one, "crossings"] = (
+        crossing("left", 20.0, 30.0, True, "L1", 46.0),
+        crossing("left", 95.5, 107.7, False, "L1", 95.0),
+    )
+    claim = all_obstacles_overcome(walks)
+    assert claim.verdict == "does not hold"
+    assert claim.reason.startswith(
+        "reading: an obstacle is overcome when a foot of its side landed beyond its far end"
+    )
+    assert "1 of 2 obstacles counted for the 9 best walks crossed" in claim.reason
+    assert (
+        "large at m = 9: small left obstacle at 95.5–107.7 mm: only reached, L1 ends at 95 mm"
+        in claim.reason
+    )
+    assert claim.numbers["obstacles_only_reached"] == 1
+    listed = [w for w in claim.numbers["walks"] if w["obstacles"]]
+    assert [o["status"] for o in listed[0]["obstacles"]] == ["crossed", "reached"]
+    # every obstacle crossed: the claim holds under that reading
+    walks.at[one, "crossings"] = (crossing("left", 20.0, 30.0, True, "L1", 46.0),)
+    claim = all_obstacles_overcome(walks)
+    assert claim.verdict == "holds"
+    assert "all 1 obstacles counted for the 9 best walks were crossed" in claim.reason
+
+
+def test_all_overcome_says_blocked_only_where_a_walk_fell_short_of_the_optimum() -> None:
+    walks = PAPERLIKE.assign(optimal_distance=PAPERLIKE["distance"])
+    walks.loc[(walks.terrain == "large") & (walks.m == 9), "violations"] = 1
+    claim = all_obstacles_overcome(walks)
+    assert "(the walk reached the optimum)" in claim.reason and "blocked" not in claim.reason
+    walks.loc[(walks.terrain == "large") & (walks.m == 9), "optimal_distance"] = 70.0
+    claim = all_obstacles_overcome(walks)
+    assert "stopped 4 mm short of the optimum" in claim.reason
+    assert claim.reason.endswith("blocked at large at m = 9")
+
+
+def test_crossed_or_reached_on_a_hand_computed_walk(tmp_path) -> None:
+    """Default robot: pair workspaces [34, 46], [-6, 6], [-46, -34] mm about the trunk; the feet
+    start at their rears. Tripods A = R1+L2+R3, B = L1+R2+L3 from the start:
+
+    * A: the stance feet are at their rears, the trunk stays at 0; R1 lands at 46, L2 at 6.
+    * B: R1 at 46 lets the trunk go 12; L1 lands at 12 + 46 = 58, R2 at 18, L3 at -22.
+    * A: T = 24; R1 lands at 70, L2 at 30, R3 at -10.
+    * B: T = 36; L1 lands at 82.
+
+    A small left obstacle at 60-66 is counted from D = 24 on (the section ends at 46 + D = 70).
+    After A, B, A the foremost left foot, L1, stands at 58: the obstacle is only reached. The
+    fourth action lands L1 at 82 > 66: crossed. A right obstacle at 40-44 is crossed by R1's
+    landing at 46 in the first action.
+    """
+    import json
+
+    from planner.model import WalkingModel
+    from reports.feet import walk_crossings
+    from terrainkit import load_terrain
+    from terrainkit.robot import Robot
+
+    def box(fid: str, u0: float, u1: float, v0: float, v1: float) -> dict:
+        ring = [[u0, v0], [u1, v0], [u1, v1], [u0, v1], [u0, v0]]
+        geometry = {"type": "Polygon", "coordinates": [ring]}
+        return {"type": "Feature", "id": fid, "properties": {"height": 3}, "geometry": geometry}
+
+    start = {"kind": "start", "heading": 0.0, "distance": 40.0}
+    document = {
+        "type": "FeatureCollection",
+        "features": [
+            {
+                "type": "Feature",
+                "id": "start",
+                "properties": start,
+                "geometry": {"type": "Point", "coordinates": [0.0, 0.0]},
+            },
+            box("left-rock", 60.0, 66.0, 25.0, 45.0),
+            box("right-rock", 40.0, 44.0, -45.0, -25.0),
+        ],
+    }
+    path = tmp_path / "hand.geojson"
+    path.write_text(json.dumps(document), encoding="utf-8")
+    terrain, robot = load_terrain(path), Robot()
+    model = WalkingModel(terrain, robot)
+    reached = walk_crossings(model, terrain, robot, f"{T1},{T2},{T1}", 24.0)
+    by_side = {c.side: c for c in reached}
+    assert set(by_side) == {"left", "right"}
+    left, right = by_side["left"], by_side["right"]
+    assert (left.u_start, left.u_end) == (60.0, 66.0)
+    assert (left.crossed, left.leg, left.foot_u, left.action) == (False, "L1", 58.0, None)
+    assert left.describe() == "small left obstacle at 60–66 mm: only reached, L1 ends at 58 mm"
+    assert (right.crossed, right.leg, right.foot_u, right.action) == (True, "R1", 46.0, 1)
+    crossed = walk_crossings(model, terrain, robot, f"{T1},{T2},{T1},{T2}", 36.0)
+    left = next(c for c in crossed if c.side == "left")
+    assert (left.crossed, left.leg, left.foot_u, left.action) == (True, "L1", 82.0, 4)
+    before = walk_crossings(model, terrain, robot, f"{T1},{T2}", 12.0)
+    assert [c.side for c in before] == ["right"]  # 60 > 46 + 12: not yet on the section
+
+
+# --------------------------------------------------------------------------------------------
+# How sure each verdict is
+
+
+def runs_of(spec: dict[str, dict[int, list[float]]]) -> pd.DataFrame:
+    """Every run: terrain -> m -> the distances of its runs (tripod gaits, no obstacles)."""
+    rows = []
+    for terrain, cells in spec.items():
+        for m, distances in cells.items():
+            for run, distance in enumerate(distances):
+                rows.append(
+                    {
+                        "terrain": terrain,
+                        "m": m,
+                        "run": run,
+                        "distance": float(distance),
+                        "actions": tripods(m),
+                        "small_left": 0,
+                        "large_left": 0,
+                        "small_right": 0,
+                        "large_right": 1 if terrain == "large" else 0,
+                        "impassable_left": 0,
+                        "impassable_right": 0,
+                        "violations": 0,
+                    }
+                )
+    return pd.DataFrame(rows)
+
+
+def test_a_verdict_resting_on_one_run_reads_as_such() -> None:
+    from reports.analysis import best_runs
+
+    # small beats large at m = 9 only through run 4's 70 mm: the claim fails on the data, and
+    # holds in exactly the resamples that miss run 4, with probability 0.9 ** 10 = 0.349
+    runs = runs_of(
+        {
+            "small": {3: [24] * 10, 6: [49] * 10, 9: [60, 60, 60, 60, 70, 60, 60, 60, 60, 60]},
+            "large": {3: [24] * 10, 6: [49] * 10, 9: [66] * 10},
+        }
+    )
+    best = best_runs(runs.assign(evaluator="q"), "q")
+    kinds = {"small": "small", "large": "large"}
+    claims = check_claims(best, runs.iloc[0:0][["terrain", "m"]], pd.DataFrame(), kinds, runs=runs)
+    claim = claims[2]
+    assert claim.verdict == "does not hold"
+    assert claim.support == pytest.approx(0.9**10, abs=0.05)  # 3 sigma of 1000 draws: 0.045
+    assert claim.how_sure == f"holds in {round(100 * claim.support)}% of 1000 resamples of the runs"
+    again = check_claims(best, runs.iloc[0:0][["terrain", "m"]], pd.DataFrame(), kinds, runs=runs)
+    assert again[2].support == claim.support  # seeded
+
+
+def test_vectorised_supports_agree_with_deciding_each_resample() -> None:
+    from reports.support import best_support, no_farther_support
+
+    rng = np.random.default_rng(3)
+    spec = {
+        name: {m: list(rng.choice([m * 7.0, m * 7.0 + 3, m * 8.0], size=6)) for m in (3, 6, 9)}
+        for name in ("flat", "small", "large")
+    }
+    runs = runs_of(spec)
+    for index, claim, pairs in (
+        (1, obstacles_reduce_distance, [("flat", "small"), ("flat", "large")]),
+        (2, small_reduce_more_than_large, [("large", "small")]),
+    ):
+        fast = no_farther_support(runs, pairs, 200, index)
+        slow = best_support(
+            runs, lambda b, c=claim: c(b, KINDS).verdict == "holds", ["run"], 200, index
+        )
+        assert fast == slow
+
+
+def test_cycle_claim_supports_agree_with_the_claims_on_each_resample() -> None:
+    from reports.analysis import cycle_stats
+    from reports.claims import _jb_support, _median_support
+    from reports.support import resample_cells
+
+    rng = np.random.default_rng(5)
+    frame = cycles(
+        {
+            name: {m: list(rng.lognormal(3 + m / 5, 1.2, size=8).round()) for m in (3, 6, 9)}
+            for name in ("small", "large")
+        }
+    ).astype({"cycles_to_max": float})
+    keys, draws = resample_cells(frame, 100, 4)
+    medians = jb_holds = 0
+    values = frame["cycles_to_max"].to_numpy()
+    for b in range(100):
+        drawn = pd.concat(
+            [
+                pd.DataFrame({"terrain": t, "m": m, "cycles_to_max": values[d[b]]})
+                for (t, m), d in zip(keys, draws, strict=True)
+            ]
+        )
+        medians += median_cycles_grow(drawn, KINDS).verdict == "holds"
+        jb = pd.DataFrame(
+            [
+                {"terrain": t, "m": m, "jb_h": cycle_stats(part["cycles_to_max"]).jb_h}
+                for (t, m), part in drawn.groupby(["terrain", "m"])
+            ]
+        )
+        jb_holds += cycles_not_normal(jb).verdict == "holds"
+    assert _median_support(frame, KINDS, 100, 4) == medians / 100
+    assert _jb_support(frame, 100, 4) == jb_holds / 100

@@ -1,0 +1,125 @@
+"""How sure a claim's verdict is: a bootstrap over the runs of each cell.
+
+Each resample draws, within every (terrain, m) cell, as many runs as the cell has, with
+replacement, and decides the claim again on what it drew: the best walk of each cell for the claims
+about distances, gaits and obstacles; every drawn run's cycles for the claims about cycles. The
+*support* is the share of resamples in which the claim holds. A verdict resting on one lucky run
+shows it: the resamples that miss that run decide otherwise.
+
+Seeded (:data:`SEED` and the claim's position) and deterministic; fast because a claim is decided
+once per distinct combination of what it reads, not once per resample.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+import pandas as pd
+
+__all__ = [
+    "RESAMPLES",
+    "SEED",
+    "best_rows",
+    "best_support",
+    "no_farther_support",
+    "resample_cells",
+]
+
+#: Resamples per claim.
+RESAMPLES = 1000
+#: Base seed of the resampling; the claim's position is mixed in.
+SEED = 20240
+
+
+def _rng(stream: int) -> np.random.Generator:
+    return np.random.default_rng(np.random.SeedSequence([SEED, stream]))
+
+
+def resample_cells(
+    runs: pd.DataFrame, resamples: int, stream: int
+) -> tuple[list[tuple[str, int]], list[np.ndarray]]:
+    """Per (terrain, m) cell of ``runs``: positions into ``runs`` of the drawn runs.
+
+    Returns the cells (in order of first appearance of the terrain, then m) and per cell an array
+    ``(resamples, n)`` of row positions, each row a draw with replacement of the cell's n runs.
+    """
+    rng = _rng(stream)
+    order = {name: i for i, name in enumerate(dict.fromkeys(runs["terrain"]))}
+    keys = sorted(
+        {(str(t), int(m)) for t, m in zip(runs["terrain"], runs["m"], strict=True)},
+        key=lambda key: (order[key[0]], key[1]),
+    )
+    terrain = runs["terrain"].astype(str).to_numpy()
+    m = runs["m"].astype(int).to_numpy()
+    draws = []
+    for name, actions in keys:
+        positions = np.flatnonzero((terrain == name) & (m == actions))
+        draws.append(positions[rng.integers(0, len(positions), (resamples, len(positions)))])
+    return keys, draws
+
+
+def best_rows(
+    runs: pd.DataFrame, resamples: int, stream: int
+) -> tuple[list[tuple[str, int]], np.ndarray]:
+    """Per resample and cell, the position in ``runs`` of the best drawn run.
+
+    The best walk of a drawn cell is its farthest drawn run (ties: the lowest run), as
+    :func:`reports.analysis.best_runs` picks it. Returns the cells (as :func:`resample_cells`)
+    and an array ``(resamples, cells)`` of positions.
+    """
+    ranked = np.lexsort((runs["run"].to_numpy(), -runs["distance"].astype(float).to_numpy()))
+    rank = np.empty(len(runs), dtype=np.int64)
+    rank[ranked] = np.arange(len(runs))
+    keys, draws = resample_cells(runs, resamples, stream)
+    best = np.column_stack([ranked[rank[d].min(axis=1)] for d in draws])
+    return keys, best
+
+
+def best_support(
+    runs: pd.DataFrame,
+    decide: Callable[[pd.DataFrame], bool],
+    reads: Sequence[str],
+    resamples: int,
+    stream: int,
+) -> float | None:
+    """Share of resamples in which ``decide(best walks)`` is True.
+
+    ``runs``: every run of the evaluator (``terrain, m, run, distance`` and what ``decide`` reads);
+    the best walks of a resample are picked by :func:`best_rows`. ``reads``: columns that
+    determine the decision (it is made once per distinct combination of them over the cells).
+    """
+    if runs.empty or resamples <= 0:
+        return None
+    runs = runs.reset_index(drop=True)
+    _, best = best_rows(runs, resamples, stream)
+    codes = pd.MultiIndex.from_frame(runs[list(reads)].astype(str)).factorize()[0]
+    combos, first, counts = np.unique(codes[best], axis=0, return_index=True, return_counts=True)
+    holds = 0
+    for k in range(len(combos)):
+        if decide(runs.iloc[best[first[k]]].reset_index(drop=True)):
+            holds += int(counts[k])
+    return holds / resamples
+
+
+def no_farther_support(
+    runs: pd.DataFrame, pairs: Sequence[tuple[str, str]], resamples: int, stream: int
+) -> float | None:
+    """Share of resamples in which, for every ``(near, far)`` pair of terrains, the best walk on
+    ``near`` is no shorter than on ``far`` at every shared m and longer at some m (claims 2, 3)."""
+    if runs.empty or resamples <= 0:
+        return None
+    runs = runs.reset_index(drop=True)
+    keys, best = best_rows(runs, resamples, stream)
+    distance = runs["distance"].astype(float).to_numpy()[best]
+    column = {key: j for j, key in enumerate(keys)}
+    holds = np.ones(resamples, dtype=bool)
+    for near, far in pairs:
+        shared = sorted({m for t, m in keys if t == near} & {m for t, m in keys if t == far})
+        if not shared:
+            return 0.0
+        gap = np.column_stack(
+            [distance[:, column[near, m]] - distance[:, column[far, m]] for m in shared]
+        )
+        holds &= (gap >= 0).all(axis=1) & (gap > 0).any(axis=1)
+    return float(holds.mean())
