@@ -272,3 +272,13 @@ def test_the_library_check_names_the_flag_of_the_running_command(
     assert len(lines) == 1, result.stderr
     assert lines[0].startswith(f"terrainkit: error: {start}"), lines[0]
     assert "parameter of" not in lines[0]
+
+
+def test_the_examples_in_the_cli_helpers_run():
+    import doctest
+
+    import terrainkit.cli._common as common
+
+    result = doctest.testmod(common, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0
+    assert result.failed == 0
