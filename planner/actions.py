@@ -23,7 +23,7 @@ from functools import lru_cache
 import shapely
 
 from terrainkit.errors import ParameterError
-from terrainkit.robot import LEGS, Robot
+from terrainkit.robot import LEG_NAMES, LEGS, Leg, Robot, leg_named
 
 __all__ = [
     "TRIPODS",
@@ -37,7 +37,8 @@ __all__ = [
     "stability_margin",
 ]
 
-#: An action: the names of the swinging legs, in the order of :data:`terrainkit.robot.LEGS`.
+#: An action: the names of the swinging legs, in the order of :data:`terrainkit.robot.LEGS`
+#: (:data:`~terrainkit.robot.LEG_NAMES`).
 Action = tuple[str, ...]
 
 #: The two alternating tripods of the classic hexapod gait.
@@ -52,15 +53,16 @@ def neighbours(a: str, b: str) -> bool:
     >>> [neighbours("R1", leg) for leg in ("L1", "R2", "R3", "L2")]
     [True, True, False, False]
     """
-    same_pair = a[1] == b[1] and a != b
-    same_side = a[0] == b[0] and abs(int(a[1]) - int(b[1])) == 1
+    first, second = leg_named(a), leg_named(b)
+    same_pair = first.pair == second.pair and first != second
+    same_side = first.side == second.side and abs(first.pair - second.pair) == 1
     return same_pair or same_side
 
 
-def _foot_box(robot: Robot, leg: str) -> list[tuple[float, float]]:
+def _foot_box(robot: Robot, leg: Leg) -> list[tuple[float, float]]:
     """The corners of the region a foot can take: its LW along-track, its lane across-track."""
-    rear, front = robot.workspace(int(leg[1]) - 1)
-    sign = 1.0 if leg[0] == "L" else -1.0
+    rear, front = robot.leg_workspace(leg)
+    sign = 1.0 if leg.side == "left" else -1.0
     return [(u, sign * v) for u in (rear, front) for v in (robot.inner, robot.outer)]
 
 
@@ -77,10 +79,10 @@ def stability_margin(robot: Robot, swing: Iterable[str]) -> float:
     True
     """
     swinging = set(swing)
-    unknown = swinging - set(LEGS)
+    unknown = swinging - set(LEG_NAMES)
     if unknown:
-        raise ParameterError(f"unknown leg {sorted(unknown)[0]!r}; legs are {', '.join(LEGS)}")
-    stance = [leg for leg in LEGS if leg not in swinging]
+        leg_named(sorted(map(str, unknown))[0])  # raises, naming the leg
+    stance = [leg for leg in LEGS if leg.name not in swinging]
     if len(stance) < 3:
         return -float("inf")
     centre = shapely.Point(0.0, 0.0)
@@ -110,8 +112,8 @@ def action_set(robot: Robot, min_margin: float = 0.0) -> tuple[Action, ...]:
     (16, ('R1',), ('L1', 'R2', 'L3'))
     """
     found: list[Action] = []
-    for size in range(1, len(LEGS) + 1):
-        for swing in itertools.combinations(LEGS, size):
+    for size in range(1, len(LEG_NAMES) + 1):
+        for swing in itertools.combinations(LEG_NAMES, size):
             if any(neighbours(a, b) for a, b in itertools.combinations(swing, 2)):
                 continue
             if stability_margin(robot, swing) > min_margin:
@@ -120,8 +122,8 @@ def action_set(robot: Robot, min_margin: float = 0.0) -> tuple[Action, ...]:
 
 
 def format_action(action: Sequence[str]) -> str:
-    """``("R1", "L2", "R3")`` -> ``"R1+L2+R3"``."""
-    return "+".join(action)
+    """``("R1", "L2", "R3")`` -> ``"R1+L2+R3"``; an action that swings no leg is ``"-"``."""
+    return "+".join(action) if action else "-"
 
 
 def format_actions(actions: Iterable[Sequence[str]]) -> str:
@@ -132,23 +134,27 @@ def format_actions(actions: Iterable[Sequence[str]]) -> str:
 def parse_action(text: str, *, position: int | None = None) -> Action:
     """``"R1+L2+R3"`` -> ``("R1", "L2", "R3")`` (legs sorted in the paper's order).
 
+    ``"-"``, as :func:`format_action` writes an action that swings no leg, is ``()``.
+
     Raises
     ------
     ParameterError
         An empty action, an unknown or repeated leg name.
     """
     where = f"action {position}" if position is not None else "action"
+    if text.strip() == "-":  # swings no leg (written so by format_action)
+        return ()
     names = [part.strip().upper() for part in text.split("+")]
     if not text.strip() or any(not n for n in names):
         raise ParameterError(f"{where} {text!r}: empty leg name (write legs as R1+L2+R3)")
     for name in names:
-        if name not in LEGS:
+        if name not in LEG_NAMES:
             raise ParameterError(
-                f"{where} {text!r}: unknown leg {name!r} (legs are {', '.join(LEGS)})"
+                f"{where} {text!r}: unknown leg {name!r} (legs are {', '.join(LEG_NAMES)})"
             )
     if len(set(names)) != len(names):
         raise ParameterError(f"{where} {text!r}: a leg is named twice")
-    return tuple(sorted(names, key=LEGS.index))
+    return tuple(sorted(names, key=LEG_NAMES.index))
 
 
 def parse_actions(text: str) -> tuple[Action, ...]:

@@ -7,14 +7,31 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from planner import _params
 from planner.actions import TRIPODS, Action, format_action, parse_actions
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
-from planner.model import WalkingModel
+from planner.model import Choice, Transitions, WalkingModel
+from terrainkit import _validation
 from terrainkit.errors import ParameterError
-from terrainkit.robot import LEGS
+from terrainkit.robot import LEG_NAMES
 
-__all__ = ["RandomEvaluator", "ReplayEvaluator", "TripodEvaluator"]
+__all__ = ["RandomEvaluator", "ReplayEvaluator", "TripodEvaluator", "tripod_gait"]
+
+
+def tripod_gait(model: WalkingModel) -> Choice:
+    """The tripod gait as a :meth:`~planner.model.WalkingModel.rollout` choice: the tripod that
+    is due (R1+L2+R3 at even steps), else the other one, else the available action that advances
+    farthest (earliest in action order on ties)."""
+    tripods = [model.action_index[t] for t in TRIPODS if t in model.action_index]
+
+    def choose(k: int, sid: int, transitions: Transitions) -> int:
+        acts, _, advances = transitions
+        turn = k % len(tripods) if tripods else 0
+        for t in tripods[turn:] + tripods[:turn]:
+            if t in acts:
+                return acts.index(t)
+        return max(range(len(acts)), key=lambda j: (advances[j], -j))
+
+    return choose
 
 
 class TripodEvaluator(BaseEvaluator):
@@ -33,22 +50,8 @@ class TripodEvaluator(BaseEvaluator):
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
-        tripods = [model.action_index[t] for t in TRIPODS if t in model.action_index]
-        actions: list[int] = []
-        advances: list[int] = []
-        sid = model.start
-        for k in range(m):
-            acts, nexts, advs = model.transitions(sid)
-            if not acts:
-                break
-            preferred = tripods[k % len(tripods) :] + tripods[: k % len(tripods)]
-            choice = next((acts.index(t) for t in preferred if t in acts), None)
-            if choice is None:
-                choice = max(range(len(acts)), key=lambda j: (advs[j], -j))
-            actions.append(acts[choice])
-            advances.append(advs[choice])
-            sid = nexts[choice]
-        return self._result(model, m, seed, actions, advances)
+        walk = model.rollout(tripod_gait(model), m)
+        return self._result(model, m, seed, walk.actions, walk.advances)
 
 
 class RandomEvaluator(BaseEvaluator):
@@ -62,20 +65,9 @@ class RandomEvaluator(BaseEvaluator):
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
-        rng = np.random.default_rng(seed)
-        draws = rng.random(m).tolist()
-        actions: list[int] = []
-        advances: list[int] = []
-        sid = model.start
-        for k in range(m):
-            acts, nexts, advs = model.transitions(sid)
-            if not acts:
-                break
-            j = int(draws[k] * len(acts))
-            actions.append(acts[j])
-            advances.append(advs[j])
-            sid = nexts[j]
-        return self._result(model, m, seed, actions, advances)
+        draws = np.random.default_rng(seed).random(m).tolist()
+        walk = model.rollout(lambda k, sid, transitions: int(draws[k] * len(transitions[0])), m)
+        return self._result(model, m, seed, walk.actions, walk.advances)
 
 
 def _is_action_sequence(value: Any) -> bool:
@@ -88,7 +80,10 @@ def _is_action_sequence(value: Any) -> bool:
     if not isinstance(value, Sequence) or not value:
         return False
     return all(
-        isinstance(a, Sequence) and not isinstance(a, str) and a and all(leg in LEGS for leg in a)
+        isinstance(a, Sequence)
+        and not isinstance(a, str)
+        and a
+        and all(leg in LEG_NAMES for leg in a)
         for a in value
     )
 
@@ -107,7 +102,7 @@ class ReplayEvaluator(BaseEvaluator):
     deterministic = True
     learner = False
     constraints: ClassVar[Mapping[str, Any]] = {
-        "actions": _params.Custom(
+        "actions": _validation.Custom(
             _is_action_sequence,
             'a non-empty sequence of actions such as "R1+L2+R3,L1+R2+L3"',
         )
@@ -121,7 +116,7 @@ class ReplayEvaluator(BaseEvaluator):
         if isinstance(self.actions, str):
             return parse_actions(self.actions)
         assert self.actions is not None
-        return tuple(tuple(sorted(a, key=LEGS.index)) for a in self.actions)
+        return tuple(tuple(sorted(a, key=LEG_NAMES.index)) for a in self.actions)
 
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
@@ -129,21 +124,20 @@ class ReplayEvaluator(BaseEvaluator):
         sequence = self.sequence()
         if m != len(sequence):
             raise ParameterError(
-                f"The 'm' parameter of replay must equal the number of actions to replay "
-                f"({len(sequence)}). Got {m} instead."
+                _validation.message(
+                    self.name,
+                    "m",
+                    f"the number of actions to replay ({len(sequence)})",
+                    m,
+                ),
+                parameter="m",
             )
         for position, action in enumerate(sequence, start=1):
             if action not in model.action_index:
                 raise ParameterError(
                     f"action {position} ({format_action(action)}) is not a static-stable "
-                    f"action; allowed: {', '.join(format_action(a) for a in model.actions)}"
+                    f"action; allowed: {', '.join(format_action(a) for a in model.actions)}",
+                    parameter="actions",
                 )
-        steps = model.walk(sequence)
-        q = model.resolution
-        return self._result(
-            model,
-            m,
-            seed,
-            [model.action_index[s.action] for s in steps],
-            [round(s.advance / q) for s in steps],
-        )
+        walk = model.replay(sequence)
+        return self._result(model, m, seed, walk.actions, walk.advances)

@@ -65,9 +65,9 @@ def check_walk(model: WalkingModel, result: Evaluation, m: int) -> None:
             f"action {k + 1} advanced {advance}, the model says {model_advance}",
         )
         after = model.feet(nxt)
-        for i, leg in enumerate(LEGS):
-            side = "right" if leg[0] == "R" else "left"
-            rear, front = robot.workspace(int(leg[1]) - 1)
+        for i, leg_value in enumerate(LEGS):
+            leg = leg_value.name
+            rear, front = robot.leg_workspace(leg_value)
             new_trunk = trunk + advance
             _require(
                 rear + new_trunk - 1e-9 <= after[i] <= front + new_trunk + 1e-9,
@@ -81,7 +81,7 @@ def check_walk(model: WalkingModel, result: Evaluation, m: int) -> None:
                     name,
                     f"action {k + 1}: foot {leg} travelled {travel} mm",
                 )
-                ids = model.intervals.foot_conflicts(side, after[i])
+                ids = model.intervals.foot_conflicts(leg_value.side, after[i])
                 _require(not ids, name, f"action {k + 1}: foot {leg} landed on obstacle {ids}")
             else:
                 _require(after[i] == before[i], name, f"action {k + 1}: stance foot {leg} moved")

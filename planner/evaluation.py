@@ -19,13 +19,24 @@ from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
-from planner import _params
 from planner.actions import Action
 from planner.model import WalkingModel
+from terrainkit import _validation
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["BaseEvaluator", "Evaluation", "Evaluator", "Progress", "shared_model"]
+__all__ = [
+    "DEFAULT_DETERMINISTIC",
+    "BaseEvaluator",
+    "Evaluation",
+    "Evaluator",
+    "Progress",
+    "shared_model",
+]
+
+#: What an evaluator that does not say is taken to be: its result may depend on the seed. The
+#: registry and :class:`BaseEvaluator` both use it.
+DEFAULT_DETERMINISTIC = False
 
 #: Called by learners as ``progress(cycles_done, cycles_total)``.
 Progress = Callable[[int, int], None]
@@ -103,11 +114,12 @@ class BaseEvaluator:
     """Stores keyword hyperparameters; validates them (and ``m``, ``seed``) at evaluate time.
 
     Subclasses declare ``name``, ``deterministic``, ``learner``, ``constraints`` (parameter
-    name -> constraint from :mod:`planner._params`) and implement :meth:`_evaluate`.
+    name -> constraint from :mod:`terrainkit._validation`) and implement :meth:`_evaluate`.
+    ``deterministic`` defaults to :data:`DEFAULT_DETERMINISTIC`.
     """
 
     name: ClassVar[str] = "base"
-    deterministic: ClassVar[bool] = True
+    deterministic: ClassVar[bool] = DEFAULT_DETERMINISTIC
     learner: ClassVar[bool] = False
     constraints: ClassVar[Mapping[str, Any]] = {}
 
@@ -137,7 +149,7 @@ class BaseEvaluator:
 
     def validate(self) -> None:
         """Raise :class:`~terrainkit.errors.ParameterError` naming the first bad parameter."""
-        _params.validate(self.name, self.params, self.constraints)
+        _validation.validate(self.name, self.params, self.constraints)
 
     def evaluate(
         self,
@@ -165,8 +177,8 @@ class BaseEvaluator:
             Learners call it as ``progress(cycles_done, cycles_total)``.
         """
         self.validate()
-        _params.check(self.name, "m", m, _params.Integral(1))
-        _params.check(self.name, "seed", seed, _params.NoneOr(_params.Integral(0)))
+        _validation.check(self.name, "m", m, _validation.SHARED["m"])
+        _validation.check(self.name, "seed", seed, _validation.SHARED["seed"])
         if model is None or model.terrain is not terrain or model.robot != robot:
             model = shared_model(terrain, robot)
         return self._evaluate(model, int(m), seed, progress)

@@ -26,18 +26,19 @@ the front of its LW (0 = front, ``S`` = rear, in ticks; the paper's ``n_i = r_i 
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
-from planner.actions import Action, action_set, format_action
-from terrainkit.classify import Intervals, default_distance, obstacle_intervals, start_conflicts
+from planner.actions import Action, action_set, format_action, format_actions
+from terrainkit import _validation
+from terrainkit.classify import Intervals, Survey, survey
 from terrainkit.errors import ParameterError, TerrainFileError
-from terrainkit.robot import LEGS, Robot
+from terrainkit.robot import LEG_NAMES, LEGS, Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["DEFAULT_RESOLUTION", "Step", "WalkingModel"]
+__all__ = ["DEFAULT_RESOLUTION", "Choice", "Rollout", "Step", "Transitions", "WalkingModel"]
 
 #: Grid of foot and trunk positions (mm). The paper's tables are whole millimetres.
 DEFAULT_RESOLUTION = 1.0
@@ -46,7 +47,31 @@ _EPS = 1e-9
 _NO_FREE = -(10**12)
 _CHUNK = 512
 
+#: ``(actions, next states, advances in ticks)`` of the available actions of one state.
 Transitions = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
+#: A rollout's decision: ``choose(k, sid, transitions)`` -> the position ``j`` in
+#: ``transitions`` of the action to take as the walk's action ``k`` (0-based) from state
+#: ``sid``, or ``None`` to end the walk there.
+Choice = Callable[[int, int, Transitions], "int | None"]
+
+
+@dataclass(frozen=True)
+class Rollout:
+    """A walk from the model's start: the executed actions (indices into
+    :attr:`WalkingModel.actions`), their advances (grid ticks) and the visited states
+    (``states[k]`` before action ``k``; one more than actions: the last is where it ended)."""
+
+    actions: tuple[int, ...]
+    advances: tuple[int, ...]
+    states: tuple[int, ...]
+
+    def __len__(self) -> int:
+        return len(self.actions)
+
+    @property
+    def end(self) -> int:
+        """The state the walk ended in."""
+        return self.states[-1]
 
 
 @dataclass(frozen=True)
@@ -65,7 +90,7 @@ class Step:
         """``(leg, take-off u, landing u)`` of each swinging leg."""
         return tuple(
             (leg, self.feet_before[i], self.feet_after[i])
-            for i, leg in enumerate(LEGS)
+            for i, leg in enumerate(LEG_NAMES)
             if leg in self.action
         )
 
@@ -114,13 +139,12 @@ class WalkingModel:
     Parameters
     ----------
     terrain, robot
-        The map (its start pose and obstacles) and the leg geometry.
+        The map (its start pose and obstacles) and the leg geometry; or a
+        :class:`~terrainkit.classify.Survey` of both, and no robot. The obstacles are those of
+        the survey (:func:`terrainkit.classify.survey`, measured once per terrain and robot).
     resolution
         Grid of positions (mm); robot dimensions that are not multiples of it are rounded
         inwards (workspaces never grow).
-    intervals
-        :func:`terrainkit.classify.obstacle_intervals` of this terrain and robot, if already
-        measured; the model never builds obstacles any other way.
     actions
         The action set; ``None`` (default): :func:`planner.actions.action_set` of the robot.
         Other sets must be subsets of it (e.g. to study the paper's 15 states).
@@ -136,62 +160,48 @@ class WalkingModel:
 
     def __init__(
         self,
-        terrain: Terrain,
-        robot: Robot,
+        terrain: Terrain | Survey,
+        robot: Robot | None = None,
         *,
         resolution: float = DEFAULT_RESOLUTION,
-        intervals: Intervals | None = None,
         actions: Sequence[Sequence[str]] | None = None,
     ) -> None:
-        if (
-            isinstance(resolution, bool)
-            or not isinstance(resolution, int | float)
-            or not math.isfinite(resolution)
-            or resolution <= 0
-        ):
-            raise ParameterError(
-                f"The 'resolution' parameter of WalkingModel must be a float in (0, inf). "
-                f"Got {resolution!r} instead."
-            )
-        self.terrain = terrain
-        self.robot = robot
-        self.resolution = float(resolution)
-        if intervals is None:
-            intervals = obstacle_intervals(terrain, robot)
-        elif intervals.robot != robot:
-            raise ParameterError("intervals: were measured for another robot")
-        self.intervals = intervals
+        self.survey = _survey_of(terrain, robot)
+        self.terrain = self.survey.terrain
+        self.robot = robot = self.survey.robot
+        _validation.check(
+            "WalkingModel", "resolution", resolution, _validation.SHARED["resolution"]
+        )
+        self.resolution = q = float(resolution)
         allowed = action_set(robot)
-        if actions is None:
-            self.actions: tuple[Action, ...] = allowed
-        else:
-            chosen = [tuple(sorted(a, key=LEGS.index)) for a in actions]
-            for action in chosen:
-                if action not in allowed:
-                    raise ParameterError(
-                        f"actions: {format_action(action)} is not a static-stable action of "
-                        f"robot {robot.name!r}"
-                    )
-            self.actions = tuple(dict.fromkeys(chosen))
+        self.actions: tuple[Action, ...] = allowed
+        if actions is not None:
+            self.actions = _chosen_actions(actions, allowed, robot)
         self.action_index: dict[Action, int] = {a: i for i, a in enumerate(self.actions)}
-        q = self.resolution
-        pairs = [int(leg[1]) - 1 for leg in LEGS]
-        self.rear = tuple(math.ceil(robot.workspace(p)[0] / q - _EPS) for p in pairs)
-        self.front = tuple(math.floor(robot.workspace(p)[1] / q + _EPS) for p in pairs)
+        workspaces = [robot.leg_workspace(leg) for leg in LEGS]
+        self.rear = tuple(math.ceil(rear / q - _EPS) for rear, _ in workspaces)
+        self.front = tuple(math.floor(front / q + _EPS) for _, front in workspaces)
         self.span = tuple(b - a for a, b in zip(self.rear, self.front, strict=True))
         if min(self.span) <= 0:
             raise ParameterError(
-                f"resolution: {q:g} mm leaves no room in a {robot.max_step:g} mm workspace"
+                _validation.message(
+                    "WalkingModel",
+                    "resolution",
+                    f"a float in (0, inf) that leaves room in a {robot.max_step:g} mm workspace",
+                    resolution,
+                ),
+                parameter="resolution",
             )
         self.crossing = math.floor(robot.max_crossing / q + _EPS)
         origin = min(self.rear) - self.crossing - 2
+        intervals = self.intervals
         self._ground = {
             side: _Ground(intervals.side(side).starts, intervals.side(side).ends, q, origin)
             for side in ("left", "right")
         }
-        self._leg_ground = tuple(self._ground["right" if leg[0] == "R" else "left"] for leg in LEGS)
+        self._leg_ground = tuple(self._ground[leg.side] for leg in LEGS)
         self._masks = tuple(
-            tuple(i for i, leg in enumerate(LEGS) if leg in action) for action in self.actions
+            tuple(i for i, leg in enumerate(LEG_NAMES) if leg in action) for action in self.actions
         )
         self._stance = tuple(
             tuple(i for i in range(len(LEGS)) if i not in swing) for swing in self._masks
@@ -204,25 +214,29 @@ class WalkingModel:
         self._observation_ids: dict[tuple[int, ...], int] = {}
         self.start: int = self._intern((0, *self.rear))
 
+    @property
+    def intervals(self) -> Intervals:
+        """The obstacle intervals the model walks over (``survey.intervals``)."""
+        return self.survey.intervals
+
     # ---------------------------------------------------------------- construction helpers
 
     def _check_start(self) -> None:
-        conflicts = start_conflicts(self.terrain, self.robot, self.intervals)
+        conflicts = list(self.survey.start_conflicts)
         for i, leg in enumerate(LEGS):
             tick = self.rear[i]
             if self._leg_ground[i].prev_free(tick) != tick and not any(
-                c[0] == leg for c in conflicts
+                c[0] == leg.name for c in conflicts
             ):
-                side = "right" if leg[0] == "R" else "left"
-                ids = self.intervals.foot_conflicts(side, tick * self.resolution)
-                conflicts.append((leg, ids))
+                ids = self.intervals.foot_conflicts(leg.side, tick * self.resolution)
+                conflicts.append((leg.name, ids))
         if conflicts:
-            leg, ids = conflicts[0]
+            leg_name, ids = conflicts[0]
             names = ", ".join(repr(i) if isinstance(i, str) else str(i) for i in ids)
             raise TerrainFileError(
                 self.terrain.source,
-                f"start: foot {leg} at the rear of its leg workspace stands on obstacle {names} "
-                "(move the start or the obstacle)",
+                f"start: foot {leg_name} at the rear of its leg workspace stands on obstacle "
+                f"{names} (move the start or the obstacle)",
                 code="start-on-obstacle",
             )
 
@@ -304,7 +318,7 @@ class WalkingModel:
     def step(self, sid: int, action: int | Sequence[str]) -> tuple[int, float] | None:
         """Execute ``action`` (index into :attr:`actions`, or leg names) from state ``sid``:
         ``(next state, advance in mm)``, or ``None`` when it is unavailable there."""
-        a = self._index(action)
+        a = self._index(action, "WalkingModel.step")
         acts, nexts, advances = self.transitions(sid)
         try:
             k = acts.index(a)
@@ -316,48 +330,118 @@ class WalkingModel:
         """The actions available in state ``sid``."""
         return tuple(self.actions[a] for a in self.transitions(sid)[0])
 
-    def walk(self, actions: Iterable[int | Sequence[str]], start: int | None = None) -> list[Step]:
-        """Execute a sequence of actions from the start (or ``start``); raise
-        :class:`~terrainkit.errors.ParameterError` at the first unavailable one."""
-        sid = self.start if start is None else start
-        steps = []
-        for position, action in enumerate(actions, start=1):
-            a = self._index(action)
-            result = self.step(sid, a)
-            if result is None:
-                raise ParameterError(
-                    f"action {position} ({format_action(self.actions[a])}) is not available "
-                    f"with the trunk at u = {self.trunk(sid):g} mm on {self.terrain.name}"
-                )
-            nxt, advance = result
-            steps.append(
-                Step(
-                    self.actions[a],
-                    advance,
-                    self.trunk(sid),
-                    self.trunk(nxt),
-                    self.feet(sid),
-                    self.feet(nxt),
-                )
-            )
-            sid = nxt
-        return steps
+    def rollout(self, choose: Choice, m: int, start: int | None = None) -> Rollout:
+        """Walk up to ``m`` actions from the start (or ``start``), letting ``choose`` pick each.
 
-    def _index(self, action: int | Sequence[str]) -> int:
-        if isinstance(action, int | np.integer):
-            if not 0 <= action < len(self.actions):
-                raise ParameterError(
-                    f"action index {action} out of range 0..{len(self.actions) - 1}"
-                )
-            return int(action)
-        key = tuple(sorted(action, key=lambda leg: LEGS.index(leg) if leg in LEGS else 99))
-        try:
-            return self.action_index[key]
-        except KeyError:
-            raise ParameterError(
-                f"{format_action(key)} is not a static-stable action of robot {self.robot.name!r} "
-                f"(allowed: {', '.join(format_action(a) for a in self.actions)})"
-            ) from None
+        This is the one walk loop: the baselines, the optimum's reconstruction and learners'
+        greedy walks are each a ``choose``. At each step ``k`` (0-based) from state ``sid`` the
+        loop calls ``choose(k, sid, (actions, next states, advances))`` with the state's
+        available actions (:meth:`transitions`) and takes the one at the position it returns.
+        The walk ends after ``m`` actions, in a state with no available action (stuck), or
+        where ``choose`` returns ``None``.
+
+        Examples
+        --------
+        A learner's greedy walk over its Q table (ties: the earlier action), with no state
+        lookups beyond one dict access per step::
+
+            def greedy(k, sid, transitions):
+                row = q_table.get(model.observation(sid))
+                if row is None:
+                    return 0
+                values = [row[a] for a in transitions[0]]
+                return values.index(max(values))
+
+            walk = model.rollout(greedy, m)
+
+        The tripods in turn on flat ground: the first only lifts three feet to the front of
+        their workspaces, every later one carries the trunk a whole workspace (12 ticks):
+
+        >>> from terrainkit.terrain import parse_terrain
+        >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+        >>> model = WalkingModel(flat, Robot())
+        >>> tripods = [model.action_index[t] for t in (("R1", "L2", "R3"), ("L1", "R2", "L3"))]
+        >>> walk = model.rollout(lambda k, sid, options: options[0].index(tripods[k % 2]), 3)
+        >>> walk.advances, len(walk.states)
+        ((0, 12, 12), 4)
+        """
+        sid = self.start if start is None else start
+        actions: list[int] = []
+        advances: list[int] = []
+        states = [sid]
+        transitions = self.transitions
+        for k in range(m):
+            options = transitions(sid)
+            if not options[0]:
+                break
+            j = choose(k, sid, options)
+            if j is None:
+                break
+            actions.append(options[0][j])
+            advances.append(options[2][j])
+            sid = options[1][j]
+            states.append(sid)
+        return Rollout(tuple(actions), tuple(advances), tuple(states))
+
+    def replay(self, actions: Iterable[int | Sequence[str]], start: int | None = None) -> Rollout:
+        """:meth:`rollout` of a given sequence of actions (indices into :attr:`actions`, or leg
+        names) from the start (or ``start``); raise :class:`~terrainkit.errors.ParameterError`
+        at the first unavailable one."""
+        wanted = [self._index(action, "WalkingModel.replay") for action in actions]
+
+        def given(k: int, sid: int, transitions: Transitions) -> int:
+            try:
+                return transitions[0].index(wanted[k])
+            except ValueError:
+                raise self._unavailable(k, wanted[k], sid) from None
+
+        result = self.rollout(given, len(wanted), start)
+        if len(result) < len(wanted):  # stuck: no action at all was available
+            raise self._unavailable(len(result), wanted[len(result)], result.end)
+        return result
+
+    def walk(self, actions: Iterable[int | Sequence[str]], start: int | None = None) -> list[Step]:
+        """:meth:`replay` ``actions`` and describe each executed one as a :class:`Step` (mm)."""
+        result = self.replay(actions, start)
+        states = result.states
+        return [
+            Step(
+                self.actions[a],
+                advance * self.resolution,
+                self.trunk(before),
+                self.trunk(after),
+                self.feet(before),
+                self.feet(after),
+            )
+            for a, advance, before, after in zip(
+                result.actions, result.advances, states, states[1:], strict=False
+            )
+        ]
+
+    def _unavailable(self, k: int, a: int, sid: int) -> ParameterError:
+        return ParameterError(
+            f"action {k + 1} ({format_action(self.actions[a])}) is not available "
+            f"with the trunk at u = {self.trunk(sid):g} mm on {self.terrain.name}",
+            parameter="actions",
+        )
+
+    def _index(self, action: int | Sequence[str], owner: str) -> int:
+        if isinstance(action, int | np.integer) and not isinstance(action, bool):
+            if 0 <= action < len(self.actions):
+                return int(action)
+        elif not isinstance(action, str) and isinstance(action, Sequence):
+            order = {leg: i for i, leg in enumerate(LEG_NAMES)}
+            key = tuple(sorted(action, key=lambda leg: order.get(leg, len(order))))
+            found = self.action_index.get(key)
+            if found is not None:
+                return found
+        allowed = (
+            f"an int in [0, {len(self.actions) - 1}] or one of the actions "
+            f"{format_actions(self.actions)} of robot {self.robot.name!r}"
+        )
+        raise ParameterError(
+            _validation.message(owner, "action", allowed, action), parameter="action"
+        )
 
     # ---------------------------------------------------------------- reading states
 
@@ -386,11 +470,46 @@ class WalkingModel:
         """States discovered so far."""
         return len(self._states)
 
-    @property
-    def n_observations(self) -> int:
-        return len(self._observation_ids)
-
     def distance(self) -> float:
         """The terrain's path length ``l_required``: its start's distance, else up to the
-        farthest obstacle (:func:`terrainkit.classify.default_distance`)."""
-        return float(default_distance(self.terrain, self.intervals))
+        farthest obstacle (:attr:`terrainkit.classify.Survey.default_distance`)."""
+        return float(self.survey.default_distance)
+
+
+def _survey_of(terrain: Terrain | Survey, robot: Robot | None) -> Survey:
+    if isinstance(terrain, Survey):
+        if robot is not None and robot != terrain.robot:
+            raise ParameterError(
+                _validation.message("WalkingModel", "robot", "None or the survey's robot", robot),
+                parameter="robot",
+            )
+        return terrain
+    if not isinstance(robot, Robot):
+        raise ParameterError(
+            _validation.message("WalkingModel", "robot", "a Robot", robot), parameter="robot"
+        )
+    return survey(terrain, robot)
+
+
+def _chosen_actions(
+    actions: Sequence[Sequence[str]], allowed: tuple[Action, ...], robot: Robot
+) -> tuple[Action, ...]:
+    order = {leg: i for i, leg in enumerate(LEG_NAMES)}
+    chosen: list[Action] = []
+    for action in actions if isinstance(actions, Sequence) else [actions]:
+        if isinstance(action, Sequence) and not isinstance(action, str):
+            key = tuple(sorted(action, key=lambda leg: order.get(leg, len(order))))
+            if key in allowed:
+                chosen.append(key)
+                continue
+        raise ParameterError(
+            _validation.message(
+                "WalkingModel",
+                "actions",
+                f"None or a sequence of the actions {format_actions(allowed)} of robot "
+                f"{robot.name!r}",
+                actions,
+            ),
+            parameter="actions",
+        )
+    return tuple(dict.fromkeys(chosen))

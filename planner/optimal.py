@@ -12,26 +12,17 @@ from __future__ import annotations
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-from planner.actions import TRIPODS
+from planner.baselines import tripod_gait
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
-from planner.model import WalkingModel
+from planner.model import Transitions, WalkingModel
 
 __all__ = ["OptimalEvaluator", "optimal_values"]
 
 
 def _lower_bound(model: WalkingModel, m: int) -> int:
-    """Distance (ticks) of a quick legal walk: tripods when available, else the action that
-    advances farthest. Any legal walk bounds the optimum from below."""
-    tripods = [model.action_index[t] for t in TRIPODS if t in model.action_index]
-    sid = model.start
-    for k in range(m):
-        acts, nexts, advances = model.transitions(sid)
-        if not acts:
-            break
-        due = [t for t in tripods[k % 2 :] + tripods[: k % 2] if t in acts]
-        j = acts.index(due[0]) if due else max(range(len(acts)), key=advances.__getitem__)
-        sid = nexts[j]
-    return model.state(sid)[0] - model.state(model.start)[0]
+    """Distance (ticks) of a quick legal walk, the tripod gait's. Any legal walk bounds the
+    optimum from below."""
+    return sum(model.rollout(tripod_gait(model), m).advances)
 
 
 def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[int]]:
@@ -71,22 +62,19 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
                     best = v
             here[sid] = best
         values[k] = here
-    actions: list[int] = []
-    advances_taken: list[int] = []
-    sid = model.start
-    for k in range(m):
-        acts, nexts, advances = model.transitions(sid)
-        if not acts:
-            break
-        target = values[k][sid]
-        after = values[k + 1]
-        for a, nxt, adv in zip(acts, nexts, advances, strict=True):
-            if adv + after.get(nxt, missing) == target:
-                actions.append(a)
-                advances_taken.append(adv)
-                sid = nxt
-                break
-    return values[0][model.start], actions, advances_taken
+
+    def best(k: int, sid: int, transitions: Transitions) -> int:
+        # The first action whose advance plus the best value after it is this state's value.
+        _, nexts, advances = transitions
+        target, after = values[k][sid], values[k + 1]
+        return next(
+            j
+            for j, (nxt, adv) in enumerate(zip(nexts, advances, strict=True))
+            if adv + after.get(nxt, missing) == target
+        )
+
+    walk = model.rollout(best, m)
+    return values[0][model.start], list(walk.actions), list(walk.advances)
 
 
 class OptimalEvaluator(BaseEvaluator):

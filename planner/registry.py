@@ -10,7 +10,10 @@ A third-party package adds an evaluator without touching terrainkit by declaring
 The target is called with the evaluator's keyword hyperparameters and must return an object
 with ``name``, ``params`` and ``evaluate(terrain, robot, m, seed=None)`` (see
 :class:`planner.evaluation.Evaluator`). Class attributes ``deterministic`` and ``learner``
-(default ``False``) describe it; its keyword arguments with defaults are its parameters.
+describe it (default ``False`` for both; for ``deterministic`` that is
+:data:`planner.evaluation.DEFAULT_DETERMINISTIC`, the default of
+:class:`~planner.evaluation.BaseEvaluator` too); its keyword arguments with defaults are its
+parameters.
 """
 
 from __future__ import annotations
@@ -24,7 +27,7 @@ from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from typing import Any
 
-from planner.evaluation import Evaluator
+from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator
 from terrainkit.errors import EvaluatorNotFound, ParameterError
 
 __all__ = [
@@ -204,7 +207,7 @@ def evaluator_spec(name: str) -> EvaluatorSpec:
             entry_point=target
             if isinstance(target, str)
             else f"{factory.__module__}:{getattr(factory, '__qualname__', factory)}",
-            deterministic=bool(getattr(factory, "deterministic", False)),
+            deterministic=bool(getattr(factory, "deterministic", DEFAULT_DETERMINISTIC)),
             learner=bool(getattr(factory, "learner", False)),
             parameters=_parameters(factory),
             description=doc.splitlines()[0] if doc else "",

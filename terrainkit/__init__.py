@@ -18,12 +18,14 @@ from terrainkit.classify import (
     Classification,
     Intervals,
     IntervalSet,
+    Survey,
     Violation,
     classify,
     default_distance,
     obstacle_class,
     obstacle_intervals,
     start_conflicts,
+    survey,
 )
 from terrainkit.errors import (
     EvaluatorNotFound,
@@ -35,7 +37,7 @@ from terrainkit.errors import (
 )
 from terrainkit.io import load_terrain, read_terrain
 from terrainkit.problems import Problem
-from terrainkit.robot import LEGS, Robot, default_robot, load_robot
+from terrainkit.robot import LEG_NAMES, LEGS, Leg, Robot, default_robot, leg_named, load_robot
 from terrainkit.terrain import Obstacle, Start, Terrain
 
 try:
@@ -45,10 +47,12 @@ except PackageNotFoundError:  # a source checkout that is not installed
 
 __all__ = [
     "LEGS",
+    "LEG_NAMES",
     "Classification",
     "EvaluatorNotFound",
     "IntervalSet",
     "Intervals",
+    "Leg",
     "Obstacle",
     "ParameterError",
     "Problem",
@@ -56,6 +60,7 @@ __all__ = [
     "RobotConfigError",
     "Start",
     "StudyConfigError",
+    "Survey",
     "Terrain",
     "TerrainFileError",
     "TerrainkitError",
@@ -63,12 +68,14 @@ __all__ = [
     "classify",
     "default_distance",
     "default_robot",
+    "leg_named",
     "load_robot",
     "load_terrain",
     "obstacle_class",
     "obstacle_intervals",
     "read_terrain",
     "start_conflicts",
+    "survey",
 ]
 
 

@@ -11,7 +11,8 @@ from __future__ import annotations
 
 import itertools
 import json
-import math
+import warnings
+from collections import OrderedDict
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -21,6 +22,7 @@ import numpy as np
 import pandas as pd
 import shapely
 
+from terrainkit import _validation
 from terrainkit._util import gc_paused
 from terrainkit.errors import ParameterError
 from terrainkit.robot import LEGS, Robot
@@ -32,12 +34,14 @@ __all__ = [
     "Classification",
     "IntervalSet",
     "Intervals",
+    "Survey",
     "Violation",
     "classify",
     "default_distance",
     "obstacle_class",
     "obstacle_intervals",
     "start_conflicts",
+    "survey",
 ]
 
 Side = Literal["left", "right"]
@@ -49,6 +53,10 @@ _CLEARANCE_QUAD_SEGS = 64
 _POLYGON = 3
 #: From this many obstacles on, the two lanes are measured in two threads.
 _THREADED_FROM = 5_000
+#: Surveys one terrain keeps, for its most recently used robots.
+_SURVEYS_PER_TERRAIN = 8
+#: The attribute of a terrain's ``__dict__`` that holds its surveys (see :func:`survey`).
+_CACHE_ATTRIBUTE = "_terrainkit_surveys"
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +153,12 @@ class Classification:
     distance: float
     records: pd.DataFrame = field(repr=False)
     violations: tuple[Violation, ...]
-    intervals: Intervals = field(repr=False)
+    survey: Survey = field(repr=False)
+
+    @property
+    def intervals(self) -> Intervals:
+        """The obstacle intervals the description was made from (``survey.intervals``)."""
+        return self.survey.intervals
 
     @cached_property
     def counts(self) -> dict[str, int]:
@@ -251,7 +264,7 @@ def _lane(robot: Robot, side: Side) -> tuple[float, float]:
     return (robot.inner, robot.outer) if side == "left" else (-robot.outer, -robot.inner)
 
 
-def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
+def _measure(terrain: Terrain, robot: Robot) -> Intervals:
     """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
     inside that side's lane, grown by the foot clearance, overlapping (or touching) ones merged.
 
@@ -343,9 +356,137 @@ def _polygon_parts(geometries: np.ndarray, owners: np.ndarray) -> tuple[np.ndarr
 # --------------------------------------------------------------------------------------------
 
 
-def default_distance(terrain: Terrain, intervals: Intervals) -> float:
-    """The distance to describe when none is asked for: the start feature's ``distance``, else
-    the trunk travel that brings the farthest obstacle ahead wholly into the front workspace."""
+@dataclass(frozen=True, eq=False)
+class Survey:
+    """The measurement of one terrain for one robot, made once and shared by every user of it:
+    the classification at any distance, the start checks, the default distance, the walking
+    model and study workers.
+
+    Obtain it with :func:`survey`, which memoises it per terrain object and robot; building one
+    directly measures again. Every attribute is computed on first use and kept.
+
+    Attributes
+    ----------
+    terrain, robot
+        What was measured, and for whom.
+    intervals
+        Each side's obstacle intervals along the walking direction (:class:`Intervals`).
+    default_distance
+        The distance described when none is asked for.
+    start_conflicts
+        The feet of the start pose that stand on an obstacle.
+
+    Examples
+    --------
+    >>> from terrainkit import load_terrain, load_robot
+    >>> from terrainkit._data import data_path
+    >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
+    >>> measured = survey(terrain, load_robot())
+    >>> measured is survey(terrain, load_robot()), measured.default_distance
+    (True, 140.0)
+    >>> measured.classify(66).counts["small_left"]
+    3
+    """
+
+    terrain: Terrain
+    robot: Robot
+
+    def __repr__(self) -> str:
+        return f"Survey(terrain={self.terrain.source!r}, robot={self.robot.name!r})"
+
+    @cached_property
+    def intervals(self) -> Intervals:
+        """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
+        inside that side's lane, grown by the foot clearance, overlapping (or touching) ones
+        merged. Only parts with area count: an obstacle that merely touches a lane's edge is not
+        in it."""
+        return _measure(self.terrain, self.robot)
+
+    @cached_property
+    def default_distance(self) -> float:
+        """The distance to describe when none is asked for: the start feature's ``distance``,
+        else the trunk travel that brings the farthest obstacle ahead wholly into the front
+        workspace."""
+        return _default_distance(self.terrain, self.intervals)
+
+    @cached_property
+    def start_conflicts(self) -> tuple[tuple[str, tuple[str | int, ...]], ...]:
+        """Feet of the start pose (each at the rear of its LW, anywhere across its lane) that
+        stand on an obstacle, as ``(leg name, obstacle ids)`` in the order of
+        :data:`~terrainkit.robot.LEGS`; empty when the start pose is free."""
+        intervals = self.intervals
+        conflicts = []
+        for leg in LEGS:
+            rear, _ = self.robot.leg_workspace(leg)
+            ids = intervals.foot_conflicts(leg.side, rear)
+            if ids:
+                conflicts.append((leg.name, ids))
+        return tuple(conflicts)
+
+    def classify(self, distance: float | None = None) -> Classification:
+        """Describe the path section a walk of ``distance`` mm sweeps: :func:`classify`."""
+        _validation.check("classify", "distance", distance, _validation.SHARED["distance"])
+        distance = self.default_distance if distance is None else float(distance)
+        intervals = self.intervals
+        with gc_paused(), np.errstate(all="ignore"):
+            records = _records(self.terrain, self.robot, intervals, distance)
+        with np.errstate(all="ignore"):
+            violations = _violations(self.robot, intervals, distance)
+        return Classification(self.terrain, self.robot, distance, records, violations, self)
+
+
+class _Surveys(OrderedDict):  # type: ignore[type-arg]
+    """A terrain's surveys by robot. Pickles empty: a terrain sent to a worker process is
+    measured there, not shipped with its measurements."""
+
+    owner: Terrain | None = None
+
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        return _Surveys, ()
+
+
+def survey(terrain: Terrain, robot: Robot) -> Survey:
+    """The :class:`Survey` of ``terrain`` for ``robot``: the same object for the same terrain
+    object and an equal robot.
+
+    The surveys live on the terrain itself (one small cache for its last few robots), so they
+    are freed with it: a long study that reads terrain after terrain keeps none it no longer
+    holds.
+
+    Examples
+    --------
+    >>> from terrainkit import Robot
+    >>> from terrainkit.terrain import parse_terrain
+    >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+    >>> survey(flat, Robot()) is survey(flat, Robot())
+    True
+    >>> survey(flat, Robot()) is survey(flat, Robot(max_crossing=20))
+    False
+    """
+    if not isinstance(terrain, Terrain):
+        raise ParameterError(
+            _validation.message("survey", "terrain", "a Terrain", terrain), parameter="terrain"
+        )
+    if not isinstance(robot, Robot):
+        raise ParameterError(
+            _validation.message("survey", "robot", "a Robot", robot), parameter="robot"
+        )
+    surveys = terrain.__dict__.get(_CACHE_ATTRIBUTE)
+    if surveys is None or surveys.owner is not terrain:  # none yet, or copied from another
+        surveys = _Surveys()
+        surveys.owner = terrain
+        # A derived cache, kept as functools.cached_property keeps one (Terrain is frozen).
+        terrain.__dict__[_CACHE_ATTRIBUTE] = surveys
+    found = surveys.get(robot)
+    if found is None:
+        found = surveys[robot] = Survey(terrain, robot)
+        while len(surveys) > _SURVEYS_PER_TERRAIN:
+            surveys.popitem(last=False)
+    surveys.move_to_end(robot)
+    return found
+
+
+def _default_distance(terrain: Terrain, intervals: Intervals) -> float:
     if terrain.start.distance is not None:
         return terrain.start.distance
     front = intervals.robot.reach[1]
@@ -353,14 +494,11 @@ def default_distance(terrain: Terrain, intervals: Intervals) -> float:
     return float(max(0.0, ends.max() - front)) if len(ends) else 0.0
 
 
-def classify(
-    terrain: Terrain,
-    robot: Robot,
-    distance: float | None = None,
-    *,
-    intervals: Intervals | None = None,
-) -> Classification:
+def classify(terrain: Terrain, robot: Robot, distance: float | None = None) -> Classification:
     """Describe the path section a walk of ``distance`` mm sweeps (Table 2 of the paper).
+
+    The terrain is measured once per robot (:func:`survey`); classifying it again, at any
+    distance, reuses that measurement.
 
     Parameters
     ----------
@@ -369,9 +507,7 @@ def classify(
     distance
         The walked distance D: the trunk centre moves from u = 0 to u = D, and the section is what
         the workspaces sweep, ``u`` in ``[min(centers) - max_step/2, max(centers) + max_step/2 +
-        D]``. ``None``: :func:`default_distance`.
-    intervals
-        :func:`obstacle_intervals` of this terrain and robot, to reuse across distances.
+        D]``. ``None``: :attr:`Survey.default_distance`.
 
     Examples
     --------
@@ -382,22 +518,7 @@ def classify(
     >>> [result.counts[k] for k in ("small_left", "large_left", "small_right", "large_right")]
     [3, 1, 1, 0]
     """
-    if intervals is None:
-        intervals = obstacle_intervals(terrain, robot)
-    elif intervals.robot != robot:
-        raise ParameterError("intervals: were measured for another robot")
-    if distance is None:
-        distance = default_distance(terrain, intervals)
-    if isinstance(distance, bool) or not isinstance(distance, int | float | np.number):
-        raise ParameterError(f"distance: must be a number of mm; got {distance!r}")
-    distance = float(distance)
-    if not math.isfinite(distance) or distance < 0:
-        raise ParameterError(f"distance: must be a finite number >= 0 (mm); got {distance:g}")
-    with gc_paused(), np.errstate(all="ignore"):
-        records = _records(terrain, robot, intervals, distance)
-    with np.errstate(all="ignore"):
-        violations = _violations(robot, intervals, distance)
-    return Classification(terrain, robot, distance, records, violations, intervals)
+    return survey(terrain, robot).classify(distance)
 
 
 def _records(terrain: Terrain, robot: Robot, intervals: Intervals, distance: float) -> pd.DataFrame:
@@ -463,18 +584,31 @@ def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Vi
     return tuple(sorted(found, key=lambda v: (v.at, v.pair)))
 
 
+# --------------------------------------------------------------------------------------------
+# The functions the survey replaces: they forward to it for one release.
+
+
+def _deprecated(old: str, new: str) -> None:
+    warnings.warn(
+        f"terrainkit.classify.{old} is deprecated; use {new}", DeprecationWarning, stacklevel=3
+    )
+
+
+def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
+    """Deprecated: ``survey(terrain, robot).intervals``."""
+    _deprecated("obstacle_intervals", "survey(terrain, robot).intervals")
+    return survey(terrain, robot).intervals
+
+
+def default_distance(terrain: Terrain, intervals: Intervals) -> float:
+    """Deprecated: ``survey(terrain, robot).default_distance``."""
+    _deprecated("default_distance", "survey(terrain, robot).default_distance")
+    return _default_distance(terrain, intervals)
+
+
 def start_conflicts(
     terrain: Terrain, robot: Robot, intervals: Intervals | None = None
 ) -> list[tuple[str, tuple[str | int, ...]]]:
-    """Feet of the start pose (each at the rear of its LW, anywhere across its lane) that stand on
-    an obstacle, as ``(leg, obstacle ids)``; empty when the start pose is free."""
-    if intervals is None:
-        intervals = obstacle_intervals(terrain, robot)
-    conflicts = []
-    for leg in LEGS:
-        side: Side = "right" if leg[0] == "R" else "left"
-        rear, _ = robot.workspace(int(leg[1]) - 1)
-        ids = intervals.foot_conflicts(side, rear)
-        if ids:
-            conflicts.append((leg, ids))
-    return conflicts
+    """Deprecated: ``survey(terrain, robot).start_conflicts`` (``intervals`` is not needed)."""
+    _deprecated("start_conflicts", "survey(terrain, robot).start_conflicts")
+    return list(survey(terrain, robot).start_conflicts)

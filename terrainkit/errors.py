@@ -60,7 +60,19 @@ class StudyConfigError(TerrainkitError):
 
 
 class ParameterError(TerrainkitError, ValueError):
-    """A parameter outside its allowed range; the message names the parameter."""
+    """A parameter outside its allowed range; the message names the parameter.
+
+    ``parameter`` is the library's name of that parameter (``"distance"``, ``"m"``), when the
+    error is about one, so that a command line can name its own flag for it instead.
+    """
+
+    def __init__(self, message: str, *, parameter: str | None = None) -> None:
+        self.parameter = parameter
+        super().__init__(message)
+
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        # As for TerrainFileError: the keyword must survive the trip back from a worker.
+        return _rebuild_parameter_error, (str(self), self.parameter)
 
 
 class OutputError(TerrainkitError):
@@ -75,6 +87,10 @@ def _rebuild_terrain_file_error(
     source: str, message: str, keywords: dict[str, object]
 ) -> TerrainFileError:
     return TerrainFileError(source, message, **keywords)  # type: ignore[arg-type]
+
+
+def _rebuild_parameter_error(message: str, parameter: str | None) -> ParameterError:
+    return ParameterError(message, parameter=parameter)
 
 
 def _locate(source: str, feature: int | None, feature_id: str | int | None) -> str:

@@ -44,7 +44,7 @@ import shapely
 from shapely.geometry import MultiPoint, MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
-from terrainkit.classify import classify, obstacle_intervals, start_conflicts
+from terrainkit.classify import survey
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import parse_terrain
@@ -575,8 +575,8 @@ def generate_terrain(
 def _verify(data: dict[str, Any], robot: Robot, counts: Mapping[str, int], distance: float) -> bool:
     """Classify the candidate with the real method; True when it is exactly what was asked for."""
     terrain = parse_terrain(data, "<generated>")
-    intervals = obstacle_intervals(terrain, robot)
-    result = classify(terrain, robot, distance, intervals=intervals)
+    measured = survey(terrain, robot)
+    result = measured.classify(distance)
     got = result.counts
     if any(got[key] != counts[key] for key in COUNT_KEYS):
         return False
@@ -584,7 +584,7 @@ def _verify(data: dict[str, Any], robot: Robot, counts: Mapping[str, int], dista
         return False
     if result.violations:
         return False
-    return not start_conflicts(terrain, robot, intervals)
+    return not measured.start_conflicts
 
 
 def generate_terrains(

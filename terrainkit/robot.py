@@ -6,16 +6,64 @@ import math
 import os
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from terrainkit._data import data_path
 from terrainkit._io import read_toml
-from terrainkit.errors import RobotConfigError
+from terrainkit.errors import ParameterError, RobotConfigError
 
-__all__ = ["LEGS", "Robot", "default_robot", "load_robot"]
+__all__ = ["LEGS", "LEG_NAMES", "Leg", "Robot", "default_robot", "leg_named", "load_robot"]
 
-#: Leg names in the paper's order of its vectors t, r and p: right and left of pairs 1 (front) to 3.
-LEGS: tuple[str, ...] = ("R1", "L1", "R2", "L2", "R3", "L3")
+
+@dataclass(frozen=True)
+class Leg:
+    """One of the six legs: its ``name`` (``"R1"``), body ``side`` and ``pair``.
+
+    ``pair`` counts as the paper does, ``1`` (front) to ``3`` (rear), and as
+    :class:`terrainkit.classify.Violation` does; :meth:`Robot.leg_workspace` takes the leg itself,
+    so no caller converts it to an index.
+
+    Examples
+    --------
+    >>> leg_named("L2")
+    Leg(name='L2', side='left', pair=2)
+    """
+
+    name: str
+    side: Literal["left", "right"]
+    pair: int
+
+
+#: The legs in the paper's order of its vectors t, r and p: right and left of pairs 1 (front)
+#: to 3.
+LEGS: tuple[Leg, ...] = (
+    Leg("R1", "right", 1),
+    Leg("L1", "left", 1),
+    Leg("R2", "right", 2),
+    Leg("L2", "left", 2),
+    Leg("R3", "right", 3),
+    Leg("L3", "left", 3),
+)
+#: Their names, the vocabulary of actions (``("R1", "L2", "R3")``) and of every output.
+LEG_NAMES: tuple[str, ...] = tuple(leg.name for leg in LEGS)
+_BY_NAME = {leg.name: leg for leg in LEGS}
+
+
+def leg_named(name: str) -> Leg:
+    """The :class:`Leg` called ``name`` (``"R1"`` ... ``"L3"``).
+
+    Raises
+    ------
+    ParameterError
+        ``name`` is not one of :data:`LEG_NAMES`.
+    """
+    try:
+        return _BY_NAME[name]
+    except (KeyError, TypeError):
+        raise ParameterError(
+            f"unknown leg {name!r} (legs are {', '.join(LEG_NAMES)})", parameter="leg"
+        ) from None
+
 
 _TOP_KEYS = {"name", "max_step", "max_crossing", "foot_clearance", "workspace"}
 _WORKSPACE_KEYS = {"inner", "outer", "centers"}
@@ -59,9 +107,20 @@ class Robot:
         object.__setattr__(self, "centers", tuple(float(c) for c in self.centers))
 
     def workspace(self, pair: int) -> tuple[float, float]:
-        """Along-track extent ``(rear, front)`` of pair ``pair``'s LWs (0 = front pair)."""
+        """Along-track extent ``(rear, front)`` of the LWs of the pair at index ``pair``
+        (0 = front pair; :meth:`leg_workspace` takes a leg instead)."""
         center = self.centers[pair]
         return center - self.max_step / 2, center + self.max_step / 2
+
+    def leg_workspace(self, leg: Leg) -> tuple[float, float]:
+        """Along-track extent ``(rear, front)`` of ``leg``'s LW, relative to the trunk centre.
+
+        Examples
+        --------
+        >>> Robot().leg_workspace(leg_named("R3"))
+        (-46.0, -34.0)
+        """
+        return self.workspace(leg.pair - 1)
 
     @property
     def reach(self) -> tuple[float, float]:

@@ -16,7 +16,7 @@ from planner.actions import (
     stability_margin,
 )
 from terrainkit.errors import ParameterError
-from terrainkit.robot import LEGS, Robot
+from terrainkit.robot import LEG_NAMES, LEGS, Leg, Robot, leg_named
 
 # Written out by hand: every set of legs with no two of one pair and no two consecutive on one
 # side, in the order singles, pairs, tripods (each in the paper's leg order R1 L1 R2 L2 R3 L3).
@@ -115,4 +115,30 @@ def test_unknown_leg_in_margin():
 
 
 def test_legs_order_is_the_papers():
-    assert LEGS == ("R1", "L1", "R2", "L2", "R3", "L3")
+    assert LEG_NAMES == ("R1", "L1", "R2", "L2", "R3", "L3")
+    assert [(leg.side, leg.pair) for leg in LEGS] == [
+        ("right", 1),
+        ("left", 1),
+        ("right", 2),
+        ("left", 2),
+        ("right", 3),
+        ("left", 3),
+    ]
+
+
+def test_a_leg_is_a_frozen_value_found_by_name():
+    assert leg_named("L2") == Leg("L2", "left", 2)
+    assert leg_named("L2") is LEGS[3]
+    with pytest.raises(AttributeError):
+        leg_named("L2").pair = 1  # type: ignore[misc]
+    with pytest.raises(ParameterError, match="unknown leg 'R4'") as error:
+        leg_named("R4")
+    assert error.value.parameter == "leg"
+
+
+def test_leg_workspace_is_the_pairs_workspace():
+    # Default robot: centres 40, 0, -40 and max_step 12, so each LW is centre -/+ 6.
+    robot = Robot()
+    assert robot.leg_workspace(leg_named("R1")) == robot.leg_workspace(leg_named("L1")) == (34, 46)
+    assert robot.leg_workspace(leg_named("L2")) == (-6, 6)
+    assert robot.leg_workspace(leg_named("R3")) == (-46, -34)

@@ -117,8 +117,13 @@ def test_walk_reports_unavailable_action(flat, robot):
 
 
 def test_non_stable_action_is_refused(flat, robot):
-    with pytest.raises(ParameterError, match="R1\\+L1 is not a static-stable action"):
+    expected = (
+        r"The 'action' parameter of WalkingModel.replay must be an int in \[0, 15\] or one of "
+        r"the actions R1,L1,.* of robot 'default'; got \('R1', 'L1'\) instead\.$"
+    )
+    with pytest.raises(ParameterError, match=expected) as error:
         WalkingModel(flat, robot).walk([("R1", "L1")])
+    assert error.value.parameter == "action"
 
 
 def test_start_foot_on_an_obstacle_is_an_error(make_terrain, robot):
@@ -151,8 +156,13 @@ def test_flat_gait_repeats_observations(flat, robot):
 def test_custom_action_subset(flat, robot):
     model = WalkingModel(flat, robot, actions=[A, B])
     assert model.actions == (A, B)
-    with pytest.raises(ParameterError, match="R1\\+L1 is not a static-stable action"):
+    expected = (
+        r"The 'actions' parameter of WalkingModel must be None or a sequence of the actions "
+        r"R1,L1,.* of robot 'default'; got \[\('R1', 'L1'\)\] instead\.$"
+    )
+    with pytest.raises(ParameterError, match=expected) as error:
         WalkingModel(flat, robot, actions=[("R1", "L1")])
+    assert error.value.parameter == "actions"
 
 
 def test_resolution_is_validated(flat, robot):

@@ -11,7 +11,7 @@ from planner.checker import check_walk
 from planner.model import WalkingModel
 from planner.optimal import optimal_values
 from terrainkit.errors import TerrainFileError
-from terrainkit.robot import LEGS
+from terrainkit.robot import LEGS, leg_named
 
 obstacle = st.tuples(
     st.sampled_from(["left", "right"]),
@@ -70,14 +70,13 @@ def test_no_foot_on_a_rock_and_no_long_rock_crossed(make_terrain, robot, obstacl
     for result in _evaluations(model, m, seed):
         for step in model.walk(result.actions):
             for leg, take_off, landing in step.swings:
-                side = "right" if leg[0] == "R" else "left"
+                side = leg_named(leg).side
                 intervals = model.intervals.side(side)
                 assert not model.intervals.foot_conflicts(side, landing)
                 between = (intervals.starts > take_off) & (intervals.ends < landing)
                 assert np.all(intervals.lengths[between] <= robot.max_crossing)
             for i, leg in enumerate(LEGS):
-                side = "right" if leg[0] == "R" else "left"
-                assert not model.intervals.foot_conflicts(side, step.feet_after[i])
+                assert not model.intervals.foot_conflicts(leg.side, step.feet_after[i])
 
 
 @PROPERTY
