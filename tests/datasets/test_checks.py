@@ -9,17 +9,22 @@ from pathlib import Path
 import jsonschema
 import pytest
 
-from terrainkit import terrain as terrain_module
 from terrainkit._data import data_path
 from terrainkit.classify import classify
+from terrainkit.io import load_terrain
+from terrainkit.problems import CATALOGUE, STAGES, Problem
 from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import load_terrain
-from terrainkit.validate import CHECKS, validate_bytes, validate_file
+from terrainkit.validate import validate_file
+
+
+def validate_bytes(raw: bytes, name: str) -> list[Problem]:
+    return list(validate_file(raw, name=name).problems)
+
 
 CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "validation.md"
 #: internal-error is not a property of a file but of a bug; it has no example file.
-CODES = sorted(code for code in CHECKS if code != "internal-error")
+CODES = sorted(code for code in CATALOGUE if code != "internal-error")
 
 
 def example(code: str, which: str) -> Path:
@@ -32,8 +37,8 @@ def test_failing_example_reports_the_check_with_its_severity(code: str) -> None:
     report = validate_file(example(code, "fail"))
     found = [p for p in report.problems if p.code == code]
     assert found, [p.code for p in report.problems]
-    assert {p.severity for p in found} == {CHECKS[code].severity}
-    assert report.valid() == (CHECKS[code].severity == "warning")
+    assert {p.severity for p in found} == {CATALOGUE[code].severity}
+    assert report.valid() == (CATALOGUE[code].severity == "warning")
     assert not report.valid(strict=True)
 
 
@@ -44,21 +49,34 @@ def test_passing_example_has_no_problem_at_all(code: str) -> None:
     assert report.valid(strict=True)
 
 
-def test_every_core_problem_code_is_a_documented_check() -> None:
-    source = Path(terrain_module.__file__).read_text("utf-8")
-    core_codes = set(re.findall(r'(?:Problem\(|self\.(?:error|warning)\()\s*"([a-z-]+)"', source))
-    core_codes |= set(re.findall(r'"(geometry-empty|coordinates-invalid)" if', source))
-    assert core_codes, "the pattern no longer finds the core's codes"
-    assert core_codes <= set(CHECKS), core_codes - set(CHECKS)
-    assert {c for c, check in CHECKS.items() if check.by == "core"} <= core_codes
+def test_every_problem_raised_is_in_the_catalogue_with_its_severity() -> None:
+    with pytest.raises(ValueError, match="unknown problem code"):
+        Problem("made-up", "error", "x")
+    with pytest.raises(ValueError, match="is an error in the catalogue"):
+        Problem("ring-unclosed", "warning", "x")
+    assert Problem.of("encoding-bom", "x").severity == "warning"
 
 
-def test_every_check_is_documented_with_code_and_severity() -> None:
-    text = DOCS.read_text("utf-8")
-    for code, check in CHECKS.items():
-        row = re.search(rf"^\| `{re.escape(code)}` \| (error|warning) \|", text, re.MULTILINE)
-        assert row, f"{code} is not a row of the table in docs/validation.md"
-        assert row.group(1) == check.severity
+def documented_rows() -> dict[str, tuple[str, str, str]]:
+    """code -> (severity, summary, stage) of every table row of docs/validation.md."""
+    rows: dict[str, tuple[str, str, str]] = {}
+    stage = ""
+    titles = {f"### {title}": name for name, title in STAGES.items()}
+    for line in DOCS.read_text("utf-8").splitlines():
+        if line.startswith("### "):
+            stage = titles.get(line, "")
+        row = re.match(r"^\| `([a-z-]+)` \| (error|warning) \| (.*?) \|", line)
+        if row:
+            assert row.group(1) not in rows, f"{row.group(1)} is documented twice"
+            rows[row.group(1)] = (row.group(2), row.group(3), stage)
+    return rows
+
+
+def test_the_docs_table_is_the_catalogue() -> None:
+    rows = documented_rows()
+    assert set(rows) == set(CATALOGUE)
+    for code, entry in CATALOGUE.items():
+        assert rows[code] == (entry.severity, entry.summary.replace("|", "\\|"), entry.stage), code
 
 
 # Hand-computed details of the messages, feature indices and ids.

@@ -9,7 +9,8 @@ from pathlib import Path
 import pytest
 
 from terrainkit._data import data_path
-from terrainkit.validate import find_terrain_files, validate_file
+from terrainkit.datasets import find_terrain_files
+from terrainkit.validate import validate_file
 
 CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
 GOOD = CHECKS_DIR / "ring-unclosed.pass.geojson"

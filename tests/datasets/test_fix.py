@@ -7,8 +7,9 @@ from pathlib import Path
 
 import shapely
 
-from terrainkit.terrain import parse_terrain
-from terrainkit.validate import fix_file, repair_document, validate_document, validate_file
+from terrainkit.io import load_terrain
+from terrainkit.repair import fix_file, repair_document
+from terrainkit.validate import validate_document, validate_file
 
 CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
 
@@ -50,7 +51,7 @@ def test_a_bow_tie_becomes_its_two_triangles() -> None:
         'feature 0 ("tie"): made the polygon valid (Self-intersection at (103, 10)); '
         "it is now a MultiPolygon of 2 parts"
     ]
-    terrain = parse_terrain(fixed, "fixed")
+    terrain = load_terrain(fixed, name="fixed")
     (geometry,) = terrain.geometries
     assert geometry.geom_type == "MultiPolygon"
     assert [round(p.area, 9) for p in geometry.geoms] == [30.0, 30.0]

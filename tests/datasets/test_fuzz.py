@@ -21,8 +21,8 @@ from hypothesis import strategies as st
 
 from terrainkit.classify import classify
 from terrainkit.errors import TerrainFileError, TerrainkitError
+from terrainkit.io import load_terrain, read_source, read_terrain
 from terrainkit.robot import Robot
-from terrainkit.terrain import load_terrain, parse_terrain, read_terrain
 from terrainkit.validate import validate_file
 
 CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
@@ -156,7 +156,7 @@ FUZZ = settings(
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-CORE_STAGES = ("terrainkit.terrain.read_terrain", "terrainkit.classify")
+CORE_STAGES = ("terrainkit.terrain.read_document", "terrainkit.classify")
 
 
 @FUZZ
@@ -208,13 +208,14 @@ def test_fuzz_classify_cli_answers_or_exits_2(cli, folder: Path, raw: bytes) -> 
 def test_fuzz_schema_fast_path_reports_what_the_full_schema_reports(raw: bytes) -> None:
     # validate skips what the core vetted and remembers valid feature shapes; on any input it
     # must report exactly the schema errors a plain walk of the whole document reports.
-    from terrainkit.validate import _decode, _schema_errors, _schema_validator
+    from terrainkit.validate import _schema_errors, _schema_validator
 
-    _, data = _decode(raw)
+    reading = read_source(raw, name="x")
+    data = reading.data
     if not isinstance(data, dict | list):
         return
     try:
-        _, core = read_terrain(data, "x")
+        _, core = read_terrain(data, name="x")
         full = [
             (list(e.absolute_path), e.message, str(e.validator))
             for e in _schema_validator().iter_errors(data)
@@ -262,26 +263,27 @@ CORE_CRASHES = {
 
 @pytest.mark.parametrize("case", sorted(CORE_CRASHES))
 def test_core_read_terrain_reports_instead_of_crashing(case: str) -> None:
-    terrain, problems = read_terrain(CORE_CRASHES[case], "crash.geojson")
+    terrain, problems = read_terrain(CORE_CRASHES[case], name="crash.geojson")
     assert terrain is None
     assert [p.severity for p in problems] == ["error"]
     with pytest.raises(TerrainFileError):
-        parse_terrain(CORE_CRASHES[case], "crash.geojson")
+        load_terrain(CORE_CRASHES[case], name="crash.geojson")
 
 
 def test_core_load_terrain_survives_a_number_of_5000_digits(tmp_path: Path) -> None:
-    # json.loads raises ValueError (not JSONDecodeError) past Python's 4300-digit int limit.
+    # json.loads raises ValueError (not JSONDecodeError) past Python's 4300-digit int limit;
+    # the reader reads it as infinite, which is no valid height.
     text = (CHECKS_DIR / "opposite-workspace.pass.geojson").read_text("utf-8")
     path = tmp_path / "digits.geojson"
     path.write_text(text.replace('"height": 4.0', '"height": ' + "1" * 5000))
-    with pytest.raises(TerrainFileError):
+    with pytest.raises(TerrainFileError, match="height must be a number; got Infinity"):
         load_terrain(path)
 
 
 def test_core_rejects_booleans_among_coordinates() -> None:
     # [true, 25] is read as (1, 25) when the other positions are numbers: numpy turns True to 1.
     data = _with((*RING, 0, 1), [True, 25])
-    terrain, problems = read_terrain(data, "bool.geojson")
+    terrain, problems = read_terrain(data, name="bool.geojson")
     assert terrain is None
     assert [p.code for p in problems] == ["coordinates-invalid"]
 

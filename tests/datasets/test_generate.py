@@ -10,11 +10,11 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from terrainkit.classify import classify, obstacle_intervals, start_conflicts
+from terrainkit.classify import survey
 from terrainkit.errors import ParameterError
 from terrainkit.generate import COUNT_KEYS, dumps_terrain, generate_terrain, generate_terrains
+from terrainkit.io import load_terrain
 from terrainkit.robot import Robot
-from terrainkit.terrain import parse_terrain
 from terrainkit.validate import validate_document
 
 DEFAULT = Robot()
@@ -26,13 +26,14 @@ OTHER = Robot(
 
 def check_walkable(data: dict, robot: Robot, counts: dict, distance: float) -> None:
     """The generator's promises, checked on the real classification of the written terrain."""
-    terrain = parse_terrain(json.loads(dumps_terrain(data)), "generated")
-    intervals = obstacle_intervals(terrain, robot)
-    result = classify(terrain, robot, distance, intervals=intervals)
+    terrain = load_terrain(json.loads(dumps_terrain(data)), name="generated")
+    measured = survey(terrain, robot)
+    intervals = measured.intervals
+    result = measured.classify(distance)
     assert {k: result.counts[k] for k in COUNT_KEYS} == counts
     assert result.counts["impassable_left"] == result.counts["impassable_right"] == 0
     assert result.violations == () and result.passable
-    assert start_conflicts(terrain, robot, intervals) == []
+    assert measured.start_conflicts == ()
     s = robot.max_step
     records = result.records
     # Every obstacle interval of the terrain is on the path (none is wasted beyond it).
@@ -124,7 +125,7 @@ def test_generated_terrains_are_walkable_by_the_planner_model(
         data = generate_terrain(robot, **wanted, distance=distance, seed=seed)
     except ParameterError:
         return  # a dense request the placement could not meet; refusals are tested apart
-    terrain = parse_terrain(data, "generated")
+    terrain = load_terrain(data, name="generated")
     assert walking_model_reaches(terrain, robot, distance)
 
 
