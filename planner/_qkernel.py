@@ -29,13 +29,15 @@ __all__ = ["DONE", "NEED_RANDOMS", "NEED_STATE", "StateTable", "compiled_kernel"
 #: Set to ``python`` to run the reference even where numba is installed (``auto``: the kernel).
 ENVIRONMENT = "TERRAINKIT_QLEARNING_KERNEL"
 
-DONE, NEED_STATE, NEED_RANDOMS = 0, 1, 2
+DONE, NEED_STATE, NEED_RANDOMS, NEED_TABLES = 0, 1, 2, 3
 
 # Slots of the saved loop variables in ``ints``.
 CYCLE, SID, WALKED, STEPS, REP, CHOICE, PHASE, RPOS, UPDATES, NEED = range(10)
 N_INTS = 10
 # Phases: 0 a cycle starts, 1 a step starts, 2 a selection, 3 the update of the selection.
 _CYCLE_START, _STEP, _SELECT, _UPDATE = 0, 1, 2, 3
+# Below this, exp() is exactly 0.0 (the smallest subnormal is exp(-744.44...)): no call needed.
+_EXP_ZERO = -746.0
 
 
 def _learning_cycles(
@@ -47,6 +49,9 @@ def _learning_cycles(
     q: np.ndarray,
     counts: np.ndarray,
     visits: np.ndarray,
+    touched: np.ndarray,
+    temperatures: np.ndarray,
+    rates: np.ndarray,
     randoms: np.ndarray,
     weights: np.ndarray,
     curve: np.ndarray,
@@ -59,9 +64,6 @@ def _learning_cycles(
     required: float,
     unit: float,
     gamma: float,
-    a0n0: float,
-    n0: float,
-    e0: float,
     e_min: float,
     beta: float,
     by_state: bool,
@@ -72,7 +74,11 @@ def _learning_cycles(
     ``nact[s]`` is the number of available actions of model state ``s`` (-1: not expanded),
     ``acts``/``nexts``/``advs[s, :nact[s]]`` their indices, next states and advances (ticks),
     ``obs[s]`` its observation id; ``q``/``counts``/``visits`` the run's Q-table, update counts
-    and state visits by observation id; ``curve`` receives each cycle's walked distance (mm).
+    and visits by observation id, ``touched[o]`` whether observation ``o`` has been updated.
+    ``temperatures[n]`` is eq. (3)'s temperature after ``n``
+    visits and ``rates[n]`` eq. (1)'s learning rate after ``n`` updates, both computed by the
+    public functions; the kernel asks for longer tables (:data:`NEED_TABLES`) when they end.
+    ``curve`` receives each cycle's walked distance (mm).
     """
     cycle = ints[CYCLE]
     sid = ints[SID]
@@ -85,6 +91,8 @@ def _learning_cycles(
     updates = ints[UPDATES]
     e_cycle = floats[0]
     n_randoms = randoms.shape[0]
+    n_temperatures = temperatures.shape[0]
+    n_rates = rates.shape[0]
     code = DONE
     while True:
         if phase == _CYCLE_START:
@@ -114,12 +122,15 @@ def _learning_cycles(
             phase = _SELECT
         if phase == _SELECT:
             k = nact[sid]
+            o = obs[sid]
             if k > 1 and rpos == n_randoms:
                 code = NEED_RANDOMS
                 break
-            o = obs[sid]
             if by_state:
-                e = e_min + beta ** float(visits[o]) * (e0 - e_min)
+                if visits[o] >= n_temperatures:
+                    code = NEED_TABLES
+                    break
+                e = temperatures[visits[o]]
                 visits[o] += 1
             else:
                 e = e_cycle
@@ -138,7 +149,9 @@ def _learning_cycles(
                 for i in range(k):
                     v = q[o, acts[sid, i]]
                     if e > 0.0:
-                        total += math.exp((v - top) / e)
+                        x = (v - top) / e
+                        if x > _EXP_ZERO:
+                            total += math.exp(x)
                     elif v == top:
                         total += 1.0
                     weights[i] = total
@@ -150,12 +163,18 @@ def _learning_cycles(
                 if j == k:
                     j = k - 1
             phase = _UPDATE
-        # phase == _UPDATE
+        # phase == _UPDATE: update Q(s, t) with the max over the next state's actions
         nxt = nexts[sid, j]
         k2 = nact[nxt]
         if k2 < 0:
             ints[NEED] = nxt
             code = NEED_STATE
+            break
+        o = obs[sid]
+        a = acts[sid, j]
+        n = counts[o, a]
+        if n >= n_rates:
+            code = NEED_TABLES
             break
         best = 0.0
         if k2 > 0:
@@ -165,12 +184,10 @@ def _learning_cycles(
                 v = q[o2, acts[nxt, i]]
                 if v > best:
                     best = v
-        o = obs[sid]
-        a = acts[sid, j]
-        n = counts[o, a]
         counts[o, a] = n + 1
+        touched[o] = True
         before = q[o, a]
-        q[o, a] = before + a0n0 / (n0 + n) * (advs[sid, j] * unit + gamma * best - before)
+        q[o, a] = before + rates[n] * (advs[sid, j] * unit + gamma * best - before)
         rep += 1
         if rep < repetitions:
             phase = _SELECT

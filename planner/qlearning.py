@@ -247,10 +247,15 @@ class QLearningEvaluator(BaseEvaluator):
         q = np.zeros((capacity, width))
         counts = np.zeros((capacity, width), dtype=np.int64)
         visits = np.zeros(capacity, dtype=np.int64)
+        touched = np.zeros(capacity, dtype=bool)
+        e0, e_min, beta = float(self.e0), float(self.e_min), float(self.beta)
+        alpha0, n0 = float(self.alpha0), float(self.n0)
+        temperatures = _table(temperature, (e0, e_min, beta), 1)
+        rates = _table(learning_rate, (alpha0, n0), 1)
         weights = np.empty(width)
         curve = np.empty(self.cycles)
         ints = np.zeros(_qkernel.N_INTS, dtype=np.int64)
-        floats = np.array([float(self.e0)])
+        floats = np.array([e0])
         every = max(1, self.cycles // 100)
         stop = self.cycles if progress is None else min(every, self.cycles)
         constants = (
@@ -260,11 +265,8 @@ class QLearningEvaluator(BaseEvaluator):
             l_required / model.resolution - 1e-9,
             model.resolution / (1000.0 if self.reward_unit == "m" else 1.0),
             float(self.gamma),
-            float(self.alpha0) * float(self.n0),
-            float(self.n0),
-            float(self.e0),
-            float(self.e_min),
-            float(self.beta),
+            e_min,
+            beta,
             self.temperature_schedule == "state",
             model.resolution,
         )
@@ -278,6 +280,9 @@ class QLearningEvaluator(BaseEvaluator):
                 q,
                 counts,
                 visits,
+                touched,
+                temperatures,
+                rates,
                 randoms,
                 weights,
                 curve,
@@ -290,19 +295,21 @@ class QLearningEvaluator(BaseEvaluator):
                 table.expand(int(ints[_qkernel.NEED]))
                 if table.observations > len(q):
                     grown = max(2 * len(q), table.observations)
-                    q = _grow(q, grown)
-                    counts = _grow(counts, grown)
-                    visits = _grow(visits, grown)
+                    q, counts = _grow(q, grown), _grow(counts, grown)
+                    visits, touched = _grow(visits, grown), _grow(touched, grown)
             elif code == _qkernel.NEED_RANDOMS:
                 randoms = rng.random(_BLOCK)
                 ints[_qkernel.RPOS] = 0
+            elif code == _qkernel.NEED_TABLES:
+                temperatures = _table(temperature, (e0, e_min, beta), 2 * len(temperatures))
+                rates = _table(learning_rate, (alpha0, n0), 2 * len(rates))
             else:
                 if progress is not None:
                     progress(stop, self.cycles)
                 if stop == self.cycles:
                     break
                 stop = min(stop + every, self.cycles)
-        updated = np.flatnonzero(counts.any(axis=1))
+        updated = np.flatnonzero(touched)
         q_table = dict(zip(updated.tolist(), q[updated].tolist(), strict=True))
         updates = int(ints[_qkernel.UPDATES]) * int(self.repetitions)
         return q_table, curve.tolist(), updates
@@ -429,6 +436,22 @@ class QLearningEvaluator(BaseEvaluator):
             if progress is not None and ((cycle + 1) % every == 0 or cycle + 1 == self.cycles):
                 progress(cycle + 1, self.cycles)
         return q_table, curve, updates * repetitions
+
+
+_tables: dict[tuple[Any, ...], np.ndarray] = {}
+_TABLE_MIN = 4096
+
+
+def _table(function: Any, args: tuple[float, ...], size: int) -> np.ndarray:
+    """``function(*args, n)`` for ``n = 0, 1, ...`` (at least ``size`` of them), by the
+    public function itself; kept per process and arguments. The kernel asks for more when a
+    count reaches the end (a state's visits reach ``cycles * repetitions * m`` at most)."""
+    key = (function.__name__, *args)
+    values = _tables.get(key)
+    if values is None or len(values) < size:
+        count = max(size, _TABLE_MIN, 0 if values is None else 2 * len(values))
+        values = _tables[key] = np.array([function(*args, n) for n in range(count)])
+    return values
 
 
 def _grow(array: np.ndarray, rows: int) -> np.ndarray:

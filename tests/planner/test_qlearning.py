@@ -338,6 +338,21 @@ def test_compiled_kernel_resumes_across_progress_calls_and_new_states(make_terra
     assert calls[True][-1] == (250, 250)
 
 
+def test_compiled_kernel_grows_its_tables_of_temperatures_and_rates(
+    monkeypatch, make_terrain, robot
+):
+    # Tables of eq. (3)'s temperature and eq. (1)'s rate (by the public functions) start with
+    # 2 entries here, so the kernel must ask for longer ones many times over.
+    pytest.importorskip("numba")
+    from planner import qlearning
+
+    monkeypatch.setattr(qlearning, "_TABLE_MIN", 2)
+    monkeypatch.setattr(qlearning, "_tables", {})
+    terrain = make_terrain([("left", 60, 66), ("right", 80, 95)])
+    _same_learning(*_both(WalkingModel(terrain, robot), 9, 2, {"repetitions": 2}))
+    assert len(qlearning._tables[("temperature", 0.9, 0.0, 0.9)]) >= 600  # 300 cycles x 2
+
+
 def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
     from planner import _qkernel
 
