@@ -19,7 +19,7 @@ from matplotlib.collections import PatchCollection
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch, Polygon
 
-from reports.analysis import Gait
+from reports.analysis import Gait, cycles_to_optimum
 
 __all__ = [
     "CATEGORY_COLOURS",
@@ -235,18 +235,62 @@ def cycles_figure(
                     ax=ax,
                     fliersize=2,
                 )
+            _mark_censored(ax, part, ms)
             if paper_medians is not None and not paper_medians.empty:
                 ref = paper_medians[paper_medians["terrain"] == name]
                 positions = [ms.index(m) for m in ref["m"] if m in ms]
                 values = [v for m, v in zip(ref["m"], ref["median"], strict=True) if m in ms]
                 if positions:
                     ax.plot(positions, values, "x", color="#cb181d", label="paper's median")
-                    ax.legend(fontsize=7, loc="upper left", frameon=False)
+            if ax.get_legend_handles_labels()[0]:
+                ax.legend(fontsize=7, loc="upper left", frameon=False)
             ax.set_title(f"({letter}) {name}")
             ax.set_xlabel("m")
             ax.set_ylabel("cycles to reach the maximum")
-        fig.suptitle("Cycles to reach the maximum distance vs m (cf. the paper's Fig. 5)")
+        fig.suptitle(
+            "Cycles to reach the maximum distance vs m (cf. the paper's Fig. 5); above each box: "
+            "runs censored for the exact optimum",
+            y=1.04,
+        )
         return to_svg(fig, "box plots of learning cycles against m per terrain")
+
+
+def _mark_censored(ax: Any, part: pd.DataFrame, ms: Sequence[int]) -> None:
+    """Every run as a dot over its box, hollow where it never reached the exact optimum (its
+    cycles to the optimum are censored), and per m how many were censored."""
+    if "optimal_distance" not in part.columns or part["optimal_distance"].isna().all():
+        return
+    runs = cycles_to_optimum(part)
+    jitter = np.random.default_rng(1).uniform(-0.18, 0.18, len(runs))  # fixed: stable SVG
+    x = np.array([ms.index(m) for m in runs["m"]], dtype=float) + jitter
+    y = runs["cycles_to_max"].astype(float).to_numpy()
+    censored = runs["censored_at"].notna().to_numpy(dtype=bool)
+    ax.scatter(
+        x[~censored], y[~censored], s=9, color="#08519c", zorder=3, label="reached the optimum"
+    )
+    if censored.any():
+        ax.scatter(
+            x[censored],
+            y[censored],
+            s=16,
+            facecolors="none",
+            edgecolors="#cb181d",
+            linewidths=0.9,
+            zorder=3,
+            label="never reached it (censored)",
+        )
+    top = ax.get_ylim()[1]
+    for m, group in runs.groupby("m", sort=True):
+        k = int(group["censored_at"].notna().sum())
+        ax.text(
+            ms.index(m),
+            top,
+            f"{k}/{len(group)}",
+            ha="center",
+            va="bottom",
+            fontsize=7,
+            color="#cb181d" if k else "#59636e",
+        )
 
 
 def complexity_figure(runs: pd.DataFrame) -> Markup:
