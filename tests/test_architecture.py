@@ -9,6 +9,7 @@ from __future__ import annotations
 import ast
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -106,3 +107,19 @@ def test_importing_every_core_module_loads_neither_planner_nor_reports():
 
 def test_importing_every_planner_module_loads_no_reports():
     assert _modules_loaded_by_importing_all_of("planner", ("reports",)) == []
+
+
+def test_each_package_registers_its_own_commands():
+    # the core's CLI knows no command by name: every package declares its commands itself
+    declared = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+    commands = declared["project"]["entry-points"]["terrainkit.commands"]
+    owners = {name: value.split(".")[0] for name, value in commands.items()}
+    assert owners == {
+        "classify": "terrainkit",
+        "validate": "terrainkit",
+        "generate": "terrainkit",
+        "plan": "planner",
+        "evaluators": "planner",
+        "study": "planner",
+        "report": "reports",
+    }
