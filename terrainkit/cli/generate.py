@@ -8,6 +8,7 @@ from typing import Any
 import click
 import numpy as np
 
+from terrainkit import _validation
 from terrainkit._io import write_atomic
 from terrainkit.cli._common import robot_option
 from terrainkit.errors import ParameterError
@@ -65,7 +66,7 @@ def _count_option(key: str) -> Any:
 @_count_option("large_right")
 @click.option(
     "--distance",
-    type=click.FloatRange(min=0),
+    type=float,
     default=140.0,
     show_default=True,
     metavar="D",
@@ -74,7 +75,7 @@ def _count_option(key: str) -> Any:
 @robot_option
 @click.option(
     "--seed",
-    type=click.IntRange(min=0),
+    type=int,
     default=None,
     help="Random seed: the same seed writes the same bytes. Default: fresh, and printed.",
 )
@@ -118,6 +119,9 @@ def generate(
         raise ParameterError(f"-o {output}: is a folder; give a file name, or --count K")
     if count is not None and target.exists() and not target.is_dir():
         raise ParameterError(f"-o {output}: is a file; with --count, -o names a folder")
+    # checked here, by the library's rule, because SeedSequence has its own wording for -1;
+    # --distance and the counts are checked by generate_terrains itself
+    _validation.check("generate", "seed", seed, _validation.SHARED["seed"])
     sequence = np.random.SeedSequence(seed)
     terrains = generate_terrains(
         count or 1, robot, counts=counts, distance=distance, seed=sequence, shapes=shapes

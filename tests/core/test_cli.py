@@ -258,15 +258,20 @@ def test_error_line_leaves_other_errors_alone():
     ("args", "start"),
     [
         (("classify", "{paper1}", "--distance", "nan"), "--distance must be "),
-        (("classify", "{paper1}", "--distance", "-1"), "--distance must be "),
+        (("classify", "{paper1}", "--distance", "-1"), "--distance must be a float in [0, "),
         (("plan", "{paper1}", "-m", "0", "--evaluator", "optimal"), "-m must be "),
         (("plan", "{paper1}", "-m", "3", "--cycles", "0"), "--cycles must be "),
+        # the same parameter, the same wording, whichever command takes it
+        (("generate", "-o", "{out}", "--distance", "-1"), "--distance must be a float in [0, "),
+        (("generate", "-o", "{out}", "--seed", "-1"), "--seed must be an int in [0, inf); got -1"),
     ],
 )
 def test_the_library_check_names_the_flag_of_the_running_command(
-    cli, paper_terrain_path, args, start
+    cli, paper_terrain_path, tmp_path, args, start
 ):
-    result = cli(*(a.format(paper1=paper_terrain_path(1)) for a in args))
+    out = tmp_path / "t.geojson"
+    result = cli(*(a.format(paper1=paper_terrain_path(1), out=out) for a in args))
+    assert not out.exists()
     assert result.exit_code == 2
     lines = result.stderr.splitlines()
     assert len(lines) == 1, result.stderr
