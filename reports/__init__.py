@@ -1,7 +1,8 @@
 """terrainkit reports: one self-contained HTML page from a study's output folder.
 
 The report reads what ``terrainkit study`` wrote (``results.csv``, ``study.json``,
-``terrains/*.geojson``) as data; it never imports the planner.
+``terrains/*.geojson``) as data, through :mod:`planner.study.results`, the one module that knows
+a study folder (reports -> planner is the intended direction).
 
 >>> from reports import build_report
 >>> build_report("out").html  # doctest: +SKIP

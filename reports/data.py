@@ -1,8 +1,8 @@
-"""Reading a study's output folder as data (never through the planner)."""
+"""What a report is built from: a study folder (read by :mod:`planner.study.results`) and the
+paper's reference tables."""
 
 from __future__ import annotations
 
-import json
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -10,24 +10,10 @@ from typing import Any
 
 import pandas as pd
 
+from planner.study import results as study_folder
 from terrainkit._data import data_path
-from terrainkit.errors import StudyConfigError
 
 __all__ = ["StudyData", "load_reference", "load_study_output"]
-
-_INT_COLUMNS = (
-    "m",
-    "run",
-    "seed",
-    "small_left",
-    "large_left",
-    "small_right",
-    "large_right",
-    "impassable_left",
-    "impassable_right",
-    "violations",
-)
-_REQUIRED = ("terrain", "evaluator", "m", "run", "distance", "cycles_to_max", "actions")
 
 
 @dataclass(frozen=True, eq=False)
@@ -83,7 +69,10 @@ class StudyData:
 
 
 def load_study_output(folder: str | Path) -> StudyData:
-    """Read ``study.json``, ``results.csv`` and ``terrains/*.geojson`` from a study folder.
+    """Read a study folder (``study.json``, ``results.csv``, ``terrains/*.geojson``).
+
+    The folder is read through :mod:`planner.study.results`, the one module that knows its
+    layout; the paper's reference tables are added.
 
     Raises
     ------
@@ -91,48 +80,10 @@ def load_study_output(folder: str | Path) -> StudyData:
         The folder is not a finished study's output.
     """
     folder = Path(folder)
-    csv = folder / "results.csv"
-    if not csv.is_file():
-        hint = (
-            "the study has not finished: rerun `terrainkit study` to complete it"
-            if (folder / "study.json").is_file()
-            else "run `terrainkit study STUDY.toml -o FOLDER` first"
-        )
-        raise StudyConfigError(f"{folder}: no results.csv ({hint})")
-    try:
-        meta = json.loads((folder / "study.json").read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        meta = {}
-    except ValueError as exc:
-        raise StudyConfigError(f"{folder / 'study.json'}: not JSON ({exc})") from None
-    results = read_results_csv(csv)
-    terrains: dict[str, Mapping[str, Any]] = {}
-    for path in sorted((folder / "terrains").glob("*.geojson")):
-        try:
-            terrains[path.stem] = json.loads(path.read_text(encoding="utf-8"))
-        except ValueError as exc:
-            raise StudyConfigError(f"{path}: not JSON ({exc})") from None
+    results = study_folder.read_results(folder)
+    meta = study_folder.read_meta(folder)
+    terrains = study_folder.read_terrains(folder)
     return StudyData(folder, meta, results, terrains, load_reference())
-
-
-def read_results_csv(path: Path) -> pd.DataFrame:
-    """``results.csv`` with integer columns as integers and missing cycles as <NA>."""
-    try:
-        frame = pd.read_csv(path, dtype={"actions": str, "advances": str, "terrain": str})
-    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
-        raise StudyConfigError(f"{path}: not a results table ({exc})") from None
-    missing = [c for c in _REQUIRED if c not in frame.columns]
-    if missing:
-        raise StudyConfigError(f"{path}: missing columns {', '.join(missing)}")
-    for column in _INT_COLUMNS:
-        if column in frame.columns:
-            frame[column] = frame[column].astype("int64")
-    for column in ("cycles", "cycles_to_max"):
-        if column in frame.columns:
-            frame[column] = frame[column].astype("Int64")
-    frame["actions"] = frame["actions"].fillna("")
-    frame["evaluator"] = frame["evaluator"].astype(str)
-    return frame
 
 
 def load_reference() -> dict[str, pd.DataFrame]:

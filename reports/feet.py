@@ -22,7 +22,7 @@ from typing import Any
 import pandas as pd
 
 from terrainkit.classify import classify
-from terrainkit.errors import TerrainkitError
+from terrainkit.errors import TerrainFileError, TerrainkitError
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
@@ -175,33 +175,26 @@ def run_crossings(
     return out, problems
 
 
-def _robot(config: Mapping[str, Any]) -> Robot:
-    fields = {f.name for f in dataclasses.fields(Robot)}
-    values = {k: (tuple(v) if isinstance(v, list) else v) for k, v in config.items() if k in fields}
-    return Robot(**values)
-
-
 def study_crossings(
     folder: Path, meta: Mapping[str, Any], runs: pd.DataFrame
 ) -> tuple[dict[Any, tuple[Crossing, ...] | None], dict[str, str]]:
     """:func:`run_crossings` with the robot of ``study.json`` and the study folder's classified
-    copies of its terrains (``terrains/<name>.geojson``)."""
-    import terrainkit
+    copies of its terrains (``terrains/<name>.geojson``), read through
+    :mod:`planner.study.results`."""
+    from planner.study import results as study_folder
 
     config = (meta.get("config") or {}).get("robot")
     if not config:
         reason = "study.json records no robot"
         return {label: None for label in runs.index}, {str(n): reason for n in runs["terrain"]}
-    robot = _robot(config)
+    robot = study_folder.robot_from_record(config, f"{Path(folder) / 'study.json'}: config.robot")
     terrains: dict[str, Terrain] = {}
     problems: dict[str, str] = {}
     for name in dict.fromkeys(str(n) for n in runs["terrain"]):
-        path = Path(folder) / "terrains" / f"{name}.geojson"
-        if not path.is_file():
-            continue
         try:
-            terrains[name] = terrainkit.load_terrain(path)
-        except TerrainkitError as exc:
-            problems[name] = f"its classified copy does not load ({exc})"
+            terrains[name] = study_folder.read_terrain(folder, name)
+        except TerrainFileError as exc:
+            if exc.code != "file-missing":
+                problems[name] = f"its classified copy does not load ({exc})"
     found, more = run_crossings(runs, terrains, robot)
     return found, problems | more

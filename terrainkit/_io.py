@@ -2,16 +2,19 @@
 
 from __future__ import annotations
 
+import math
 import os
 import secrets
 import stat
+import sys
 import tomllib
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from terrainkit.errors import OutputError, TerrainkitError
 
-__all__ = ["encode_text", "read_toml", "write_atomic"]
+__all__ = ["encode_text", "plain_json", "read_toml", "write_atomic"]
 
 
 def read_toml(
@@ -86,3 +89,34 @@ def _replace_with(target: Path, raw: bytes) -> None:
     except BaseException:
         tmp.unlink(missing_ok=True)
         raise
+
+
+def plain_json(value: Any, *, nonfinite: Literal["null", "repr"] = "null") -> Any:
+    """``value`` as plain JSON data, for ``json.dumps(..., allow_nan=False)``.
+
+    Mappings become dicts with string keys (their order kept), lists and tuples lists, NumPy
+    scalars Python numbers and pandas' ``NA`` None. A NaN or infinite float becomes None
+    (``nonfinite="null"``), or its repr ``"nan"`` / ``"inf"`` (``nonfinite="repr"``: for a
+    hashed configuration, where ``inf`` and "not set" must differ).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> plain_json({"m": np.int64(3), "d": (1.5, float("nan"))})
+    {'m': 3, 'd': [1.5, None]}
+    >>> plain_json([float("inf")], nonfinite="repr")
+    ['inf']
+    """
+    if isinstance(value, Mapping):
+        return {str(k): plain_json(v, nonfinite=nonfinite) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [plain_json(v, nonfinite=nonfinite) for v in value]
+    numpy = sys.modules.get("numpy")
+    if numpy is not None and isinstance(value, numpy.generic):
+        value = value.item()
+    pandas = sys.modules.get("pandas")
+    if pandas is not None and value is pandas.NA:
+        return None
+    if isinstance(value, float) and not math.isfinite(value):
+        return None if nonfinite == "null" else repr(value)
+    return value

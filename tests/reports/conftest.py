@@ -19,7 +19,7 @@ from report_cases import HOSTILE_ID, HOSTILE_NAME, HOSTILE_STUDY, SMALL_REAL  # 
 
 
 def _run(study_text: str, folder: Path, terrains: dict[str, bytes]) -> Path:
-    from planner.executors import LocalExecutor
+    from planner.study.executors import LocalExecutor
     from planner.study import load_study, run_study
 
     (folder / "terrains").mkdir(parents=True)

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
 from html.parser import HTMLParser
 from pathlib import Path
 
@@ -95,22 +93,6 @@ def test_json_numbers_are_the_results(built, real_out: Path) -> None:
     paper = {(r["terrain"]): r["cells"]["9"]["paper"] for r in numbers["table3"]}
     assert paper == {"paper-1": 96, "paper-2": 64, "paper-3": 66}  # read from data/reference
     assert len(numbers["claims"]) == 7
-
-
-def test_reports_never_import_the_planner(real_out: Path, tmp_path: Path) -> None:
-    code = (
-        "import sys; from reports import build_report; "
-        f"build_report({str(real_out)!r}, {str(tmp_path / 'r.html')!r}); "
-        "print(sorted(m for m in sys.modules if m == 'planner' or m.startswith('planner.')))"
-    )
-    done = subprocess.run(
-        [sys.executable, "-c", code],
-        capture_output=True,
-        text=True,
-        check=True,
-        cwd=Path(__file__).resolve().parents[2],
-    )
-    assert done.stdout.strip() == "[]"
 
 
 def test_hostile_strings_are_escaped(hostile_out: Path) -> None:

@@ -12,8 +12,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from study_fakes import FakeSource
 
-from planner.executors import LocalExecutor
 from planner.study import load_study, run_study
+from planner.study.executors import LocalExecutor
 
 if __name__ == "__main__":
     study_file, out, workers = sys.argv[1], sys.argv[2], int(sys.argv[3])

@@ -12,8 +12,8 @@ from pathlib import Path
 import pandas as pd
 import pytest
 
-from planner.executors import DaskExecutor
 from planner.study import RESULT_COLUMNS, read_results
+from planner.study.executors import DaskExecutor
 from terrainkit.errors import StudyConfigError
 
 REAL = """
@@ -97,8 +97,8 @@ def test_bad_study_files_exit_2_with_one_line(cli, write_study, tmp_path: Path) 
 @pytest.fixture(scope="module")
 def whole_interrupt_study(tmp_path_factory) -> tuple[str, pd.DataFrame]:
     """The study the interruption tests interrupt, and its uninterrupted results."""
-    from planner.executors import LocalExecutor
     from planner.study import load_study, run_study
+    from planner.study.executors import LocalExecutor
 
     folder = tmp_path_factory.mktemp("whole")
     (folder / "terrains").mkdir()

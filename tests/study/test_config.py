@@ -9,7 +9,8 @@ import pytest
 from study_fakes import SMALL
 
 from planner.study import load_study, plan_tasks
-from terrainkit.errors import StudyConfigError
+from terrainkit.errors import StudyConfigError, TerrainFileError
+from terrainkit.io import load_terrain
 
 
 def test_small_study_reads_with_globs_relative_to_the_file(write_study, study_dir: Path) -> None:
@@ -135,10 +136,16 @@ def test_unknown_evaluator_is_a_study_error(write_study, source) -> None:
 
 
 def test_bad_terrain_file_is_refused_once_at_planning(write_study, study_dir: Path, source) -> None:
-    (study_dir / "terrains" / "paper-9.geojson").write_text('{"type": "Feature"}')
+    bad = study_dir / "terrains" / "paper-9.geojson"
+    bad.write_text('{"type": "Feature"}')
     study = load_study(write_study(SMALL))
-    with pytest.raises(StudyConfigError, match=r"study\.terrains: .*paper-9\.geojson"):
+    with pytest.raises(TerrainFileError) as refused:
         plan_tasks(study, source)
+    # the core reader's own message, as classify gives it for that file
+    with pytest.raises(TerrainFileError) as classify_refusal:
+        load_terrain(bad.resolve())
+    assert str(refused.value) == str(classify_refusal.value)
+    assert str(refused.value).startswith(f"{bad.resolve()}: not a GeoJSON FeatureCollection")
 
 
 def test_terrains_sharing_a_name_are_refused(write_study, study_dir: Path) -> None:

@@ -13,8 +13,8 @@ import pandas as pd
 import pytest
 from study_fakes import SMALL
 
-from planner.executors import DaskExecutor, LocalExecutor
 from planner.study import RESULT_COLUMNS, load_study, plan_tasks, read_results, run_study
+from planner.study.executors import DaskExecutor, LocalExecutor
 
 pytest.importorskip("distributed")
 pytestmark = pytest.mark.slow

@@ -8,7 +8,16 @@ import importlib
 import pytest
 
 
-@pytest.mark.parametrize("name", ["planner.study", "planner.executors", "reports.analysis"])
+@pytest.mark.parametrize(
+    "name",
+    [
+        "planner.study.config",
+        "planner.study.tasks",
+        "planner.study.results",
+        "planner.study.executors",
+        "reports.analysis",
+    ],
+)
 def test_docstring_examples(name: str) -> None:
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.ELLIPSIS)
     assert result.attempted > 0

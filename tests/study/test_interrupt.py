@@ -14,8 +14,8 @@ from pathlib import Path
 import pandas as pd
 from study_fakes import SMALL
 
-from planner.executors import LocalExecutor
 from planner.study import RESULT_COLUMNS, load_study, read_results, run_study
+from planner.study.executors import LocalExecutor
 
 DRIVER = Path(__file__).with_name("drive_study.py")
 ROOT = Path(__file__).resolve().parents[2]

@@ -10,7 +10,6 @@ import pandas as pd
 import pytest
 from study_fakes import SMALL, FakeLearner, FakeOptimal
 
-from planner.executors import LocalExecutor
 from planner.study import (
     RESULT_COLUMNS,
     derive_seed,
@@ -19,11 +18,12 @@ from planner.study import (
     read_results,
     run_study,
 )
+from planner.study.executors import LocalExecutor
 from terrainkit._data import data_path
 from terrainkit.classify import classify
 from terrainkit.errors import StudyConfigError
+from terrainkit.io import load_terrain
 from terrainkit.robot import default_robot
-from terrainkit.terrain import load_terrain
 
 
 @pytest.fixture(scope="module")

@@ -1,4 +1,8 @@
-"""``terrainkit study STUDY.toml -o OUT``: run a study, resumably, locally or on Dask."""
+"""``terrainkit study STUDY.toml -o OUT``: run a study, resumably, locally or on Dask.
+
+Registered in the ``terrainkit.commands`` entry-point group (``pyproject.toml``); the core's CLI
+finds it there and never imports the planner itself.
+"""
 
 from __future__ import annotations
 
@@ -60,8 +64,9 @@ def study(
     runs in flight: run the same command again to continue. A changed study file, terrain or
     robot is detected and refused (see --force).
     """
-    from planner.executors import make_executor
-    from planner.study import load_study, run_study
+    from planner.study.config import load_study
+    from planner.study.executors import make_executor
+    from planner.study.run import run_study
 
     spec = load_study(study_file)
     pool = make_executor(executor, scheduler=scheduler, workers=workers)

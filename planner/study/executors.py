@@ -1,0 +1,232 @@
+"""Executors for studies: where the runs of a study are computed.
+
+An executor has one method that matters, ``map_unordered(fn, tasks)``: it yields ``(task,
+fn(task))`` pairs as they finish, in any order. The study stores each result as it arrives, so an
+executor never needs to be reliable about order, only about completeness: every task is yielded
+exactly once, or an exception is raised.
+
+- :class:`LocalExecutor`: a process pool over all cores of this machine.
+- :class:`DaskExecutor`: Dask distributed, either a ``LocalCluster`` on 127.0.0.1 (no dashboard)
+  or an existing cluster's scheduler. Dask reschedules the tasks of a worker that dies, and the
+  study writes one file per task key, so a lost worker neither loses nor duplicates a run.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import signal
+import uuid
+from collections.abc import Callable, Iterator, Sequence
+from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from typing import Any, Protocol, TypeVar
+
+from terrainkit.errors import ParameterError, StudyConfigError
+
+__all__ = ["EXECUTORS", "DaskExecutor", "Executor", "LocalExecutor", "make_executor"]
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+#: Names accepted by ``terrainkit study --executor``.
+EXECUTORS: tuple[str, ...] = ("local", "dask")
+
+#: Modules the local pool's fork server imports once, so that workers start warm.
+_PRELOAD = ["planner", "planner.study.run", "terrainkit.classify", "terrainkit.io"]
+
+
+class Executor(Protocol):
+    """What a study needs from an executor."""
+
+    def map_unordered(
+        self, fn: Callable[[T], R], tasks: Sequence[T]
+    ) -> Iterator[tuple[T, R]]:  # pragma: no cover - protocol
+        """Yield ``(task, fn(task))`` for every task, in the order they finish."""
+        ...
+
+    def close(self) -> None:  # pragma: no cover - protocol
+        """Release workers; running tasks are abandoned."""
+        ...
+
+
+def _check_workers(workers: int | None) -> int:
+    if workers is None:
+        return os.cpu_count() or 1
+    if isinstance(workers, bool) or not isinstance(workers, int) or workers < 1:
+        raise ParameterError(
+            f"The 'workers' parameter must be a positive integer. Got {workers!r}."
+        )
+    return workers
+
+
+def _ignore_sigint() -> None:
+    # Ctrl-C is the parent's business: it stores what finished and stops the workers itself.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+class LocalExecutor:
+    """A process pool over the cores of this machine.
+
+    Parameters
+    ----------
+    workers
+        Number of worker processes; default ``os.cpu_count()``.
+
+    Examples
+    --------
+    >>> with LocalExecutor(workers=1) as pool:
+    ...     sorted(r for _, r in pool.map_unordered(abs, [-2, 1]))
+    [1, 2]
+    """
+
+    def __init__(self, workers: int | None = None) -> None:
+        self.workers = _check_workers(workers)
+        self._pool: ProcessPoolExecutor | None = None
+
+    def __enter__(self) -> LocalExecutor:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def _ensure(self) -> ProcessPoolExecutor:
+        if self._pool is None:
+            methods = multiprocessing.get_all_start_methods()
+            # A fork server is forked once from a clean interpreter, never from this possibly
+            # multi-threaded process, and then forks warm workers quickly.
+            if "forkserver" in methods:
+                context = multiprocessing.get_context("forkserver")
+                context.set_forkserver_preload(_PRELOAD)
+            else:  # pragma: no cover - Windows, macOS without forkserver
+                context = multiprocessing.get_context("spawn")
+            self._pool = ProcessPoolExecutor(
+                max_workers=self.workers, mp_context=context, initializer=_ignore_sigint
+            )
+        return self._pool
+
+    def map_unordered(self, fn: Callable[[T], R], tasks: Sequence[T]) -> Iterator[tuple[T, R]]:
+        """Yield ``(task, fn(task))`` as each finishes; the first failure is raised."""
+        pool = self._ensure()
+        futures: dict[Future, T] = {pool.submit(fn, task): task for task in tasks}
+        pending = set(futures)
+        try:
+            while pending:
+                finished, pending = wait(pending, return_when=FIRST_COMPLETED)
+                for future in finished:
+                    yield futures[future], future.result()
+        except BaseException:
+            self.close(abandon=True)
+            raise
+
+    def close(self, abandon: bool = False) -> None:
+        """Shut the pool down; with ``abandon``, end running workers instead of waiting for them."""
+        pool, self._pool = self._pool, None
+        if pool is None:
+            return
+        if abandon:
+            # ProcessPoolExecutor has no public way to stop running tasks; its processes are
+            # ours, and their runs are lost anyway (the study stores only finished runs).
+            for process in list(getattr(pool, "_processes", {}).values()):
+                process.terminate()
+        pool.shutdown(wait=not abandon, cancel_futures=True)
+
+
+class DaskExecutor:
+    """Dask distributed: a local cluster on 127.0.0.1, or an existing scheduler.
+
+    Parameters
+    ----------
+    scheduler
+        Address of a running scheduler (``tcp://host:8786``); None starts a ``LocalCluster`` on
+        127.0.0.1 without a dashboard, closed again by :meth:`close`.
+    workers
+        Workers of the local cluster (one thread each); default ``os.cpu_count()``. Ignored with
+        ``scheduler``.
+    timeout
+        Seconds to wait for ``scheduler`` to answer.
+    """
+
+    def __init__(
+        self, scheduler: str | None = None, workers: int | None = None, timeout: float = 10.0
+    ) -> None:
+        self.scheduler = scheduler
+        self.workers = _check_workers(workers)
+        self.timeout = timeout
+        self._cluster: Any = None
+        self._client: Any = None
+
+    def __enter__(self) -> DaskExecutor:
+        self.client  # noqa: B018 - start the cluster now
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    @property
+    def client(self) -> Any:
+        """The ``distributed.Client``, started on first use."""
+        if self._client is None:
+            try:
+                import distributed
+            except ImportError:  # pragma: no cover - depends on the installation
+                raise StudyConfigError(
+                    "--executor dask needs dask[distributed]: pip install 'terrainkit[dask]'"
+                ) from None
+            if self.scheduler is None:
+                import logging
+
+                self._cluster = distributed.LocalCluster(
+                    host="127.0.0.1",
+                    dashboard_address=None,
+                    n_workers=self.workers,
+                    threads_per_worker=1,
+                    processes=True,
+                    silence_logs=logging.ERROR,
+                )
+                self._client = distributed.Client(self._cluster)
+            else:
+                try:
+                    self._client = distributed.Client(self.scheduler, timeout=f"{self.timeout}s")
+                except OSError as exc:
+                    raise StudyConfigError(
+                        f"--scheduler: cannot reach a Dask scheduler at {self.scheduler} ({exc})"
+                    ) from None
+        return self._client
+
+    def map_unordered(self, fn: Callable[[T], R], tasks: Sequence[T]) -> Iterator[tuple[T, R]]:
+        """Yield ``(task, fn(task))`` as each finishes; Dask reruns tasks of lost workers."""
+        import distributed
+
+        client = self.client
+        session = uuid.uuid4().hex[:8]
+        futures = {
+            client.submit(fn, task, key=f"terrainkit-{session}-{index}", pure=False): task
+            for index, task in enumerate(tasks)
+        }
+        try:
+            for future in distributed.as_completed(futures):
+                yield futures[future], future.result()
+        finally:
+            client.cancel(list(futures))
+
+    def close(self) -> None:
+        """Close the client and, if it started one, the local cluster."""
+        client, self._client = self._client, None
+        cluster, self._cluster = self._cluster, None
+        if client is not None:
+            client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+def make_executor(
+    name: str, *, scheduler: str | None = None, workers: int | None = None
+) -> LocalExecutor | DaskExecutor:
+    """The executor called ``name`` (``"local"`` or ``"dask"``)."""
+    if name == "local":
+        if scheduler is not None:
+            raise ParameterError("--scheduler needs --executor dask")
+        return LocalExecutor(workers)
+    if name == "dask":
+        return DaskExecutor(scheduler=scheduler, workers=workers)
+    raise ParameterError(f"The 'executor' parameter must be one of {EXECUTORS}. Got {name!r}.")

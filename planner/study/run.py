@@ -1,0 +1,202 @@
+"""Running a study: every task not yet stored in the folder, on an executor, stored as it ends.
+
+:func:`run_study` plans the study (:mod:`planner.study.tasks`), prepares the output folder and
+skips the runs it already holds (:mod:`planner.study.results`), runs the rest with
+:func:`execute_task` on an executor (:mod:`planner.study.executors`) and assembles
+``results.csv``. An interrupted study (Ctrl-C or ``kill -9``) loses only the runs in flight;
+rerunning it ends with exactly the results of an uninterrupted one.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from collections import OrderedDict
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from planner.study import results as folder
+from planner.study.config import Study
+from planner.study.executors import LocalExecutor
+from planner.study.results import COUNT_COLUMNS, robot_from_record
+from planner.study.tasks import EvaluatorSource, Task, plan_tasks, read_terrain_bytes
+from terrainkit._io import plain_json
+from terrainkit.errors import StudyConfigError, TerrainkitError
+
+__all__ = ["Progress", "StudyOutcome", "execute_task", "run_study"]
+
+
+# --------------------------------------------------------------------------------------------
+# The worker side
+
+#: Per worker process: the last few terrains read (each keeps its surveys,
+#: :func:`terrainkit.classify.survey`) and evaluators made. Bounded, so that a study over many
+#: large maps does not keep them all in memory.
+_CACHE_SIZE = 16
+_TERRAINS: OrderedDict[str, Any] = OrderedDict()
+_EVALUATORS: OrderedDict[str, Any] = OrderedDict()
+
+
+def _cached(cache: OrderedDict[str, Any], key: str, make: Callable[[], Any]) -> Any:
+    if key in cache:
+        cache.move_to_end(key)
+        return cache[key]
+    value = cache[key] = make()
+    while len(cache) > _CACHE_SIZE:
+        cache.popitem(last=False)
+    return value
+
+
+def execute_task(task: Task) -> dict[str, Any]:
+    """Run one task and return its record: ``{"key", "result", "timing"}`` (plain JSON data).
+
+    Runs in a worker process; terrains and evaluators are cached per process.
+
+    Raises
+    ------
+    StudyConfigError
+        The evaluator or the classification refused the terrain, robot or parameters; the message
+        names the run.
+    """
+    try:
+        return _execute(task)
+    except TerrainkitError as exc:
+        # Re-raised as a plain StudyConfigError: it names the run, and it survives the trip back
+        # from a worker process (pickling), which not every error class with a richer __init__ does.
+        raise StudyConfigError(f"run {task.key}: {exc}") from None
+
+
+def _execute(task: Task) -> dict[str, Any]:
+    from terrainkit.classify import survey
+
+    start = time.perf_counter()
+    robot = robot_from_record(task.robot, f"run {task.key}")
+    terrain = _cached(
+        _TERRAINS,
+        f"{task.terrain.digest}:{task.terrain.source}",
+        lambda: read_terrain_bytes(task.terrain.content, task.terrain.source),
+    )
+    params = plain_json(task.params, nonfinite="repr")
+    evaluator_key = task.evaluator + json.dumps(params, sort_keys=True)
+    evaluator = _cached(
+        _EVALUATORS, evaluator_key, lambda: task.source.create(task.evaluator, task.params)
+    )
+    evaluation = evaluator.evaluate(terrain, robot, task.m, seed=task.seed)
+    # the survey lives on the cached terrain: measured once per worker, shared with the evaluator
+    description = survey(terrain, robot).classify(float(evaluation.distance))
+    counts = {key: int(description.counts[key]) for key in COUNT_COLUMNS}
+    curve = evaluation.learning_curve
+    result = {
+        "terrain": task.terrain.name,
+        "evaluator": task.evaluator,
+        "m": task.m,
+        "run": task.run,
+        "seed": task.seed,
+        "distance": float(evaluation.distance),
+        "cycles": None if evaluation.cycles is None else int(evaluation.cycles),
+        "cycles_to_max": (
+            None if evaluation.cycles_to_max is None else int(evaluation.cycles_to_max)
+        ),
+        **counts,
+        "violations": len(description.violations),
+        "actions": [list(action) for action in evaluation.actions],
+        "advances": [float(a) for a in evaluation.advances],
+        "learning_curve": None if curve is None else [float(c) for c in curve],
+        "params": params,
+    }
+    return {
+        "key": task.key,
+        "result": result,
+        "timing": {"wall_s": time.perf_counter() - start},
+    }
+
+
+# --------------------------------------------------------------------------------------------
+# Running a study
+
+
+@dataclass(frozen=True)
+class StudyOutcome:
+    """What :func:`run_study` did: where, how many runs in all, how many it ran now."""
+
+    out: Path
+    config_hash: str
+    total: int
+    ran: int
+    reused: int
+
+
+#: ``progress(done, total, record)``: called after each stored run, and with None at the start.
+Progress = Callable[[int, int, Mapping[str, Any] | None], None]
+
+
+def run_study(
+    study: Study,
+    out: str | Path,
+    *,
+    executor: Any = None,
+    force: bool = False,
+    source: EvaluatorSource | None = None,
+    progress: Progress | None = None,
+) -> StudyOutcome:
+    """Run every task of ``study`` not yet stored in ``out``; write ``out/results.csv``.
+
+    Parameters
+    ----------
+    study
+        From :func:`~planner.study.config.load_study`.
+    out
+        The output folder; created if missing. Runs already stored there are kept.
+    executor
+        From :mod:`planner.study.executors` (``map_unordered(fn, tasks)``); default a local
+        process pool.
+    force
+        Discard the stored runs of a different study instead of refusing.
+    source
+        Where evaluators come from; default the planner's registry.
+    progress
+        Called as ``progress(done, total, record)`` after each run is stored (and once at the start
+        with ``record=None``).
+
+    Raises
+    ------
+    StudyConfigError
+        ``out`` holds results of a different study (config hash) and ``force`` is false, or ``out``
+        is not a study folder.
+    TerrainFileError
+        A terrain file cannot be read (the core reader's message).
+    """
+    plan = plan_tasks(study, source)
+    out = Path(out)
+    folder.prepare(out, plan, force)
+    stored = folder.stored_keys(out, plan)
+    pending = [task for task in plan.tasks if task.key not in stored]
+    # Longest first (runs grow with m), so that no long run starts last and idles the other
+    # workers; the order of execution changes nothing in the results.
+    pending.sort(key=lambda task: -task.m)
+    total = len(plan.tasks)
+    done = total - len(pending)
+    if progress is not None:
+        progress(done, total, None)
+    if pending:
+        owned = executor is None
+        executor = LocalExecutor() if owned else executor
+        try:
+            for task, record in executor.map_unordered(execute_task, pending):
+                folder.store_run(out, task, record, plan.config_hash)
+                done += 1
+                if progress is not None:
+                    progress(done, total, record)
+        finally:
+            if owned:
+                executor.close()
+    folder.write_results(out, plan)
+    return StudyOutcome(
+        out=out,
+        config_hash=plan.config_hash,
+        total=total,
+        ran=len(pending),
+        reused=total - len(pending),
+    )

@@ -1,0 +1,308 @@
+"""A study expanded into tasks: one per run, each with its seed, and the study's config hash.
+
+:func:`plan_tasks` reads every terrain once, through the core's reader (so a study judges a
+terrain file exactly as ``terrainkit classify`` does), checks the evaluators and their parameters,
+and gives one :class:`Task` per (terrain, evaluator, m, run). A task carries everything a worker
+needs — the terrain file's bytes, the robot, the evaluator's name and parameters, the seed — and
+nothing from the parent's disk, so it runs the same on this machine or on a Dask cluster.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import re
+import zlib
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Protocol
+
+import numpy as np
+
+from planner.study.config import OPTIMUM, Study
+from terrainkit._io import plain_json
+from terrainkit.errors import (
+    EvaluatorNotFound,
+    ParameterError,
+    RobotConfigError,
+    StudyConfigError,
+)
+from terrainkit.io import load_terrain
+from terrainkit.robot import Robot, load_robot
+from terrainkit.terrain import Terrain
+
+__all__ = [
+    "FORMAT_VERSION",
+    "SEED_DERIVATION",
+    "EvaluatorSource",
+    "PlannerSource",
+    "StudyPlan",
+    "Task",
+    "TerrainInput",
+    "config_hash",
+    "derive_seed",
+    "plan_tasks",
+    "read_terrain_bytes",
+]
+
+#: How :func:`derive_seed` makes a run's seed (written into ``study.json``).
+SEED_DERIVATION = "SeedSequence([seed, crc32(terrain name), m, run]).generate_state(1, uint32)[0]"
+#: Bumped whenever the layout of the output folder or the seed derivation changes.
+FORMAT_VERSION = 1
+
+
+# --------------------------------------------------------------------------------------------
+# Seeds
+
+
+def derive_seed(seed: int, terrain: str, m: int, run: int) -> int:
+    """The seed of one run: stable across machines, Python versions and processes.
+
+    ``numpy.random.SeedSequence([seed, crc32(terrain), m, run]).generate_state(1, uint32)[0]``,
+    with ``terrain`` the terrain's name (its file stem) encoded as UTF-8. Python's ``hash()`` is
+    salted per process and therefore never used.
+
+    Examples
+    --------
+    >>> derive_seed(0, "paper-1", 3, 0) == derive_seed(0, "paper-1", 3, 0)
+    True
+    """
+    entropy = [int(seed), zlib.crc32(terrain.encode("utf-8")), int(m), int(run)]
+    return int(np.random.SeedSequence(entropy).generate_state(1, dtype=np.uint32)[0])
+
+
+# --------------------------------------------------------------------------------------------
+# Evaluators: where they come from
+
+
+class EvaluatorSource(Protocol):
+    """Where a study finds its evaluators (the planner's registry, by default).
+
+    It is pickled into every task, so it must be a small object of an importable class.
+    """
+
+    def names(self) -> tuple[str, ...]:
+        """Registered evaluator names."""
+        ...
+
+    def spec(self, name: str) -> Any:
+        """The evaluator's spec: ``.deterministic``, ``.learner``, ``.parameters``."""
+        ...
+
+    def create(self, name: str, params: Mapping[str, Any]) -> Any:
+        """A configured evaluator with ``.evaluate(terrain, robot, m, seed=None)``."""
+        ...
+
+
+@dataclass(frozen=True)
+class PlannerSource:
+    """The planner's registry (``planner.get_evaluator`` / ``planner.evaluator_spec``)."""
+
+    def names(self) -> tuple[str, ...]:
+        import planner
+
+        return tuple(planner.evaluator_names())
+
+    def spec(self, name: str) -> Any:
+        import planner
+
+        return planner.evaluator_spec(name)
+
+    def create(self, name: str, params: Mapping[str, Any]) -> Any:
+        import planner
+
+        return planner.get_evaluator(name, **params)
+
+
+# --------------------------------------------------------------------------------------------
+# Tasks
+
+
+@dataclass(frozen=True)
+class TerrainInput:
+    """A terrain as it travels to a worker: the file's bytes and their SHA-256.
+
+    Workers read ``content`` with :func:`read_terrain_bytes`, the core's reader, once per
+    process (they cache by ``digest``).
+    """
+
+    name: str
+    source: str
+    digest: str
+    content: bytes = field(repr=False, compare=False)
+
+
+@dataclass(frozen=True)
+class Task:
+    """One run of one evaluator: everything a worker needs, nothing from the parent's disk."""
+
+    key: str
+    terrain: TerrainInput
+    robot: Mapping[str, Any]
+    evaluator: str
+    params: Mapping[str, Any]
+    m: int
+    run: int
+    seed: int
+    source: Any = field(repr=False)
+
+    @property
+    def filename(self) -> str:
+        """The run file's name in ``OUT/runs``: readable, and unique through a CRC of the key."""
+        slug = re.sub(r"[^A-Za-z0-9._-]+", "_", self.key.replace("/", "__"))[:120]
+        return f"{slug}-{zlib.crc32(self.key.encode('utf-8')):08x}.json"
+
+
+@dataclass(frozen=True)
+class StudyPlan:
+    """A study expanded into tasks, with its evaluators' specs and parameters and config hash.
+
+    ``parsed`` holds each terrain as the parent read it (by name), for the classified copies
+    the study folder keeps; tasks carry only the bytes.
+    """
+
+    study: Study
+    robot: Robot
+    terrains: tuple[TerrainInput, ...]
+    evaluators: tuple[str, ...]
+    specs: Mapping[str, Any]
+    params: Mapping[str, Mapping[str, Any]]
+    tasks: tuple[Task, ...]
+    config: Mapping[str, Any]
+    config_hash: str
+    parsed: Mapping[str, Terrain] = field(default_factory=dict, repr=False, compare=False)
+
+
+def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan:
+    """Expand a study into its tasks, validating terrains, evaluator names and parameters.
+
+    Deterministic evaluators get one task per (terrain, m), with run 0; the others ``study.runs``.
+    The ``optimal`` evaluator, when registered, is always planned (it fills ``optimal_distance``).
+
+    Raises
+    ------
+    TerrainFileError
+        A terrain file cannot be read: the core reader's message (file, feature, what is wrong),
+        the same that ``terrainkit classify`` gives for that file.
+    StudyConfigError
+        The robot, an evaluator name or an evaluator parameter is refused.
+    """
+    source = PlannerSource() if source is None else source
+    robot = _load_robot(study)
+    parsed: dict[str, Terrain] = {}
+    terrains: list[TerrainInput] = []
+    for path in study.terrains:
+        terrain_input, terrain = _read_terrain_input(path)
+        terrains.append(terrain_input)
+        parsed[terrain_input.name] = terrain
+    evaluators = list(study.evaluators)
+    try:
+        registered = set(source.names())
+    except Exception as exc:  # the planner missing entirely is a setup problem, not a bad study
+        raise StudyConfigError(f"{study.source}: cannot list evaluators: {exc}") from exc
+    if OPTIMUM not in evaluators and OPTIMUM in registered:
+        evaluators.append(OPTIMUM)
+    specs: dict[str, Any] = {}
+    params: dict[str, dict[str, Any]] = {}
+    for name in evaluators:
+        try:
+            spec = source.spec(name)
+        except EvaluatorNotFound as exc:
+            raise StudyConfigError(f"{study.source}: study.evaluators: {exc}") from None
+        chosen = dict(study.params.get(name, {}))
+        if spec.learner and study.cycles is not None:
+            chosen["cycles"] = study.cycles
+        try:
+            source.create(name, chosen)
+        except (ParameterError, TypeError) as exc:
+            raise StudyConfigError(f"{study.source}: evaluators.{name}: {exc}") from None
+        specs[name] = spec
+        params[name] = chosen
+    tasks: list[Task] = []
+    robot_data = robot.to_dict()
+    for terrain in terrains:
+        for name in evaluators:
+            runs = 1 if specs[name].deterministic else study.runs
+            for m in study.actions:
+                for run in range(runs):
+                    tasks.append(
+                        Task(
+                            key=f"{terrain.name}/{name}/m{m}/r{run}",
+                            terrain=terrain,
+                            robot=robot_data,
+                            evaluator=name,
+                            params=params[name],
+                            m=m,
+                            run=run,
+                            seed=derive_seed(study.seed, terrain.name, m, run),
+                            source=source,
+                        )
+                    )
+    config = {
+        "format": FORMAT_VERSION,
+        "name": study.name,
+        "terrains": [{"name": t.name, "sha256": t.digest} for t in terrains],
+        "robot": robot_data,
+        "actions": list(study.actions),
+        "runs": study.runs,
+        "cycles": study.cycles,
+        "evaluators": evaluators,
+        "params": {name: plain_json(params[name], nonfinite="repr") for name in evaluators},
+        # the values every parameter takes, defaults included: a changed default is a changed study
+        "effective_params": {
+            name: plain_json(
+                {**dict(getattr(specs[name], "parameters", {}) or {}), **params[name]},
+                nonfinite="repr",
+            )
+            for name in evaluators
+        },
+        "seed": study.seed,
+    }
+    return StudyPlan(
+        study=study,
+        robot=robot,
+        terrains=tuple(terrains),
+        evaluators=tuple(evaluators),
+        specs=specs,
+        params=params,
+        tasks=tuple(tasks),
+        config=config,
+        config_hash=config_hash(config),
+        parsed=parsed,
+    )
+
+
+def config_hash(config: Mapping[str, Any]) -> str:
+    """SHA-256 of the canonical JSON of a normalised study (terrain and robot contents included)."""
+    canonical = json.dumps(config, sort_keys=True, separators=(",", ":"), allow_nan=False)
+    return hashlib.sha256(canonical.encode("utf-8")).hexdigest()
+
+
+def _load_robot(study: Study) -> Robot:
+    try:
+        return load_robot(study.robot)
+    except RobotConfigError as exc:
+        raise StudyConfigError(f"{study.source}: study.robot: {exc}") from None
+
+
+def read_terrain_bytes(content: bytes, source: str) -> Terrain:
+    """A terrain file's bytes read by the core's reader; ``source`` names it in messages.
+
+    Raises
+    ------
+    TerrainFileError
+        The bytes are not a readable terrain; the message names ``source`` and the feature.
+    """
+    return load_terrain(content, name=source)
+
+
+def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain]:
+    try:
+        content = path.read_bytes()
+    except OSError:
+        load_terrain(path)  # raises: the reader says what is wrong with the file
+        raise
+    terrain = read_terrain_bytes(content, str(path))
+    digest = hashlib.sha256(content).hexdigest()
+    return TerrainInput(path.stem, str(path), digest, content), terrain

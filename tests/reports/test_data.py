@@ -1,0 +1,43 @@
+"""Reports read a study folder only through planner.study.results, the one module that knows it."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+import pandas as pd
+
+from planner.study import results as study_folder
+from reports import load_study_output
+
+REPORTS = Path(__file__).resolve().parents[2] / "reports"
+#: Calls that would read a file (or parse one's text) behind the study folder's back.
+READERS = {"load", "loads", "read_text", "read_bytes", "open", "glob", "load_terrain"}
+#: The one reading reports do themselves: the paper's reference tables (data/reference).
+ALLOWED = {("data.py", "read_csv")}
+
+
+def _calls(path: Path) -> set[str]:
+    names = set()
+    for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+        if isinstance(node, ast.Call):
+            func = node.func
+            names.add(func.attr if isinstance(func, ast.Attribute) else getattr(func, "id", ""))
+    return names
+
+
+def test_no_report_module_reads_files_itself() -> None:
+    offenders = {
+        (path.name, name)
+        for path in sorted(REPORTS.glob("*.py"))
+        for name in _calls(path) & (READERS | {"read_csv"})
+    } - ALLOWED
+    assert offenders == set()
+
+
+def test_load_study_output_is_the_folder_readers(real_out: Path) -> None:
+    data = load_study_output(real_out)
+    pd.testing.assert_frame_equal(data.results, study_folder.read_results(real_out))
+    assert data.meta == study_folder.read_meta(real_out)
+    assert data.terrains == study_folder.read_terrains(real_out)
+    assert set(data.reference) == {"table2", "table3", "table4"}
