@@ -82,15 +82,15 @@ def error_line(error: TerrainkitError, command: click.Command | None = None) -> 
 
     Examples
     --------
-    >>> error = ParameterError("The 'm' parameter of plan must be an int in [1, inf); got 0.")
-    >>> error.parameter = "m"
+    >>> message = "The 'm' parameter of plan must be an int in [1, inf); got 0."
+    >>> error = ParameterError(message, parameter="m")
     >>> command = click.Command("plan", params=[click.Option(["-m", "m"], type=int)])
     >>> error_line(error, command)
     'terrainkit: error: -m must be an int in [1, inf); got 0.'
     """
     message = str(error)
-    parameter = getattr(error, "parameter", None)
-    if isinstance(error, ParameterError) and isinstance(parameter, str) and parameter:
+    if isinstance(error, ParameterError) and error.parameter:
+        parameter = error.parameter
         flag = option_flag(command, parameter)
         if flag is not None:
             library_name = re.compile(rf"\bThe {re.escape(repr(parameter))} parameter of \S+")

@@ -30,11 +30,10 @@ from terrainkit.errors import ParameterError
 def hello(who, times):
     """Say hello (a third-party command)."""
     if times < 1:
-        error = ParameterError(
-            f"The 'times' parameter of hello must be an int in [1, inf); got {times} instead."
+        raise ParameterError(
+            f"The 'times' parameter of hello must be an int in [1, inf); got {times} instead.",
+            parameter="times",
         )
-        error.parameter = "times"
-        raise error
     click.echo(" ".join([f"hello {who}"] * times))
 
 
@@ -185,10 +184,7 @@ _COMMAND = click.Command(
 
 
 def _parameter_error(message: str, parameter: str | None) -> ParameterError:
-    error = ParameterError(message)
-    if parameter is not None:
-        error.parameter = parameter
-    return error
+    return ParameterError(message, parameter=parameter)
 
 
 @pytest.mark.parametrize(
