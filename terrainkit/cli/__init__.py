@@ -16,6 +16,7 @@ listing and a one-line error when it is run; the other commands work as before.
 
 from __future__ import annotations
 
+import difflib
 import functools
 import sys
 from importlib.metadata import EntryPoint, PackageNotFoundError, distribution, entry_points
@@ -105,6 +106,18 @@ class _EntryPointGroup(click.Group):
             return self.commands[cmd_name]
         entry_point = _own_entry_points().get(cmd_name) or _command_entry_points().get(cmd_name)
         return None if entry_point is None else _load(entry_point)
+
+    def resolve_command(  # type: ignore[no-untyped-def]
+        self, ctx: click.Context, args: list[str]
+    ):
+        try:
+            return super().resolve_command(ctx, args)
+        except click.UsageError as exc:
+            name = args[0] if args else ""
+            close = difflib.get_close_matches(name, self.list_commands(ctx), n=1)
+            if close and exc.message.startswith("No such command"):
+                exc.message += f" Did you mean {close[0]!r}?"
+            raise
 
     def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
         for name in self.list_commands(ctx):

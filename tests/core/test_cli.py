@@ -100,6 +100,13 @@ def test_help_lists_every_command(cli):
     assert result.stderr == ""
 
 
+def test_an_unknown_command_is_a_usage_error_with_a_hint(cli):
+    result = cli("clasify", "map.geojson")
+    assert result.exit_code == 2
+    assert "Error: No such command 'clasify'. Did you mean 'classify'?" in result.stderr
+    assert "Did you mean" not in cli("zzzz").stderr
+
+
 def test_a_plugin_command_shows_in_help_and_runs(cli, plugin):
     result = cli("--help")
     assert result.exit_code == 0
