@@ -7,8 +7,8 @@ through the ``terrainkit.evaluators`` entry-point group.
 
     >>> import planner
     >>> from terrainkit import load_robot
-    >>> from terrainkit.terrain import parse_terrain
-    >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+    >>> from terrainkit import load_terrain
+    >>> flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
     >>> result = planner.get_evaluator("optimal").evaluate(flat, load_robot(), m=6)
     >>> result.distance, planner.format_actions(result.actions[:2])
     (60.0, 'R1+L2+R3,L1+R2+L3')

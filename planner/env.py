@@ -25,15 +25,18 @@ import numpy as np
 from gymnasium import spaces
 
 from planner.model import WalkingModel
+from terrainkit import _validation
 from terrainkit._data import data_path
-from terrainkit.errors import ParameterError
-from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import Terrain, load_terrain
+from terrainkit.io import load_terrain
+from terrainkit.robot import LEG_NAMES, Robot, default_robot
+from terrainkit.terrain import Terrain
 
 __all__ = ["ENV_ID", "HexapodWalkEnv"]
 
 #: The id under which the environment is registered.
 ENV_ID = "terrainkit/HexapodWalk-v0"
+_OWNER = "HexapodWalkEnv"
+_RENDER_MODE = _validation.NoneOr(_validation.Options(("ansi",)))
 
 
 class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
@@ -68,20 +71,9 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
             terrain = data_path("terrains", "paper-1.geojson")
         if not isinstance(terrain, Terrain):
             terrain = load_terrain(terrain)
-        if isinstance(m, bool) or not isinstance(m, int) or m < 1:
-            raise ParameterError(
-                f"The 'm' parameter of {ENV_ID} must be an int in [1, inf). Got {m!r} instead."
-            )
-        if reward_unit not in ("mm", "m"):
-            raise ParameterError(
-                f"The 'reward_unit' parameter of {ENV_ID} must be a str among {{'mm', 'm'}}. "
-                f"Got {reward_unit!r} instead."
-            )
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ParameterError(
-                f"The 'render_mode' parameter of {ENV_ID} must be None or 'ansi'. "
-                f"Got {render_mode!r} instead."
-            )
+        _validation.check(_OWNER, "m", m, _validation.SHARED["m"])
+        _validation.check(_OWNER, "reward_unit", reward_unit, _validation.SHARED["reward_unit"])
+        _validation.check(_OWNER, "render_mode", render_mode, _RENDER_MODE)
         self.model = WalkingModel(terrain, robot or default_robot())
         self.m = m
         self.render_mode = render_mode
@@ -109,8 +101,14 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
         return self._observation(), self._info()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if not self.action_space.contains(action):
-            raise ParameterError(f"action {action!r}: not in {self.action_space}")
+        _validation.check(
+            f"{_OWNER}.step",
+            "action",
+            action,
+            _validation.Custom(
+                self.action_space.contains, f"an int in [0, {self.action_space.n - 1}]"
+            ),
+        )
         result = self.model.step(self._sid, int(action))
         reward = 0.0
         if result is not None:
@@ -126,10 +124,7 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
         if self.render_mode != "ansi":
             return None
         feet = ", ".join(
-            f"{leg} {u:g}"
-            for leg, u in zip(
-                ("R1", "L1", "R2", "L2", "R3", "L3"), self.model.feet(self._sid), strict=True
-            )
+            f"{leg} {u:g}" for leg, u in zip(LEG_NAMES, self.model.feet(self._sid), strict=True)
         )
         return f"trunk {self.model.trunk(self._sid):g} mm; feet {feet}"
 

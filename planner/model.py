@@ -151,8 +151,8 @@ class WalkingModel:
 
     Examples
     --------
-    >>> from terrainkit.terrain import parse_terrain
-    >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+    >>> from terrainkit import load_terrain
+    >>> flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
     >>> model = WalkingModel(flat, Robot())
     >>> [s.advance for s in model.walk([("R1", "L2", "R3"), ("L1", "R2", "L3")])]
     [0.0, 12.0]
@@ -357,8 +357,8 @@ class WalkingModel:
         The tripods in turn on flat ground: the first only lifts three feet to the front of
         their workspaces, every later one carries the trunk a whole workspace (12 ticks):
 
-        >>> from terrainkit.terrain import parse_terrain
-        >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+        >>> from terrainkit import load_terrain
+        >>> flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
         >>> model = WalkingModel(flat, Robot())
         >>> tripods = [model.action_index[t] for t in (("R1", "L2", "R3"), ("L1", "R2", "L3"))]
         >>> walk = model.rollout(lambda k, sid, options: options[0].index(tripods[k % 2]), 3)
@@ -484,11 +484,14 @@ def _survey_of(terrain: Terrain | Survey, robot: Robot | None) -> Survey:
                 parameter="robot",
             )
         return terrain
-    if not isinstance(robot, Robot):
-        raise ParameterError(
-            _validation.message("WalkingModel", "robot", "a Robot", robot), parameter="robot"
-        )
+    _validation.check("WalkingModel", "terrain", terrain, _TERRAIN)
+    _validation.check("WalkingModel", "robot", robot, _validation.Instance(Robot))
     return survey(terrain, robot)
+
+
+_TERRAIN = _validation.Custom(
+    lambda value: isinstance(value, Terrain | Survey), "a Terrain or a Survey"
+)
 
 
 def _chosen_actions(

@@ -22,6 +22,7 @@ from terrainkit.errors import ParameterError
 __all__ = [
     "SHARED",
     "Custom",
+    "Instance",
     "Integral",
     "NoneOr",
     "Options",
@@ -98,6 +99,20 @@ class NoneOr:
 
 
 @dataclass(frozen=True)
+class Instance:
+    """An instance of a class: ``a Robot``."""
+
+    kind: type
+
+    def accepts(self, value: Any) -> bool:
+        return isinstance(value, self.kind)
+
+    def __str__(self) -> str:
+        name = self.kind.__name__
+        return f"{'an' if name[0] in 'AEIOU' else 'a'} {name}"
+
+
+@dataclass(frozen=True)
 class Custom:
     """A predicate with its description (``"a sequence of actions"``)."""
 
@@ -113,10 +128,11 @@ class Custom:
 
 #: The constraints of parameters that several functions take: one constraint per parameter, so
 #: one wording per parameter wherever it is taken.
+#: A function that also takes ``None`` for one of them says so with :class:`NoneOr` around it.
 SHARED: dict[str, Any] = {
     "m": Integral(1),
     "seed": NoneOr(Integral(0)),
-    "distance": NoneOr(Real(0.0)),
+    "distance": Real(0.0),
     "resolution": Real(0.0, math.inf, "neither"),
     "reward_unit": Options(("m", "mm")),
 }

@@ -24,7 +24,6 @@ import shapely
 
 from terrainkit import _validation
 from terrainkit._util import gc_paused
-from terrainkit.errors import ParameterError
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
@@ -55,6 +54,7 @@ _POLYGON = 3
 _THREADED_FROM = 5_000
 #: Surveys one terrain keeps, for its most recently used robots.
 _SURVEYS_PER_TERRAIN = 8
+_DISTANCE = _validation.NoneOr(_validation.SHARED["distance"])
 #: The attribute of a terrain's ``__dict__`` that holds its surveys (see :func:`survey`).
 _CACHE_ATTRIBUTE = "_terrainkit_surveys"
 
@@ -425,7 +425,7 @@ class Survey:
 
     def classify(self, distance: float | None = None) -> Classification:
         """Describe the path section a walk of ``distance`` mm sweeps: :func:`classify`."""
-        _validation.check("classify", "distance", distance, _validation.SHARED["distance"])
+        _validation.check("classify", "distance", distance, _DISTANCE)
         distance = self.default_distance if distance is None else float(distance)
         intervals = self.intervals
         with gc_paused(), np.errstate(all="ignore"):
@@ -456,21 +456,15 @@ def survey(terrain: Terrain, robot: Robot) -> Survey:
     Examples
     --------
     >>> from terrainkit import Robot
-    >>> from terrainkit.terrain import parse_terrain
-    >>> flat = parse_terrain({"type": "FeatureCollection", "features": []}, "flat")
+    >>> from terrainkit import load_terrain
+    >>> flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
     >>> survey(flat, Robot()) is survey(flat, Robot())
     True
     >>> survey(flat, Robot()) is survey(flat, Robot(max_crossing=20))
     False
     """
-    if not isinstance(terrain, Terrain):
-        raise ParameterError(
-            _validation.message("survey", "terrain", "a Terrain", terrain), parameter="terrain"
-        )
-    if not isinstance(robot, Robot):
-        raise ParameterError(
-            _validation.message("survey", "robot", "a Robot", robot), parameter="robot"
-        )
+    _validation.check("survey", "terrain", terrain, _validation.Instance(Terrain))
+    _validation.check("survey", "robot", robot, _validation.Instance(Robot))
     surveys = terrain.__dict__.get(_CACHE_ATTRIBUTE)
     if surveys is None or surveys.owner is not terrain:  # none yet, or copied from another
         surveys = _Surveys()

@@ -44,10 +44,11 @@ import shapely
 from shapely.geometry import MultiPoint, MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
+from terrainkit import _validation
 from terrainkit.classify import survey
 from terrainkit.errors import ParameterError
+from terrainkit.io import load_terrain
 from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import parse_terrain
 
 __all__ = [
     "COUNT_KEYS",
@@ -133,12 +134,14 @@ def _limits(robot: Robot, distance: float) -> _Limits:
         raise ParameterError(
             f"cannot draw small obstacles for robot {robot.name!r}: with foot_clearance "
             f"{c:g} every obstacle grows by {2 * c:g} mm along the path, which leaves no length "
-            f"<= max_step ({s:g})"
+            f"<= max_step ({s:g})",
+            parameter="robot",
         )
     if large[0] >= large[1]:
         raise ParameterError(
             f"cannot draw large obstacles for robot {robot.name!r}: with foot_clearance {c:g} "
-            f"no obstacle can measure in (max_step, max_crossing] = ({s:g}, {lmax:g}]"
+            f"no obstacle can measure in (max_step, max_crossing] = ({s:g}, {lmax:g}]",
+            parameter="robot",
         )
     decimals = max(3, math.ceil(-math.log10(s)) + 5)
     feet = tuple(sorted(center - s / 2 for center in robot.centers))
@@ -157,24 +160,48 @@ def _limits(robot: Robot, distance: float) -> _Limits:
     )
 
 
-def _check_counts(counts: Mapping[str, int], distance: object) -> float:
-    for key in COUNT_KEYS:
-        value = counts[key]
-        if isinstance(value, bool) or not isinstance(value, int | np.integer) or value < 0:
-            raise ParameterError(
-                f"The {key!r} parameter of generate must be an int >= 0. Got {value!r} instead."
-            )
-    if (
-        isinstance(distance, bool)
-        or not isinstance(distance, int | float)
-        or not math.isfinite(distance)
-        or distance < 0
-    ):
-        raise ParameterError(
-            f"The 'distance' parameter of generate must be a finite float >= 0. "
-            f"Got {distance!r} instead."
+#: What a requested count may be: a number of obstacles.
+_COUNT = _validation.Integral(0)
+_COUNT_OR_RANGE = _validation.Custom(
+    lambda value: (
+        _COUNT.accepts(value)
+        or (
+            isinstance(value, tuple)
+            and len(value) == 2
+            and all(map(_COUNT.accepts, value))
+            and value[0] <= value[1]
         )
-    return float(distance)
+    ),
+    f"{_COUNT} or a range (lo, hi) of them with lo <= hi",
+)
+_SEED = _validation.Custom(
+    lambda value: (
+        _validation.SHARED["seed"].accepts(value)
+        or isinstance(value, np.random.Generator | np.random.SeedSequence)
+    ),
+    f"{_validation.SHARED['seed']}, a numpy.random.Generator or a numpy.random.SeedSequence",
+)
+
+
+_ROBOT = _validation.NoneOr(_validation.Instance(Robot))
+_SHAPES = _validation.Options(SHAPES)
+_COUNTS = _validation.Custom(
+    lambda value: value is None or (isinstance(value, Mapping) and set(value) <= set(COUNT_KEYS)),
+    "None or a mapping with keys among {" + ", ".join(repr(k) for k in COUNT_KEYS) + "}",
+)
+_SEEDS = _validation.Custom(
+    lambda value: (
+        _validation.SHARED["seed"].accepts(value) or isinstance(value, np.random.SeedSequence)
+    ),
+    f"{_validation.SHARED['seed']} or a numpy.random.SeedSequence",
+)
+
+
+def _check_counts(owner: str, counts: Mapping[str, int], distance: object) -> float:
+    for key in COUNT_KEYS:
+        _validation.check(owner, key, counts[key], _COUNT)
+    _validation.check(owner, "distance", distance, _validation.SHARED["distance"])
+    return float(distance)  # type: ignore[arg-type]
 
 
 def _room_needed(n_small: int, n_large: int, lim: _Limits) -> float:
@@ -484,16 +511,9 @@ def dumps_terrain(data: Mapping[str, Any]) -> str:
 
 
 def _as_rng(seed: int | np.random.Generator | np.random.SeedSequence | None) -> np.random.Generator:
+    _validation.check("generate_terrain", "seed", seed, _SEED)
     if isinstance(seed, np.random.Generator):
         return seed
-    if (
-        seed is not None
-        and not isinstance(seed, np.random.SeedSequence)
-        and (isinstance(seed, bool) or not isinstance(seed, int | np.integer) or seed < 0)
-    ):
-        raise ParameterError(
-            f"The 'seed' parameter of generate must be an int >= 0 or None. Got {seed!r} instead."
-        )
     return np.random.default_rng(seed)
 
 
@@ -539,6 +559,7 @@ def generate_terrain(
     >>> [f["properties"]["kind"] for f in data["features"]]
     ['start', 'obstacle', 'obstacle']
     """
+    _validation.check("generate_terrain", "robot", robot, _ROBOT)
     robot = default_robot() if robot is None else robot
     counts = {
         "small_left": small_left,
@@ -546,12 +567,8 @@ def generate_terrain(
         "small_right": small_right,
         "large_right": large_right,
     }
-    distance = _check_counts(counts, distance)
-    if shapes not in SHAPES:
-        raise ParameterError(
-            f"The 'shapes' parameter of generate must be one of {', '.join(SHAPES)}. "
-            f"Got {shapes!r} instead."
-        )
+    distance = _check_counts("generate_terrain", counts, distance)
+    _validation.check("generate_terrain", "shapes", shapes, _SHAPES)
     rng = _as_rng(seed)
     lim = _limits(robot, distance)
     _refuse_impossible(counts, lim)
@@ -574,7 +591,7 @@ def generate_terrain(
 
 def _verify(data: dict[str, Any], robot: Robot, counts: Mapping[str, int], distance: float) -> bool:
     """Classify the candidate with the real method; True when it is exactly what was asked for."""
-    terrain = parse_terrain(data, "<generated>")
+    terrain = load_terrain(data, name="<generated>")
     measured = survey(terrain, robot)
     result = measured.classify(distance)
     got = result.counts
@@ -607,31 +624,20 @@ def generate_terrains(
     >>> len(terrains)
     3
     """
-    if isinstance(count, bool) or not isinstance(count, int) or count < 1:
-        raise ParameterError(
-            f"The 'count' parameter of generate must be an int >= 1. Got {count!r} instead."
-        )
+    owner = "generate_terrains"
+    _validation.check(owner, "count", count, _validation.Integral(1))
+    _validation.check(owner, "robot", robot, _ROBOT)
+    _validation.check(owner, "counts", counts, _COUNTS)
+    _validation.check(owner, "seed", seed, _SEEDS)
+    _validation.check(owner, "shapes", shapes, _SHAPES)
     robot = default_robot() if robot is None else robot
     wanted: dict[str, int | tuple[int, int]] = dict.fromkeys(COUNT_KEYS, 0)
     for key, value in (counts or {}).items():
-        if key not in wanted:
-            raise ParameterError(
-                f"The 'counts' parameter of generate has an unknown key {key!r}; "
-                f"allowed: {', '.join(COUNT_KEYS)}."
-            )
-        if isinstance(value, tuple) and not (
-            len(value) == 2
-            and all(isinstance(v, int) and not isinstance(v, bool) for v in value)
-            and 0 <= value[0] <= value[1]
-        ):
-            raise ParameterError(
-                f"The {key!r} count of generate must be an int >= 0 or a range (lo, hi) with "
-                f"0 <= lo <= hi. Got {value!r} instead."
-            )
+        _validation.check(owner, key, value, _COUNT_OR_RANGE)
         wanted[key] = value
     # Refuse up front when even the largest draw cannot fit, instead of failing half-way.
     largest = {k: v[1] if isinstance(v, tuple) else v for k, v in wanted.items()}
-    _refuse_impossible(largest, _limits(robot, _check_counts(largest, distance)))
+    _refuse_impossible(largest, _limits(robot, _check_counts(owner, largest, distance)))
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
     for child in root.spawn(count):
         rng = np.random.default_rng(child)

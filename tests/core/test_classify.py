@@ -6,19 +6,24 @@ Default robot: left lane v in [20, 50], right lane v in [-50, -20]; workspaces 1
 
 from __future__ import annotations
 
+import copy
+import gc
+import importlib
+import pickle
+import weakref
+
 import pytest
 import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 
-from terrainkit import ParameterError, Robot, classify, obstacle_class, obstacle_intervals
-from terrainkit.classify import start_conflicts
+from terrainkit import ParameterError, Robot, Survey, classify, obstacle_class, survey
 from tests.core.builders import start, terrain_of
 
 ROBOT = Robot()
 
 
 def intervals_of(terrain, robot=ROBOT, side="left"):
-    s = obstacle_intervals(terrain, robot).side(side)
+    s = survey(terrain, robot).intervals.side(side)
     return [(round(a, 9), round(b, 9)) for a, b in zip(s.starts, s.ends, strict=True)], list(s.ids)
 
 
@@ -187,9 +192,14 @@ def test_opposite_workspace_violation_and_near_miss():
 
 def test_distance_must_be_a_finite_non_negative_number():
     terrain = terrain_of(box(60, 25, 70, 30))
-    for bad in (-1, float("nan"), float("inf")):
-        with pytest.raises(ParameterError, match="distance"):
+    for bad in (-1, float("nan"), float("inf"), "10", True):
+        with pytest.raises(ParameterError) as error:
             classify(terrain, ROBOT, bad)
+        assert str(error.value) == (
+            f"The 'distance' parameter of classify must be None or a float in [0, inf); "
+            f"got {bad!r} instead."
+        )
+        assert error.value.parameter == "distance"
 
 
 def test_default_distance_is_the_start_distance_else_the_farthest_obstacle():
@@ -211,8 +221,141 @@ def test_heading_and_start_define_the_walking_frame():
 def test_start_conflicts_name_the_feet_on_obstacles():
     # Rear of the front workspace is u = 34, of the middle -6, of the rear -46.
     terrain = terrain_of(box(30, 25, 35, 30), box(-10, -40, -6, -30))
-    assert start_conflicts(terrain, ROBOT) == [("L1", ("o0",)), ("R2", ("o1",))]
-    assert start_conflicts(terrain_of(box(35, 25, 40, 30)), ROBOT) == []
+    assert survey(terrain, ROBOT).start_conflicts == (("L1", ("o0",)), ("R2", ("o1",)))
+    assert survey(terrain_of(box(35, 25, 40, 30)), ROBOT).start_conflicts == ()
+
+
+# The survey: one measurement per terrain object and robot
+
+
+def test_survey_is_one_object_per_terrain_object_and_equal_robot():
+    terrain = terrain_of(box(60, 25, 70, 45))
+    measured = survey(terrain, ROBOT)
+    assert isinstance(measured, Survey)
+    assert (measured.terrain, measured.robot) == (terrain, ROBOT)
+    assert survey(terrain, Robot()) is measured  # an equal robot, another object
+    other_robot = survey(terrain, Robot(max_crossing=20))
+    assert other_robot is not measured and other_robot.robot == Robot(max_crossing=20)
+    twin = terrain_of(box(60, 25, 70, 45))  # the same content, another terrain object
+    assert survey(twin, ROBOT) is not measured
+    assert classify(terrain, ROBOT, 10).survey is measured
+    assert classify(terrain, ROBOT, 99).survey is measured
+
+
+def test_survey_values_by_hand():
+    # Left lane: a rock at u 60..70 (10 mm, small) and one at 100..114 (14 mm, large); right
+    # lane: a foot-sized rock under R2's start foot (rear of the middle LW: u = -6).
+    terrain = terrain_of(box(60, 25, 70, 45), box(100, 25, 114, 45), box(-8, -40, -4, -30))
+    measured = survey(terrain, ROBOT)
+    left, right = measured.intervals.left, measured.intervals.right
+    assert (left.starts.tolist(), left.ends.tolist(), left.ids) == (
+        [60, 100],
+        [70, 114],
+        (("o0",), ("o1",)),
+    )
+    assert (right.starts.tolist(), right.ends.tolist()) == ([-8], [-4])
+    # No start distance: the farthest end (114) wholly in the front LW (front at 46).
+    assert measured.default_distance == 114 - 46
+    assert measured.start_conflicts == (("R2", ("o2",)),)
+    # D = 20 sweeps u in [-46, 66]: o0 (it starts at 60) and o2; o1 starts past 66.
+    counts = measured.classify(20).counts
+    assert (counts["small_left"], counts["large_left"], counts["small_right"]) == (1, 0, 1)
+    assert measured.classify().distance == 68
+    assert measured.classify().counts["large_left"] == 1
+
+
+def test_classify_through_the_survey_equals_a_fresh_measurement():
+    terrain = terrain_of(
+        box(60, 25, 70, 45),
+        Polygon([(0, 0), (40, 0), (40, 40)]),
+        box(80, -45, 105, -25),
+        start_feature=start(3, -2, heading=17),
+    )
+    robot = Robot(foot_clearance=0.5)
+    for distance in (None, 0, 10, 37.5, 200):
+        fresh = Survey(terrain, robot).classify(distance)  # measured again, not memoised
+        for result in (
+            classify(terrain, robot, distance),
+            survey(terrain, robot).classify(distance),
+        ):
+            assert result.distance == fresh.distance
+            assert result.records.equals(fresh.records)
+            assert result.violations == fresh.violations
+            assert result.to_dict() == fresh.to_dict()
+
+
+def test_the_terrain_is_measured_once_for_every_use(monkeypatch):
+    # The attribute terrainkit.classify is the function; the module is found by its name.
+    module = importlib.import_module("terrainkit.classify")
+    measured = []
+    real = module._measure
+
+    def counting(terrain, robot):
+        measured.append(robot)
+        return real(terrain, robot)
+
+    monkeypatch.setattr(module, "_measure", counting)
+    terrain = terrain_of(box(60, 25, 70, 45))
+    for distance in (None, 0, 50, 140):
+        classify(terrain, ROBOT, distance)
+    assert survey(terrain, ROBOT).start_conflicts == ()
+    assert survey(terrain, ROBOT).default_distance == 24
+    assert measured == [ROBOT]
+    classify(terrain, Robot(foot_clearance=1))
+    assert measured == [ROBOT, Robot(foot_clearance=1)]
+
+
+def test_surveys_are_freed_with_their_terrain():
+    terrain = terrain_of(box(60, 25, 70, 45))
+    measured = weakref.ref(survey(terrain, ROBOT))
+    classify(terrain, ROBOT, 20)
+    alive = weakref.ref(terrain)
+    del terrain
+    gc.collect()
+    assert alive() is None and measured() is None
+
+
+def test_a_terrain_keeps_surveys_for_its_last_eight_robots():
+    terrain = terrain_of(box(60, 25, 70, 45))
+    robots = [Robot(foot_clearance=k / 8) for k in range(9)]
+    first = survey(terrain, robots[0])
+    for robot in robots[1:8]:
+        survey(terrain, robot)
+    assert survey(terrain, robots[0]) is first  # 8 robots: all kept, robots[0] used last
+    for robot in robots[1:]:
+        survey(terrain, robot)  # the 9th pushes out the least recently used, robots[0]
+    assert survey(terrain, robots[0]) is not first
+
+
+def test_a_pickled_or_copied_terrain_carries_no_survey_of_the_original():
+    terrain = terrain_of(box(60, 25, 70, 45))
+    size = len(pickle.dumps(terrain))
+    measured = survey(terrain, ROBOT)
+    assert len(pickle.dumps(terrain)) <= size + 64  # the measurement is not shipped
+    for other in (pickle.loads(pickle.dumps(terrain)), copy.copy(terrain)):
+        again = survey(other, ROBOT)
+        assert again is not measured and again.terrain is other
+        assert again.intervals.left.starts.tolist() == [60]
+
+
+def test_survey_refuses_what_is_not_a_terrain_or_a_robot():
+    terrain = terrain_of()
+    with pytest.raises(ParameterError, match=r"^The 'robot' parameter of survey must be a Robot"):
+        survey(terrain, "default")  # type: ignore[arg-type]
+    with pytest.raises(ParameterError, match=r"^The 'terrain' parameter of survey must be a "):
+        survey("map.geojson", ROBOT)  # type: ignore[arg-type]
+
+
+def test_the_old_functions_forward_to_the_survey_with_a_warning():
+    from terrainkit.classify import default_distance, obstacle_intervals, start_conflicts
+
+    terrain = terrain_of(box(30, 25, 35, 30))
+    with pytest.warns(DeprecationWarning, match="survey"):
+        assert obstacle_intervals(terrain, ROBOT) is survey(terrain, ROBOT).intervals
+    with pytest.warns(DeprecationWarning, match="survey"):
+        assert start_conflicts(terrain, ROBOT) == [("L1", ("o0",))]
+    with pytest.warns(DeprecationWarning, match="survey"):
+        assert default_distance(terrain, survey(terrain, ROBOT).intervals) == 0
 
 
 def test_geometry_array_is_not_modified_by_classification():

@@ -10,7 +10,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from terrainkit import Robot, classify, parse_terrain
+from terrainkit import Robot, Survey, classify, load_terrain, survey
 from tests.core.builders import collection, feature, start
 
 ROBOT = Robot()
@@ -61,8 +61,8 @@ def summary(result):
 @given(terrains(), st.floats(0, 360), st.floats(-1e4, 1e4), st.floats(-1e4, 1e4))
 def test_rotating_and_translating_everything_changes_no_count_and_no_length(case, angle, dx, dy):
     features, distance = case
-    here = parse_terrain(collection(start(), *features))
-    there = parse_terrain(collection(start(dx, dy, heading=angle), *moved(features, angle, dx, dy)))
+    here = load_terrain(collection(start(), *features))
+    there = load_terrain(collection(start(dx, dy, heading=angle), *moved(features, angle, dx, dy)))
     counts_a, ids_a, numbers_a, viol_a = summary(classify(here, ROBOT, distance))
     counts_b, ids_b, numbers_b, viol_b = summary(classify(there, ROBOT, distance))
     assert counts_a == counts_b
@@ -76,7 +76,7 @@ def test_rotating_and_translating_everything_changes_no_count_and_no_length(case
 @given(terrains(), st.floats(0, 100), st.floats(0, 100))
 def test_counts_never_drop_as_the_distance_grows(case, d1, extra):
     features, _ = case
-    terrain = parse_terrain(collection(start(), *features))
+    terrain = load_terrain(collection(start(), *features))
     shorter = classify(terrain, ROBOT, d1).counts
     longer = classify(terrain, ROBOT, d1 + extra).counts
     assert all(longer[k] >= shorter[k] for k in shorter)
@@ -86,10 +86,26 @@ def test_counts_never_drop_as_the_distance_grows(case, d1, extra):
 @given(terrains(), st.floats(0, 360))
 def test_geojson_output_read_back_classifies_the_same(case, heading):
     features, distance = case
-    terrain = parse_terrain(collection(start(3, -7, heading=heading), *features))
+    terrain = load_terrain(collection(start(3, -7, heading=heading), *features))
     result = classify(terrain, Robot(foot_clearance=0.5), distance)
-    again = parse_terrain(json.loads(json.dumps(result.to_geojson())))
+    again = load_terrain(json.loads(json.dumps(result.to_geojson())))
     assert summary(classify(again, Robot(foot_clearance=0.5), distance))[:2] == summary(result)[:2]
     np.testing.assert_array_equal(
         summary(classify(again, Robot(foot_clearance=0.5), distance))[2], summary(result)[2]
     )
+
+
+@settings(max_examples=30, deadline=None)
+@given(terrains(), st.lists(st.floats(0, 200), min_size=1, max_size=4), st.floats(0, 1))
+def test_one_survey_at_any_distance_describes_as_a_fresh_measurement(case, distances, clearance):
+    features, _ = case
+    terrain = load_terrain(collection(start(), *features))
+    robot = Robot(foot_clearance=clearance)
+    measured = survey(terrain, robot)
+    for distance in distances:
+        fresh = Survey(load_terrain(collection(start(), *features)), robot).classify(distance)
+        result = measured.classify(distance)
+        assert summary(result)[:2] == summary(fresh)[:2]
+        np.testing.assert_array_equal(summary(result)[2], summary(fresh)[2])
+        assert summary(result)[3] == summary(fresh)[3]
+    assert survey(terrain, robot) is measured

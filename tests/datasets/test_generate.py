@@ -165,7 +165,9 @@ def test_impossible_requests_are_refused_with_the_reason() -> None:
         generate_terrain(small_left=30, distance=10, seed=0)
     with pytest.raises(ParameterError, match="no two large obstacles on opposite sides"):
         generate_terrain(large_left=3, large_right=3, distance=20, seed=0)
-    with pytest.raises(ParameterError, match="'small_left' parameter of generate must be an int"):
+    with pytest.raises(
+        ParameterError, match="'small_left' parameter of generate_terrain must be an int"
+    ):
         generate_terrain(small_left=-1)
     with pytest.raises(ParameterError, match="'shapes' parameter"):
         generate_terrain(shapes="round")  # type: ignore[arg-type]

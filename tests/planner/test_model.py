@@ -6,9 +6,12 @@ pair 3 [-46, -34]; max_crossing 24. At the start every foot is at the rear of it
 
 from __future__ import annotations
 
+import importlib
+
 import pytest
 
-from planner.model import WalkingModel
+from planner.model import Rollout, WalkingModel
+from terrainkit.classify import classify, survey
 from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.robot import Robot
 
@@ -204,3 +207,133 @@ def test_shared_models_are_bounded(make_terrain, robot):
         shared_model(terrain, robot)
     assert len(_shared.models) == SHARED_MODELS
     assert shared_model(terrains[-1], robot) is shared_model(terrains[-1], robot)
+
+
+# The one walk loop
+
+
+def tripods_in_turn(model):
+    a, b = model.action_index[A], model.action_index[B]
+    return lambda k, sid, options: options[0].index((a, b)[k % 2])
+
+
+def test_rollout_of_the_tripods_on_flat_ground(flat, robot):
+    model = WalkingModel(flat, robot)
+    walk = model.rollout(tripods_in_turn(model), 4)
+    assert isinstance(walk, Rollout) and len(walk) == 4
+    # The first tripod only lifts its feet to the LW fronts; each later one carries the trunk a
+    # whole LW (12 ticks of 1 mm).
+    assert walk.advances == (0, 12, 12, 12)
+    assert [model.actions[a] for a in walk.actions] == [A, B, A, B]
+    assert walk.states[0] == model.start and len(walk.states) == 5
+    assert [model.trunk(sid) for sid in walk.states] == [0, 0, 12, 24, 36]
+    assert walk.end == walk.states[-1]
+
+
+def test_rollout_asks_with_the_step_the_state_and_its_transitions(flat, robot):
+    model = WalkingModel(flat, robot)
+    seen = []
+
+    def first(k, sid, options):
+        seen.append((k, sid, options))
+        return 0
+
+    walk = model.rollout(first, 3)
+    assert [k for k, _, _ in seen] == [0, 1, 2]
+    assert [sid for _, sid, _ in seen] == list(walk.states[:3])
+    assert all(options == model.transitions(sid) for _, sid, options in seen)
+    # The first available action each time: R1 (0 ticks), then L1 ... as transitions order.
+    assert walk.actions == tuple(options[0][0] for _, _, options in seen)
+
+
+def test_rollout_ends_where_choose_says_none(flat, robot):
+    model = WalkingModel(flat, robot)
+    choose = tripods_in_turn(model)
+    walk = model.rollout(lambda k, sid, options: None if k == 2 else choose(k, sid, options), 6)
+    assert walk.advances == (0, 12) and len(walk.states) == 3
+
+
+def test_rollout_ends_where_no_action_is_available(make_terrain, robot):
+    # 33 mm rocks (impassable: > 24) ahead of both front feet at u = 47: a front foot never gets
+    # past u = 46, so the trunk never passes 46 - 34 = 12 and the walk gets stuck.
+    model = WalkingModel(make_terrain([("left", 47, 80), ("right", 47, 80)]), robot)
+    walk = model.rollout(lambda k, sid, options: 0, 100)
+    assert len(walk) < 100
+    assert model.transitions(walk.end)[0] == ()
+    assert model.trunk(walk.end) <= 12
+
+
+def test_greedy_choice_over_a_q_table(flat, robot):
+    # The documented learner's use: one dict lookup per step, ties to the earlier action.
+    model = WalkingModel(flat, robot)
+    b = model.action_index[B]
+    q_table = {model.observation(model.start): [0.0] * len(model.actions)}
+    q_table[model.observation(model.start)][b] = 1.0
+
+    def greedy(k, sid, transitions):
+        row = q_table.get(model.observation(sid))
+        if row is None:
+            return 0
+        values = [row[a] for a in transitions[0]]
+        return values.index(max(values))
+
+    walk = model.rollout(greedy, 2)
+    assert walk.actions[0] == b and walk.advances[0] == 0
+    # Then a state the table has no row for: the first available action.
+    assert walk.actions[1] == model.transitions(walk.states[1])[0][0]
+
+
+def test_replay_is_the_rollout_of_given_actions(flat, robot):
+    model = WalkingModel(flat, robot)
+    assert model.replay([A, B, A]) == model.rollout(tripods_in_turn(model), 3)
+    steps = model.walk([A, B, A])
+    assert [s.advance for s in steps] == [0.0, 12.0, 12.0]
+    # After A, B the B feet are at their LW fronts and the A feet (stance) at the rears: B again
+    # can move nothing.
+    with pytest.raises(ParameterError, match=r"^action 3 \(L1\+R2\+L3\) is not available with "
+                       r"the trunk at u = 12 mm on flat") as error:  # fmt: skip
+        model.replay([A, B, B])
+    assert error.value.parameter == "actions"
+
+
+def test_replay_into_a_dead_end_names_the_action_it_could_not_take(make_terrain, robot):
+    model = WalkingModel(make_terrain([("left", 47, 80), ("right", 47, 80)]), robot)
+    stuck = model.rollout(lambda k, sid, options: 0, 100)
+    actions = [model.actions[a] for a in stuck.actions] + [A]
+    with pytest.raises(ParameterError, match=rf"^action {len(stuck) + 1} \(R1\+L2\+R3\)"):
+        model.replay(actions)
+
+
+# The survey the model walks over
+
+
+def test_the_model_walks_over_the_memoised_survey(make_terrain, robot):
+    terrain = make_terrain([("left", 60, 70)])
+    measured = survey(terrain, robot)
+    assert WalkingModel(terrain, robot).survey is measured
+    assert WalkingModel(measured).survey is measured
+    assert WalkingModel(measured, robot).intervals is measured.intervals
+    assert WalkingModel(terrain, robot).distance() == 140.0  # the start's distance
+
+
+def test_a_classified_terrain_is_not_measured_again_for_the_model(make_terrain, robot, monkeypatch):
+    module = importlib.import_module("terrainkit.classify")
+    calls = []
+    real = module._measure
+    monkeypatch.setattr(module, "_measure", lambda t, r: calls.append(r) or real(t, r))
+    terrain = make_terrain([("left", 60, 70)])
+    classify(terrain, robot, 50)
+    WalkingModel(terrain, robot).rollout(lambda k, sid, options: 0, 5)
+    assert calls == [robot]
+
+
+def test_the_model_needs_a_robot_that_matches_its_survey(flat, robot):
+    with pytest.raises(ParameterError, match=r"^The 'robot' parameter of WalkingModel must be a "
+                       r"Robot; got None instead\.$") as error:  # fmt: skip
+        WalkingModel(flat)
+    assert error.value.parameter == "robot"
+    other = Robot(max_step=10.0, max_crossing=20.0)
+    with pytest.raises(ParameterError, match="must be None or the survey's robot"):
+        WalkingModel(survey(flat, robot), other)
+    with pytest.raises(ParameterError, match="'terrain' parameter of WalkingModel must be a "):
+        WalkingModel("flat.geojson", robot)

@@ -162,3 +162,35 @@ def test_repr_shows_changed_parameters():
     assert repr(get_evaluator("qlearning", gamma=0.5, cycles=10)) == (
         "QLearningEvaluator(cycles=10, gamma=0.5)"
     )
+
+
+class Undeclared(BaseEvaluator):
+    """Says nothing about determinism (a plugin for the tests)."""
+
+    name = "undeclared"
+
+    def _evaluate(self, model, m, seed, progress) -> Evaluation:
+        return self._result(model, m, seed, [], [])
+
+
+class Bare:
+    """A plugin that is not a BaseEvaluator and declares nothing."""
+
+    name = "bare"
+    params: dict = {}  # noqa: RUF012
+
+    def evaluate(self, terrain, robot, m, seed=None):  # pragma: no cover - never run
+        raise NotImplementedError
+
+
+def test_deterministic_has_one_default_for_the_base_class_and_the_registry(fresh_registry):
+    from planner.evaluation import DEFAULT_DETERMINISTIC
+
+    assert DEFAULT_DETERMINISTIC is False
+    assert Undeclared.deterministic is DEFAULT_DETERMINISTIC
+    register("undeclared", Undeclared)
+    register("bare", Bare)
+    assert evaluator_spec("undeclared").deterministic is DEFAULT_DETERMINISTIC
+    assert evaluator_spec("bare").deterministic is DEFAULT_DETERMINISTIC
+    register("stand-still", StandStill)
+    assert evaluator_spec("stand-still").deterministic is True
