@@ -60,16 +60,20 @@ def _runs(terrains: tuple[int, ...], warm_pass: bool) -> dict[str, Any]:
     return {"results": results, "seconds": seconds}
 
 
-def _warm_up() -> float:
-    """Import the planner and load the compiled kernel (if any): seconds."""
-    started = time.perf_counter()
+def _warm_up() -> tuple[float, float]:
+    """Import the planner and load the compiled kernel (if any): wall and CPU seconds."""
+    started, cpu = time.perf_counter(), time.process_time()
+    from planner import _qkernel
+    from planner.model import WalkingModel
     from planner.qlearning import QLearningEvaluator
     from terrainkit import load_robot, load_terrain
     from terrainkit._data import data_path
 
     terrain = load_terrain(data_path("terrains", "paper-1.geojson"))  # its own model, not _runs'
-    QLearningEvaluator(cycles=2).evaluate(terrain, load_robot(), 3, seed=0)
-    return time.perf_counter() - started
+    model = WalkingModel(terrain, load_robot())
+    compiled = _qkernel.compiled_kernel() is not None  # the learner would load it in its 2nd run
+    QLearningEvaluator(cycles=2)._learn(model, 3, 100.0, 0, None, compiled=compiled)
+    return time.perf_counter() - started, time.process_time() - cpu
 
 
 def _worker(terrains: tuple[int, ...]) -> dict[str, Any]:
@@ -104,18 +108,20 @@ def main() -> None:
         wall = time.perf_counter() - started
         results = sorted(r for part in parts for r in part["results"])
         busy = sum(p["seconds"]["cold_cpu"] for p in parts)
-        warm_ups = ", ".join(f"{p['warm_up']:.2f}" for p in parts)
+        warm_ups = ", ".join(f"{w:.2f} s ({c:.2f} CPU s)" for w, c in (p["warm_up"] for p in parts))
+        slowest = max(p["seconds"]["cold"] for p in parts)
         print(
             f"paper grid: {len(results)} runs x 2500 cycles on {args.workers} workers: "
-            f"{wall:.2f} s wall from start to end (pool start, imports and kernel load "
-            f"included: {warm_ups} s per worker), {busy:.2f} CPU s in the runs"
+            f"{wall:.2f} s wall from start to end; imports and kernel load per worker: "
+            f"{warm_ups}; the runs: {slowest:.2f} s wall on the slowest worker, "
+            f"{busy:.2f} CPU s in all"
         )
     else:
-        warm_up = _warm_up()
+        warm_up, warm_up_cpu = _warm_up()
         out = _runs(TERRAINS, warm_pass=True)
         results = out["results"]
         s = out["seconds"]
-        print(f"imports and kernel load: {warm_up:.2f} s")
+        print(f"imports and kernel load: {warm_up:.2f} s wall, {warm_up_cpu:.2f} CPU s")
         print(
             f"paper grid: {len(results)} runs x 2500 cycles in-process: {s['cold']:.2f} s wall, "
             f"{s['cold_cpu']:.2f} CPU s with fresh models; {s['warm']:.2f} s wall, "

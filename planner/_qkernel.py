@@ -24,7 +24,16 @@ from collections.abc import Callable
 
 import numpy as np
 
-__all__ = ["DONE", "NEED_RANDOMS", "NEED_STATE", "StateTable", "compiled_kernel", "state_table"]
+__all__ = [
+    "DONE",
+    "NEED_RANDOMS",
+    "NEED_STATE",
+    "NEED_TABLES",
+    "StateTable",
+    "compiled_kernel",
+    "loaded",
+    "state_table",
+]
 
 #: Set to ``python`` to run the reference even where numba is installed (``auto``: the kernel).
 ENVIRONMENT = "TERRAINKIT_QLEARNING_KERNEL"
@@ -211,6 +220,11 @@ def _learning_cycles(
 
 _compiled: Callable[..., int] | None = None
 _failed = False
+
+
+def loaded() -> bool:
+    """Whether the compiled kernel has already run in this process (it costs nothing more)."""
+    return _compiled is not None and bool(_compiled.signatures)
 
 
 def compiled_kernel() -> Callable[..., int] | None:

@@ -40,7 +40,7 @@ import numpy as np
 
 from planner import _qkernel
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
-from planner.model import WalkingModel
+from planner.model import Transitions, WalkingModel
 from terrainkit import _validation
 from terrainkit.errors import ParameterError
 
@@ -215,12 +215,16 @@ class QLearningEvaluator(BaseEvaluator):
         updated may be missing, and read as all zeros), the curve and the number of Q-updates.
 
         ``compiled``: ``None`` (default) runs the compiled kernel when numba is installed (the
-        ``fast`` extra), else the reference; ``True``/``False`` force one. Both give the same
-        numbers bit for bit. ``trace`` (for tests) receives one ``(state, action, next state, c,
-        max Q', alpha, Q before, Q after)`` per update; it runs the reference.
+        ``fast`` extra) and worth loading (see :func:`_kernel_pays`), else the reference;
+        ``True``/``False`` force one. Both give the same numbers bit for bit. ``trace`` (for
+        tests) receives one ``(state, action, next state, c, max Q', alpha, Q before, Q after)``
+        per update; it runs the reference.
         """
         if compiled is None:
-            compiled = trace is None and _qkernel.compiled_kernel() is not None
+            steps = self.cycles * m * self.repetitions
+            compiled = (
+                trace is None and _kernel_pays(steps) and _qkernel.compiled_kernel() is not None
+            )
         if compiled:
             if trace is not None:
                 raise ValueError("trace is recorded by the reference implementation only")
@@ -438,6 +442,23 @@ class QLearningEvaluator(BaseEvaluator):
         return q_table, curve, updates * repetitions
 
 
+#: Learning steps this process runs by the reference before the kernel is loaded (about 0.5 s
+#: of them); numba's import and the kernel's load cost about 1.5 s once per process.
+_KERNEL_AFTER = 50_000
+_reference_steps = 0
+
+
+def _kernel_pays(steps: int) -> bool:
+    """Whether to run ``steps`` learning steps by the kernel: once it is loaded, always; before,
+    only when this process has learnt enough (these steps included) for its load to pay. Small
+    runs (tests, a quick ``plan``) then never load numba; a study loads it in its first runs."""
+    global _reference_steps
+    if _qkernel.loaded():
+        return True
+    _reference_steps += steps
+    return _reference_steps >= _KERNEL_AFTER
+
+
 _tables: dict[tuple[Any, ...], np.ndarray] = {}
 _TABLE_MIN = 4096
 
@@ -463,20 +484,15 @@ def _grow(array: np.ndarray, rows: int) -> np.ndarray:
 def _greedy(
     model: WalkingModel, q_table: dict[int, list[float]], m: int
 ) -> tuple[list[int], list[int]]:
-    """Execute ``t* = argmax Q`` for ``m`` actions from the start (ties: the earlier action)."""
-    actions: list[int] = []
-    advances: list[int] = []
-    sid = model.start
-    for _ in range(m):
-        acts, nexts, advs = model.transitions(sid)
-        if not acts:
-            break
+    """Execute ``t* = argmax Q`` for ``m`` actions from the start (ties: the earlier action; an
+    observation without a row reads as all zeros), by the model's one walk loop."""
+
+    def greedy(k: int, sid: int, transitions: Transitions) -> int:
         row = q_table.get(model.observation(sid))
-        j = 0
-        if row is not None:
-            values = [row[a] for a in acts]
-            j = values.index(max(values))
-        actions.append(acts[j])
-        advances.append(advs[j])
-        sid = nexts[j]
-    return actions, advances
+        if row is None:
+            return 0
+        values = [row[a] for a in transitions[0]]
+        return values.index(max(values))
+
+    walk = model.rollout(greedy, m)
+    return list(walk.actions), list(walk.advances)
