@@ -3,11 +3,13 @@
     python benchmarks/plan.py                 # steps/s and the 150-run paper grid
     python benchmarks/plan.py --alternatives 1 2  # + Q-learning parameter alternatives
     python benchmarks/plan.py --workers 1     # the grid on one core
+    python benchmarks/plan.py --kernel python # the plain-Python learner, not the compiled one
 
 The grid is the paper's: terrains paper-1..3 x m in {3, 6, 9, 12, 15} x 10 runs (seeds 0..9)
 x 2500 learning cycles = 150 runs, spread over a process pool. Each worker keeps one walking
 model per terrain, so the transitions it has computed are shared by its runs. A benchmark, not
-a timed test: it prints what it measures and asserts nothing.
+a timed test: it prints what it measures and asserts nothing. benchmarks/learner.py times the
+same grid in one process, with and without the compiled kernel, and checks results bit for bit.
 """
 
 from __future__ import annotations
@@ -169,8 +171,16 @@ def main() -> None:
         metavar="N",
         help="also compare the Q-learning parameter alternatives on paper-N (default 1)",
     )
+    parser.add_argument("--kernel", choices=("auto", "python"), default="auto")
     args = parser.parse_args()
-    print(f"python {sys.version.split()[0]}, {os.cpu_count()} cores, {args.workers} worker(s)")
+    os.environ["TERRAINKIT_QLEARNING_KERNEL"] = args.kernel  # inherited by the workers
+    from planner import _qkernel
+
+    kernel = "compiled" if _qkernel.compiled_kernel() is not None else "plain Python"
+    print(
+        f"python {sys.version.split()[0]}, {os.cpu_count()} cores, {args.workers} worker(s), "
+        f"{kernel} Q-learning kernel"
+    )
     steps_per_second()
     results = grid(args.workers)
     summary(results)
