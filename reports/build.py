@@ -24,12 +24,16 @@ from reports.analysis import (
     best_runs,
     complexity,
     cycle_stats,
+    cycles_to_optimum,
     gait,
+    optimum_cycle_stats,
     primary_evaluator,
     terrain_kind,
 )
 from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.data import StudyData, load_study_output
+from reports.feet import study_crossings
+from reports.support import RESAMPLES, SEED
 from terrainkit._io import write_atomic
 
 __all__ = ["Report", "build_report", "compute_numbers", "render_html"]
@@ -127,6 +131,11 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
     evaluators = data.evaluators
     learners = [e for e in evaluators if data.is_learner(e)]
     primary = primary_evaluator(evaluators, learners)
+    # where the feet of each run landed: claim 7 reads obstacles as crossed or only reached
+    crossings, crossing_problems = study_crossings(
+        data.folder, data.meta, results[results["evaluator"] == primary]
+    )
+    results = results.assign(crossings=[crossings.get(i) for i in results.index])
     best = best_runs(results, primary)
     terrains = data.terrain_names
     ms = sorted(int(m) for m in results["m"].unique())
@@ -182,16 +191,23 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
     cycles = results[(results["evaluator"] == primary) & results["cycles_to_max"].notna()][
         ["terrain", "m", "run", "cycles_to_max"]
     ]
+    to_optimum = cycles_to_optimum(results[results["evaluator"] == primary])
     if primary in learners:
         for name in terrains:
             for m in ms:
                 values = cycles[(cycles["terrain"] == name) & (cycles["m"] == m)]["cycles_to_max"]
                 cell = cycle_stats(values.astype(float))
+                part = to_optimum[(to_optimum["terrain"] == name) & (to_optimum["m"] == m)]
                 table4.append(
                     {
                         "terrain": name,
                         "m": m,
                         "ours": cell.to_dict(),
+                        "to_optimum": optimum_cycle_stats(
+                            part["cycles_to_optimum"], part["censored_at"]
+                        ).to_dict()
+                        if has_optimum
+                        else None,
                         "paper": _reference(data, "table4", name, m),
                     }
                 )
@@ -221,7 +237,7 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
         gaits.append({"terrain": name, "gaits": entries})
 
     runs = results[results["evaluator"] == primary]
-    claims = check_claims(best, cycles, jb, kinds)
+    claims = check_claims(best, cycles, jb, kinds, runs=runs)
 
     meta = data.meta
     config = meta.get("config", {})
@@ -271,8 +287,18 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
             "jarque_bera_small": f"{MC_DRAWS} draws per n, for n <= {MC_MAX_N}",
             "best_run": "per (terrain, m) the run of the primary evaluator that walked farthest "
             "(ties: lowest run)",
-            "cyclic": "after at most one period of start-up, the actions repeat with period p "
-            "for at least 1.5 periods",
+            "cyclic": "after at most one start-up action, the actions repeat one pattern of "
+            "period p for at least two full periods (the tail may be a prefix of the pattern); "
+            "gaits of fewer than 4 actions that do not repeat one action are too short to tell",
+            "crossed": "an obstacle counted in Table 2 is crossed when a foot of its side landed "
+            "beyond its far end (footholds replayed from each run's actions on the walking "
+            "model), else only reached",
+            "crossing_problems": crossing_problems,
+            "cycles_to_optimum": "a run that walked the exact optimum reached it at its "
+            "cycles_to_max; a run that never did is censored (> the cycles it ran); statistics "
+            "that depend on a censored run are lower bounds",
+            "bootstrap": f"{RESAMPLES} resamples (seed {SEED}) of the runs of each cell, with "
+            "replacement; a claim's support is the share of resamples in which it holds",
             "linearity_r2": LINEARITY_R2,
             "median_trend_rho": MEDIAN_TREND_RHO,
         },

@@ -242,9 +242,9 @@ def cycles_figure(
                 values = [v for m, v in zip(ref["m"], ref["median"], strict=True) if m in ms]
                 if positions:
                     ax.plot(positions, values, "x", color="#cb181d", label="paper's median")
-            if ax.get_legend_handles_labels()[0]:
+            if letter == "A" and ax.get_legend_handles_labels()[0]:
                 ax.legend(fontsize=7, loc="upper left", frameon=False)
-            ax.set_title(f"({letter}) {name}")
+            ax.set_title(f"({letter}) {name}", pad=14)
             ax.set_xlabel("m")
             ax.set_ylabel("cycles to reach the maximum")
         fig.suptitle(
@@ -279,13 +279,13 @@ def _mark_censored(ax: Any, part: pd.DataFrame, ms: Sequence[int]) -> None:
             zorder=3,
             label="never reached it (censored)",
         )
-    top = ax.get_ylim()[1]
     for m, group in runs.groupby("m", sort=True):
         k = int(group["censored_at"].notna().sum())
         ax.text(
             ms.index(m),
-            top,
+            1.01,
             f"{k}/{len(group)}",
+            transform=ax.get_xaxis_transform(),  # x in data, y just above the axes
             ha="center",
             va="bottom",
             fontsize=7,

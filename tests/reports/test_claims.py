@@ -442,3 +442,48 @@ def test_cycle_claim_supports_agree_with_the_claims_on_each_resample() -> None:
         jb_holds += cycles_not_normal(jb).verdict == "holds"
     assert _median_support(frame, KINDS, 100, 4) == medians / 100
     assert _jb_support(frame, 100, 4) == jb_holds / 100
+
+
+def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) -> None:
+    import json
+
+    from markupsafe import escape
+
+    from reports import build_report
+
+    report = build_report(real_out, tmp_path / "r.html")
+    numbers = json.loads(report.json.read_text())
+    html = report.html.read_text()
+    results = pd.read_csv(real_out / "results.csv")
+    q = results[results.evaluator == "qlearning"]
+    for claim in numbers["claims"]:
+        if claim["verdict"] != "not testable":
+            assert 0.0 <= claim["support"] <= 1.0 and claim["resamples"] == 1000
+            assert str(escape(claim["how_sure"])) in html
+    # cycles to the optimum: reached + censored = runs, censored = runs short of the optimum
+    for row in numbers["table4"]:
+        cell = q[(q.terrain == row["terrain"]) & (q.m == row["m"])]
+        short = int((cell.distance < cell.optimal_distance - 1e-9).sum())
+        assert (row["to_optimum"]["censored"], row["to_optimum"]["reached"]) == (
+            short,
+            len(cell) - short,
+        )
+        reached = cell[cell.distance >= cell.optimal_distance - 1e-9].cycles_to_max
+        if short == 0 and len(reached):
+            assert row["to_optimum"]["median"] == pytest.approx(float(np.median(reached)))
+    # claim 7 lists exactly the obstacles Table 2 counts for each best walk
+    overcome = next(c for c in numbers["claims"] if c["key"] == "all_overcome")
+    counted = {(r["terrain"], m): 0 for r in numbers["table2"] for m in r["cells"]}
+    for r in numbers["table2"]:
+        for m, cell in r["cells"].items():
+            counted[r["terrain"], m] += cell["ours"] or 0
+    for walk in overcome["numbers"]["walks"]:
+        assert len(walk["obstacles"]) == counted[walk["terrain"], str(walk["m"])]
+        for o in walk["obstacles"]:
+            assert o["status"] in ("crossed", "reached")
+            if o["status"] == "reached":
+                assert o["foot_u"] <= o["u_end"]
+            else:
+                assert o["foot_u"] > o["u_end"]
+    assert overcome["reason"].startswith("reading: an obstacle is overcome when a foot")
+    assert 'id="crossing-table"' in html and "how sure" in html
