@@ -2,21 +2,19 @@
 against the leg workspaces, counted per body side, and checked for large obstacles in the
 workspaces of two opposite legs at once (Socha, Kutilek et al. 2016, section 2.2).
 
-Each side's legs move their feet along that side's *lane* (``v`` in ``[inner, outer]`` on the
-left, ``[-outer, -inner]`` on the right), so a side sees the terrain as the projection onto the
-walking direction ``u`` of every obstacle's part inside its lane. See ``docs/method.md``.
+It starts from the :class:`Survey` of a terrain for a robot: the obstacle intervals of each
+side's lane (:mod:`terrainkit.lanes`), measured once and shared by the classification at any
+distance, the start checks, the walking model and study workers. See ``docs/method.md``.
 """
 
 from __future__ import annotations
 
-import itertools
 import json
 import warnings
 from collections import OrderedDict
-from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -24,6 +22,8 @@ import shapely
 
 from terrainkit import _validation
 from terrainkit._util import gc_paused
+from terrainkit.lanes import SIDES, Intervals, IntervalSet, lane_bounds
+from terrainkit.lanes import measure as _measure
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
@@ -43,81 +43,12 @@ __all__ = [
     "survey",
 ]
 
-Side = Literal["left", "right"]
-SIDES: tuple[Side, Side] = ("left", "right")
 CLASSES: tuple[str, ...] = ("small", "large", "impassable")
-#: Segments per quarter circle when obstacles are grown by the foot clearance: the grown outline
-#: lies within 3e-4 x clearance of the exact round one.
-_CLEARANCE_QUAD_SEGS = 64
-_POLYGON = 3
-#: From this many obstacles on, the two lanes are measured in two threads.
-_THREADED_FROM = 5_000
 #: Surveys one terrain keeps, for its most recently used robots.
 _SURVEYS_PER_TERRAIN = 8
 _DISTANCE = _validation.NoneOr(_validation.SHARED["distance"])
 #: The attribute of a terrain's ``__dict__`` that holds its surveys (see :func:`survey`).
 _CACHE_ATTRIBUTE = "_terrainkit_surveys"
-
-
-@dataclass(frozen=True, eq=False)
-class IntervalSet:
-    """One side's obstacle intervals along ``u``: sorted, disjoint, closed ``[start, end]``.
-
-    ``owners[offsets[k]:offsets[k + 1]]`` are the positions (into ``terrain.ids``) of the
-    obstacles that make up interval ``k``.
-    """
-
-    side: Side
-    starts: np.ndarray
-    ends: np.ndarray
-    owners: np.ndarray
-    offsets: np.ndarray
-    terrain_ids: tuple[str | int, ...] = field(repr=False)
-
-    def __len__(self) -> int:
-        return len(self.starts)
-
-    @property
-    def lengths(self) -> np.ndarray:
-        return self.ends - self.starts
-
-    @cached_property
-    def members(self) -> tuple[tuple[int, ...], ...]:
-        """Positions (into ``terrain.ids``) of the obstacles that make up each interval."""
-        owners = self.owners.tolist()
-        bounds = self.offsets.tolist()
-        return tuple(tuple(dict.fromkeys(owners[a:b])) for a, b in itertools.pairwise(bounds))
-
-    @cached_property
-    def ids(self) -> tuple[tuple[str | int, ...], ...]:
-        """The ids of the obstacles that make up each interval, in order along ``u``."""
-        names = self.terrain_ids
-        return tuple(tuple(names[o] for o in group) for group in self.members)
-
-    def at(self, u: float) -> int | None:
-        """Index of the interval containing ``u`` (closed), or ``None`` where ``u`` is free."""
-        k = int(np.searchsorted(self.starts, u, side="right")) - 1
-        if k >= 0 and u <= self.ends[k]:
-            return k
-        return None
-
-
-@dataclass(frozen=True, eq=False)
-class Intervals:
-    """Both sides' obstacle intervals of a terrain for one robot, in the walking frame."""
-
-    robot: Robot
-    left: IntervalSet
-    right: IntervalSet
-
-    def side(self, name: Side) -> IntervalSet:
-        return self.left if name == "left" else self.right
-
-    def foot_conflicts(self, side: Side, u: float) -> tuple[str | int, ...]:
-        """Ids of the obstacles a foot at ``u`` on ``side`` would stand on (empty when free)."""
-        intervals = self.side(side)
-        k = intervals.at(u)
-        return () if k is None else intervals.ids[k]
 
 
 @dataclass(frozen=True)
@@ -224,7 +155,7 @@ class Classification:
         rear, front = self.robot.reach
         lanes = []
         for side in SIDES:
-            v_lo, v_hi = _lane(self.robot, side)
+            v_lo, v_hi = lane_bounds(self.robot, side)
             local = shapely.box(rear, v_lo, front + self.distance, v_hi)
             world = self.terrain.to_world(np.array([local]))[0]
             lanes.append(
@@ -258,99 +189,6 @@ def obstacle_class(length: float, robot: Robot) -> str:
 def _classes(lengths: np.ndarray, robot: Robot) -> np.ndarray:
     index = (lengths > robot.max_step).astype(int) + (lengths > robot.max_crossing)
     return np.asarray(CLASSES, dtype=object)[index]
-
-
-def _lane(robot: Robot, side: Side) -> tuple[float, float]:
-    return (robot.inner, robot.outer) if side == "left" else (-robot.outer, -robot.inner)
-
-
-def _measure(terrain: Terrain, robot: Robot) -> Intervals:
-    """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
-    inside that side's lane, grown by the foot clearance, overlapping (or touching) ones merged.
-
-    Only parts with area count: an obstacle that merely touches a lane's edge is not in it.
-    """
-    with gc_paused(), np.errstate(all="ignore"):
-        local = terrain.to_local(terrain.geometries)
-        if robot.foot_clearance > 0 and len(local):
-            local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
-        bounds = shapely.bounds(local)
-        if len(local) < _THREADED_FROM:
-            sets = {
-                side: _side_intervals(local, bounds, terrain.ids, robot, side) for side in SIDES
-            }
-        else:  # shapely releases the GIL: measure both lanes at once
-            with ThreadPoolExecutor(max_workers=2) as pool:
-                futures = {
-                    side: pool.submit(_side_intervals, local, bounds, terrain.ids, robot, side)
-                    for side in SIDES
-                }
-            sets = {side: future.result() for side, future in futures.items()}
-    return Intervals(robot, sets["left"], sets["right"])
-
-
-def _side_intervals(
-    local: np.ndarray,
-    bounds: np.ndarray,
-    ids: tuple[str | int, ...],
-    robot: Robot,
-    side: Side,
-) -> IntervalSet:
-    v_lo, v_hi = _lane(robot, side)
-    starts, ends, owners = _lane_projections(local, bounds, v_lo, v_hi)
-    if not len(starts):
-        empty = np.empty(0)
-        return IntervalSet(side, empty, empty, np.empty(0, dtype=int), np.zeros(1, dtype=int), ids)
-    order = np.lexsort((ends, starts))
-    starts, ends, owners = starts[order], ends[order], owners[order]
-    reach_so_far = np.maximum.accumulate(ends)
-    opens = np.ones(len(starts), dtype=bool)
-    opens[1:] = starts[1:] > reach_so_far[:-1]
-    first = np.flatnonzero(opens)
-    return IntervalSet(
-        side,
-        starts[first],
-        np.maximum.reduceat(ends, first),
-        owners,
-        np.append(first, len(starts)),
-        ids,
-    )
-
-
-def _lane_projections(
-    local: np.ndarray, bounds: np.ndarray, v_lo: float, v_hi: float
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """u-extent of every areal part of every obstacle inside ``v_lo <= v <= v_hi``."""
-    if not len(local):
-        empty = np.empty(0)
-        return empty, empty, np.empty(0, dtype=int)
-    reaches = (bounds[:, 3] > v_lo) & (bounds[:, 1] < v_hi)
-    inside = reaches & (bounds[:, 1] >= v_lo) & (bounds[:, 3] <= v_hi)
-    cut = np.flatnonzero(reaches & ~inside)
-    whole = np.flatnonzero(inside)
-    pieces = local[whole]
-    owners = whole
-    if len(cut):
-        u_lo = bounds[cut, 0].min() - 1.0
-        u_hi = bounds[cut, 2].max() + 1.0
-        lane = shapely.box(u_lo, v_lo, u_hi, v_hi)
-        pieces = np.concatenate([pieces, shapely.intersection(local[cut], lane)])
-        owners = np.concatenate([owners, cut])
-    parts, owners = _polygon_parts(pieces, owners)
-    extent = shapely.bounds(parts)
-    return extent[:, 0], extent[:, 2], owners
-
-
-def _polygon_parts(geometries: np.ndarray, owners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Flatten multi-part geometries and collections to their Polygons with area."""
-    while len(geometries):
-        parts, index = shapely.get_parts(geometries, return_index=True)
-        flat = len(parts) == len(geometries) and (shapely.get_type_id(parts) <= _POLYGON).all()
-        geometries, owners = parts, owners[index]
-        if flat:
-            break
-    keep = (shapely.get_type_id(geometries) == _POLYGON) & (shapely.area(geometries) > 0)
-    return geometries[keep], owners[keep]
 
 
 # --------------------------------------------------------------------------------------------

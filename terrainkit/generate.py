@@ -23,6 +23,9 @@ Every candidate is then classified with :func:`terrainkit.classify.classify` exa
 written (after the JSON round trip); a candidate that does not classify to the requested counts,
 passable, with a free start, is discarded and another layout is drawn under the same random stream.
 
+The module is longer than most (about 650 lines) because layout, drawing and verification share
+one set of limits (``_Limits``) and one random stream; split up they would pass both around.
+
 Examples
 --------
 >>> from terrainkit.generate import generate_terrain
