@@ -28,6 +28,7 @@ from importlib.metadata import entry_points
 from typing import Any
 
 from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator
+from terrainkit import _validation
 from terrainkit.errors import EvaluatorNotFound, ParameterError
 
 __all__ = [
@@ -104,8 +105,17 @@ def register(
 ) -> None:
     """Register an evaluator factory under ``name``: a ``"module:attribute"`` string (imported
     when first used) or the factory itself. Registering a name twice warns and replaces."""
+    _validation.check("register", "name", name, _NAME)
+    _validation.check("register", "entry_point", entry_point, _ENTRY_POINT)
     _discover()
     _add(name, entry_point, origin)
+
+
+_NAME = _validation.Custom(lambda value: isinstance(value, str) and bool(value), "a non-empty str")
+_ENTRY_POINT = _validation.Custom(
+    lambda value: callable(value) or (isinstance(value, str) and value.count(":") == 1),
+    "a factory or a str 'module:attribute'",
+)
 
 
 def _add(name: str, target: str | Callable[..., Evaluator], origin: str) -> None:

@@ -15,7 +15,7 @@ import pytest
 from planner.actions import action_set, format_actions
 from planner.env import HexapodWalkEnv
 from planner.model import WalkingModel
-from planner.registry import get_evaluator
+from planner.registry import get_evaluator, register
 from terrainkit import ParameterError, Robot, classify, survey
 from terrainkit._validation import SHARED, Real, check, message
 from terrainkit.generate import generate_terrain, generate_terrains
@@ -78,6 +78,9 @@ CASES = [
     ("HexapodWalkEnv.step", "action", 16, _step(16), "an int in [0, 15]"),
     ("qlearning", "reward_unit", "km", _evaluate("qlearning", reward_unit="km"),
      "a str among {'m', 'mm'}"),
+    ("register", "name", "", lambda: register("", "a:b"), "a non-empty str"),
+    ("register", "entry_point", "a.b", lambda: register("x", "a.b"),
+     "a factory or a str 'module:attribute'"),
     ("replay", "m", 2, _evaluate("replay", m=2, actions="R1+L2+R3"),
      "the number of actions to replay (1)"),
 ]  # fmt: skip

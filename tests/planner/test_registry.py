@@ -154,8 +154,19 @@ def test_register_callable(fresh_registry):
 
 @pytest.mark.parametrize("target", ["no-colon", "a:b:c"])
 def test_register_rejects_bad_entry_points(fresh_registry, target):
-    with pytest.raises(ParameterError, match="must look like 'module:attribute'"):
+    with pytest.raises(ParameterError) as error:
         register("bad", target)
+    assert str(error.value) == (
+        f"The 'entry_point' parameter of register must be a factory or a str "
+        f"'module:attribute'; got {target!r} instead."
+    )
+    assert error.value.parameter == "entry_point"
+
+
+def test_an_entry_point_without_a_colon_is_named_with_its_evaluator(fresh_registry):
+    fresh_registry(EntryPoint("broken", "no-colon", "terrainkit.evaluators"))
+    with pytest.raises(ParameterError, match="evaluator 'broken': entry point must look like"):
+        evaluator_names()
 
 
 def test_repr_shows_changed_parameters():
