@@ -509,7 +509,15 @@ def all_obstacles_overcome(best: pd.DataFrame) -> Claim:
     counted = f"{crossed} of {len(obstacles)} obstacles counted for the {len(rows)} best walks"
     failures = []
     if reached:
-        shown = "; ".join(f"{_where(r)}: {c.describe()}" for r, c in reached[:SHOWN_REACHED])
+        # walks that stopped short of the optimum first: there the obstacle may be what stopped it
+        reached.sort(key=lambda item: _short_of_optimum(item[0]) is None)
+
+        def shown_one(r: Any, c: Any) -> str:
+            gap = _short_of_optimum(r)
+            short = f" (the walk stopped {gap:g} mm short of the optimum)" if gap else ""
+            return f"{_where(r)}{short}: {c.describe()}"
+
+        shown = "; ".join(shown_one(r, c) for r, c in reached[:SHOWN_REACHED])
         more = len(reached) - SHOWN_REACHED
         failures.append(
             f"{len(reached)} only reached — {shown}" + (f"; and {more} more" if more > 0 else "")

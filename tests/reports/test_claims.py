@@ -487,3 +487,19 @@ def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) ->
                 assert o["foot_u"] > o["u_end"]
     assert overcome["reason"].startswith("reading: an obstacle is overcome when a foot")
     assert 'id="crossing-table"' in html and "how sure" in html
+
+
+def test_all_overcome_names_first_the_walks_short_of_the_optimum() -> None:
+    walks = PAPERLIKE.assign(
+        optimal_distance=PAPERLIKE["distance"], crossings=[() for _ in range(len(PAPERLIKE))]
+    )
+    walks["crossings"] = walks["crossings"].astype(object)
+    for terrain, m in (("small", 3), ("small", 6), ("small", 9), ("large", 3), ("large", 9)):
+        where = walks.index[(walks.terrain == terrain) & (walks.m == m)][0]
+        walks.at[where, "crossings"] = (crossing("left", 95.5, 107.7, False, "L1", 95.0),)
+    walks.loc[(walks.terrain == "large") & (walks.m == 9), "optimal_distance"] = 69.0
+    claim = all_obstacles_overcome(walks)
+    assert "5 only reached — large at m = 9 (the walk stopped 3 mm short of the optimum): " in (
+        claim.reason
+    )
+    assert claim.reason.endswith("; and 1 more")
