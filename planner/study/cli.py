@@ -73,7 +73,7 @@ def study(
     reporter = _Reporter(sys.stderr.isatty())
     started = time.perf_counter()
     try:
-        outcome = run_study(spec, out, executor=pool, force=force, progress=reporter)
+        outcome = run_study(spec, out, executor=pool, force=force, progress=reporter, warn=_warn)
     except KeyboardInterrupt:
         reporter.finish()
         click.echo(
@@ -90,6 +90,10 @@ def study(
         f"study {spec.name}: {outcome.total} runs ({outcome.ran} run now, {outcome.reused} "
         f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}"
     )
+
+
+def _warn(line: str) -> None:
+    click.echo(f"terrainkit: warning: {line}", err=True)
 
 
 class _Reporter:

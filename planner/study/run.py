@@ -140,6 +140,7 @@ def run_study(
     force: bool = False,
     source: EvaluatorSource | None = None,
     progress: Progress | None = None,
+    warn: Callable[[str], None] | None = None,
 ) -> StudyOutcome:
     """Run every task of ``study`` not yet stored in ``out``; write ``out/results.csv``.
 
@@ -159,6 +160,9 @@ def run_study(
     progress
         Called as ``progress(done, total, record)`` after each run is stored (and once at the start
         with ``record=None``).
+    warn
+        Called with each warning of the terrain reader (one line naming the file), before any
+        run; ``terrainkit study`` prints them as ``classify`` does.
 
     Raises
     ------
@@ -169,6 +173,9 @@ def run_study(
         A terrain file cannot be read (the core reader's message).
     """
     plan = plan_tasks(study, source)
+    if warn is not None:
+        for line in plan.warnings:
+            warn(line)
     out = Path(out)
     folder.prepare(out, plan, force)
     stored = folder.stored_keys(out, plan)

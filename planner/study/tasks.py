@@ -28,7 +28,7 @@ from terrainkit.errors import (
     RobotConfigError,
     StudyConfigError,
 )
-from terrainkit.io import load_terrain
+from terrainkit.io import describe, load_terrain, load_terrain_and_warnings
 from terrainkit.robot import Robot, load_robot
 from terrainkit.terrain import Terrain
 
@@ -159,7 +159,8 @@ class StudyPlan:
     """A study expanded into tasks, with its evaluators' specs and parameters and config hash.
 
     ``parsed`` holds each terrain as the parent read it (by name), for the classified copies
-    the study folder keeps; tasks carry only the bytes.
+    the study folder keeps; tasks carry only the bytes. ``warnings`` are the reader's warnings
+    on the terrain files (say a UTF-8 byte-order mark), one line each, as ``classify`` shows them.
     """
 
     study: Study
@@ -172,6 +173,7 @@ class StudyPlan:
     config: Mapping[str, Any]
     config_hash: str
     parsed: Mapping[str, Terrain] = field(default_factory=dict, repr=False, compare=False)
+    warnings: tuple[str, ...] = ()
 
 
 def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan:
@@ -192,10 +194,12 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
     robot = _load_robot(study)
     parsed: dict[str, Terrain] = {}
     terrains: list[TerrainInput] = []
+    warnings: list[str] = []
     for path in study.terrains:
-        terrain_input, terrain = _read_terrain_input(path)
+        terrain_input, terrain, found = _read_terrain_input(path)
         terrains.append(terrain_input)
         parsed[terrain_input.name] = terrain
+        warnings.extend(found)
     evaluators = list(study.evaluators)
     try:
         registered = set(source.names())
@@ -270,6 +274,7 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
         config=config,
         config_hash=config_hash(config),
         parsed=parsed,
+        warnings=tuple(warnings),
     )
 
 
@@ -297,12 +302,13 @@ def read_terrain_bytes(content: bytes, source: str) -> Terrain:
     return load_terrain(content, name=source)
 
 
-def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain]:
+def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:
     try:
         content = path.read_bytes()
     except OSError:
         load_terrain(path)  # raises: the reader says what is wrong with the file
         raise
-    terrain = read_terrain_bytes(content, str(path))
+    terrain, problems = load_terrain_and_warnings(content, name=str(path))
     digest = hashlib.sha256(content).hexdigest()
-    return TerrainInput(path.stem, str(path), digest, content), terrain
+    warnings = [describe(problem, terrain.source) for problem in problems]
+    return TerrainInput(path.stem, str(path), digest, content), terrain, warnings

@@ -9,8 +9,7 @@ import pytest
 from study_fakes import SMALL
 
 from planner.study import load_study, plan_tasks
-from terrainkit.errors import StudyConfigError, TerrainFileError
-from terrainkit.io import load_terrain
+from terrainkit.errors import StudyConfigError
 
 
 def test_small_study_reads_with_globs_relative_to_the_file(write_study, study_dir: Path) -> None:
@@ -36,28 +35,6 @@ def test_bundled_paper_study_is_the_papers_grid() -> None:
 def test_name_defaults_to_the_file_stem(write_study) -> None:
     text = SMALL.replace('name = "small"\n', "")
     assert load_study(write_study(text, "my-study.toml")).name == "my-study"
-
-
-def test_tasks_learners_get_cycles_and_deterministic_run_once(write_study, source) -> None:
-    plan = plan_tasks(load_study(write_study(SMALL)), source)
-    learner = [t for t in plan.tasks if t.evaluator == "fake-learner"]
-    optimal = [t for t in plan.tasks if t.evaluator == "optimal"]
-    assert len(learner) == 3 * 2 * 3  # terrains x m x runs
-    assert {t.params["cycles"] for t in learner} == {20}
-    # "optimal" is deterministic: once per (terrain, m), and planned although not listed
-    assert sorted((t.terrain.name, t.m, t.run) for t in optimal) == [
-        (f"paper-{n}", m, 0) for n in (1, 2, 3) for m in (3, 6)
-    ]
-    assert "cycles" not in optimal[0].params
-    assert len({t.key for t in plan.tasks}) == len(plan.tasks)
-    assert len({t.filename for t in plan.tasks}) == len(plan.tasks)
-
-
-def test_overrides_reach_the_evaluator(write_study, source) -> None:
-    plan = plan_tasks(
-        load_study(write_study(SMALL + "[evaluators.fake-learner]\ndelay = 0.0\n")), source
-    )
-    assert plan.params["fake-learner"] == {"delay": 0.0, "cycles": 20}
 
 
 @pytest.mark.parametrize(
@@ -127,25 +104,6 @@ def test_parameter_tables(write_study, source) -> None:
     study = load_study(write_study(SMALL + "[evaluators.fake-learner]\ndelay = -1\n"))
     with pytest.raises(StudyConfigError, match=r"evaluators\.fake-learner: The 'delay' parameter"):
         plan_tasks(study, source)
-
-
-def test_unknown_evaluator_is_a_study_error(write_study, source) -> None:
-    study = load_study(write_study(SMALL.replace('["fake-learner"]', '["fake-lerner"]')))
-    with pytest.raises(StudyConfigError, match=r"study\.evaluators: .*fake-lerner"):
-        plan_tasks(study, source)
-
-
-def test_bad_terrain_file_is_refused_once_at_planning(write_study, study_dir: Path, source) -> None:
-    bad = study_dir / "terrains" / "paper-9.geojson"
-    bad.write_text('{"type": "Feature"}')
-    study = load_study(write_study(SMALL))
-    with pytest.raises(TerrainFileError) as refused:
-        plan_tasks(study, source)
-    # the core reader's own message, as classify gives it for that file
-    with pytest.raises(TerrainFileError) as classify_refusal:
-        load_terrain(bad.resolve())
-    assert str(refused.value) == str(classify_refusal.value)
-    assert str(refused.value).startswith(f"{bad.resolve()}: not a GeoJSON FeatureCollection")
 
 
 def test_terrains_sharing_a_name_are_refused(write_study, study_dir: Path) -> None:

@@ -1,4 +1,4 @@
-"""Running a study: the output folder, resume, the config hash, the CLI."""
+"""Running a study: the output folder, resume, the config hash, runs classified as they walked."""
 
 from __future__ import annotations
 
