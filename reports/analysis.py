@@ -334,13 +334,15 @@ class Gait:
 
 
 def parse_actions(text: str) -> tuple[frozenset[str], ...]:
-    """``"R1+L2+R3,L1+R2+L3"`` -> the swing sets; ``-`` is an action that swings no leg."""
+    """``"R1+L2+R3,L1+R2+L3"`` -> the swing sets; ``-`` is an action that swings no leg.
+
+    Read by the one codec, :func:`planner.actions.parse_actions`; an empty cell is no action.
+    """
+    from planner.actions import parse_actions as parse
+
     if not isinstance(text, str) or not text.strip():
         return ()
-    return tuple(
-        frozenset() if part.strip() in ("", "-") else frozenset(part.strip().split("+"))
-        for part in text.split(",")
-    )
+    return tuple(frozenset(action) for action in parse(text))
 
 
 def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
