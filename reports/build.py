@@ -4,17 +4,14 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-import math
-import platform
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
+from planner.study.results import versions
 from reports.analysis import (
     ALPHA,
     COUNTS,
@@ -34,9 +31,12 @@ from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.data import StudyData, load_study_output
 from reports.feet import study_crossings
 from reports.support import RESAMPLES, SEED
-from terrainkit._io import write_atomic
+from terrainkit._io import plain_json, write_atomic
 
 __all__ = ["Report", "build_report", "compute_numbers", "render_html"]
+
+#: Packages whose versions the report records beside the study's (the page's makers).
+REPORT_PACKAGES = ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "seaborn", "jinja2")
 
 _COUNT_LABELS = {
     "small_left": "small, left side",
@@ -87,20 +87,6 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
 # Numbers
 
 
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if value is pd.NA or value is None:
-        return None
-    if isinstance(value, np.generic):
-        value = value.item()
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value
-
-
 def _kinds(data: StudyData) -> dict[str, str]:
     kinds: dict[str, str] = {}
     for name in data.terrain_names:
@@ -122,7 +108,7 @@ def _reference(data: StudyData, table: str, terrain: str, m: int) -> dict[str, A
     rows = frame[(frame["terrain"] == terrain) & (frame["m"] == m)]
     if rows.empty:
         return None
-    return {k: _plain(v) for k, v in rows.iloc[0].items() if k not in ("terrain", "m")}
+    return {k: plain_json(v) for k, v in rows.iloc[0].items() if k not in ("terrain", "m")}
 
 
 def compute_numbers(data: StudyData) -> dict[str, Any]:
@@ -276,7 +262,7 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
             ],
             "total_runs": len(results),
             "versions_at_study": meta.get("versions", {}),
-            "versions_at_report": _versions(),
+            "versions_at_report": versions(REPORT_PACKAGES),
             "report_created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "has_optimum": bool(has_optimum),
         },
@@ -309,17 +295,7 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
         "gaits": gaits,
         "claims": [c.to_dict() for c in claims],
     }
-    return _plain(numbers)
-
-
-def _versions() -> dict[str, str]:
-    found = {"python": platform.python_version()}
-    for package in ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "seaborn", "jinja2"):
-        try:
-            found[package] = metadata.version(package)
-        except metadata.PackageNotFoundError:
-            found[package] = "not installed"
-    return found
+    return plain_json(numbers)
 
 
 # --------------------------------------------------------------------------------------------
