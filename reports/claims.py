@@ -34,6 +34,7 @@ from scipy import stats
 
 from reports.analysis import ALPHA, gait, spearman
 from reports.support import RESAMPLES, best_support, no_farther_support, resample_cells
+from terrainkit._io import plain_json
 
 __all__ = [
     "LINEARITY_R2",
@@ -72,7 +73,7 @@ class Claim:
     resamples: int = 0
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self) | {"numbers": _plain(self.numbers), "how_sure": self.how_sure}
+        return asdict(self) | {"numbers": plain_json(self.numbers), "how_sure": self.how_sure}
 
     @property
     def how_sure(self) -> str:
@@ -93,18 +94,6 @@ def _percent(share: float) -> str:
 
 def _join(values: Any) -> str:
     return ", ".join(str(v) for v in values)
-
-
-def _plain(value: Any) -> Any:
-    if isinstance(value, Mapping):
-        return {str(k): _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    if isinstance(value, float) and not np.isfinite(value):
-        return None
-    return value
 
 
 def _by_kind(kinds: Mapping[str, str], *wanted: str) -> list[str]:
