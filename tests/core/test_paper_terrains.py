@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from shapely.geometry import box
 
-from terrainkit import classify, load_robot, load_terrain, obstacle_intervals, start_conflicts
+from terrainkit import classify, load_robot, load_terrain, survey
 from terrainkit._data import data_path
 from tests.core.builders import terrain_of
 
@@ -51,7 +51,7 @@ def test_the_exact_variant_of_terrain_3_matches_every_cell_of_table_2(distance):
 def test_start_pose_is_free_and_start_is_the_papers(n):
     t = terrain(n)
     assert (t.start.x, t.start.y, t.start.heading, t.start.distance) == (0, 0, 0, 140)
-    assert start_conflicts(t, ROBOT) == []
+    assert survey(t, ROBOT).start_conflicts == ()
 
 
 @pytest.mark.parametrize("n", [1, 2, 3])
@@ -74,7 +74,7 @@ def test_the_exact_variant_of_terrain_3_has_exactly_the_unavoidable_violations()
 def test_terrain_3_keeps_its_large_obstacles_just_out_of_each_others_way():
     """The bundled terrain 3's left large obstacle ends 12.3 mm before the right one starts:
     0.3 mm more than max_step, the nearest miss the opposite-workspace check allows."""
-    intervals = obstacle_intervals(terrain(3), ROBOT)
+    intervals = survey(terrain(3), ROBOT).intervals
     left_large = [
         (a, b)
         for a, b in zip(intervals.left.starts, intervals.left.ends, strict=True)
@@ -109,6 +109,6 @@ def test_table_2_terrain_3_forces_a_violation_at_d_66(a_left, a_right, len_left,
 
 
 def test_lengths_of_the_obstacles_on_terrain_3():
-    intervals = obstacle_intervals(terrain(3), ROBOT)
+    intervals = survey(terrain(3), ROBOT).intervals
     assert intervals.left.lengths.round(6).tolist() == [5.9, 11.0, 8.9, 12.2, 5.3, 7.4]
     assert intervals.right.lengths.round(6).tolist() == [10.5, 12.2, 12.5, 5.2, 5.0]
