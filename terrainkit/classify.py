@@ -10,6 +10,7 @@ distance, the start checks, the walking model and study workers. See ``docs/meth
 from __future__ import annotations
 
 import json
+import threading
 import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
@@ -47,6 +48,7 @@ CLASSES: tuple[str, ...] = ("small", "large", "impassable")
 #: Surveys one terrain keeps, for its most recently used robots.
 _SURVEYS_PER_TERRAIN = 8
 _DISTANCE = _validation.NoneOr(_validation.SHARED["distance"])
+_SURVEYS_LOCK = threading.Lock()
 #: The attribute of a terrain's ``__dict__`` that holds its surveys (see :func:`survey`).
 _CACHE_ATTRIBUTE = "_terrainkit_surveys"
 
@@ -303,18 +305,19 @@ def survey(terrain: Terrain, robot: Robot) -> Survey:
     """
     _validation.check("survey", "terrain", terrain, _validation.Instance(Terrain))
     _validation.check("survey", "robot", robot, _validation.Instance(Robot))
-    surveys = terrain.__dict__.get(_CACHE_ATTRIBUTE)
-    if surveys is None or surveys.owner is not terrain:  # none yet, or copied from another
-        surveys = _Surveys()
-        surveys.owner = terrain
-        # A derived cache, kept as functools.cached_property keeps one (Terrain is frozen).
-        terrain.__dict__[_CACHE_ATTRIBUTE] = surveys
-    found = surveys.get(robot)
-    if found is None:
-        found = surveys[robot] = Survey(terrain, robot)
-        while len(surveys) > _SURVEYS_PER_TERRAIN:
-            surveys.popitem(last=False)
-    surveys.move_to_end(robot)
+    with _SURVEYS_LOCK:  # cheap: the measuring happens later, on first use of the survey
+        surveys = terrain.__dict__.get(_CACHE_ATTRIBUTE)
+        if surveys is None or surveys.owner is not terrain:  # none yet, or copied from another
+            surveys = _Surveys()
+            surveys.owner = terrain
+            # A derived cache, kept as functools.cached_property keeps one (Terrain is frozen).
+            terrain.__dict__[_CACHE_ATTRIBUTE] = surveys
+        found = surveys.get(robot)
+        if found is None:
+            found = surveys[robot] = Survey(terrain, robot)
+            while len(surveys) > _SURVEYS_PER_TERRAIN:
+                surveys.popitem(last=False)
+        surveys.move_to_end(robot)
     return found
 
 
