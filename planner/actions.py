@@ -146,14 +146,17 @@ def parse_action(text: str, *, position: int | None = None) -> Action:
         return ()
     names = [part.strip().upper() for part in text.split("+")]
     if not text.strip() or any(not n for n in names):
-        raise ParameterError(f"{where} {text!r}: empty leg name (write legs as R1+L2+R3)")
+        raise ParameterError(
+            f"{where} {text!r}: empty leg name (write legs as R1+L2+R3)", parameter="actions"
+        )
     for name in names:
         if name not in LEG_NAMES:
             raise ParameterError(
-                f"{where} {text!r}: unknown leg {name!r} (legs are {', '.join(LEG_NAMES)})"
+                f"{where} {text!r}: unknown leg {name!r} (legs are {', '.join(LEG_NAMES)})",
+                parameter="actions",
             )
     if len(set(names)) != len(names):
-        raise ParameterError(f"{where} {text!r}: a leg is named twice")
+        raise ParameterError(f"{where} {text!r}: a leg is named twice", parameter="actions")
     return tuple(sorted(names, key=LEG_NAMES.index))
 
 
@@ -166,5 +169,7 @@ def parse_actions(text: str) -> tuple[Action, ...]:
     (('R1', 'L2', 'R3'), ('L1', 'R2', 'L3'))
     """
     if not text.strip():
-        raise ParameterError("actions: empty sequence (write actions as R1+L2+R3,L1+R2+L3)")
+        raise ParameterError(
+            "actions: empty sequence (write actions as R1+L2+R3,L1+R2+L3)", parameter="actions"
+        )
     return tuple(parse_action(part, position=i + 1) for i, part in enumerate(text.split(",")))

@@ -142,3 +142,10 @@ def test_leg_workspace_is_the_pairs_workspace():
     assert robot.leg_workspace(leg_named("R1")) == robot.leg_workspace(leg_named("L1")) == (34, 46)
     assert robot.leg_workspace(leg_named("L2")) == (-6, 6)
     assert robot.leg_workspace(leg_named("R3")) == (-46, -34)
+
+
+@pytest.mark.parametrize("text", ["", "R1+", "R4", "R1+R1", "R1+L2+R3,,L1"])
+def test_action_string_errors_name_the_actions_parameter(text):
+    with pytest.raises(ParameterError) as error:
+        parse_actions(text)
+    assert error.value.parameter == "actions"
