@@ -1,4 +1,5 @@
-"""Atomic output: write to a temporary file beside the target, then rename over it."""
+"""Bounded input and atomic output: read at most the input-bytes limit; write to a temporary
+file beside the target, then rename over it."""
 
 from __future__ import annotations
 
@@ -13,8 +14,45 @@ from pathlib import Path
 from typing import Any, Literal
 
 from terrainkit.errors import OutputError, TerrainkitError
+from terrainkit.limits import LIMITS
 
-__all__ = ["encode_text", "plain_json", "read_toml", "write_atomic"]
+__all__ = [
+    "InputTooLarge",
+    "encode_text",
+    "plain_json",
+    "read_bounded",
+    "read_toml",
+    "write_atomic",
+]
+
+
+class InputTooLarge(Exception):
+    """A source longer than the ``input-bytes`` limit (the message says so)."""
+
+
+def read_bounded(path: str | os.PathLike[str]) -> bytes:
+    """The bytes of ``path`` (``"-"``: standard input), never more than the ``input-bytes``
+    limit: ``/dev/zero`` or a huge file is refused after reading one byte past the limit.
+
+    Raises
+    ------
+    InputTooLarge
+        The source holds more bytes than the limit; the message names the limit.
+    OSError
+        The file cannot be opened or read.
+    """
+    entry = LIMITS["input-bytes"]
+    bound = int(entry.value())
+    if isinstance(path, str) and path == "-":
+        raw = sys.stdin.buffer.read(bound + 1)
+    else:
+        with open(path, "rb") as stream:
+            raw = stream.read(bound + 1)
+    if len(raw) > bound:
+        raise InputTooLarge(
+            f"larger than the limit of {bound:,} bytes ({entry.name}){entry.how_to_raise()}"
+        )
+    return raw
 
 
 def read_toml(
@@ -22,11 +60,17 @@ def read_toml(
 ) -> dict[str, Any]:
     """Read a UTF-8 TOML file; every way it can fail is an ``error`` naming the file.
 
-    ``what`` names the kind of file in messages (``"robot file"``, ``"study file"``).
+    ``what`` names the kind of file in messages (``"robot file"``, ``"study file"``). At most
+    the ``input-bytes`` limit is read, and tables and arrays nested past the ``nesting`` limit
+    are refused (:mod:`terrainkit.limits`).
     """
     source = Path(path)
     try:
-        return tomllib.loads(source.read_bytes().decode("utf-8"))
+        data = tomllib.loads(read_bounded(source).decode("utf-8"))
+    except InputTooLarge as exc:
+        raise error(f"{source}: {exc}") from None
+    except RecursionError:
+        data = None
     except FileNotFoundError:
         raise error(f"{source}: no such file") from None
     except IsADirectoryError:
@@ -37,6 +81,26 @@ def read_toml(
         raise error(f"{source}: not UTF-8 text ({exc.reason})") from None
     except tomllib.TOMLDecodeError as exc:
         raise error(f"{source}: not valid TOML ({exc})") from None
+    bound = int(LIMITS["nesting"].value())
+    if data is None or _toml_depth(data, bound) > bound:
+        raise error(
+            f"{source}: nested more than {bound} levels deep (limit nesting); a {what} needs "
+            "far fewer"
+        )
+    return data
+
+
+def _toml_depth(value: Any, bound: int) -> int:
+    """Levels of tables and arrays in ``value`` (1 for a flat table), stopping past ``bound``."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, level = stack.pop()
+        deepest = max(deepest, level)
+        if deepest > bound:
+            break
+        children = item.values() if isinstance(item, dict) else item
+        stack.extend((c, level + 1) for c in children if isinstance(c, dict | list))
+    return deepest
 
 
 def encode_text(text: str) -> bytes:

@@ -5,6 +5,9 @@ Every command reads terrain files here and nowhere else, so that one file gets o
 A source is a path (``str`` or ``os.PathLike``), ``"-"`` for standard input, ``bytes``, or an
 already-parsed GeoJSON-like mapping. The bytes and JSON layer is decided here once:
 
+- At most the ``input-bytes`` limit is read from a path or standard input (``file-too-large``
+  beyond it: ``/dev/zero`` is refused, not read for ever); values nested deeper than the
+  ``nesting`` limit are ``json-too-deep`` (:mod:`terrainkit.limits`).
 - UTF-8 only; a UTF-8 byte-order mark is read, with the warning ``encoding-bom``. Other
   encodings are an error (``file-encoding``), but the text is decoded as what it looks like
   (UTF-16, Latin-1) so that the rest is still checked and reported.
@@ -37,14 +40,14 @@ import json
 import math
 import os
 import re
-import sys
 from collections.abc import Mapping
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
+from terrainkit._io import InputTooLarge, read_bounded
 from terrainkit._util import gc_paused
 from terrainkit.errors import ParameterError
+from terrainkit.limits import LIMITS
 from terrainkit.problems import Problem, first_error
 from terrainkit.terrain import Terrain, read_document
 
@@ -162,11 +165,13 @@ def read_source(source: Source, *, name: str | None = None) -> Reading:
     if isinstance(source, bytes | bytearray | memoryview):
         return _read_bytes("<bytes>" if name is None else name, bytes(source))
     if isinstance(source, str | os.PathLike):
-        if isinstance(source, str) and source == "-":
-            return _read_bytes("<stdin>" if name is None else name, sys.stdin.buffer.read())
         label = str(source) if name is None else name
+        if isinstance(source, str) and source == "-":
+            label = "<stdin>" if name is None else name
         try:
-            raw = Path(source).read_bytes()
+            raw = read_bounded(source)
+        except InputTooLarge as exc:
+            return _unreadable(label, None, Problem.of("file-too-large", str(exc)))
         except FileNotFoundError:
             return _unreadable(label, None, Problem.of("file-missing", "no such file"))
         except IsADirectoryError:
@@ -209,10 +214,55 @@ def _read_data(
     except Exception as exc:  # a bug must not hide the file's other problems
         found = [internal_error(exc, "terrainkit.terrain.read_document")]
         terrain = None
+    if terrain is not None:
+        found += _nesting_problems(data)
     problems = problems + found
     if terrain is not None and first_error(problems) is not None:
         terrain = None
     return Reading(source, raw, True, data, terrain, tuple(problems))
+
+
+def _nesting_problems(data: Any) -> list[Problem]:
+    """``json-too-deep`` for the first feature (or the document) nested past the limit.
+
+    Geometry coordinates are left out: the format fixes their depth (``coordinates-invalid``),
+    and they are most of a file's values, so the walk stays cheap.
+    """
+    bound = int(LIMITS["nesting"].value())
+    features = data.get("features")
+    top = {k: v for k, v in data.items() if k != "features"}
+    parts: list[tuple[int | None, Any]] = [(None, top)]
+    for index, feature in enumerate(features if isinstance(features, list) else []):
+        if isinstance(feature, dict):
+            geometry = feature.get("geometry")
+            rest = {k: v for k, v in feature.items() if k != "geometry"}
+            if isinstance(geometry, dict):
+                rest["geometry"] = {k: v for k, v in geometry.items() if k != "coordinates"}
+            parts.append((index, rest))
+    for index, value in parts:
+        # the document is level 1, the features list 2, a feature 3
+        base = 1 if index is None else 3
+        if base + _depth(value, bound) - 1 > bound:
+            message = (
+                f"nested more than {bound} levels deep (limit {LIMITS['nesting'].name}); "
+                "a terrain needs far fewer"
+            )
+            return [Problem.of("json-too-deep", message, index)]
+    return []
+
+
+def _depth(value: Any, bound: int) -> int:
+    """Levels of arrays and objects in ``value`` (1 for a flat one), stopping past ``bound``."""
+    deepest, stack = 0, [(value, 1)]
+    while stack:
+        item, level = stack.pop()
+        if isinstance(item, dict | list):
+            deepest = max(deepest, level)
+            if deepest > bound:
+                return deepest
+            children = item.values() if isinstance(item, dict) else item
+            stack.extend((child, level + 1) for child in children if isinstance(child, dict | list))
+    return deepest
 
 
 def internal_error(exc: BaseException, where: str) -> Problem:

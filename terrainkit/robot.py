@@ -11,6 +11,7 @@ from typing import Any, Literal
 from terrainkit._data import data_path
 from terrainkit._io import read_toml
 from terrainkit.errors import ParameterError, RobotConfigError
+from terrainkit.limits import LIMITS
 
 __all__ = ["LEGS", "LEG_NAMES", "Leg", "Robot", "default_robot", "leg_named", "load_robot"]
 
@@ -170,6 +171,12 @@ def _require_number(key: str, value: object, *, positive: bool) -> None:
         raise RobotConfigError(f"{key}: must be a number; got {value!r}")
     if not math.isfinite(value):
         raise RobotConfigError(f"{key}: must be finite; got {value!r}")
+    bound = LIMITS["robot-length"].default
+    if abs(value) > bound:
+        # Beyond it the grown obstacles and workspaces overflow in GEOS or lose every digit.
+        raise RobotConfigError(
+            f"{key}: beyond the limit of {bound:g} mm (limit robot-length); got {value!r}"
+        )
     if positive and value <= 0:
         raise RobotConfigError(f"{key}: must be positive; got {value!r}")
     if not positive and key == "foot_clearance" and value < 0:

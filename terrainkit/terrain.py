@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from terrainkit.limits import LIMITS
 from terrainkit.problems import Problem, Severity
 
 __all__ = [
@@ -150,13 +151,18 @@ class Terrain:
         return document
 
 
+_QUARTER_TURNS = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0), 180.0: (-1.0, 0.0), 270.0: (0.0, -1.0)}
+_QUARTER_TURNS |= {turn - 360.0: _QUARTER_TURNS[turn] for turn in (90.0, 180.0, 270.0)}
+
+
 def _heading_cos_sin(heading: float) -> tuple[float, float]:
+    # fmod is exact: a heading of 1e20 degrees is exactly 280, and the trigonometry must see 280
+    # (radians(1e20) has lost every digit of the turn).
+    turns = math.fmod(heading, 360.0)
     # Exact values at the quarter turns keep axis-aligned maps axis-aligned.
-    turns = heading % 360.0
-    exact = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0), 180.0: (-1.0, 0.0), 270.0: (0.0, -1.0)}
-    if turns in exact:
-        return exact[turns]
-    radians = math.radians(heading)
+    if turns in _QUARTER_TURNS:
+        return _QUARTER_TURNS[turns]
+    radians = math.radians(turns)
     return math.cos(radians), math.sin(radians)
 
 
@@ -426,6 +432,10 @@ class _Reader:
                 "coordinates-nonfinite", "start point coordinates are not finite", index, fid
             )
             return
+        if not all(abs(_as_float(c)) <= _MAX_COORDINATE for c in position):
+            message = f"start point: {_beyond_limit(position)}"
+            self.error("coordinates-range", message, index, fid)
+            return
         heading = properties.get("heading", 0.0)
         if not _is_number(heading) or not _finite(heading):
             self.error(
@@ -533,11 +543,14 @@ class _Reader:
         filled = sizes > 0
         finite = np.ones(len(sizes), dtype=bool)
         closed = np.ones(len(sizes), dtype=bool)
+        bounded = np.ones(len(sizes), dtype=bool)
         if filled.any():
             finite_points = np.isfinite(coords).all(axis=1)
             finite[filled] = np.logical_and.reduceat(finite_points, begins[filled])
+            bounded_points = (np.abs(coords) <= _MAX_COORDINATE).all(axis=1)
+            bounded[filled] = np.logical_and.reduceat(bounded_points, begins[filled])
             closed[filled] = (coords[begins[filled]] == coords[ends[filled] - 1]).all(axis=1)
-        bad_rings = np.flatnonzero((sizes < 4) | ~finite | ~closed)
+        bad_rings = np.flatnonzero((sizes < 4) | ~finite | ~bounded | ~closed)
         if not len(bad_rings):
             self.ring_sizes = sizes
             self.coords = coords
@@ -559,6 +572,9 @@ class _Reader:
                 point = points[~np.isfinite(points).all(axis=1)][0]
                 message = f"{name}: coordinate is not finite ({_point(point)})"
                 self.error("coordinates-nonfinite", message, index, fid)
+            elif not bounded[ring]:
+                point = points[~(np.abs(points) <= _MAX_COORDINATE).all(axis=1)][0]
+                self.error("coordinates-range", f"{name}: {_beyond_limit(point)}", index, fid)
             else:
                 self.error(
                     "ring-unclosed",
@@ -696,6 +712,18 @@ def _as_float(value: int | float) -> float:
         return float(value)
     except OverflowError:
         return math.inf if value > 0 else -math.inf
+
+
+#: Beyond this magnitude the lengths and areas of the method overflow (``terrainkit.limits``).
+_MAX_COORDINATE = LIMITS["coordinate"].default
+
+
+def _beyond_limit(point: Any) -> str:
+    shown = ", ".join(f"{_as_float(c):g}" for c in point)
+    return (
+        f"coordinate ({shown}) is beyond the limit of +-{_MAX_COORDINATE:g} mm "
+        "(terrain files are local millimetres)"
+    )
 
 
 def _finite(value: int | float) -> bool:

@@ -75,8 +75,8 @@ CASES: dict[str, tuple[bytes, str, str | None]] = {
         _rock(
             [[[-1.7e308, -1.7e308], [1.7e308, -1.7e308], [1.7e308, 1.7e308], [-1.7e308, -1.7e308]]]
         ).encode(),
-        "path",
-        None,
+        "unreadable",
+        "coordinates-range",
     ),
     "start-foot-on-obstacle": (
         (CHECKS / "start-on-obstacle.fail.geojson").read_bytes(),
@@ -159,16 +159,11 @@ _STUDY = (
     "planner/study refuses a terrain only when it is unreadable: it should refuse one whose "
     "path_problems has an error, in one line naming the file, and exit 1"
 )
-_OVERFLOW = (
-    "terrainkit.classify: a triangle of corners +-1.7e308 covers both lanes, but its area and "
-    "lengths overflow and the classification finds no obstacle on the path"
-)
 KNOWN: dict[tuple[str, str], str] = {
     **{(case, "plan"): _PLAN for case in ("start-foot-on-obstacle", "opposite-workspace")},
     **{(case, "study"): _STUDY for case in ("start-foot-on-obstacle", "opposite-workspace")},
     ("impassable-on-path", "plan"): _PLAN,
     ("impassable-on-path", "study"): _STUDY,
-    **{("coordinates-at-plus-minus-1.7e308", c): _OVERFLOW for c in COMMANDS},
 }
 
 

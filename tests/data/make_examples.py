@@ -148,6 +148,20 @@ CASES: dict[str, tuple[str | bytes, str | bytes, str]] = {
         GOOD,
         "geojson",
     ),
+    "coordinates-range": (
+        # a finite double, but past the coordinate limit (1e9 mm): the method's areas overflow
+        edit(_set([*ring, 1], [2e9, 25])),
+        GOOD,
+        "geojson",
+    ),
+    "json-too-deep": (
+        # 70 nested arrays in a property: past the nesting limit (64 levels in all)
+        edit(_set(["features", 1, "properties", "note"], "__DEEP__")).replace(
+            '"__DEEP__"', "[" * 70 + "]" * 70
+        ),
+        GOOD,
+        "geojson",
+    ),
     "ring-too-short": (edit(_set(ring, [[10, 25], [16, 25], [10, 25]])), GOOD, "geojson"),
     "ring-unclosed": (edit(_set(ring, box(10, 16, 25, 45)[0][:-1])), GOOD, "geojson"),
     "height-invalid": (
@@ -240,7 +254,7 @@ CASES: dict[str, tuple[str | bytes, str | bytes, str]] = {
 }
 
 #: Codes that need something other than a file's content.
-SPECIAL = ("file-missing", "file-unreadable")
+SPECIAL = ("file-missing", "file-unreadable", "file-too-large")
 
 
 def main() -> None:
@@ -259,6 +273,9 @@ def main() -> None:
         "A folder named like a terrain file: validating it explicitly is file-unreadable.\n"
     )
     (HERE / "file-unreadable.pass.geojson").write_text(GOOD, "utf-8")
+    # Endless bytes: the reader stops one byte past the input-bytes limit.
+    os.symlink("/dev/zero", HERE / "file-too-large.fail.geojson")
+    (HERE / "file-too-large.pass.geojson").write_text(GOOD, "utf-8")
 
 
 if __name__ == "__main__":

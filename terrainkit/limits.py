@@ -1,0 +1,189 @@
+"""Every limit terrainkit enforces on what it is given, in one place (table: ``docs/cli.md``).
+
+Nothing a user gives is trusted (``docs/security.md``): a file, a robot or a number beyond one
+of these limits is refused with one line naming the limit, before any memory or time is spent
+in proportion to it and before a number can overflow in the geometry (GEOS) or the learner.
+A limit that bounds only work (bytes read, actions, cycles, terrains) can be raised with its
+environment variable; the others bound the arithmetic and cannot.
+
+Examples
+--------
+>>> LIMITS["coordinate"].value()
+1000000000.0
+>>> LIMITS["m"].env
+'TERRAINKIT_MAX_M'
+"""
+
+from __future__ import annotations
+
+import math
+import os
+from dataclasses import dataclass
+from typing import Literal
+
+from terrainkit.errors import ParameterError
+
+__all__ = ["LIMITS", "Limit", "check_at_most", "limit"]
+
+Owner = Literal["core", "plan", "study"]
+
+
+@dataclass(frozen=True)
+class Limit:
+    """One limit: its ``name``, ``default`` value and ``unit``, what it bounds (``applies``),
+    the environment variable that raises it (``env``, ``None``: fixed) and who enforces it."""
+
+    name: str
+    default: float
+    unit: str
+    applies: str
+    env: str | None
+    owner: Owner
+
+    def value(self) -> float:
+        """The limit in force: ``default``, or the environment variable's whole number.
+
+        Raises
+        ------
+        ParameterError
+            The environment variable is set to something other than a whole number >= 1.
+        """
+        raw = os.environ.get(self.env) if self.env else None
+        if raw is None or not raw.strip():
+            return self.default
+        try:
+            value = int(raw.strip().replace("_", ""))
+        except ValueError:
+            value = 0
+        if value < 1:
+            raise ParameterError(
+                f"{self.env}={raw!r}: must be a whole number >= 1 (the limit of {self.applies})",
+                parameter=self.env,
+            )
+        return value
+
+    def how_to_raise(self) -> str:
+        """``"; raise it with TERRAINKIT_MAX_M=N"``, or nothing for a fixed limit."""
+        return f"; raise it with {self.env}=N" if self.env else ""
+
+
+def _limits(*rows: Limit) -> dict[str, Limit]:
+    return {row.name: row for row in rows}
+
+
+#: Every limit, by name (the order of the table in ``docs/cli.md``).
+LIMITS: dict[str, Limit] = _limits(
+    Limit(
+        "input-bytes",
+        64 * 2**20,
+        "bytes",
+        "a terrain, robot or study file read (also standard input)",
+        "TERRAINKIT_MAX_INPUT_BYTES",
+        "core",
+    ),
+    Limit(
+        "nesting",
+        64,
+        "levels",
+        "nesting of JSON arrays and objects (outside geometry coordinates) and of TOML tables "
+        "and arrays",
+        None,
+        "core",
+    ),
+    Limit(
+        "coordinate",
+        1e9,
+        "mm",
+        "the magnitude |x|, |y| of every coordinate of a terrain (1000 km)",
+        None,
+        "core",
+    ),
+    Limit(
+        "robot-length",
+        1e6,
+        "mm",
+        "each robot number: max_step, max_crossing, foot_clearance, workspace.inner, "
+        "workspace.outer and the magnitude of workspace.centers (1 km)",
+        None,
+        "core",
+    ),
+    Limit("m", 1000, "actions", "plan's -m (actions of one walk)", "TERRAINKIT_MAX_M", "plan"),
+    Limit(
+        "cycles",
+        1_000_000,
+        "cycles",
+        "plan's --cycles (learning cycles of one walk)",
+        "TERRAINKIT_MAX_CYCLES",
+        "plan",
+    ),
+    Limit(
+        "count",
+        1_000_000,
+        "terrains",
+        "generate's --count (terrains written into one folder)",
+        "TERRAINKIT_MAX_COUNT",
+        "core",
+    ),
+    Limit(
+        "study-runs",
+        10_000,
+        "runs",
+        "a study's runs per (terrain, m, evaluator)",
+        "TERRAINKIT_MAX_RUNS",
+        "study",
+    ),
+    Limit(
+        "study-cycles",
+        1_000_000,
+        "cycles",
+        "a study's cycles per run",
+        "TERRAINKIT_MAX_CYCLES",
+        "study",
+    ),
+    Limit("study-m", 1000, "actions", "each of a study's actions (m)", "TERRAINKIT_MAX_M", "study"),
+    Limit(
+        "study-terrains",
+        10_000,
+        "terrains",
+        "a study's terrain files",
+        "TERRAINKIT_MAX_TERRAINS",
+        "study",
+    ),
+)
+
+
+def limit(name: str) -> float:
+    """The value in force of the limit ``name`` (see :data:`LIMITS`)."""
+    return LIMITS[name].value()
+
+
+def _show(value: float) -> str:
+    if isinstance(value, int) or (isinstance(value, float) and value.is_integer() and value < 1e7):
+        return f"{int(value):,}"
+    return f"{value:g}"
+
+
+def check_at_most(name: str, value: float, what: str, *, parameter: str | None = None) -> None:
+    """Refuse ``value`` (given as ``what``, say ``"-m 10**12"``) when it exceeds the limit.
+
+    Raises
+    ------
+    ParameterError
+        ``value`` is over the limit; the message names it and how to raise it.
+
+    Examples
+    --------
+    >>> check_at_most("m", 15, "-m 15")
+    >>> check_at_most("m", 10**12, "-m 1000000000000")
+    Traceback (most recent call last):
+    ...
+    terrainkit.errors.ParameterError: -m 1000000000000: over the limit of 1,000 actions ...
+    """
+    entry = LIMITS[name]
+    bound = entry.value()
+    if not (isinstance(value, int | float) and not math.isnan(value)) or value > bound:
+        raise ParameterError(
+            f"{what}: over the limit of {_show(bound)} {entry.unit} "
+            f"({entry.applies}){entry.how_to_raise()}",
+            parameter=parameter,
+        )
