@@ -11,6 +11,7 @@ its own: it stops and returns a request whenever it needs a state that has not b
 (:data:`NEED_STATE`) or fresh random numbers (:data:`NEED_RANDOMS`), with its loop variables
 saved in ``ints``/``floats``; the driver answers and calls it again, and it resumes where it
 stopped. A warm model (one that earlier runs have explored) needs few such round trips.
+:func:`learn` is that driver; :func:`worth_loading` decides when loading numba pays.
 """
 
 from __future__ import annotations
@@ -21,8 +22,14 @@ import os
 import warnings
 import weakref
 from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from planner.evaluation import Progress
+    from planner.model import WalkingModel
+    from planner.qlearning import QLearningEvaluator
 
 __all__ = [
     "DONE",
@@ -31,12 +38,16 @@ __all__ = [
     "NEED_TABLES",
     "StateTable",
     "compiled_kernel",
+    "learn",
     "loaded",
     "state_table",
+    "worth_loading",
 ]
 
 #: Set to ``python`` to run the reference even where numba is installed (``auto``: the kernel).
 ENVIRONMENT = "TERRAINKIT_QLEARNING_KERNEL"
+#: Random numbers drawn at a time (the reference draws the same blocks from the same stream).
+BLOCK = 1 << 14
 
 DONE, NEED_STATE, NEED_RANDOMS, NEED_TABLES = 0, 1, 2, 3
 
@@ -263,7 +274,7 @@ class StateTable:
     state changes no result.
     """
 
-    def __init__(self, model) -> None:
+    def __init__(self, model: WalkingModel) -> None:
         self.model = model
         self.width = len(model.actions)
         #: One more than the largest observation id of an expanded state.
@@ -305,9 +316,139 @@ class StateTable:
 _tables: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def state_table(model) -> StateTable:
+def state_table(model: WalkingModel) -> StateTable:
     """The :class:`StateTable` of ``model`` (one per model, kept while the model lives)."""
     table = _tables.get(model)
     if table is None:
         table = _tables[model] = StateTable(model)
     return table
+
+
+#: Learning steps this process runs by the reference before the kernel is loaded (about 0.5 s
+#: of them); numba's import and the kernel's load cost about 1.5 s once per process.
+_KERNEL_AFTER = 50_000
+_reference_steps = 0
+
+
+def worth_loading(steps: int) -> bool:
+    """Whether to run ``steps`` learning steps by the kernel: once it is loaded, always; before,
+    only when this process has learnt enough (these steps included) for its load to pay. Small
+    runs (tests, a quick ``plan``) then never load numba; a study loads it in its first runs."""
+    global _reference_steps
+    if loaded():
+        return True
+    _reference_steps += steps
+    return _reference_steps >= _KERNEL_AFTER
+
+
+_tables: dict[tuple[Any, ...], np.ndarray] = {}
+_TABLE_MIN = 4096
+
+
+def _table(function: Any, args: tuple[float, ...], size: int) -> np.ndarray:
+    """``function(*args, n)`` for ``n = 0, 1, ...`` (at least ``size`` of them), by the
+    public function itself; kept per process and arguments. The kernel asks for more when a
+    count reaches the end (a state's visits reach ``cycles * repetitions * m`` at most)."""
+    key = (function.__name__, *args)
+    values = _tables.get(key)
+    if values is None or len(values) < size:
+        count = max(size, _TABLE_MIN, 0 if values is None else 2 * len(values))
+        values = _tables[key] = np.array([function(*args, n) for n in range(count)])
+    return values
+
+
+def _grow(array: np.ndarray, rows: int) -> np.ndarray:
+    grown = np.zeros((rows, *array.shape[1:]), dtype=array.dtype)
+    grown[: len(array)] = array
+    return grown
+
+
+def learn(
+    learner: QLearningEvaluator,
+    model: WalkingModel,
+    m: int,
+    l_required: float,
+    seed: int | None,
+    progress: Progress | None,
+) -> tuple[dict[int, list[float]], list[float], int]:
+    """:meth:`~planner.qlearning.QLearningEvaluator._learn` by the compiled kernel: the same
+    result as the reference, bit for bit. Raises RuntimeError where it cannot run."""
+    from planner.qlearning import learning_rate, temperature
+
+    kernel = compiled_kernel()
+    if kernel is None:
+        raise RuntimeError("the compiled Q-learning kernel needs numba (the 'fast' extra)")
+    table = state_table(model)
+    width = table.width
+    rng = np.random.default_rng(seed)
+    randoms = np.empty(0)
+    capacity = max(256, table.observations)
+    q = np.zeros((capacity, width))
+    counts = np.zeros((capacity, width), dtype=np.int64)
+    visits = np.zeros(capacity, dtype=np.int64)
+    touched = np.zeros(capacity, dtype=bool)
+    e0, e_min, beta = float(learner.e0), float(learner.e_min), float(learner.beta)
+    alpha0, n0 = float(learner.alpha0), float(learner.n0)
+    temperatures = _table(temperature, (e0, e_min, beta), 1)
+    rates = _table(learning_rate, (alpha0, n0), 1)
+    weights = np.empty(width)
+    curve = np.empty(learner.cycles)
+    ints = np.zeros(N_INTS, dtype=np.int64)
+    floats = np.array([e0])
+    every = max(1, learner.cycles // 100)
+    stop = learner.cycles if progress is None else min(every, learner.cycles)
+    constants = (
+        m,
+        int(learner.repetitions),
+        model.start,
+        l_required / model.resolution - 1e-9,
+        model.resolution / (1000.0 if learner.reward_unit == "m" else 1.0),
+        float(learner.gamma),
+        e_min,
+        beta,
+        learner.temperature_schedule == "state",
+        model.resolution,
+    )
+    while True:
+        code = kernel(
+            table.nact,
+            table.acts,
+            table.nexts,
+            table.advs,
+            table.obs,
+            q,
+            counts,
+            visits,
+            touched,
+            temperatures,
+            rates,
+            randoms,
+            weights,
+            curve,
+            ints,
+            floats,
+            stop,
+            *constants,
+        )
+        if code == NEED_STATE:
+            table.expand(int(ints[NEED]))
+            if table.observations > len(q):
+                grown = max(2 * len(q), table.observations)
+                q, counts = _grow(q, grown), _grow(counts, grown)
+                visits, touched = _grow(visits, grown), _grow(touched, grown)
+        elif code == NEED_RANDOMS:
+            randoms = rng.random(BLOCK)
+            ints[RPOS] = 0
+        elif code == NEED_TABLES:
+            temperatures = _table(temperature, (e0, e_min, beta), 2 * len(temperatures))
+            rates = _table(learning_rate, (alpha0, n0), 2 * len(rates))
+        else:
+            if progress is not None:
+                progress(stop, learner.cycles)
+            if stop == learner.cycles:
+                break
+            stop = min(stop + every, learner.cycles)
+    updated = np.flatnonzero(touched)
+    q_table = dict(zip(updated.tolist(), q[updated].tolist(), strict=True))
+    updates = int(ints[UPDATES]) * int(learner.repetitions)
+    return q_table, curve.tolist(), updates

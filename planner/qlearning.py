@@ -25,6 +25,10 @@ what each gives):
     What eq. (3)'s ``n`` counts. ``"state"`` (default): the visits of the current state,
     ``E = E_min + beta^n (E0 - E_min)``, so exploration lasts where the walker has rarely been;
     ``"cycle"``: learning cycles, one temperature for a whole cycle.
+
+The learning cycles have two implementations with the same numbers bit for bit: the reference
+below, in plain Python, and a compiled kernel (:mod:`planner._qkernel`, with the ``fast`` extra:
+numba), about 10x faster, which a process loads once it has enough learning to do.
 """
 
 from __future__ import annotations
@@ -45,8 +49,6 @@ from terrainkit import _validation
 from terrainkit.errors import ParameterError
 
 __all__ = ["QLearningEvaluator", "boltzmann", "learning_rate", "temperature"]
-
-_BLOCK = 1 << 14
 
 
 def learning_rate(alpha0: float, n0: float, n: int) -> float:
@@ -215,108 +217,23 @@ class QLearningEvaluator(BaseEvaluator):
         updated may be missing, and read as all zeros), the curve and the number of Q-updates.
 
         ``compiled``: ``None`` (default) runs the compiled kernel when numba is installed (the
-        ``fast`` extra) and worth loading (see :func:`_kernel_pays`), else the reference;
-        ``True``/``False`` force one. Both give the same numbers bit for bit. ``trace`` (for
-        tests) receives one ``(state, action, next state, c, max Q', alpha, Q before, Q after)``
-        per update; it runs the reference.
+        ``fast`` extra) and worth loading (:func:`planner._qkernel.worth_loading`), else the
+        reference; ``True``/``False`` force one. Both give the same numbers bit for bit.
+        ``trace`` (for tests) receives one ``(state, action, next state, c, max Q', alpha,
+        Q before, Q after)`` per update; it runs the reference.
         """
         if compiled is None:
             steps = self.cycles * m * self.repetitions
             compiled = (
-                trace is None and _kernel_pays(steps) and _qkernel.compiled_kernel() is not None
+                trace is None
+                and _qkernel.worth_loading(steps)
+                and _qkernel.compiled_kernel() is not None
             )
         if compiled:
             if trace is not None:
                 raise ValueError("trace is recorded by the reference implementation only")
-            return self._learn_compiled(model, m, l_required, seed, progress)
+            return _qkernel.learn(self, model, m, l_required, seed, progress)
         return self._learn_reference(model, m, l_required, seed, progress, trace)
-
-    def _learn_compiled(
-        self,
-        model: WalkingModel,
-        m: int,
-        l_required: float,
-        seed: int | None,
-        progress: Progress | None,
-    ) -> tuple[dict[int, list[float]], list[float], int]:
-        """:meth:`_learn` by :func:`planner._qkernel.learning_cycles` (needs numba)."""
-        kernel = _qkernel.compiled_kernel()
-        if kernel is None:
-            raise RuntimeError("the compiled Q-learning kernel needs numba (the 'fast' extra)")
-        table = _qkernel.state_table(model)
-        width = table.width
-        rng = np.random.default_rng(seed)
-        randoms = np.empty(0)
-        capacity = max(256, table.observations)
-        q = np.zeros((capacity, width))
-        counts = np.zeros((capacity, width), dtype=np.int64)
-        visits = np.zeros(capacity, dtype=np.int64)
-        touched = np.zeros(capacity, dtype=bool)
-        e0, e_min, beta = float(self.e0), float(self.e_min), float(self.beta)
-        alpha0, n0 = float(self.alpha0), float(self.n0)
-        temperatures = _table(temperature, (e0, e_min, beta), 1)
-        rates = _table(learning_rate, (alpha0, n0), 1)
-        weights = np.empty(width)
-        curve = np.empty(self.cycles)
-        ints = np.zeros(_qkernel.N_INTS, dtype=np.int64)
-        floats = np.array([e0])
-        every = max(1, self.cycles // 100)
-        stop = self.cycles if progress is None else min(every, self.cycles)
-        constants = (
-            m,
-            int(self.repetitions),
-            model.start,
-            l_required / model.resolution - 1e-9,
-            model.resolution / (1000.0 if self.reward_unit == "m" else 1.0),
-            float(self.gamma),
-            e_min,
-            beta,
-            self.temperature_schedule == "state",
-            model.resolution,
-        )
-        while True:
-            code = kernel(
-                table.nact,
-                table.acts,
-                table.nexts,
-                table.advs,
-                table.obs,
-                q,
-                counts,
-                visits,
-                touched,
-                temperatures,
-                rates,
-                randoms,
-                weights,
-                curve,
-                ints,
-                floats,
-                stop,
-                *constants,
-            )
-            if code == _qkernel.NEED_STATE:
-                table.expand(int(ints[_qkernel.NEED]))
-                if table.observations > len(q):
-                    grown = max(2 * len(q), table.observations)
-                    q, counts = _grow(q, grown), _grow(counts, grown)
-                    visits, touched = _grow(visits, grown), _grow(touched, grown)
-            elif code == _qkernel.NEED_RANDOMS:
-                randoms = rng.random(_BLOCK)
-                ints[_qkernel.RPOS] = 0
-            elif code == _qkernel.NEED_TABLES:
-                temperatures = _table(temperature, (e0, e_min, beta), 2 * len(temperatures))
-                rates = _table(learning_rate, (alpha0, n0), 2 * len(rates))
-            else:
-                if progress is not None:
-                    progress(stop, self.cycles)
-                if stop == self.cycles:
-                    break
-                stop = min(stop + every, self.cycles)
-        updated = np.flatnonzero(touched)
-        q_table = dict(zip(updated.tolist(), q[updated].tolist(), strict=True))
-        updates = int(ints[_qkernel.UPDATES]) * int(self.repetitions)
-        return q_table, curve.tolist(), updates
 
     def _learn_reference(
         self,
@@ -408,7 +325,7 @@ class QLearningEvaluator(BaseEvaluator):
                         j = 0
                     else:
                         if r_next == len(randoms):
-                            randoms = rng.random(_BLOCK).tolist()
+                            randoms = rng.random(_qkernel.BLOCK).tolist()
                             r_next = 0
                         u = randoms[r_next]
                         r_next += 1
@@ -440,45 +357,6 @@ class QLearningEvaluator(BaseEvaluator):
             if progress is not None and ((cycle + 1) % every == 0 or cycle + 1 == self.cycles):
                 progress(cycle + 1, self.cycles)
         return q_table, curve, updates * repetitions
-
-
-#: Learning steps this process runs by the reference before the kernel is loaded (about 0.5 s
-#: of them); numba's import and the kernel's load cost about 1.5 s once per process.
-_KERNEL_AFTER = 50_000
-_reference_steps = 0
-
-
-def _kernel_pays(steps: int) -> bool:
-    """Whether to run ``steps`` learning steps by the kernel: once it is loaded, always; before,
-    only when this process has learnt enough (these steps included) for its load to pay. Small
-    runs (tests, a quick ``plan``) then never load numba; a study loads it in its first runs."""
-    global _reference_steps
-    if _qkernel.loaded():
-        return True
-    _reference_steps += steps
-    return _reference_steps >= _KERNEL_AFTER
-
-
-_tables: dict[tuple[Any, ...], np.ndarray] = {}
-_TABLE_MIN = 4096
-
-
-def _table(function: Any, args: tuple[float, ...], size: int) -> np.ndarray:
-    """``function(*args, n)`` for ``n = 0, 1, ...`` (at least ``size`` of them), by the
-    public function itself; kept per process and arguments. The kernel asks for more when a
-    count reaches the end (a state's visits reach ``cycles * repetitions * m`` at most)."""
-    key = (function.__name__, *args)
-    values = _tables.get(key)
-    if values is None or len(values) < size:
-        count = max(size, _TABLE_MIN, 0 if values is None else 2 * len(values))
-        values = _tables[key] = np.array([function(*args, n) for n in range(count)])
-    return values
-
-
-def _grow(array: np.ndarray, rows: int) -> np.ndarray:
-    grown = np.zeros((rows, *array.shape[1:]), dtype=array.dtype)
-    grown[: len(array)] = array
-    return grown
 
 
 def _greedy(

@@ -310,9 +310,9 @@ def test_compiled_kernel_matches_the_reference_on_the_paper_terrains(
 
 def test_evaluations_are_the_same_with_and_without_the_kernel(monkeypatch, make_terrain, robot):
     pytest.importorskip("numba")
-    from planner import _qkernel, qlearning
+    from planner import _qkernel
 
-    monkeypatch.setattr(qlearning, "_KERNEL_AFTER", 0)  # no run is too small for the kernel
+    monkeypatch.setattr(_qkernel, "_KERNEL_AFTER", 0)  # no run is too small for the kernel
     terrain = make_terrain([("left", 60, 66), ("right", 80, 95), ("left", 120, 135)])
     default = QLearningEvaluator(cycles=400).evaluate(terrain, robot, 12, seed=3)
     assert _qkernel.loaded()
@@ -349,25 +349,25 @@ def test_compiled_kernel_grows_its_tables_of_temperatures_and_rates(
     # Tables of eq. (3)'s temperature and eq. (1)'s rate (by the public functions) start with
     # 2 entries here, so the kernel must ask for longer ones many times over.
     pytest.importorskip("numba")
-    from planner import qlearning
+    from planner import _qkernel
 
-    monkeypatch.setattr(qlearning, "_TABLE_MIN", 2)
-    monkeypatch.setattr(qlearning, "_tables", {})
+    monkeypatch.setattr(_qkernel, "_TABLE_MIN", 2)
+    monkeypatch.setattr(_qkernel, "_tables", {})
     terrain = make_terrain([("left", 60, 66), ("right", 80, 95)])
     _same_learning(*_both(WalkingModel(terrain, robot), 9, 2, {"repetitions": 2}))
-    assert len(qlearning._tables[("temperature", 0.9, 0.0, 0.9)]) >= 600  # 300 cycles x 2
+    assert len(_qkernel._tables[("temperature", 0.9, 0.0, 0.9)]) >= 600  # 300 cycles x 2
 
 
 def test_the_kernel_is_loaded_once_enough_learning_has_been_asked_for(monkeypatch):
-    from planner import _qkernel, qlearning
+    from planner import _qkernel
 
     monkeypatch.setattr(_qkernel, "loaded", lambda: False)
-    monkeypatch.setattr(qlearning, "_reference_steps", 0)
-    monkeypatch.setattr(qlearning, "_KERNEL_AFTER", 50_000)
+    monkeypatch.setattr(_qkernel, "_reference_steps", 0)
+    monkeypatch.setattr(_qkernel, "_KERNEL_AFTER", 50_000)
     # Two runs of 10,000 steps stay below 50,000; a third of 37,500 (2,500 cycles x 15) passes.
-    assert [qlearning._kernel_pays(s) for s in (10_000, 10_000, 37_500)] == [False, False, True]
+    assert [_qkernel.worth_loading(s) for s in (10_000, 10_000, 37_500)] == [False, False, True]
     monkeypatch.setattr(_qkernel, "loaded", lambda: True)
-    assert qlearning._kernel_pays(1)
+    assert _qkernel.worth_loading(1)
 
 
 def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
