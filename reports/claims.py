@@ -1,5 +1,9 @@
 """The paper's claims, each checked on a study's data: holds, does not hold, or not testable.
 
+Longer than 500 lines for a reason: the seven claims stay together, each a small pure function
+whose text states its reading and margin, with :func:`check_claims` wiring their bootstrap support
+(the resampling itself is in :mod:`reports.support`).
+
 Each check is a pure function of small tables, so that both outcomes are tested on constructed
 data. The inputs:
 
@@ -30,10 +34,15 @@ from typing import Any, Literal
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from reports.analysis import ALPHA, gait, spearman
-from reports.support import RESAMPLES, best_support, no_farther_support, resample_cells
+from reports.support import (
+    RESAMPLES,
+    best_support,
+    median_trend_support,
+    no_farther_support,
+    rejection_support,
+)
 from terrainkit._io import plain_json
 
 __all__ = [
@@ -521,58 +530,6 @@ def all_obstacles_overcome(best: pd.DataFrame) -> Claim:
     return Claim("all_overcome", statement, "holds", f"{reading}; {every}{tail}", numbers)
 
 
-def _median_support(
-    cycles: pd.DataFrame, kinds: Mapping[str, str], resamples: int, stream: int
-) -> float | None:
-    """Claim 5 on resampled cycles: each terrain's rho(m, median) >= MEDIAN_TREND_RHO."""
-    others = set(_by_kind(kinds, "small", "large"))
-    rows = cycles[cycles["terrain"].isin(others)].dropna(subset=["cycles_to_max"])
-    if rows.empty:
-        return None
-    rows = rows.reset_index(drop=True)
-    values = rows["cycles_to_max"].astype(float).to_numpy()
-    keys, draws = resample_cells(rows, resamples, stream)
-    medians = {key: np.median(values[d], axis=1) for key, d in zip(keys, draws, strict=True)}
-    holds = np.ones(resamples, dtype=bool)
-    for name in dict.fromkeys(t for t, _ in keys):
-        ms = [m for t, m in keys if t == name]
-        if len(ms) < 3:
-            return 0.0
-        y = stats.rankdata(np.column_stack([medians[name, m] for m in ms]), axis=1)
-        x = stats.rankdata(ms)
-        yc = y - y.mean(axis=1, keepdims=True)
-        xc = x - x.mean()
-        spread = np.sqrt((yc**2).sum(axis=1) * (xc**2).sum())
-        with np.errstate(invalid="ignore", divide="ignore"):
-            rho = (yc @ xc) / spread
-        holds &= np.nan_to_num(rho, nan=-np.inf) >= MEDIAN_TREND_RHO
-    return float(holds.mean())
-
-
-def _jb_support(cycles: pd.DataFrame, resamples: int, stream: int) -> float | None:
-    """Claim 6 on resampled cycles: scipy's asymptotic test rejects in every defined cell."""
-    rows = cycles.dropna(subset=["cycles_to_max"]).reset_index(drop=True)
-    if rows.empty:
-        return None
-    values = rows["cycles_to_max"].astype(float).to_numpy()
-    _, draws = resample_cells(rows, resamples, stream)
-    rejected = np.ones(resamples, dtype=bool)
-    defined = np.zeros(resamples, dtype=bool)
-    for d in draws:
-        if d.shape[1] < 3:
-            continue
-        x = values[d]
-        dev = x - x.mean(axis=1, keepdims=True)
-        m2, m3, m4 = (dev**2).mean(axis=1), (dev**3).mean(axis=1), (dev**4).mean(axis=1)
-        ok = m2 > 0
-        with np.errstate(invalid="ignore", divide="ignore"):
-            jb = d.shape[1] / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
-        p = np.exp(-jb / 2)  # chi-square(2) survival function, as scipy's test
-        rejected &= ~ok | (p < ALPHA)
-        defined |= ok
-    return float((rejected & defined).mean())
-
-
 def _supported(claim: Claim, support: float | None, resamples: int) -> Claim:
     if support is None:
         return claim
@@ -664,7 +621,13 @@ def check_claims(
             support = no_farther_support(frame, wanted, resamples, index)
             out[index] = _supported(claims[index], support, resamples)
     if claims[4].verdict != "not testable":
-        out[4] = _supported(claims[4], _median_support(cycles, kinds, resamples, 4), resamples)
+        out[4] = _supported(
+            claims[4],
+            median_trend_support(
+                cycles, _by_kind(kinds, "small", "large"), MEDIAN_TREND_RHO, resamples, 4
+            ),
+            resamples,
+        )
     if claims[5].verdict != "not testable":
-        out[5] = _supported(claims[5], _jb_support(cycles, resamples, 5), resamples)
+        out[5] = _supported(claims[5], rejection_support(cycles, ALPHA, resamples, 5), resamples)
     return out

@@ -16,13 +16,16 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 import pandas as pd
+from scipy import stats
 
 __all__ = [
     "RESAMPLES",
     "SEED",
     "best_rows",
     "best_support",
+    "median_trend_support",
     "no_farther_support",
+    "rejection_support",
     "resample_cells",
 ]
 
@@ -123,3 +126,60 @@ def no_farther_support(
         )
         holds &= (gap >= 0).all(axis=1) & (gap > 0).any(axis=1)
     return float(holds.mean())
+
+
+def median_trend_support(
+    cycles: pd.DataFrame, terrains: Sequence[str], threshold: float, resamples: int, stream: int
+) -> float | None:
+    """Share of resamples of ``cycles`` (``terrain, m, cycles_to_max``) in which, on every one of
+    ``terrains``, Spearman's rho between m and the median cycles is at least ``threshold``
+    (claim 5); undefined correlations count as not holding."""
+    rows = cycles[cycles["terrain"].isin(set(terrains))].dropna(subset=["cycles_to_max"])
+    if rows.empty:
+        return None
+    rows = rows.reset_index(drop=True)
+    values = rows["cycles_to_max"].astype(float).to_numpy()
+    keys, draws = resample_cells(rows, resamples, stream)
+    medians = {key: np.median(values[d], axis=1) for key, d in zip(keys, draws, strict=True)}
+    holds = np.ones(resamples, dtype=bool)
+    for name in dict.fromkeys(t for t, _ in keys):
+        ms = [m for t, m in keys if t == name]
+        if len(ms) < 3:
+            return 0.0
+        y = stats.rankdata(np.column_stack([medians[name, m] for m in ms]), axis=1)
+        x = stats.rankdata(ms)
+        yc = y - y.mean(axis=1, keepdims=True)
+        xc = x - x.mean()
+        spread = np.sqrt((yc**2).sum(axis=1) * (xc**2).sum())
+        with np.errstate(invalid="ignore", divide="ignore"):
+            rho = (yc @ xc) / spread
+        holds &= np.nan_to_num(rho, nan=-np.inf) >= threshold
+    return float(holds.mean())
+
+
+def rejection_support(
+    cycles: pd.DataFrame, alpha: float, resamples: int, stream: int
+) -> float | None:
+    """Share of resamples of ``cycles`` in which the Jarque-Bera test (scipy's asymptotic
+    chi-square(2) p-value) rejects normality at ``alpha`` in every cell where it is defined, and
+    is defined somewhere (claim 6)."""
+    rows = cycles.dropna(subset=["cycles_to_max"]).reset_index(drop=True)
+    if rows.empty:
+        return None
+    values = rows["cycles_to_max"].astype(float).to_numpy()
+    _, draws = resample_cells(rows, resamples, stream)
+    rejected = np.ones(resamples, dtype=bool)
+    defined = np.zeros(resamples, dtype=bool)
+    for d in draws:
+        if d.shape[1] < 3:
+            continue
+        x = values[d]
+        dev = x - x.mean(axis=1, keepdims=True)
+        m2, m3, m4 = (dev**2).mean(axis=1), (dev**3).mean(axis=1), (dev**4).mean(axis=1)
+        ok = m2 > 0
+        with np.errstate(invalid="ignore", divide="ignore"):
+            jb = d.shape[1] / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
+        p = np.exp(-jb / 2)  # chi-square(2) survival function, as scipy's test
+        rejected &= ~ok | (p < alpha)
+        defined |= ok
+    return float((rejected & defined).mean())

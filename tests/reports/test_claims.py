@@ -412,8 +412,7 @@ def test_vectorised_supports_agree_with_deciding_each_resample() -> None:
 
 def test_cycle_claim_supports_agree_with_the_claims_on_each_resample() -> None:
     from reports.analysis import cycle_stats
-    from reports.claims import _jb_support, _median_support
-    from reports.support import resample_cells
+    from reports.support import median_trend_support, rejection_support, resample_cells
 
     rng = np.random.default_rng(5)
     frame = cycles(
@@ -440,8 +439,8 @@ def test_cycle_claim_supports_agree_with_the_claims_on_each_resample() -> None:
             ]
         )
         jb_holds += cycles_not_normal(jb).verdict == "holds"
-    assert _median_support(frame, KINDS, 100, 4) == medians / 100
-    assert _jb_support(frame, 100, 4) == jb_holds / 100
+    assert median_trend_support(frame, ["small", "large"], 0.7, 100, 4) == medians / 100
+    assert rejection_support(frame, 0.05, 100, 4) == jb_holds / 100
 
 
 def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) -> None:
