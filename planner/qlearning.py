@@ -78,6 +78,9 @@ def boltzmann(values: list[float], e: float) -> list[float]:
     ``exp((Q - max Q)/E)`` so that nothing overflows; at ``E = 0`` (or when the differences
     underflow) it is greedy with ties shared equally.
 
+    The learner draws from the same weights before the division (``_weights``): it picks the
+    first action whose cumulative weight exceeds ``u`` times their sum, ``u`` uniform in [0, 1).
+
     Examples
     --------
     >>> [round(p, 4) for p in boltzmann([0.0, 0.012], 0.9)]

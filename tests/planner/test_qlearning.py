@@ -381,3 +381,13 @@ def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
         )
     result = QLearningEvaluator(cycles=20).evaluate(flat, robot, 3, seed=0)
     assert result.distance > 0
+
+
+def test_importing_the_planner_does_not_import_numba():
+    # numba takes about a second to import: only a process that learns enough pays for it.
+    import subprocess
+    import sys
+
+    code = "import sys, planner, planner.qlearning; print('numba' in sys.modules)"
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
