@@ -94,7 +94,7 @@ def main() -> None:
 
     from planner import _qkernel
 
-    kernel = "compiled (numba)" if _qkernel.compiled_kernel() is not None else "plain Python"
+    kernel = "compiled (numba)" if _qkernel.available() else "plain Python"
     print(
         f"python {platform.python_version()}, {os.cpu_count()} cores "
         f"({platform.processor() or platform.machine()}), kernel: {kernel}"

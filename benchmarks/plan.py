@@ -176,7 +176,7 @@ def main() -> None:
     os.environ["TERRAINKIT_QLEARNING_KERNEL"] = args.kernel  # inherited by the workers
     from planner import _qkernel
 
-    kernel = "compiled" if _qkernel.compiled_kernel() is not None else "plain Python"
+    kernel = "compiled" if _qkernel.available() else "plain Python"
     print(
         f"python {sys.version.split()[0]}, {os.cpu_count()} cores, {args.workers} worker(s), "
         f"{kernel} Q-learning kernel"

@@ -37,6 +37,7 @@ __all__ = [
     "NEED_STATE",
     "NEED_TABLES",
     "StateTable",
+    "available",
     "compiled_kernel",
     "learn",
     "loaded",
@@ -238,6 +239,31 @@ def loaded() -> bool:
     return _compiled is not None and bool(_compiled.signatures)
 
 
+def available() -> bool:
+    """Whether the compiled kernel may run: numba is installed and the environment variable
+    ``TERRAINKIT_QLEARNING_KERNEL`` is not ``python`` (nothing is imported or compiled)."""
+    return (
+        os.environ.get(ENVIRONMENT, "auto") != "python"
+        and importlib.util.find_spec("numba") is not None
+    )
+
+
+def _load(kernel: Callable[..., int]) -> None:
+    """Compile (or load from numba's cache) the kernel for the argument types :func:`learn`
+    passes, by a call that returns at once: a numba that cannot compile it fails here."""
+    ints = np.zeros((1, 1), dtype=np.int64)
+    floats = np.zeros(1)
+    kernel(
+        *(ints[0], ints, ints, ints, ints[0]),  # the state table
+        *(np.zeros((1, 1)), ints, ints[0], np.zeros(1, dtype=bool)),  # the run's Q-table
+        *(floats, floats, floats, floats, floats),  # tables, randoms, weights, curve
+        np.zeros(N_INTS, dtype=np.int64),
+        floats,
+        *(0, 1, 1, 0),  # stop = 0: nothing to do
+        *(1.0, 1.0, 0.9, 0.0, 0.9, True, 1.0),
+    )
+
+
 def compiled_kernel() -> Callable[..., int] | None:
     """The compiled :func:`_learning_cycles`, or ``None`` when it cannot run here: numba is not
     installed, it failed to load (a one-time warning says why), or the environment variable
@@ -247,16 +273,16 @@ def compiled_kernel() -> Callable[..., int] | None:
     it caches the machine code next to this module, so it compiles once per installation.
     """
     global _compiled, _failed
-    if os.environ.get(ENVIRONMENT, "auto") == "python":
+    if not available():
         return None
     if _compiled is not None or _failed:
         return _compiled
-    if importlib.util.find_spec("numba") is None:
-        return None
     try:
         import numba
 
-        _compiled = numba.njit(cache=True, nogil=True)(_learning_cycles)
+        kernel = numba.njit(cache=True, nogil=True)(_learning_cycles)
+        _load(kernel)
+        _compiled = kernel
     except Exception as error:  # a broken numba install: the reference gives the same numbers
         _failed = True
         warnings.warn(
@@ -300,7 +326,7 @@ class StateTable:
     def expand(self, sid: int) -> None:
         """Fill in state ``sid`` (its successors get ids, not rows)."""
         model = self.model
-        actions, successors, advances = model.transitions(sid)
+        actions, successors, advances = model._moves(sid)  # advances in ticks
         if model.n_states > len(self.nact):
             self._allocate(max(2 * len(self.nact), model.n_states))
         k = len(actions)

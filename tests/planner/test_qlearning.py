@@ -383,6 +383,28 @@ def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
     assert result.distance > 0
 
 
+def test_a_numba_that_cannot_compile_the_kernel_falls_back_to_the_reference(
+    monkeypatch, flat, robot
+):
+    pytest.importorskip("numba")
+    from planner import _qkernel
+
+    def broken(kernel):
+        raise TypeError("no such type")
+
+    monkeypatch.setattr(_qkernel, "_compiled", None)
+    monkeypatch.setattr(_qkernel, "_failed", False)
+    monkeypatch.setattr(_qkernel, "_load", broken)
+    monkeypatch.setattr(_qkernel, "_KERNEL_AFTER", 0)
+    with pytest.warns(RuntimeWarning, match="no such type"):
+        assert _qkernel.compiled_kernel() is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # once is enough
+        assert _qkernel.compiled_kernel() is None
+    result = QLearningEvaluator(cycles=20).evaluate(flat, robot, 3, seed=0)  # the reference
+    assert len(result.learning_curve) == 20
+
+
 def test_importing_the_planner_does_not_import_numba():
     # numba takes about a second to import: only a process that learns enough pays for it.
     import subprocess
