@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import secrets
 import sys
+import textwrap
 from contextlib import ExitStack
 from typing import Any
 
@@ -12,12 +13,20 @@ import click
 
 from terrainkit.cli._common import load_map, robot_option
 from terrainkit.errors import ParameterError
+from terrainkit.io import describe
+from terrainkit.limits import check_at_most
 from terrainkit.robot import LEG_NAMES, load_robot
 
 __all__ = ["evaluators", "plan"]
 
-#: Learners run at least this many cycles before a progress bar is worth showing.
+#: An evaluator reports at least this many steps (a learner's cycles) before a progress bar is
+#: worth showing.
 _PROGRESS_MIN_CYCLES = 200
+
+
+def _on_terminal() -> bool:
+    """Whether stderr is a terminal (where ``plan`` offers evaluators a progress bar)."""
+    return sys.stderr.isatty()
 
 
 def _parse_param(text: str) -> tuple[str, Any]:
@@ -75,9 +84,14 @@ def plan(
     """Walk MAP (a GeoJSON terrain) with M actions chosen by an evaluator.
 
     Prints the walked distance, the actions as a gait diagram and, for learners, how many
-    learning cycles it took to first reach the run's largest distance.
+    learning cycles it took to first reach the run's largest distance. A terrain whose path
+    the robot cannot walk (a start foot on an obstacle, an impassable obstacle, an
+    opposite-workspace violation) is not walked: one error line, exit 1 (docs/verdicts.md).
     """
     from planner import evaluator_spec, get_evaluator, parse_actions
+    from planner.evaluation import call_evaluator, shared_model
+    from terrainkit.classify import survey
+    from terrainkit.validate import path_problems  # the one judge of a path (docs/verdicts.md)
 
     params: dict[str, Any] = dict(_parse_param(p) for p in raw_params)
     if sequence is not None:
@@ -101,29 +115,57 @@ def plan(
         if "cycles" not in spec.parameters:
             raise ParameterError(f"--cycles: evaluator {name!r} does not learn (no 'cycles')")
         params["cycles"] = cycles
+    # before anything is allocated or learnt in proportion to them (docs/cli.md, limits)
+    check_at_most("m", m, f"-m {m}", parameter="m")
+    learnt = params.get("cycles")
+    if isinstance(learnt, int | float) and not isinstance(learnt, bool):
+        given = f"--cycles {learnt}" if cycles is not None else f"--param cycles={learnt}"
+        check_at_most("cycles", learnt, given)
     evaluator = get_evaluator(name, **params)
     terrain = load_map(map_path)
     robot = load_robot(robot_path)
+    _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)
     if seed is None and not spec.deterministic:
         seed = secrets.randbelow(2**31)
     with ExitStack() as stack:
-        progress = None
-        total = evaluator.params.get("cycles") if spec.learner else None
-        if isinstance(total, int) and total >= _PROGRESS_MIN_CYCLES and sys.stderr.isatty():
-            bar = stack.enter_context(
-                click.progressbar(length=total, label="learning", file=sys.stderr)
-            )
-
-            def progress(done: int, _total: int) -> None:
-                bar.update(done - bar.pos)
-
-        kwargs = {"progress": progress} if progress is not None else {}
-        result = evaluator.evaluate(terrain, robot, m, seed, **kwargs)
+        progress = _progress_bar(stack, spec.learner) if _on_terminal() else None
+        result = call_evaluator(
+            evaluator, terrain, robot, m, seed=seed, model=shared_model(terrain, robot),
+            progress=progress,
+        )  # fmt: skip
     if fmt == "json":
         data = {"terrain": terrain.source, "robot": robot.name} | result.to_dict()
         click.echo(json.dumps(data, indent=2))
     else:
         click.echo(_table(terrain.source, robot.name, result), nl=False)
+
+
+def _refuse_unwalkable(findings: list[Any], source: str) -> None:
+    """Exit 1 with one line naming the first path finding of severity error, if any."""
+    errors = [p for p in findings if p.severity == "error"]
+    if not errors:
+        return
+    more = len(errors) - 1
+    also = f" (and {more} more: terrainkit validate {source})" if more else ""
+    click.echo(f"terrainkit: error: {describe(errors[0], source)}; not walked{also}", err=True)
+    raise SystemExit(1)
+
+
+def _progress_bar(stack: ExitStack, learner: bool) -> Any:
+    """A ``progress(done, total)`` for the evaluator: a bar on stderr once it reports a total of
+    at least :data:`_PROGRESS_MIN_CYCLES` steps, nothing for shorter work."""
+    bar: Any = None
+
+    def progress(done: int, total: int) -> None:
+        nonlocal bar
+        if bar is None:
+            if total < _PROGRESS_MIN_CYCLES:
+                return
+            label = "learning" if learner else "evaluating"
+            bar = stack.enter_context(click.progressbar(length=total, label=label, file=sys.stderr))
+        bar.update(done - bar.pos)
+
+    return progress
 
 
 def _table(source: str, robot: str, result: Any) -> str:
@@ -178,7 +220,15 @@ def evaluators(fmt: str) -> None:
     for s in specs:
         kind = "learner" if s.learner else "deterministic" if s.deterministic else "seeded"
         click.echo(f"{s.name}  ({kind}, {s.origin})")
-        click.echo(f"    {s.description}")
+        if s.description:
+            click.echo(_indented(s.description, 4))
         if s.parameters:
             params = ", ".join(f"{k}={v!r}" for k, v in s.parameters.items())
-            click.echo(f"    parameters: {params}")
+            click.echo(_indented(f"parameters: {params}", 16))
+
+
+def _indented(text: str, hanging: int) -> str:
+    """``text`` wrapped to 88 columns, indented by 4, continuation lines by ``hanging``."""
+    return textwrap.fill(
+        text, 88, initial_indent=" " * 4, subsequent_indent=" " * hanging, break_on_hyphens=False
+    )

@@ -642,7 +642,10 @@ def generate_terrains(
     largest = {k: v[1] if isinstance(v, tuple) else v for k, v in wanted.items()}
     _refuse_impossible(largest, _limits(robot, _check_counts(owner, largest, distance)))
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    for child in root.spawn(count):
+    for _ in range(count):
+        # One child at a time: the same children as root.spawn(count), without allocating
+        # them all before the first terrain (count may be 10**8).
+        (child,) = root.spawn(1)
         rng = np.random.default_rng(child)
         drawn = {
             key: int(rng.integers(value[0], value[1] + 1)) if isinstance(value, tuple) else value

@@ -177,13 +177,13 @@ def check_at_most(name: str, value: float, what: str, *, parameter: str | None =
     >>> check_at_most("m", 10**12, "-m 1000000000000")
     Traceback (most recent call last):
     ...
-    terrainkit.errors.ParameterError: -m 1000000000000: over the limit of 1,000 actions ...
+    terrainkit.errors.ParameterError: -m 1000000000000: over the m limit of 1,000 actions; raise ...
     """
     entry = LIMITS[name]
     bound = entry.value()
     if not (isinstance(value, int | float) and not math.isnan(value)) or value > bound:
         raise ParameterError(
-            f"{what}: over the limit of {_show(bound)} {entry.unit} "
-            f"({entry.applies}){entry.how_to_raise()}",
+            f"{what}: over the {entry.name} limit of {_show(bound)} {entry.unit}"
+            f"{entry.how_to_raise()}",
             parameter=parameter,
         )

@@ -23,7 +23,7 @@ from importlib.metadata import EntryPoint, PackageNotFoundError, distribution, e
 
 import click
 
-from terrainkit.cli._common import error_line
+from terrainkit.cli._common import echo, error_line
 from terrainkit.errors import TerrainkitError
 
 __all__ = ["COMMAND_GROUP", "main"]
@@ -123,7 +123,7 @@ class _EntryPointGroup(click.Group):
         for name in self.list_commands(ctx):
             command = self.get_command(ctx, name)
             if isinstance(command, _BrokenCommand):
-                click.echo(f"terrainkit: warning: {command.problem}", err=True)
+                echo(f"terrainkit: warning: {command.problem}", err=True)
         super().format_commands(ctx, formatter)
 
     def invoke(self, ctx: click.Context):  # type: ignore[no-untyped-def]
@@ -132,7 +132,7 @@ class _EntryPointGroup(click.Group):
         except TerrainkitError as exc:
             name = ctx.invoked_subcommand
             command = None if name is None else self.get_command(ctx, name)
-            click.echo(error_line(exc, command), err=True)
+            echo(error_line(exc, command), err=True)
             ctx.exit(2)
 
 

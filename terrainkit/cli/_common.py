@@ -7,18 +7,30 @@ core never imports them.
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from pathlib import Path
+from typing import Any
 
 import click
 
-from terrainkit._io import write_atomic
+from terrainkit._io import encode_text, plain_json, write_atomic
 from terrainkit.errors import ParameterError, TerrainkitError
 from terrainkit.io import describe, load_terrain_and_warnings
 from terrainkit.terrain import Terrain
 
-__all__ = ["emit", "error_line", "load_map", "one_line", "option_flag", "robot_option"]
+__all__ = [
+    "check_not_input",
+    "dumps_json",
+    "echo",
+    "emit",
+    "error_line",
+    "load_map",
+    "one_line",
+    "option_flag",
+    "robot_option",
+]
 
 robot_option = click.option(
     "--robot",
@@ -29,16 +41,52 @@ robot_option = click.option(
 )
 
 
-def emit(text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str], ...] = ()) -> None:
+def echo(text: str, *, err: bool = False, nl: bool = True) -> None:
+    """``click.echo`` that never fails on text UTF-8 cannot hold.
+
+    A lone surrogate (from an undecodable file name, say) is written as its escape ``\\udcff``
+    (:func:`terrainkit._io.encode_text`), as in files written with ``-o``, instead of raising
+    ``UnicodeEncodeError`` halfway through the output.
+    """
+    click.echo(encode_text(text + ("\n" if nl else "")), err=err, nl=False)
+
+
+def dumps_json(data: Any, **kwargs: Any) -> str:
+    """RFC 8259 JSON of ``data``: a NaN or infinite number is written as ``null``, never as the
+    ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse."""
+    return json.dumps(plain_json(data), allow_nan=False, **kwargs)
+
+
+def check_not_input(
+    output: str | os.PathLike[str], inputs: tuple[str | os.PathLike[str] | None, ...]
+) -> None:
+    """Refuse ``output`` when it is one of ``inputs`` (the same file, by any name).
+
+    Raises
+    ------
+    ParameterError
+        ``output`` names an existing file that is one of the inputs.
+    """
+    target = Path(output)
+    try:
+        if not target.exists():
+            return
+        for given in inputs:
+            if given is not None and Path(given).exists() and target.samefile(given):
+                raise ParameterError(f"-o {output}: is an input file; refusing to overwrite it")
+    except OSError:
+        return  # an unreadable path is the writer's error to report
+
+
+def emit(
+    text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str] | None, ...] = ()
+) -> None:
     """Print ``text``, or write it atomically to ``output`` (never over one of ``inputs``)."""
     if output is None or output == "-":
-        click.echo(text, nl=not text.endswith("\n"))
+        echo(text, nl=not text.endswith("\n"))
         return
-    target = Path(output)
-    for given in inputs:
-        if target.exists() and Path(given).exists() and target.samefile(given):
-            raise ParameterError(f"-o {output}: is an input file; refusing to overwrite it")
-    write_atomic(target, text)
+    check_not_input(output, inputs)
+    write_atomic(output, text)
 
 
 def load_map(path: str) -> Terrain:
@@ -49,7 +97,7 @@ def load_map(path: str) -> Terrain:
     """
     terrain, warnings = load_terrain_and_warnings(path)
     for problem in warnings:
-        click.echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
+        echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
     return terrain
 
 

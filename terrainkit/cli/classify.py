@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import io
-import json
 
 import click
 
+from terrainkit._csv_cells import neutralise_frame
 from terrainkit.classify import Classification
 from terrainkit.classify import classify as classify_terrain
-from terrainkit.cli._common import emit, load_map, robot_option
+from terrainkit.cli._common import dumps_json, emit, load_map, robot_option
 from terrainkit.robot import load_robot
 from terrainkit.validate import path_problems
 
@@ -47,9 +47,9 @@ def classify(
     robot = load_robot(robot_path)
     result = classify_terrain(terrain, robot, distance)
     if fmt == "json":
-        text = json.dumps(result.to_dict(), indent=2) + "\n"
+        text = dumps_json(result.to_dict(), indent=2) + "\n"
     elif fmt == "geojson":
-        text = json.dumps(result.to_geojson()) + "\n"
+        text = dumps_json(result.to_geojson()) + "\n"
     elif fmt == "csv":
         text = _csv(result)
     else:
@@ -63,7 +63,8 @@ def _csv(result: Classification) -> str:
     records = result.records.drop(columns="features").copy()
     records["ids"] = [";".join(str(i) for i in ids) for ids in records["ids"]]
     buffer = io.StringIO()
-    records.to_csv(buffer, index=False, lineterminator="\n")
+    # a spreadsheet must not run an id such as =HYPERLINK(...) (docs/security.md)
+    neutralise_frame(records).to_csv(buffer, index=False, lineterminator="\n")
     return buffer.getvalue()
 
 

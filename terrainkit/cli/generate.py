@@ -10,9 +10,10 @@ import numpy as np
 
 from terrainkit import _validation
 from terrainkit._io import write_atomic
-from terrainkit.cli._common import robot_option
+from terrainkit.cli._common import check_not_input, echo, robot_option
 from terrainkit.errors import ParameterError
 from terrainkit.generate import COUNT_KEYS, SHAPES, dumps_terrain, generate_terrains
+from terrainkit.limits import check_at_most
 from terrainkit.robot import load_robot
 
 __all__ = ["generate"]
@@ -115,6 +116,10 @@ def generate(
         "large_right": large_right,
     }
     target = Path(output)
+    if count is not None:
+        check_at_most("count", count, f"--count {count}", parameter="count")
+    if count is None:
+        check_not_input(target, (robot_path,))
     if count is None and target.is_dir():
         raise ParameterError(f"-o {output}: is a folder; give a file name, or --count K")
     if count is not None and target.exists() and not target.is_dir():
@@ -127,14 +132,16 @@ def generate(
         count or 1, robot, counts=counts, distance=distance, seed=sequence, shapes=shapes
     )
     width = max(4, len(str(count or 1)))
-    written = []
+    written = 0
+    # Each terrain is written as soon as it is drawn: nothing in proportion to --count is
+    # held in memory, and an interrupted run leaves every file it reported whole.
     for number, data in enumerate(terrains, start=1):
         path = target / f"terrain-{number:0{width}d}.geojson" if count is not None else target
         write_atomic(path, dumps_terrain(data))
-        written.append(path)
+        written += 1
     asked = ", ".join(f"{key.replace('_', ' ')} {_show(counts[key])}" for key in COUNT_KEYS)
-    where = f"{len(written)} terrains into {target}" if count is not None else str(target)
-    click.echo(
+    where = f"{written} terrains into {target}" if count is not None else str(target)
+    echo(
         f"wrote {where}: {asked} at distance {distance:g} mm for robot {robot.name!r} "
         f"(seed {sequence.entropy})",
         err=True,

@@ -8,7 +8,8 @@ from collections.abc import Iterator
 
 import click
 
-from terrainkit.cli._common import robot_option
+from terrainkit import _validation
+from terrainkit.cli._common import dumps_json, echo, robot_option
 from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem
@@ -24,7 +25,7 @@ __all__ = ["validate"]
 @robot_option
 @click.option(
     "--distance",
-    type=click.FloatRange(min=0),
+    type=float,
     default=None,
     metavar="D",
     help="Walked distance D [mm] of the path checks. Default: each file's start distance, "
@@ -64,6 +65,10 @@ def validate(
     are listed in docs/validation.md. Exit status: 0 all files valid (warnings allowed unless
     --strict), 1 problems found, 2 usage error.
     """
+    # the library's one rule (finite, >= 0; the same wording as classify's, naming the flag):
+    # click's FloatRange lets NaN through, and each file would then fail on it
+    allowed = _validation.NoneOr(_validation.SHARED["distance"])
+    _validation.check("validate", "distance", distance, allowed)
     robot = load_robot(robot_path)
     files = find_terrain_files(paths)
     if not files:
@@ -112,15 +117,13 @@ def _print_text(reports: list[FileReport], strict: bool) -> None:
             verdict = "valid" if report.valid(strict) else "INVALID"
             found = [_count(report.errors, "error"), _count(report.warnings, "warning")]
             status = f"{verdict} ({', '.join(found)})"
-        click.echo(f"{report.path}: {status}")
+        echo(f"{report.path}: {status}")
         for problem in report.problems:
-            click.echo(
-                f"  {problem.severity:7} {problem.code:22} {_where(problem)}{problem.message}"
-            )
+            echo(f"  {problem.severity:7} {problem.code:22} {_where(problem)}{problem.message}")
         if report.fix is not None:
             for line in _fix_lines(report):
-                click.echo(line)
-    click.echo(_summary_line(reports, strict))
+                echo(line)
+    echo(_summary_line(reports, strict))
 
 
 def _fix_lines(report: FileReport) -> list[str]:
@@ -162,11 +165,11 @@ def _print_json(reports: list[FileReport], strict: bool) -> None:
             "warnings": sum(r.warnings for r in reports),
         },
     }
-    click.echo(json.dumps(document, indent=2, allow_nan=True))
+    echo(dumps_json(document, indent=2))
     # The JSON shape stays exactly the documented one; what --fix did goes to stderr.
     for report in reports:
         lines = _fix_lines(report) if report.fix is not None else []
         if lines:
-            click.echo(f"{report.path}:", err=True)
+            echo(f"{report.path}:", err=True)
             for line in lines:
-                click.echo(line, err=True)
+                echo(line, err=True)
