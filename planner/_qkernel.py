@@ -297,11 +297,11 @@ class StateTable:
     """The expanded states of one walking model as dense arrays (grown on demand).
 
     Shared by every run on the model in this process, like the model's own caches: expanding a
-    state changes no result.
+    state changes no result. It holds no reference to the model, so that the model (the key of
+    the table of tables) can be freed.
     """
 
     def __init__(self, model: WalkingModel) -> None:
-        self.model = model
         self.width = len(model.actions)
         #: One more than the largest observation id of an expanded state.
         self.observations = 0
@@ -323,9 +323,8 @@ class StateTable:
             obs[:used] = self.obs
         self.nact, self.acts, self.nexts, self.advs, self.obs = nact, acts, nexts, advs, obs
 
-    def expand(self, sid: int) -> None:
-        """Fill in state ``sid`` (its successors get ids, not rows)."""
-        model = self.model
+    def expand(self, model: WalkingModel, sid: int) -> None:
+        """Fill in state ``sid`` of ``model`` (its successors get ids, not rows)."""
         actions, successors, advances = model._moves(sid)  # advances in ticks
         if model.n_states > len(self.nact):
             self._allocate(max(2 * len(self.nact), model.n_states))
@@ -339,14 +338,14 @@ class StateTable:
         self.nact[sid] = k
 
 
-_tables: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_state_tables: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def state_table(model: WalkingModel) -> StateTable:
     """The :class:`StateTable` of ``model`` (one per model, kept while the model lives)."""
-    table = _tables.get(model)
+    table = _state_tables.get(model)
     if table is None:
-        table = _tables[model] = StateTable(model)
+        table = _state_tables[model] = StateTable(model)
     return table
 
 
@@ -367,7 +366,7 @@ def worth_loading(steps: int) -> bool:
     return _reference_steps >= _KERNEL_AFTER
 
 
-_tables: dict[tuple[Any, ...], np.ndarray] = {}
+_value_tables: dict[tuple[Any, ...], np.ndarray] = {}
 _TABLE_MIN = 4096
 
 
@@ -376,10 +375,10 @@ def _table(function: Any, args: tuple[float, ...], size: int) -> np.ndarray:
     public function itself; kept per process and arguments. The kernel asks for more when a
     count reaches the end (a state's visits reach ``cycles * repetitions * m`` at most)."""
     key = (function.__name__, *args)
-    values = _tables.get(key)
+    values = _value_tables.get(key)
     if values is None or len(values) < size:
         count = max(size, _TABLE_MIN, 0 if values is None else 2 * len(values))
-        values = _tables[key] = np.array([function(*args, n) for n in range(count)])
+        values = _value_tables[key] = np.array([function(*args, n) for n in range(count)])
     return values
 
 
@@ -457,7 +456,7 @@ def learn(
             *constants,
         )
         if code == NEED_STATE:
-            table.expand(int(ints[NEED]))
+            table.expand(model, int(ints[NEED]))
             if table.observations > len(q):
                 grown = max(2 * len(q), table.observations)
                 q, counts = _grow(q, grown), _grow(counts, grown)

@@ -352,10 +352,10 @@ def test_compiled_kernel_grows_its_tables_of_temperatures_and_rates(
     from planner import _qkernel
 
     monkeypatch.setattr(_qkernel, "_TABLE_MIN", 2)
-    monkeypatch.setattr(_qkernel, "_tables", {})
+    monkeypatch.setattr(_qkernel, "_value_tables", {})
     terrain = make_terrain([("left", 60, 66), ("right", 80, 95)])
     _same_learning(*_both(WalkingModel(terrain, robot), 9, 2, {"repetitions": 2}))
-    assert len(_qkernel._tables[("temperature", 0.9, 0.0, 0.9)]) >= 600  # 300 cycles x 2
+    assert len(_qkernel._value_tables[("temperature", 0.9, 0.0, 0.9)]) >= 600  # 300 cycles x 2
 
 
 def test_the_kernel_is_loaded_once_enough_learning_has_been_asked_for(monkeypatch):
@@ -368,6 +368,22 @@ def test_the_kernel_is_loaded_once_enough_learning_has_been_asked_for(monkeypatc
     assert [_qkernel.worth_loading(s) for s in (10_000, 10_000, 37_500)] == [False, False, True]
     monkeypatch.setattr(_qkernel, "loaded", lambda: True)
     assert _qkernel.worth_loading(1)
+
+
+def test_the_kernel_keeps_no_model_alive(make_terrain, robot):
+    import gc
+    import weakref
+
+    pytest.importorskip("numba")
+    from planner import _qkernel
+
+    model = WalkingModel(make_terrain([("left", 60, 66)]), robot)
+    QLearningEvaluator(cycles=20)._learn(model, 6, 140.0, 0, None, compiled=True)
+    assert model in _qkernel._state_tables
+    gone = weakref.ref(model)
+    del model
+    gc.collect()
+    assert gone() is None
 
 
 def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
