@@ -44,15 +44,31 @@ def read_bounded(path: str | os.PathLike[str]) -> bytes:
     entry = LIMITS["input-bytes"]
     bound = int(entry.value())
     if isinstance(path, str) and path == "-":
-        raw = sys.stdin.buffer.read(bound + 1)
+        raw = _read_at_most(sys.stdin.buffer, bound + 1)
     else:
         with open(path, "rb") as stream:
-            raw = stream.read(bound + 1)
+            raw = _read_at_most(stream, bound + 1)
     if len(raw) > bound:
         raise InputTooLarge(
             f"larger than the limit of {bound:,} bytes ({entry.name}){entry.how_to_raise()}"
         )
     return raw
+
+
+def _read_at_most(stream: Any, most: int) -> bytes:
+    """Up to ``most`` bytes of ``stream``, in chunks: ``read(most)`` would allocate ``most``
+    bytes up front for every small file."""
+    chunks, total = [], 0
+    while total < most:
+        chunk = stream.read(min(_CHUNK, most - total))
+        if not chunk:
+            break
+        chunks.append(chunk)
+        total += len(chunk)
+    return b"".join(chunks)
+
+
+_CHUNK = 1 << 20
 
 
 def read_toml(

@@ -25,7 +25,8 @@ from terrainkit.errors import ParameterError
 
 __all__ = ["LIMITS", "Limit", "check_at_most", "limit"]
 
-Owner = Literal["core", "plan", "study"]
+#: Who enforces a limit: the reader (terrain, robot and study files), the robot, a command.
+Owner = Literal["reader", "robot", "generate", "plan", "study"]
 
 
 @dataclass(frozen=True)
@@ -79,7 +80,7 @@ LIMITS: dict[str, Limit] = _limits(
         "bytes",
         "a terrain, robot or study file read (also standard input)",
         "TERRAINKIT_MAX_INPUT_BYTES",
-        "core",
+        "reader",
     ),
     Limit(
         "nesting",
@@ -88,15 +89,15 @@ LIMITS: dict[str, Limit] = _limits(
         "nesting of JSON arrays and objects (outside geometry coordinates) and of TOML tables "
         "and arrays",
         None,
-        "core",
+        "reader",
     ),
     Limit(
         "coordinate",
         1e9,
         "mm",
-        "the magnitude |x|, |y| of every coordinate of a terrain (1000 km)",
+        "the magnitude of every coordinate of a terrain, start included (1000 km)",
         None,
-        "core",
+        "reader",
     ),
     Limit(
         "robot-length",
@@ -105,7 +106,7 @@ LIMITS: dict[str, Limit] = _limits(
         "each robot number: max_step, max_crossing, foot_clearance, workspace.inner, "
         "workspace.outer and the magnitude of workspace.centers (1 km)",
         None,
-        "core",
+        "robot",
     ),
     Limit("m", 1000, "actions", "plan's -m (actions of one walk)", "TERRAINKIT_MAX_M", "plan"),
     Limit(
@@ -122,7 +123,7 @@ LIMITS: dict[str, Limit] = _limits(
         "terrains",
         "generate's --count (terrains written into one folder)",
         "TERRAINKIT_MAX_COUNT",
-        "core",
+        "generate",
     ),
     Limit(
         "study-runs",
