@@ -2,14 +2,27 @@
 
 from __future__ import annotations
 
+import csv
 import io
 
 import click
+import numpy as np
+import pandas as pd
+import shapely
 
 from terrainkit._csv_cells import neutralise_frame
 from terrainkit.classify import Classification
 from terrainkit.classify import classify as classify_terrain
-from terrainkit.cli._common import dumps_json, emit, load_map, robot_option
+from terrainkit.cli._common import (
+    check_not_input,
+    dumps_json,
+    emit,
+    layer_option,
+    load_map,
+    robot_option,
+    start_option,
+)
+from terrainkit.errors import ParameterError
 from terrainkit.robot import load_robot
 from terrainkit.validate import path_problems
 
@@ -19,6 +32,8 @@ __all__ = ["classify"]
 @click.command()
 @click.argument("map_path", metavar="MAP")
 @robot_option
+@start_option
+@layer_option
 @click.option(
     "--distance",
     type=float,
@@ -30,22 +45,40 @@ __all__ = ["classify"]
 @click.option(
     "--format",
     "fmt",
-    type=click.Choice(["table", "json", "csv", "geojson"]),
+    type=click.Choice(["table", "json", "csv", "geojson", "gpkg"]),
     default="table",
     show_default=True,
+    help="gpkg: a GeoPackage in the map's CRS (needs -o and the gis extra).",
 )
 @click.option("-o", "--output", metavar="FILE", default=None, help="Write here instead of stdout.")
 def classify(
-    map_path: str, robot_path: str | None, distance: float | None, fmt: str, output: str | None
+    map_path: str,
+    robot_path: str | None,
+    start: tuple[float, float, float] | None,
+    layer: str | None,
+    distance: float | None,
+    fmt: str,
+    output: str | None,
 ) -> None:
-    """Classify the obstacles on the walking path of MAP (a GeoJSON terrain file).
+    """Classify the obstacles on the walking path of MAP: a GeoJSON terrain file, `-` for
+    standard input, or with the gis extra any OGR vector source (GeoPackage, Shapefile, ...).
 
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
     """
-    terrain = load_map(map_path)
+    if fmt == "gpkg" and (output is None or output == "-"):
+        raise ParameterError("--format gpkg writes a file: give it with -o FILE.gpkg")
+    terrain = load_map(map_path, start=start, layer=layer)
     robot = load_robot(robot_path)
     result = classify_terrain(terrain, robot, distance)
+    if fmt == "gpkg":
+        assert output is not None
+        check_not_input(output, (map_path, robot_path))
+        from terrainkit.gis import write_gpkg
+
+        write_gpkg(result.to_geojson(), output, terrain.frame.wkt)
+        findings = path_problems(result)
+        raise SystemExit(1 if any(p.severity == "error" for p in findings) else 0)
     if fmt == "json":
         text = dumps_json(result.to_dict(), indent=2) + "\n"
     elif fmt == "geojson":
@@ -60,11 +93,37 @@ def classify(
 
 
 def _csv(result: Classification) -> str:
+    """The records, then one row per obstacle off the path (``placement`` says which), with
+    its stretch along the walk: every obstacle of the map is in the file."""
     records = result.records.drop(columns="features").copy()
     records["ids"] = [";".join(str(i) for i in ids) for ids in records["ids"]]
+    records["placement"] = "on_path"
+    terrain = result.terrain
+    off = [k for k, p in enumerate(result.placements) if p != "on_path"]
+    if off:
+        bounds = shapely.bounds(terrain.to_local(terrain.geometries[off]))
+        rest = pd.DataFrame(
+            {
+                "ids": [str(terrain.ids[k]) for k in off],
+                "side": None,
+                "length": np.nan,
+                "class": None,
+                "u_start": bounds[:, 0],
+                "u_end": bounds[:, 2],
+                "enters_at": np.nan,
+                "placement": [result.placements[k] for k in off],
+            }
+        )
+        rest = rest.sort_values(["placement", "u_start"], kind="stable")
+        records = pd.concat([records, rest], ignore_index=True) if len(records) else rest
     buffer = io.StringIO()
     # a spreadsheet must not run an id such as =HYPERLINK(...) (docs/security.md)
-    neutralise_frame(records).to_csv(buffer, index=False, lineterminator="\n")
+    records = neutralise_frame(records)
+    # the csv writer quotes only the line terminator's characters: a carriage return inside
+    # an id would break the row, so such a file quotes every text cell
+    carriage = records["ids"].str.contains("\r", regex=False).any()
+    quoting = csv.QUOTE_NONNUMERIC if carriage else csv.QUOTE_MINIMAL
+    records.to_csv(buffer, index=False, lineterminator="\n", quoting=quoting)
     return buffer.getvalue()
 
 
@@ -80,6 +139,20 @@ def _table(result: Classification) -> str:
         lines.append(
             f"{side:8}{counts[f'small_{side}']:>7}{counts[f'large_{side}']:>7}"
             f"{counts[f'impassable_{side}']:>12}"
+        )
+    where = result.obstacle_counts
+    lines.append("")
+    lines.append(
+        f"obstacles: {where['total']} in the map, {where['on_path']} on the path, "
+        f"{where['off_path']} off the path, {where['outside_section']} outside the section"
+    )
+    lines.append("           (off the path: outside both lanes, within the section)")
+    frame = result.terrain.frame
+    if frame.declared and frame.needs_start:
+        x, y = frame.origin
+        lines.append(
+            f"map frame: {frame.crs or 'local'}, {frame.units}; measured in mm from the start at "
+            f"({x:.10g}, {y:.10g})"
         )
     lines.append("")
     if len(result.records):

@@ -294,3 +294,118 @@ def test_validate_reports_the_core_crash_inputs_without_crashing(case: str) -> N
 
     problems = validate_document(CORE_CRASHES[case], "crash.geojson", ROBOT)
     assert any(p.severity == "error" for p in problems)
+
+
+# --------------------------------------------------------------------------------------------
+# Robot TOML: structure and values, through `terrainkit classify --robot`
+
+PAPER_2 = Path(__file__).resolve().parents[2] / "data" / "terrains" / "paper-2.geojson"
+ROBOT_KEYS = ["name", "max_step", "max_crossing", "foot_clearance", "workspace", "extra"]
+WORKSPACE_KEYS = ["inner", "outer", "centers", "extra"]
+TOML_SCALARS = st.one_of(
+    st.booleans(),
+    st.integers(-(2**63), 2**63 - 1),
+    st.floats(allow_nan=True, allow_infinity=True),
+    st.sampled_from([0.0, -0.0, 1e-300, 5e-324, 1e6, 1e6 + 1, 1e200, 1e307, 1.7e308, -1e308]),
+    st.text(max_size=6),
+)
+
+
+def toml_value(value: Any) -> str:
+    """``value`` as a TOML value (floats with their exact repr, inf/nan spelled as TOML does)."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        if value != value:
+            return "nan"
+        if value in (float("inf"), float("-inf")):
+            return "inf" if value > 0 else "-inf"
+        return repr(value)
+    if isinstance(value, int):
+        return str(value)
+    if isinstance(value, str):
+        return json.dumps(value)  # a JSON string is a TOML basic string
+    if isinstance(value, list):
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
+    if isinstance(value, dict):
+        return "{" + ", ".join(f"{json.dumps(k)} = {toml_value(v)}" for k, v in value.items()) + "}"
+    raise TypeError(value)
+
+
+TOML_VALUES = st.recursive(
+    TOML_SCALARS,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4),
+        st.dictionaries(st.sampled_from(WORKSPACE_KEYS), inner, max_size=3),
+    ),
+    max_leaves=8,
+)
+
+
+@st.composite
+def robot_files(draw: st.DrawFn) -> bytes:
+    """A robot file: the default robot with keys dropped, added, retyped, nested or broken."""
+    top = {"name": "fuzz", "max_step": 12.0, "max_crossing": 24.0, "foot_clearance": 0.0}
+    workspace: dict[str, Any] = {"inner": 20.0, "outer": 50.0, "centers": [40.0, 0.0, -40.0]}
+    for key in draw(st.lists(st.sampled_from(ROBOT_KEYS), max_size=3)):
+        top[key] = draw(TOML_VALUES)
+    for key in draw(st.lists(st.sampled_from(WORKSPACE_KEYS), max_size=3)):
+        workspace[key] = draw(TOML_VALUES)
+    for key in draw(st.lists(st.sampled_from(ROBOT_KEYS), max_size=2)):
+        top.pop(key, None)
+    lines = [f"{key} = {toml_value(value)}" for key, value in top.items() if key != "workspace"]
+    if "workspace" in top:
+        lines.append(f"workspace = {toml_value(top['workspace'])}")
+    elif draw(st.booleans()):
+        lines += ["[workspace]"] + [f"{k} = {toml_value(v)}" for k, v in workspace.items()]
+    text = "\n".join(lines) + "\n"
+    depth = draw(st.sampled_from([0, 0, 0, 63, 65, 2000]))
+    if depth:
+        text += "deep = " + "[" * depth + "]" * depth + "\n"
+    raw = text.encode("utf-8")
+    cut = draw(st.one_of(st.none(), st.integers(0, len(raw))))
+    if cut is not None:  # a truncated file, or a stray byte in it
+        raw = raw[:cut] + draw(st.sampled_from([b"", b"\xff", b"=", b"[", b"\x00"]))
+    return raw
+
+
+@settings(
+    max_examples=100,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(raw=robot_files())
+def test_fuzz_robot_toml_through_classify_answers_or_exits_2(cli, folder: Path, raw: bytes) -> None:
+    robot = folder / "robot.toml"
+    robot.write_bytes(raw)
+    result = cli("classify", PAPER_2, "--robot", robot, "--format", "json")
+    assert "Traceback" not in result.stdout + result.stderr
+    assert result.exit_code in (0, 1, 2), result.stderr
+    if result.exit_code == 2:
+        (line,) = result.stderr.splitlines()
+        assert line.startswith(f"terrainkit: error: {robot}: ")
+    else:
+        json.loads(result.stdout)
+
+
+# What the robot fuzzing found crashing before the limits: kept as plain tests.
+ROBOT_CRASHES = {
+    # GEOSException: orientationIndex encountered NaN/Inf numbers
+    "foot-clearance-1e307": "foot_clearance = 1e307\n",
+    # no exception, a wrong answer: every obstacle grown past the path, "no obstacles, passable"
+    "foot-clearance-1e200": "foot_clearance = 1e200\n",
+    # RecursionError from tomllib
+    "arrays-10000-deep": "a = " + "[" * 10_000 + "]" * 10_000 + "\n",
+    "workspace-outer-1e300": "[workspace]\nouter = 1e300\n",
+}
+
+
+@pytest.mark.parametrize("case", sorted(ROBOT_CRASHES))
+def test_robot_crash_inputs_are_one_line(cli, tmp_path: Path, case: str) -> None:
+    robot = tmp_path / "robot.toml"
+    robot.write_text(ROBOT_CRASHES[case])
+    result = cli("classify", PAPER_2, "--robot", robot)
+    assert result.exit_code == 2
+    (line,) = result.stderr.splitlines()
+    assert line.startswith(f"terrainkit: error: {robot}: ")
+    assert "Traceback" not in result.stdout + result.stderr
