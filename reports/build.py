@@ -28,8 +28,11 @@ from reports.analysis import (
     terrain_kind,
 )
 from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
+from reports.complexity import answer as complexity_answer
+from reports.complexity import figure as complexity_study_figure
 from reports.data import StudyData, load_study_output
 from reports.feet import study_crossings
+from reports.sensitivity import sensitivity
 from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
 
@@ -294,6 +297,8 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
         "complexity": complexity(runs) if len(runs) else [],
         "gaits": gaits,
         "claims": [c.to_dict() for c in claims],
+        "complexity_study": complexity_answer(data, primary if primary in learners else None),
+        "sensitivity": sensitivity(data, kinds),
     }
     return plain_json(numbers)
 
@@ -332,6 +337,8 @@ def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "r
     fig5 = figures.cycles_figure(cycles, terrains, paper4) if len(cycles) else None
     runs = results[results["evaluator"] == primary]
     complexity_svg = figures.complexity_figure(runs) if len(runs) else None
+    study = numbers.get("complexity_study")
+    complexity_study_svg = complexity_study_figure(study) if study else None
     gait_svgs = []
     for entry in numbers["gaits"]:
         if entry["gaits"]:
@@ -349,6 +356,7 @@ def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "r
         fig4=fig4,
         fig5=fig5,
         complexity_svg=complexity_svg,
+        complexity_study_svg=complexity_study_svg,
         gait_svgs=gait_svgs,
         json_name=json_name,
     )

@@ -686,7 +686,17 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
                 if o.name in names
             ],
             "censored_cells": int(frame["cycles_to_optimum_censored"].sum()),
-            "correlations": shown.to_dict("records"),
+            "correlations": [
+                {
+                    "outcome": o,
+                    "measure": x,
+                    "cells": {
+                        int(r.m): {"rho": r.rho, "low": r.low, "high": r.high, "n": r.n}
+                        for r in part.itertuples()
+                    },
+                }
+                for (o, x), part in shown.groupby(["outcome", "measure"], sort=False)
+            ],
             "best_measure": best,
             "models": models,
             "curves": [c | {"points": c["points"].to_dict("records")} for c in curves],

@@ -1,0 +1,207 @@
+"""How the conclusions depend on the model's reading: the paper's tables and claims per variant.
+
+A study may run several variants of one learner (``[evaluators.qlearning-mm]`` with
+``evaluator = "qlearning"`` and its parameters). Per learner variant this module computes, from the
+study's runs and the paper's reference tables (:func:`reports.data.load_reference`):
+
+- **Table 3's error**: Σ |best run − paper| over the (terrain, m) cells the paper has;
+- **runs at the exact optimum**: how many of the variant's runs walked the optimum;
+- **Table 4's ratio**: the geometric mean over cells of median cycles to the maximum / the
+  paper's median (1 is the paper's scale; cells where either median is not positive are left out);
+- **the claims**: :func:`reports.claims.check_claims` on the variant's best walks, as the report
+  decides them for the evaluator under study (claim 7 from replayed footholds), without the
+  bootstrap;
+
+and names the variant **closest to the paper** (:func:`closest`): the lowest sum of its rank by
+Table 3's error and its rank by |log Table 4's ratio| (ties: the smaller Table 3 error, then the
+study's order).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+import pandas as pd
+from scipy import stats
+
+from reports.analysis import best_runs, cycle_stats
+from reports.claims import check_claims
+from reports.feet import study_crossings
+from terrainkit._io import plain_json
+
+__all__ = [
+    "CLOSENESS",
+    "closest",
+    "optimum_runs",
+    "sensitivity",
+    "table3_error",
+    "table4_ratio",
+    "variant_claims",
+]
+
+#: The stated measure of closeness to the paper.
+CLOSENESS = (
+    "the lowest sum of a variant's rank by Table 3's error (Σ |best − paper| in mm) and its rank "
+    "by |log| of Table 4's ratio (geometric mean of median / the paper's median); ties: the "
+    "smaller Table 3 error, then the study's order"
+)
+
+
+def _runs(results: pd.DataFrame, evaluator: str) -> pd.DataFrame:
+    return results[results["evaluator"] == evaluator]
+
+
+def table3_error(results: pd.DataFrame, table3: pd.DataFrame, evaluator: str) -> dict[str, Any]:
+    """Σ |best run − paper| over the cells of ``table3`` (``terrain, m, distance``) that the
+    evaluator ran: ``{"error": mm or None, "cells": how many}``."""
+    runs = _runs(results, evaluator)
+    if runs.empty or table3 is None or table3.empty:
+        return {"error": None, "cells": 0}
+    best = runs.groupby(["terrain", "m"])["distance"].max().rename("best").reset_index()
+    paper = table3.assign(m=table3["m"].astype(int))[["terrain", "m", "distance"]]
+    cells = best.assign(m=best["m"].astype(int)).merge(paper, on=["terrain", "m"])
+    if cells.empty:
+        return {"error": None, "cells": 0}
+    error = float((cells["best"].astype(float) - cells["distance"].astype(float)).abs().sum())
+    return {"error": error, "cells": len(cells)}
+
+
+def optimum_runs(results: pd.DataFrame, evaluator: str) -> dict[str, Any]:
+    """How many of the evaluator's runs walked the exact optimum (``optimal_distance``), of the
+    runs whose optimum is known."""
+    runs = _runs(results, evaluator)
+    optimum = pd.to_numeric(runs["optimal_distance"], errors="coerce").astype(float)
+    known = optimum.notna()
+    reached = runs["distance"].astype(float)[known] >= optimum[known] - 1e-9
+    total = int(known.sum())
+    return {
+        "reached": int(reached.sum()),
+        "runs": total,
+        "share": float(reached.mean()) if total else None,
+    }
+
+
+def table4_ratio(results: pd.DataFrame, table4: pd.DataFrame, evaluator: str) -> dict[str, Any]:
+    """Geometric mean over cells of the median cycles to the maximum / the paper's median
+    (``table4``: ``terrain, m, median``): ``{"ratio", "cells"}``; None without cells."""
+    runs = _runs(results, evaluator)
+    cycles = pd.to_numeric(runs["cycles_to_max"], errors="coerce").astype(float)
+    runs = runs.assign(_c=cycles).dropna(subset=["_c"])
+    if runs.empty or table4 is None or table4.empty:
+        return {"ratio": None, "cells": 0}
+    medians = runs.groupby(["terrain", "m"])["_c"].median().rename("ours").reset_index()
+    paper = table4.assign(m=table4["m"].astype(int))[["terrain", "m", "median"]]
+    cells = medians.assign(m=medians["m"].astype(int)).merge(paper, on=["terrain", "m"])
+    cells = cells[(cells["ours"] > 0) & (cells["median"].astype(float) > 0)]
+    if cells.empty:
+        return {"ratio": None, "cells": 0}
+    logs = np.log(cells["ours"].to_numpy(float) / cells["median"].to_numpy(float))
+    return {"ratio": float(np.exp(logs.mean())), "cells": len(cells)}
+
+
+def variant_claims(
+    data: Any, evaluator: str, kinds: Mapping[str, str], replay: bool = True
+) -> list[dict[str, Any]]:
+    """The report's claims decided on ``evaluator``'s runs (its best walks, cycles and
+    Jarque–Bera cells), as ``key, statement, verdict, reason``; with ``replay`` claim 7 reads the
+    best walks' footholds replayed from the study folder, as the report does."""
+    runs = _runs(data.results, evaluator)
+    best = best_runs(data.results, evaluator)
+    if replay and not best.empty:
+        found, _ = study_crossings(data.folder, data.meta, best)
+        best = best.assign(crossings=[found.get(i) for i in best.index])
+    cycles = runs[pd.to_numeric(runs["cycles_to_max"], errors="coerce").notna()][
+        ["terrain", "m", "run", "cycles_to_max"]
+    ]
+    jb = [
+        {"terrain": t, "m": int(m), "jb_h": cycle_stats(part["cycles_to_max"].astype(float)).jb_h}
+        for (t, m), part in cycles.groupby(["terrain", "m"], sort=False)
+    ]
+    jb_frame = pd.DataFrame(jb, columns=["terrain", "m", "jb_h"])
+    claims = check_claims(best, cycles, jb_frame, kinds)
+    return [
+        {"key": c.key, "statement": c.statement, "verdict": c.verdict, "reason": c.reason}
+        for c in claims
+    ]
+
+
+def closest(rows: Sequence[Mapping[str, Any]]) -> str | None:
+    """The variant closest to the paper by :data:`CLOSENESS` (``rows``: ``variant``,
+    ``table3_error``, ``table4_ratio``, in the study's order); None when no variant has a
+    Table 3 error. Without Table 4 ratios the rank by Table 3 alone decides."""
+    scored = [r for r in rows if r.get("table3_error") is not None]
+    if not scored:
+        return None
+    t3 = stats.rankdata([r["table3_error"] for r in scored])
+    ratios = [r.get("table4_ratio") for r in scored]
+    if all(x is not None and x > 0 for x in ratios):
+        t4 = stats.rankdata([abs(math.log(x)) for x in ratios])
+    else:
+        t4 = np.zeros(len(scored))
+    order = sorted(range(len(scored)), key=lambda i: (t3[i] + t4[i], scored[i]["table3_error"], i))
+    return str(scored[order[0]]["variant"])
+
+
+def _base(meta: Mapping[str, Any], name: str) -> str:
+    """The evaluator a variant is built on, as study.json records it (else its own name)."""
+    config = meta.get("config", {}) or {}
+    for record in (
+        (config.get("variants") or {}).get(name),
+        (config.get("evaluator_of") or {}).get(name),
+        (meta.get("specs") or {}).get(name),
+    ):
+        if isinstance(record, str):
+            return record
+        if isinstance(record, Mapping):
+            for key in ("evaluator", "base"):
+                if isinstance(record.get(key), str):
+                    return str(record[key])
+    return name
+
+
+def sensitivity(data: Any, kinds: Mapping[str, str], replay: bool = True) -> dict[str, Any] | None:
+    """Every number of the section "How the conclusions depend on the model's reading", or None
+    when the study has fewer than two learner variants.
+
+    ``data``: a :class:`reports.data.StudyData`; ``kinds``: terrain name -> kind, as the report
+    classifies them.
+    """
+    learners = [e for e in data.evaluators if data.is_learner(e)]
+    if len(learners) < 2:
+        return None
+    table3 = data.reference.get("table3")
+    table4 = data.reference.get("table4")
+    config = data.meta.get("config", {}) or {}
+    rows = []
+    for name in learners:
+        t3, t4 = table3_error(data.results, table3, name), table4_ratio(data.results, table4, name)
+        claims = variant_claims(data, name, kinds, replay=replay)
+        rows.append(
+            {
+                "variant": name,
+                "evaluator": _base(data.meta, name),
+                "params": dict((config.get("params") or {}).get(name, {})),
+                "table3_error": t3["error"],
+                "table3_cells": t3["cells"],
+                "at_optimum": optimum_runs(data.results, name),
+                "table4_ratio": t4["ratio"],
+                "table4_cells": t4["cells"],
+                "claims": claims,
+                "holding": sum(c["verdict"] == "holds" for c in claims),
+                "testable": sum(c["verdict"] != "not testable" for c in claims),
+            }
+        )
+    keys = [c["key"] for c in rows[0]["claims"]]
+    return plain_json(
+        {
+            "variants": rows,
+            "claim_keys": keys,
+            "claim_statements": {c["key"]: c["statement"] for c in rows[0]["claims"]},
+            "closest": closest(rows),
+            "closeness": CLOSENESS,
+            "most_claims": max(rows, key=lambda r: r["holding"])["variant"],
+        }
+    )
