@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pandas as pd
+from markupsafe import Markup
 
 from planner.study.results import versions
 from reports.analysis import (
@@ -31,12 +32,12 @@ from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.complexity import answer as complexity_answer
 from reports.complexity import figure as complexity_study_figure
 from reports.data import StudyData, load_study_output
-from reports.feet import study_crossings
+from reports.feet import study_crossings, study_walks
 from reports.sensitivity import sensitivity
 from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
 
-__all__ = ["Report", "build_report", "compute_numbers", "render_html"]
+__all__ = ["Report", "build_report", "compute_numbers", "embedded_json", "render_html"]
 
 #: Packages whose versions the report records beside the study's (the page's makers).
 REPORT_PACKAGES = ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "seaborn", "jinja2")
@@ -82,7 +83,7 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
     json_path = target.with_suffix(".json")
     html = render_html(data, numbers, json_name=json_path.name)
     write_atomic(target, html)
-    write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False, sort_keys=False) + "\n")
+    write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False) + "\n")
     return Report(target, json_path, numbers)
 
 
@@ -307,19 +308,126 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
 # The page
 
 
+def embedded_json(numbers: Mapping[str, Any]) -> Markup:
+    """``numbers`` as JSON safe to put inside ``<script type="application/json">``: every ``<``,
+    ``>`` and ``&`` is written as a ``\\u`` escape, so no string from a file can close the
+    element (``</script>``) or open a comment (``<!--``); ``JSON.parse`` reads the same values."""
+    text = json.dumps(numbers, ensure_ascii=False, allow_nan=False, separators=(",", ":"))
+    text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+    text = text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
+    return Markup(text)
+
+
+#: The robot table: key of the robot file, the paper's symbol (HTML), unit and meaning.
+ROBOT_ROWS = (
+    ("name", "", "", "the robot file's name"),
+    (
+        "max_step",
+        "d<sub>kSmax</sub>",
+        "mm",
+        "maximum step length: along-track length of every leg workspace (LW); small obstacles "
+        "are at most this long",
+    ),
+    (
+        "max_crossing",
+        "l<sub>max</sub>",
+        "mm",
+        "longest obstacle one action can carry a swinging leg across; large obstacles are at "
+        "most this long",
+    ),
+    ("foot_clearance", "", "mm", "distance the feet keep from obstacles"),
+    ("inner", "", "mm", "trunk centre line to the inner edge of the LWs (both sides)"),
+    ("outer", "", "mm", "trunk centre line to the outer edge of the LWs"),
+    ("centers", "", "mm", "LW centres of legs 1 (front), 2, 3 (rear), ahead of the trunk centre"),
+)
+
+
+def _robot_rows(robot: Mapping[str, Any] | None) -> list[dict[str, Any]]:
+    if not robot:
+        return []
+    known = {key for key, *_ in ROBOT_ROWS}
+    rows = [
+        {
+            "key": key,
+            "symbol": Markup(symbol),
+            "unit": unit,
+            "meaning": meaning,
+            "value": robot[key],
+        }
+        for key, symbol, unit, meaning in ROBOT_ROWS
+        if key in robot
+    ]
+    rows += [
+        {"key": key, "symbol": "", "unit": "", "meaning": "", "value": value}
+        for key, value in robot.items()
+        if key not in known
+    ]
+    return rows
+
+
+def _walk_figures(data: StudyData, numbers: Mapping[str, Any]) -> tuple[list, dict[str, str]]:
+    """Per terrain, the strips of its best walks drawn over it (:func:`reports.maps.walk_strip`),
+    and per terrain whose walks could not be replayed, why."""
+    from reports import maps
+
+    robot = numbers["study"]["robot"]
+    cells = [
+        (entry["terrain"], g["m"], g["actions"], g)
+        for entry in numbers["gaits"]
+        for g in entry["gaits"]
+    ]
+    walks, problems = study_walks(
+        data.folder, data.meta, [(name, m, actions) for name, m, actions, _ in cells]
+    )
+    optimum = {
+        (row["terrain"], int(m)): cell["optimum"]
+        for row in numbers["table3"]
+        for m, cell in row["cells"].items()
+    }
+    figures = []
+    for name in data.terrain_names:
+        mine = [(m, g, walks[name, m]) for n, m, _, g in cells if n == name and (n, m) in walks]
+        if not mine or name not in data.terrains:
+            continue
+        reach = (
+            min(robot["centers"]) - robot["max_step"] / 2,
+            max(robot["centers"]) + robot["max_step"] / 2,
+        )
+        u_range = (
+            min(reach[0] + w.trunk[0] for _, _, w in mine) - 8,
+            max(max(reach[1] + w.trunk[-1], *w.feet[-1]) for _, _, w in mine) + 8,
+        )
+        strips = []
+        for m, g, walk in mine:
+            best = optimum.get((name, m))
+            title = f"m = {m}: run {g['run']} walked {g['distance']:g} mm"
+            if best is not None:
+                title += f" (exact optimum {best:g} mm)"
+            strips.append(maps.walk_strip(title, data.terrains[name], robot, walk, u_range))
+        figures.append((name, Markup("".join(strips))))
+    return figures, problems
+
+
 def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "report.json") -> str:
-    """The self-contained HTML page: the numbers in tables, the figures inline as SVG."""
-    from reports import figures
+    """The self-contained HTML page: the numbers in tables and embedded as JSON, the figures
+    inline as SVG."""
+    from reports import figures, maps
     from reports.render import render
 
     results = data.results
     primary = numbers["study"]["primary_evaluator"]
     terrains = data.terrain_names
+    robot = numbers["study"]["robot"]
     terrain_svgs = [
-        (name, figures.terrain_figure(name, data.terrains[name]))
+        (
+            name,
+            maps.terrain_map(name, data.terrains[name], robot),
+            maps.categories(data.terrains[name]),
+        )
         for name in terrains
         if name in data.terrains
     ]
+    walk_svgs, walk_problems = _walk_figures(data, numbers) if robot else ([], {})
     curves = []
     for row in numbers["table3"]:
         for m, cell in row["cells"].items():
@@ -358,5 +466,11 @@ def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "r
         complexity_svg=complexity_svg,
         complexity_study_svg=complexity_study_svg,
         gait_svgs=gait_svgs,
+        walk_svgs=walk_svgs,
+        walk_problems=walk_problems,
+        robot_rows=_robot_rows(robot),
+        category_colours=maps.CATEGORY_COLOURS,
+        pair_colours=maps.PAIR_COLOURS,
+        data_json=embedded_json(numbers),
         json_name=json_name,
     )

@@ -26,7 +26,7 @@ from terrainkit.errors import TerrainFileError, TerrainkitError
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["Crossing", "run_crossings", "study_crossings", "walk_crossings"]
+__all__ = ["Crossing", "Walk", "run_crossings", "study_crossings", "study_walks", "walk_crossings"]
 
 
 @dataclass(frozen=True)
@@ -175,26 +175,87 @@ def run_crossings(
     return out, problems
 
 
+def _study_inputs(
+    folder: Path, meta: Mapping[str, Any], names: list[str]
+) -> tuple[Robot | None, dict[str, Terrain], dict[str, str]]:
+    """The robot of ``study.json`` and the study folder's classified copies of the terrains
+    ``names`` (``terrains/<name>.geojson``), read through :mod:`planner.study.results`; per
+    terrain that cannot be read, why."""
+    from planner.study import results as study_folder
+
+    config = (meta.get("config") or {}).get("robot")
+    if not config:
+        return None, {}, {name: "study.json records no robot" for name in names}
+    robot = study_folder.robot_from_record(config, f"{Path(folder) / 'study.json'}: config.robot")
+    terrains: dict[str, Terrain] = {}
+    problems: dict[str, str] = {}
+    for name in names:
+        try:
+            terrains[name] = study_folder.read_terrain(folder, name)
+        except TerrainFileError as exc:
+            if exc.code != "file-missing":
+                problems[name] = f"its classified copy does not load ({exc})"
+    return robot, terrains, problems
+
+
 def study_crossings(
     folder: Path, meta: Mapping[str, Any], runs: pd.DataFrame
 ) -> tuple[dict[Any, tuple[Crossing, ...] | None], dict[str, str]]:
     """:func:`run_crossings` with the robot of ``study.json`` and the study folder's classified
     copies of its terrains (``terrains/<name>.geojson``), read through
     :mod:`planner.study.results`."""
-    from planner.study import results as study_folder
-
-    config = (meta.get("config") or {}).get("robot")
-    if not config:
-        reason = "study.json records no robot"
-        return {label: None for label in runs.index}, {str(n): reason for n in runs["terrain"]}
-    robot = study_folder.robot_from_record(config, f"{Path(folder) / 'study.json'}: config.robot")
-    terrains: dict[str, Terrain] = {}
-    problems: dict[str, str] = {}
-    for name in dict.fromkeys(str(n) for n in runs["terrain"]):
-        try:
-            terrains[name] = study_folder.read_terrain(folder, name)
-        except TerrainFileError as exc:
-            if exc.code != "file-missing":
-                problems[name] = f"its classified copy does not load ({exc})"
+    names = list(dict.fromkeys(str(n) for n in runs["terrain"]))
+    robot, terrains, problems = _study_inputs(folder, meta, names)
+    if robot is None:
+        return {label: None for label in runs.index}, problems
     found, more = run_crossings(runs, terrains, robot)
     return found, problems | more
+
+
+@dataclass(frozen=True)
+class Walk:
+    """A replayed walk: the trunk and the six feet (``u`` in mm along the walking direction,
+    trunk at 0 at the start) at the start and after each action.
+
+    ``feet[k]`` is ordered as :data:`terrainkit.robot.LEG_NAMES`; index 0 is the start.
+    ``swung[k]`` names the legs that swung in action ``k`` (``swung[0]`` is empty).
+    """
+
+    trunk: tuple[float, ...]
+    feet: tuple[tuple[float, ...], ...]
+    swung: tuple[tuple[str, ...], ...]
+
+
+def study_walks(
+    folder: Path, meta: Mapping[str, Any], walks: list[tuple[str, int, str]]
+) -> tuple[dict[tuple[str, int], Walk], dict[str, str]]:
+    """Replay each ``(terrain, m, actions)`` of a study folder on the walking model.
+
+    Returns the walks by ``(terrain, m)`` (missing where a walk could not be replayed) and, per
+    terrain that could not be replayed, why.
+    """
+    from planner.actions import parse_actions
+    from planner.model import WalkingModel
+
+    names = list(dict.fromkeys(name for name, _, _ in walks))
+    robot, terrains, problems = _study_inputs(folder, meta, names)
+    out: dict[tuple[str, int], Walk] = {}
+    models: dict[str, Any] = {}
+    for name, m, actions in walks:
+        if robot is None or name not in terrains or name in problems:
+            problems.setdefault(name, "the study folder holds no copy of the terrain")
+            continue
+        try:
+            if name not in models:
+                models[name] = WalkingModel(terrains[name], robot)
+            model = models[name]
+            steps = model.walk(parse_actions(actions)) if actions.strip() else []
+        except TerrainkitError as exc:
+            problems[name] = f"the recorded walk replays no more ({exc})"
+            continue
+        out[name, m] = Walk(
+            (model.trunk(model.start), *(s.trunk_after for s in steps)),
+            (model.feet(model.start), *(s.feet_after for s in steps)),
+            ((), *(tuple(_name(leg) for leg in s.action) for s in steps)),
+        )
+    return out, problems

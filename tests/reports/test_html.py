@@ -51,11 +51,22 @@ def built(real_out: Path, tmp_path_factory) -> tuple[Path, str, dict]:
     return target, target.read_text(encoding="utf-8"), json.loads(report.json.read_text())
 
 
+def _embedded(html: str) -> object:
+    """The report's data embedded in the page (the one script element: JSON, not code)."""
+    opening = '<script type="application/json" id="report-data">'
+    found = re.findall(re.escape(opening) + r"(.*?)</script>", html, re.S)
+    assert len(found) == 1
+    return json.loads(found[0])
+
+
 def test_the_page_is_self_contained(built) -> None:
-    _, html, _ = built
+    _, html, numbers = built
     tags = _tags(html)
     names = {tag for tag, _ in tags}
-    assert not names & {"script", "link", "img", "iframe", "object", "embed"}
+    assert not names & {"link", "img", "iframe", "object", "embed"}
+    scripts = [attrs for tag, attrs in tags if tag == "script"]
+    assert scripts == [{"type": "application/json", "id": "report-data"}]  # data, never code
+    assert _embedded(html) == numbers  # the page moved alone still carries its numbers
     for _, attrs in tags:
         for key in ("src", "href"):
             value = attrs.get(key) or ""
@@ -67,10 +78,9 @@ def test_every_section_and_figure_is_there(built, real_out: Path) -> None:
     _, html, numbers = built
     ids = {attrs.get("id") for _, attrs in _tags(html)}
     assert set(SECTIONS) <= ids
-    figures = re.findall(r'<figure class="figure" data-figure="(\w+)">\s*<svg', html)
-    assert sorted(figures) == sorted(
-        ["terrain"] * 3 + ["fig4", "fig5", "complexity"] + ["gait"] * 3
-    )
+    figures = re.findall(r'<figure class="fig" data-figure="(\w+)">', html)
+    mine = ["terrain"] * 3 + ["walks"] * 3 + ["fig4", "fig5", "complexity"] + ["gait"] * 3
+    assert sorted(f for f in figures if f in set(mine)) == sorted(mine)
     svg_ids = re.findall(r'<(?!svg)[^>]*\bid="([^"]+)"', html)
     assert len(svg_ids) == len(set(svg_ids)), "ids must be unique across the inline SVGs"
     assert numbers["study"]["evaluators"] == ["qlearning", "tripod", "optimal"]
@@ -99,13 +109,14 @@ def test_hostile_strings_are_escaped(hostile_out: Path) -> None:
     report = build_report(hostile_out)
     html = report.html.read_text(encoding="utf-8")
     tags = _tags(html)
-    assert not [t for t, _ in tags if t in ("script", "img")]
+    assert [t for t, _ in tags if t in ("script", "img")] == ["script"]  # the data alone
     assert not [a for _, attrs in tags for a in attrs if a.startswith("on")]
     assert "&lt;script&gt;alert(&#34;study&#34;)&lt;/script&gt;" in html  # the study's name
     assert "&lt;img src=x onerror=alert(1)&gt;" in html  # the terrain's name, also inside SVGs
     title = re.search(r"<title>(.*?)</title>", html, re.S).group(1)
     assert "<" not in title
     numbers = json.loads(report.json.read_text())
+    assert _embedded(html) == numbers
     assert numbers["study"]["name"] == HOSTILE_STUDY  # the data keep the raw strings
     assert numbers["study"]["terrains"][0]["name"] == HOSTILE_NAME
     geojson = json.loads((hostile_out / "terrains" / f"{HOSTILE_NAME}.geojson").read_text())
@@ -188,3 +199,45 @@ def test_a_bare_results_table_still_reports(real_out: Path, copy_out) -> None:
     }
     html = report.html.read_text()
     assert "does not record its robot" in html and 'data-figure="terrain"' not in html
+
+
+def test_embedded_data_cannot_close_its_script(real_out: Path) -> None:
+    from reports.build import compute_numbers, render_html
+    from reports.data import load_study_output
+
+    data = load_study_output(real_out)
+    numbers = compute_numbers(data)
+    hostile = "</script><script>alert(1)</script><!-- & </SCRIPT >"
+    numbers["study"]["name"] = hostile
+    numbers["study"]["terrains"][0]["name"] = hostile
+    html = render_html(data, numbers)
+    tags = _tags(html)
+    assert [t for t, _ in tags if t == "script"] == ["script"]
+    assert "alert(1)</script>" not in html.split('id="report-data">', 1)[1].split("</script>")[0]
+    assert "<!--" not in html
+    assert _embedded(html) == json.loads(json.dumps(numbers))
+
+
+def test_robot_table_has_the_papers_symbols_and_units(built) -> None:
+    _, html, _ = built
+    table = re.search(r'<table id="robot-table">(.*?)</table>', html, re.S).group(1)
+    rows = {
+        re.sub(r"<[^>]+>", "", r[0]): [re.sub(r"<[^>]+>", "", c) for c in r[1:]]
+        for r in (re.findall(r"<td[^>]*>(.*?)</td>", row) for row in table.split("</tr>"))
+        if r
+    }
+    assert rows["max_step"][:3] == ["dkSmax", "12.0", "mm"]
+    assert rows["max_crossing"][:3] == ["lmax", "24.0", "mm"]
+    assert rows["centers"][1:3] == ["40.0, 0.0, -40.0", "mm"]
+    assert "<sub>kSmax</sub>" in table
+
+
+def test_actions_wrap_between_actions_only(built) -> None:
+    _, html, numbers = built
+    cells = re.findall(r'<td class="actions"><code>(.*?)</code></td>', html)
+    expected = [g["actions"] for e in numbers["gaits"] for g in e["gaits"]]
+    assert len(cells) == len(expected)
+    for cell, actions in zip(cells, expected, strict=True):
+        assert re.findall(r'<span class="act">([^<]*)</span>', cell) == actions.split(",")
+        between = re.sub(r'<span class="act">[^<]*</span>', "|", cell)
+        assert between == "|, " * actions.count(",") + "|"  # breaks only at the ", "
