@@ -269,7 +269,7 @@ class QLearningEvaluator(BaseEvaluator):
         # a C-level getter of the row's values of the available actions). A state with one
         # action gets itemgetter(a, a): max() of its pair is that action's value.
         table: list[tuple | None] = []
-        transitions = model.transitions
+        transitions = model._moves  # advances in grid ticks
         observation = model.observation
 
         def entry(sid: int) -> tuple:
@@ -376,4 +376,4 @@ def _greedy(
         return values.index(max(values))
 
     walk = model.rollout(greedy, m)
-    return list(walk.actions), list(walk.advances)
+    return list(walk.actions), list(walk.ticks)
