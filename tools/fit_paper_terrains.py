@@ -24,16 +24,16 @@ the classification and the optimum are computed from the same terrain document, 
 there is no second model of the terrain.
 
 The search is simulated annealing (Metropolis acceptance, geometric cooling) with
-:func:`numpy.random.default_rng` seeded from ``--seed`` and the terrain's number. An obstacle is
-the run of 1 mm grid ticks it blocks; its endpoints (0.1 mm) are then the ones nearest the
-middle of the free ticks around it that meet its window and length class. Each obstacle keeps a
-side and a class, and its start stays inside the window of Table 3 distances in which Table 2's
-count for it goes up. The search runs in five stages: stage k fits the cells m = 3 ... m_k,
-moving the obstacles that can reach the walker within those m (windows 1 ... k + 1). A
-candidate's error is summed over increasing m and abandoned as soon as it passes the acceptance
-threshold (drawn before the evaluation), so the expensive m = 12 and 15 optima are computed
-only for candidates that may still be accepted. Terrains 2 and 3 are searched in two processes;
-the result does not depend on the number of processes.
+:func:`numpy.random.default_rng` seeded from ``--seed`` and the terrain's number, starting from
+:data:`START` (the placements bundled before, cut to the margins). An obstacle is the run of
+1 mm grid ticks it blocks, and a move shifts one obstacle or one of its ends by whole ticks; its
+endpoints (0.1 mm) are then the ones nearest the middle of the free ticks around it that meet
+its window and length class. Each obstacle keeps a side and a class, and its start stays inside
+the window of Table 3 distances in which Table 2's count for it goes up. A candidate's error is
+summed over increasing m and abandoned as soon as it passes the acceptance threshold (drawn
+before the evaluation), so the expensive m = 12 and 15 optima are computed only for candidates
+that may still be accepted. Terrains 2 and 3 are searched in two processes; the result does not
+depend on the number of processes.
 
 Terrain 3's deviation from Table 2. Table 2 puts one large obstacle per side on the path between
 D = 49 and D = 66; both then start in u in (95, 112], closer than ``max_step``: an
@@ -101,10 +101,30 @@ BEYOND = 50.0
 EXTRA_PER_SIDE = 2
 #: Terrain 3's deviation from Table 2 (see the module docstring): D -> counts.
 DEVIATION = {3: {49: (3, 1, 1, 0)}}
+#: Where the search starts (grid ticks first..last, in slot order: small left, large left, small
+#: right, large right by window, then two extras per side, left first): the placements of the
+#: terrains bundled before this fit (tools/paper_terrains.py at commit 77cfb38, found by an
+#: earlier search under Table 2's counts without margins), cut to the margins; on terrain 3 the
+#: large obstacles rearranged for the deviation at D = 49.
+START = {
+    2: (
+        *((5, 15), (38, 45), (74, 84), (99, 108), (121, 131), (134, 144)),
+        *((73, 82), (91, 100), (102, 111), (121, 131)),
+        *((147, 155), (184, 193), (145, 155), (178, 186)),
+    ),
+    3: (
+        *((7, 12), (39, 49), (88, 95), (154, 159)),
+        (71, 84),
+        *((91, 95), (154, 159)),
+        *((98, 111), (134, 146)),
+        *((185, 192), (200, 205), (171, 175), (185, 190)),
+    ),
+}
 DEFAULT_SEED = 2016
-DEFAULT_ITERATIONS = 200
-#: Annealing temperature (mm of error) of every stage, geometric from the first to the last.
-T_START, T_END = 2.0, 0.1
+#: Proposals per terrain: about equal time, paper-2's optima cost about 4 times paper-3's.
+DEFAULT_ITERATIONS = {2: 40, 3: 120}
+#: Annealing temperature (mm of error), geometric from the first proposal to the last.
+T_START, T_END = 1.0, 0.05
 TENTH = 10  # endpoints are integers in tenths of a mm; grid ticks are whole mm
 DESCRIPTIONS = {
     "paper-2": "The paper's 2nd terrain: small obstacles only.",
@@ -331,6 +351,7 @@ class Evaluator:
         self.optima: dict[Placement, dict[int, int | None]] = {}
         self.failed: set[Placement] = set()
         self.evaluations = 0
+        self.slowest = (0.0, 0)  # (seconds, m) of the slowest optimum computed
 
     def error(self, placement: Placement, ms: tuple[int, ...], threshold: float) -> float:
         """``sum |optimum - paper|`` over ``ms`` (mm), ``inf`` when a constraint fails. Stops
@@ -363,7 +384,9 @@ class Evaluator:
                 if model is None:
                     data = document(self.spec, placement)
                     model = WalkingModel(terrainkit.parse_terrain(data, data["name"]), self.robot)
+                clock = time.perf_counter()
                 value, actions, _ = optimal_values(model, m)
+                self.slowest = max(self.slowest, (time.perf_counter() - clock, m))
                 known[m] = value if len(actions) == m else None
             value = known[m]
             if value is None or value <= previous:  # stuck
@@ -377,14 +400,21 @@ class Evaluator:
 
 
 def random_placement(spec: Spec, rng: np.random.Generator) -> Placement:
-    """A placement that passes :func:`placement_problem`, by seeded rejection sampling."""
+    """A placement that passes :func:`placement_problem`, by seeded rejection sampling: small
+    obstacles near their longest, large ones near their shortest (the longer a large one, the
+    likelier the walker is stuck), starts uniform in their windows."""
     order = sorted(range(len(spec.slots)), key=lambda i: (spec.slots[i].hi, spec.slots[i].side))
     for _ in range(100_000):
         chosen: dict[int, tuple[int, int]] = {}
         ends = {side: -(10**6) for side in SIDES}
         for i in order:
             slot = spec.slots[i]
-            n = int(rng.integers(slot.min_ticks, slot.max_ticks + 1))
+            # long obstacles: the paper's terrains slow the walker to 5-9 mm per action
+            n = (
+                slot.max_ticks - int(rng.integers(0, 3))
+                if slot.kind == "small"
+                else slot.min_ticks + int(rng.integers(0, 4))
+            )
             lo = max(slot.lo // TENTH + 1, ends[slot.side] + 2)
             hi = slot.hi // TENTH
             if lo > hi:
@@ -432,51 +462,52 @@ def fitted_spec(number: int, robot: terrainkit.Robot) -> Spec:
 
 
 def fit(number: int, seed: int, iterations: int, verbose: bool = False) -> FitResult:
-    """Anneal terrain ``number``'s placement, ``iterations`` filtered proposals per stage."""
+    """Anneal terrain ``number``'s placement from :data:`START`: ``iterations`` proposals that
+    pass the fast filter, temperature geometric from :data:`T_START` to :data:`T_END`."""
     started = time.perf_counter()
     robot = terrainkit.load_robot()
     spec = fitted_spec(number, robot)
     rng = np.random.default_rng([seed, number])
     evaluator = Evaluator(spec, robot)
-    current = random_placement(spec, rng)
-    while not math.isfinite(evaluator.error(current, M_VALUES[:1], math.inf)):
-        current = random_placement(spec, rng)
-    for stage in range(1, len(M_VALUES) + 1):
-        ms = M_VALUES[:stage]
-        movable = [i for i, s in enumerate(spec.slots) if s.window <= stage + 1]
-        current_error = evaluator.error(current, ms, math.inf)
-        best, best_error = current, current_error
-        done = 0
-        while done < iterations and best_error > 0:
-            candidate = propose(current, movable, rng)
-            if placement_problem(spec, candidate) is not None:
-                continue
-            done += 1
-            temperature = T_START * (T_END / T_START) ** (done / iterations)
-            threshold = current_error - temperature * math.log(1.0 - rng.random())
-            error = evaluator.error(candidate, ms, threshold)
-            if error <= threshold:
-                current, current_error = candidate, error
-                if error < best_error:
-                    best, best_error = candidate, error
-        current = best
-        if verbose:
+    current = START[number]
+    problem = placement_problem(spec, current)
+    if problem is not None:
+        raise RuntimeError(f"{spec.name}: the start placement fails: {problem}")
+    current_error = evaluator.error(current, M_VALUES, math.inf)
+    if not math.isfinite(current_error):
+        raise RuntimeError(f"{spec.name}: the start placement fails the library's checks")
+    best, best_error = current, current_error
+    movable = list(range(len(spec.slots)))
+    done = 0
+    while done < iterations and best_error > 0:
+        candidate = propose(current, movable, rng)
+        if placement_problem(spec, candidate) is not None:
+            continue
+        done += 1
+        temperature = T_START * (T_END / T_START) ** (done / iterations)
+        threshold = current_error - temperature * math.log(1.0 - rng.random())
+        error = evaluator.error(candidate, M_VALUES, threshold)
+        if error <= threshold:
+            current, current_error = candidate, error
+            if error < best_error:
+                best, best_error = candidate, error
+        if verbose and done % 25 == 0:
             print(
-                f"{spec.name}: stage m <= {ms[-1]}: error {best_error:g} mm, "
-                f"{evaluator.evaluations} evaluations, {time.perf_counter() - started:.0f} s",
+                f"{spec.name}: {done} proposals, error {current_error:g} mm (best "
+                f"{best_error:g}), {evaluator.evaluations} evaluations, "
+                f"{time.perf_counter() - started:.0f} s (slowest optimum "
+                f"{evaluator.slowest[0]:.1f} s, m = {evaluator.slowest[1]})",
                 file=sys.stderr,
                 flush=True,
             )
-    error = evaluator.error(current, M_VALUES, math.inf)
-    return FitResult(
-        spec.name, current, error, evaluator.evaluations, time.perf_counter() - started
-    )
+    seconds = time.perf_counter() - started
+    return FitResult(spec.name, best, best_error, evaluator.evaluations, seconds)
 
 
 def exact_variant(placement: Placement, robot: terrainkit.Robot) -> tuple[Spec, Placement]:
     """Terrain 3 with every cell of Table 2: each obstacle outside its Table 2 window is shifted
-    (same ticks blocked) to the nearest start in it that passes the filter, the unavoidable
-    violation allowed."""
+    (same ticks blocked) to the nearest start in it that passes the filter (the unavoidable
+    violation allowed) — if need be with one other obstacle shifted by up to 30 mm too."""
     table2, table3 = paper_tables()
     spec = make_spec("paper-3-table2", table2[3], table3[3], robot)
     # same slots in the same order as the fitted spec's: only the deviating one's window differs
@@ -485,10 +516,25 @@ def exact_variant(placement: Placement, robot: terrainkit.Robot) -> tuple[Spec, 
         first, last = moved[i]
         if endpoints(slot, first, last) is not None:
             continue
-        for shift in sorted(range(-200, 201), key=lambda s: (abs(s), s)):
-            trial = [*moved[:i], (first + shift, last + shift), *moved[i + 1 :]]
+        starts = range(slot.lo // TENTH - 1, slot.hi // TENTH + 2)
+        shifts = sorted(range(-30, 31), key=lambda s: (abs(s), s))
+        for start in sorted(starts, key=lambda s: (abs(s - first), s)):
+            trial = [*moved[:i], (start, start + last - first), *moved[i + 1 :]]
             if placement_problem(spec, tuple(trial)) is None:
                 moved = trial
+                break
+            found = None
+            for j in range(len(trial)):
+                for shift in shifts if j != i else ():
+                    other = list(trial)
+                    other[j] = (trial[j][0] + shift, trial[j][1] + shift)
+                    if placement_problem(spec, tuple(other)) is None:
+                        found = other
+                        break
+                if found:
+                    break
+            if found:
+                moved = found
                 break
     result = tuple(moved)
     problem = placement_problem(spec, result)
@@ -551,18 +597,22 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--iterations",
         type=int,
-        default=DEFAULT_ITERATIONS,
-        help=f"proposals per stage and terrain (default {DEFAULT_ITERATIONS})",
+        help="proposals per terrain (default: "
+        + ", ".join(f"{n} for paper-{t}" for t, n in DEFAULT_ITERATIONS.items())
+        + ")",
     )
     parser.add_argument("--jobs", type=int, default=2, help="processes, 1 or 2 (default 2)")
     parser.add_argument("--verbose", action="store_true", help="progress on stderr")
     parser.add_argument("--write", type=Path, metavar="DIR", help="write the three files here")
     args = parser.parse_args(argv)
-    if args.iterations < 0 or args.jobs < 1:
+    if (args.iterations is not None and args.iterations < 0) or args.jobs < 1:
         parser.error("--iterations must be >= 0 and --jobs >= 1")
     started = time.perf_counter()
     robot = terrainkit.load_robot()
-    jobs = (2, 3), (args.seed,) * 2, (args.iterations,) * 2, (args.verbose,) * 2
+    iterations = {
+        t: n if args.iterations is None else args.iterations for t, n in DEFAULT_ITERATIONS.items()
+    }
+    jobs = (2, 3), (args.seed,) * 2, (iterations[2], iterations[3]), (args.verbose,) * 2
     if args.jobs == 1:
         results = list(map(fit, *jobs))
     else:
@@ -573,7 +623,7 @@ def main(argv: list[str] | None = None) -> int:
     exact_spec, placements["paper-3-table2"] = exact_variant(placements["paper-3"], robot)
     specs["paper-3-table2"] = exact_spec
     documents = {name: document(specs[name], p) for name, p in placements.items()}
-    lines = [f"seed {args.seed}, {args.iterations} proposals per stage and terrain"]
+    lines = [f"seed {args.seed}, proposals: {iterations[2]} on paper-2, {iterations[3]} on paper-3"]
     total = 0.0
     for name, data in documents.items():
         text, error = describe(data, specs[name], robot)

@@ -24,6 +24,8 @@ from tests.core.test_paper_fit import (
     check_only_the_unavoidable_violation,
 )
 
+pytestmark = pytest.mark.slow  # four runs of the search, about 20 s of CPU
+
 TOOL = Path(__file__).resolve().parents[2] / "tools" / "fit_paper_terrains.py"
 NAMES = ("paper-2", "paper-3", "paper-3-table2")
 
@@ -42,7 +44,7 @@ fit = _tool()
 
 @pytest.fixture(scope="module")
 def runs(tmp_path_factory):
-    """The tool run twice with seed 7 and one proposal per stage: serially, and on 2 processes."""
+    """The tool run twice with seed 7 and one proposal per terrain: serially, and on 2 processes."""
     out = {}
     for jobs in ("1", "2"):
         folder = tmp_path_factory.mktemp(f"fit-jobs-{jobs}")
