@@ -40,6 +40,7 @@ from terrainkit._io import plain_json
 __all__ = [
     "COMPLEXITY_MEASURE",
     "CONFIDENCE",
+    "MIN_TERRAINS",
     "NEGLIGIBLE_RHO",
     "OUTCOMES",
     "RESAMPLES",
@@ -70,6 +71,8 @@ TEST_SHARE = 0.3
 COMPLEXITY_MEASURE = "obstacles"
 #: A rank correlation whose whole interval lies above −this rules out even a weak decrease.
 NEGLIGIBLE_RHO = 0.1
+#: Fewer terrains than this answer nothing (the paper's three, say): no section.
+MIN_TERRAINS = 10
 #: Ridge penalties tried (times the training rows), chosen by grouped 5-fold cross-validation.
 PENALTIES = (1e-4, 1e-3, 1e-2, 1e-1, 1.0)
 
@@ -117,8 +120,9 @@ def load_complexity(data: Any) -> pd.DataFrame:
     an empty frame when the study has none."""
     frame = getattr(data, "complexity", None)
     if frame is None:
-        path = Path(data.folder) / "complexity.csv"
-        frame = pd.read_csv(path, dtype={"terrain": str}) if path.is_file() else pd.DataFrame()
+        from planner.study.results import read_complexity
+
+        frame = read_complexity(Path(data.folder))
     return frame
 
 
@@ -262,8 +266,9 @@ def _bootstrap_corr(x: np.ndarray, y: np.ndarray, weights: np.ndarray) -> np.nda
                 out[:, j] = ranks / spread
         return out
 
-    zx = standardized(x) * weights[:, None, :]
-    return np.matmul(zx, standardized(y).transpose(0, 2, 1))
+    with np.errstate(invalid="ignore"):  # NaN where a resample holds one value only
+        zx = standardized(x) * weights[:, None, :]
+        return np.matmul(zx, standardized(y).transpose(0, 2, 1))
 
 
 def correlations(
@@ -342,7 +347,7 @@ def _ridge(x: np.ndarray, y: np.ndarray, penalty: float) -> tuple[np.ndarray, np
     scale = np.where(scale > 0, scale, np.inf)  # a constant column gets no weight
     z = (x - mean) / scale
     gram = z.T @ z + penalty * len(y) * np.eye(z.shape[1])
-    coef = np.linalg.solve(gram, z.T @ (y - y.mean()))
+    coef = np.linalg.lstsq(gram, z.T @ (y - y.mean()), rcond=None)[0]  # singular: min-norm
     return np.concatenate([[y.mean()], coef]), np.stack([mean, scale])
 
 
@@ -632,11 +637,11 @@ def verdicts(
 
 def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[str, Any] | None:
     """Every number of the report's section "What predicts difficulty", or None when the study
-    has no ``complexity.csv``."""
+    has no ``complexity.csv`` or fewer than :data:`MIN_TERRAINS` terrains in it."""
     from terrainkit.complexity import MEASURES
 
     table = load_complexity(data)
-    if table.empty:
+    if table.empty or table["terrain"].nunique() < MIN_TERRAINS:
         return None
     measures = [x.name for x in MEASURES if x.name in table.columns]
     frame = outcomes(data.results, table, learner)

@@ -1,0 +1,280 @@
+"""The complexity study's answer: outcomes, censoring, correlations, held-out models, verdicts."""
+
+from __future__ import annotations
+
+import json
+import types
+
+import numpy as np
+import pandas as pd
+import pytest
+from scipy import stats
+
+from reports import complexity as cx
+from terrainkit.complexity import MEASURES
+
+RESAMPLES = 300  # enough for the intervals' signs, quick in tests
+
+
+def synthetic(
+    n_terrains: int = 60,
+    ms: tuple[int, ...] = (6, 9, 12),
+    small_cost: float = 2.0,
+    large_cost: float = 0.5,
+    noise: float = 0.5,
+    seed: int = 0,
+) -> tuple[pd.DataFrame, pd.DataFrame]:
+    """results.csv and complexity.csv of a study where the optimum's deficit is
+    ``small_cost * small + large_cost * large + noise`` and the learner hits it 60 % of the time."""
+    rng = np.random.default_rng(seed)
+    complexity, results = [], []
+    for t in range(n_terrains):
+        name = f"gen-{t:03d}"
+        density_small, density_large = rng.uniform(0, 0.1), rng.uniform(0, 0.05)
+        for m in ms:
+            flat = 12.0 * m
+            sl, sr = rng.poisson(density_small * flat, 2)
+            ll, lr = rng.poisson(density_large * flat, 2)
+            small, large = int(sl + sr), int(ll + lr)
+            row = {"terrain": name, "m": m, "section": flat + 92, "flat_distance": flat}
+            row |= {x.name: float(rng.uniform()) for x in MEASURES}  # noise measures
+            row |= {"small_left": sl, "small_right": sr, "large_left": ll, "large_right": lr}
+            row |= {"small": small, "large": large, "obstacles": small + large}
+            complexity.append(row)
+            deficit = small_cost * small + large_cost * large + rng.normal(0, noise)
+            optimum = max(0.0, flat - deficit)
+            base = {"terrain": name, "m": m, "optimal_distance": optimum, "cycles": 500}
+            results.append(
+                base
+                | {"evaluator": "optimal", "run": 0, "distance": optimum, "cycles_to_max": None}
+                | {"advances": ""}
+            )
+            for run in range(5):
+                hit = rng.uniform() < 0.6
+                stalled = int(rng.integers(0, 1 + small // 2))
+                results.append(
+                    base
+                    | {"evaluator": "qlearning", "run": run}
+                    | {"distance": optimum if hit else optimum - rng.uniform(1, 10)}
+                    | {"cycles_to_max": float(rng.integers(10, 500))}
+                    | {"advances": ",".join(["1.0"] * (m - stalled) + ["0.0"] * stalled)}
+                )
+    return pd.DataFrame(results), pd.DataFrame(complexity)
+
+
+def _study(**kwargs) -> types.SimpleNamespace:
+    results, complexity = synthetic(**kwargs)
+    return types.SimpleNamespace(results=results, complexity=complexity, folder=".")
+
+
+# --------------------------------------------------------------------------------------------
+# Censoring and outcomes on hand-made runs
+
+
+def test_kaplan_meier_median_by_hand() -> None:
+    # 3 of 5 reach at 10, 20, 40; S = 4/5, then 4/5 * 3/4 = 0.6, then 0.6 * 2/3 = 0.4 -> 40
+    assert cx.kaplan_meier_median([10, 40, 20, 100, 100], [0, 0, 0, 1, 1]) == 40.0
+    # one censored early (at 5): S(10) = 1 - 1/3, S(20) = 2/3 * 1/2 = 1/3 -> 20
+    assert cx.kaplan_meier_median([5, 10, 20, 30], [1, 0, 0, 0]) == 20.0
+    # 2 of 5 reached: the survival never falls to one half
+    assert cx.kaplan_meier_median([10, 20, 100, 100, 100], [0, 0, 1, 1, 1]) is None
+    assert cx.kaplan_meier_median([100, 100], [1, 1]) is None
+
+
+def test_outcomes_of_hand_made_runs() -> None:
+    complexity = pd.DataFrame(
+        {"terrain": ["a", "b"], "m": [6, 6], "section": [164, 164], "flat_distance": [72, 72]}
+    )
+    runs = []
+    for terrain, optimum, distances, cycles in (
+        ("a", 60.0, [60, 60, 55, 50, 60], [10, 40, 5, 7, 20]),
+        ("b", 50.0, [50, 40, 40, 45, 30], [30, 8, 9, 3, 2]),
+    ):
+        for run, (d, c) in enumerate(zip(distances, cycles, strict=True)):
+            runs.append(
+                {"terrain": terrain, "m": 6, "evaluator": "qlearning", "run": run}
+                | {"distance": float(d), "optimal_distance": optimum, "cycles_to_max": c}
+                | {"cycles": 100, "advances": "12.0,0.0,12.0" if run == 0 else "0.0"}
+            )
+    out = cx.outcomes(pd.DataFrame(runs), complexity, "qlearning").set_index("terrain")
+    a, b = out.loc["a"], out.loc["b"]
+    assert (a["deficit"], a["gap_median"], a["gap_best"]) == (12.0, 0.0, 0.0)
+    assert (a["runs_at_optimum"], a["share_at_optimum"], a["cycles_to_max"]) == (3, 0.6, 10.0)
+    assert a["cycles_to_optimum"] == 40.0 and not a["cycles_to_optimum_censored"]
+    assert a["advancing_actions"] == 2.0  # the best run is run 0 (ties: the lowest run)
+    assert (b["deficit"], b["gap_median"], b["gap_best"]) == (22.0, 10.0, 0.0)
+    # one of five reached the optimum: censored, entered at the cycles budget
+    assert b["cycles_to_optimum_censored"] and b["cycles_to_optimum"] == 100.0
+    assert b["share_at_optimum"] == 0.2
+
+
+def test_without_a_learner_only_the_deficit() -> None:
+    results, complexity = synthetic(n_terrains=4)
+    out = cx.outcomes(results[results["evaluator"] == "optimal"], complexity, None)
+    assert out["deficit"].notna().all() and out["gap_median"].isna().all()
+
+
+# --------------------------------------------------------------------------------------------
+# Correlations
+
+
+def test_resampled_ranks_are_the_ranks_of_the_drawn_sample() -> None:
+    rng = np.random.default_rng(3)
+    column = rng.integers(0, 5, 12).astype(float)  # many ties
+    draws = rng.integers(0, 12, (20, 12))
+    weights = np.stack([np.bincount(d, minlength=12) for d in draws]).astype(float)
+    ranks = cx._resampled_ranks(column, weights)
+    for d, r in zip(draws, ranks, strict=True):
+        expected = stats.rankdata(column[d])
+        np.testing.assert_allclose(r[d], expected)
+
+
+def test_bootstrap_correlations_match_one_by_one() -> None:
+    rng = np.random.default_rng(4)
+    x, y = rng.normal(size=(15, 2)), rng.normal(size=(15, 1))
+    draws = rng.integers(0, 15, (10, 15))
+    weights = np.stack([np.bincount(d, minlength=15) for d in draws]).astype(float)
+    boot = cx._bootstrap_corr(x, y, weights)
+    for b, d in enumerate(draws):
+        for i in range(2):
+            expected = stats.spearmanr(x[d, i], y[d, 0]).statistic
+            assert boot[b, i, 0] == pytest.approx(expected, abs=1e-12)
+
+
+def test_correlations_have_the_known_sign_and_are_deterministic() -> None:
+    study = _study()
+    frame = cx.outcomes(study.results, study.complexity, "qlearning")
+    names = ["small", "large_share"]
+    table = cx.correlations(frame, names, ["deficit", "best_distance"], RESAMPLES)
+    again = cx.correlations(frame, names, ["deficit", "best_distance"], RESAMPLES)
+    pd.testing.assert_frame_equal(table, again)
+    at = table.set_index(["outcome", "measure", "m"])
+    for m in (6, 9, 12):
+        deficit = at.loc[("deficit", "small", m)]
+        assert deficit["low"] > 0.5 and deficit["low"] <= deficit["rho"] <= deficit["high"]
+        assert at.loc[("best_distance", "small", m)]["high"] < 0
+        noise = at.loc[("deficit", "large_share", m)]  # a uniform random measure
+        assert noise["low"] < 0 < noise["high"]
+    # per m, not pooled: the growth of the deficit with m does not enter
+    assert set(table["m"]) == {6, 9, 12}
+
+
+def test_a_constant_measure_is_undefined() -> None:
+    study = _study(n_terrains=10)
+    frame = cx.outcomes(study.results, study.complexity, "qlearning").assign(flat=1.0)
+    table = cx.correlations(frame, ["flat"], ["deficit"], 50)
+    assert table["rho"].isna().all() and table["low"].isna().all()
+
+
+# --------------------------------------------------------------------------------------------
+# Held-out models
+
+
+def test_split_by_terrain_is_disjoint_and_deterministic() -> None:
+    names = [f"t{i}" for i in range(50)]
+    train, test = cx.split_terrains(names)
+    assert set(train).isdisjoint(test) and set(train) | set(test) == set(names)
+    assert len(test) == 15
+    assert cx.split_terrains(list(reversed(names))) == (train, test)  # order does not matter
+    assert cx.split_terrains(names, seed=cx.SEED + 1) != (train, test)
+    assert cx.split_terrains(["a", "b"]) in ((["a"], ["b"]), (["b"], ["a"]))
+
+
+def test_held_out_models_score_on_unseen_terrains() -> None:
+    study = _study()
+    frame = cx.outcomes(study.results, study.complexity, "qlearning")
+    measures = [x.name for x in MEASURES]
+    result = cx.held_out_models(frame, measures, ["deficit", "gap_median"])
+    assert set(result["train"]).isdisjoint(result["test"])
+    test_rows = frame["terrain"].isin(result["test"]).sum()
+    deficit = next(m for m in result["models"] if m["outcome"] == "deficit")
+    assert deficit["test_rows"] == test_rows
+    assert deficit["train_rows"] == len(frame) - test_rows
+    # the deficit is a linear function of small and large: predicted well on unseen terrains
+    assert deficit["r2"] > 0.95 and deficit["rho"] > 0.95
+    assert deficit["r2"] > deficit["r2_m_only"]
+    assert deficit["single"][0]["measure"] in {"small", "small_left", "small_right", "obstacles"}
+    gap = next(m for m in result["models"] if m["outcome"] == "gap_median")
+    assert gap["r2"] < 0.3  # noise: nothing to predict
+    again = cx.held_out_models(frame, measures, ["deficit", "gap_median"])
+    assert json.dumps(again) == json.dumps(result)  # deterministic under the seed
+
+
+# --------------------------------------------------------------------------------------------
+# Verdicts
+
+
+def _verdict(study: types.SimpleNamespace, key: str) -> dict:
+    numbers = cx.answer(study, "qlearning", resamples=RESAMPLES)
+    return next(v for v in numbers["verdicts"] if v["key"] == key)
+
+
+def test_small_obstacles_cost_more_holds_when_they_do() -> None:
+    verdict = _verdict(_study(small_cost=2.0, large_cost=0.5), "small_cost_more")
+    assert verdict["verdict"] == "holds"
+    difference = verdict["numbers"]["difference"]
+    assert difference["low"] > 0 and difference["estimate"] == pytest.approx(1.5, abs=0.1)
+    assert verdict["numbers"]["small"]["estimate"] == pytest.approx(2.0, abs=0.1)
+
+
+def test_small_obstacles_cost_more_does_not_hold_in_reverse() -> None:
+    verdict = _verdict(_study(small_cost=0.5, large_cost=2.0), "small_cost_more")
+    assert verdict["verdict"] == "does not hold"
+    assert verdict["numbers"]["difference"]["high"] <= 0
+
+
+def test_small_obstacles_cost_more_cannot_tell_when_equal() -> None:
+    verdict = _verdict(_study(small_cost=1.0, large_cost=1.0, noise=3.0), "small_cost_more")
+    assert verdict["verdict"] == "cannot tell"
+    difference = verdict["numbers"]["difference"]
+    assert difference["low"] < 0 < difference["high"]
+
+
+def test_distance_decreases_with_complexity() -> None:
+    verdict = _verdict(_study(), "complexity_decreases")
+    assert verdict["verdict"] == "holds"
+    assert all(c["high"] < 0 for c in verdict["numbers"]["distance"].values())
+
+
+def test_distance_that_grows_with_complexity_does_not_hold() -> None:
+    study = _study()
+    table = cx.correlations(
+        cx.outcomes(study.results, study.complexity, "qlearning").assign(
+            best_distance=lambda f: f["obstacles"] + 0.01 * f["m"]
+        ),
+        ["obstacles"],
+        ["best_distance", "advancing_actions"],
+        RESAMPLES,
+    )
+    verdict = cx._decrease_verdict(table, "best_distance", "distance")
+    assert verdict["verdict"] == "does not hold"
+
+
+def test_the_answer_is_json_and_deterministic() -> None:
+    study = _study(n_terrains=30)
+    first = cx.answer(study, "qlearning", resamples=RESAMPLES)
+    assert json.dumps(first, allow_nan=False) == json.dumps(
+        cx.answer(study, "qlearning", resamples=RESAMPLES), allow_nan=False
+    )
+    assert first["terrains"] == 30 and first["actions"] == [6, 9, 12]
+    assert first["best_measure"]["deficit"] in {"small", "small_left", "small_right", "obstacles"}
+    svg = cx.figure(first)
+    assert str(svg).startswith("<svg") and "deficit" in str(svg)
+
+
+def test_no_complexity_csv_no_answer(tmp_path) -> None:
+    study = types.SimpleNamespace(results=pd.DataFrame(), folder=tmp_path)
+    assert cx.answer(study, "qlearning") is None
+
+
+def test_the_section_renders_from_its_numbers() -> None:
+    from reports.render import environment
+
+    numbers = cx.answer(_study(n_terrains=20), "qlearning", resamples=50)
+    template = environment().get_template("_complexity.html.j2")
+    page = template.render(numbers={"complexity_study": numbers}, complexity_study_svg=None)
+    assert 'id="complexity-study"' in page and 'id="complexity-model-table"' in page
+    assert page.count('class="verdict') == len(numbers["verdicts"]) == 2
+    assert "does not hold" in page or "holds" in page or "cannot tell" in page
+    empty = template.render(numbers={"complexity_study": None}, complexity_study_svg=None)
+    assert "complexity-study" not in empty

@@ -1,0 +1,119 @@
+"""How the conclusions depend on the model's reading: per-variant tables and claims."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import pandas as pd
+import pytest
+
+from reports import sensitivity as sv
+from reports.build import _kinds, compute_numbers, render_html
+from reports.data import StudyData, load_study_output
+
+
+def _runs(rows: list[tuple[str, str, int, float, float | None, float]]) -> pd.DataFrame:
+    return pd.DataFrame(
+        rows, columns=["evaluator", "terrain", "m", "distance", "cycles_to_max", "optimal_distance"]
+    )
+
+
+RESULTS = _runs(
+    [
+        # variant a: best 24 at (paper-2, 3), best 45 at (paper-2, 6); (x, 3) is not in the paper
+        ("a", "paper-2", 3, 24.0, 100.0, 24.0),
+        ("a", "paper-2", 3, 20.0, 300.0, 24.0),
+        ("a", "paper-2", 6, 45.0, 50.0, 45.0),
+        ("a", "x", 3, 10.0, 7.0, 12.0),
+        # variant b: best 22 and 49
+        ("b", "paper-2", 3, 22.0, 400.0, 24.0),
+        ("b", "paper-2", 6, 49.0, 800.0, 45.0),
+    ]
+)
+TABLE3 = pd.DataFrame({"terrain": ["paper-2", "paper-2"], "m": [3, 6], "distance": [24, 49]})
+TABLE4 = pd.DataFrame({"terrain": ["paper-2", "paper-2"], "m": [3, 6], "median": [200, 200]})
+
+
+def test_table3_error_by_hand() -> None:
+    # a: |24 - 24| + |45 - 49| = 4 over 2 cells (x has no paper value); b: |22 - 24| + 0 = 2
+    assert sv.table3_error(RESULTS, TABLE3, "a") == {"error": 4.0, "cells": 2}
+    assert sv.table3_error(RESULTS, TABLE3, "b") == {"error": 2.0, "cells": 2}
+    assert sv.table3_error(RESULTS, TABLE3, "c") == {"error": None, "cells": 0}
+    assert sv.table3_error(RESULTS, pd.DataFrame(), "a") == {"error": None, "cells": 0}
+
+
+def test_table4_ratio_by_hand() -> None:
+    # a: medians 200 (of 100, 300) and 50 -> ratios 1 and 1/4 -> geometric mean 1/2
+    assert sv.table4_ratio(RESULTS, TABLE4, "a")["ratio"] == pytest.approx(0.5)
+    # b: 400/200 and 800/200 -> sqrt(2 * 4)
+    assert sv.table4_ratio(RESULTS, TABLE4, "b") == {
+        "ratio": pytest.approx(math.sqrt(8)),
+        "cells": 2,
+    }
+
+
+def test_runs_at_the_optimum() -> None:
+    assert sv.optimum_runs(RESULTS, "a") == {"reached": 2, "runs": 4, "share": 0.5}
+    assert sv.optimum_runs(RESULTS, "b")["reached"] == 1
+
+
+def test_closest_by_rank_sum() -> None:
+    rows = [
+        {"variant": "a", "table3_error": 4.0, "table4_ratio": 0.5},  # ranks 2 + 1
+        {"variant": "b", "table3_error": 2.0, "table4_ratio": math.sqrt(8)},  # ranks 1 + 2
+        {"variant": "c", "table3_error": 9.0, "table4_ratio": 0.9},  # ranks 3 + ...
+    ]
+    # |log|: a 0.69, b 1.04, c 0.105 -> ranks a 2, b 3, c 1; sums a 4, b 4, c 4: the smaller
+    # Table 3 error breaks the tie
+    assert sv.closest(rows) == "b"
+    rows[2]["table3_error"] = 3.0  # ranks: a 3 + 2, b 1 + 3, c 2 + 1
+    assert sv.closest(rows) == "c"
+    assert sv.closest([{"variant": "a", "table3_error": None}]) is None
+    # without Table 4 ratios, Table 3 alone
+    assert (
+        sv.closest(
+            [
+                {"variant": "a", "table3_error": 3.0, "table4_ratio": None},
+                {"variant": "b", "table3_error": 1.0, "table4_ratio": None},
+            ]
+        )
+        == "b"
+    )
+
+
+def _with_variant(data: StudyData, name: str) -> StudyData:
+    """The study with a copy of its learner's runs under a second variant's name (the cycles
+    doubled, so that Table 4's ratio moves and Table 3's does not)."""
+    runs = data.results[data.results["evaluator"] == "qlearning"]
+    copy = runs.assign(evaluator=name, cycles_to_max=runs["cycles_to_max"] * 2)
+    results = pd.concat([data.results, copy], ignore_index=True)
+    config = dict(data.meta["config"])
+    config["evaluators"] = [*config["evaluators"], name]
+    config["params"] = dict(config.get("params") or {}) | {name: {"beta": 0.99}}
+    specs = dict(data.meta.get("specs", {})) | {name: dict(data.meta["specs"]["qlearning"])}
+    meta = dict(data.meta) | {"config": config, "specs": specs}
+    return StudyData(data.folder, meta, results, data.terrains, data.reference)
+
+
+def test_variants_on_a_real_study(real_out: Path) -> None:
+    data = load_study_output(real_out)
+    assert sv.sensitivity(data, _kinds(data)) is None  # one learner: no section
+    numbers = compute_numbers(data)
+    assert numbers["sensitivity"] is None
+    assert 'id="sensitivity"' not in render_html(data, numbers)
+
+    twice = _with_variant(data, "qlearning-b")
+    result = sv.sensitivity(twice, _kinds(twice))
+    first, second = result["variants"]
+    assert (first["variant"], second["variant"]) == ("qlearning", "qlearning-b")
+    assert second["params"] == {"beta": 0.99}
+    assert first["table3_error"] == second["table3_error"] is not None
+    assert second["table4_ratio"] == pytest.approx(2 * first["table4_ratio"])
+    assert first["at_optimum"] == second["at_optimum"]
+    # the primary variant's claims are the report's claims
+    verdicts = [c["verdict"] for c in numbers["claims"]]
+    assert [c["verdict"] for c in first["claims"]] == verdicts
+    assert result["closest"] in {"qlearning", "qlearning-b"}
+    page = render_html(twice, compute_numbers(twice))
+    assert 'id="sensitivity"' in page and "qlearning-b" in page and "Closest to the paper" in page
