@@ -11,7 +11,7 @@ from typing import Any
 
 import click
 
-from terrainkit.cli._common import load_map, robot_option
+from terrainkit.cli._common import load_map, robot_option, start_option
 from terrainkit.errors import ParameterError
 from terrainkit.io import describe
 from terrainkit.limits import check_at_most
@@ -53,6 +53,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @click.option("--seed", type=int, default=None, metavar="S", help="Random seed (default: drawn).")
 @click.option("--cycles", type=int, default=None, metavar="N", help="Learning cycles (learners).")
 @robot_option
+@start_option
 @click.option(
     "--actions",
     "sequence",
@@ -77,6 +78,7 @@ def plan(
     seed: int | None,
     cycles: int | None,
     robot_path: str | None,
+    start: tuple[float, float, float] | None,
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
@@ -122,7 +124,7 @@ def plan(
         given = f"--cycles {learnt}" if cycles is not None else f"--param cycles={learnt}"
         check_at_most("cycles", learnt, given)
     evaluator = get_evaluator(name, **params)
-    terrain = load_map(map_path)
+    terrain = load_map(map_path, start=start)
     robot = load_robot(robot_path)
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)
     if seed is None and not spec.deterministic:

@@ -103,6 +103,33 @@ class Classification:
             counts[f"{cls}_{side}"] = int(n)
         return counts
 
+    @cached_property
+    def placements(self) -> tuple[str, ...]:
+        """Where each obstacle lies (in the order of ``terrain.ids``): ``on_path`` (in a record),
+        ``off_path`` (within the path section's stretch along the walk, but outside both
+        lanes) or ``outside_section`` (behind the start or beyond the section)."""
+        on_path = {index for row in self.records["features"] for index in row}
+        if not len(self.terrain.geometries):
+            return ()
+        rear, front = self.robot.reach
+        bounds = shapely.bounds(self.terrain.to_local(self.terrain.geometries))
+        within = (bounds[:, 2] >= rear) & (bounds[:, 0] <= front + self.distance)
+        return tuple(
+            "on_path" if index in on_path else "off_path" if inside else "outside_section"
+            for index, inside in zip(self.terrain.indices, within.tolist(), strict=True)
+        )
+
+    @cached_property
+    def obstacle_counts(self) -> dict[str, int]:
+        """How many obstacles the map has (``total``) and where they lie: ``on_path``,
+        ``off_path`` (outside both lanes, within the section) and ``outside_section``
+        (:attr:`placements`). A map whose obstacles all lie outside the section is not
+        described at all: a wrong start or wrong units."""
+        placements = self.placements
+        counts = {"total": len(placements)}
+        counts |= {p: placements.count(p) for p in ("on_path", "off_path", "outside_section")}
+        return counts
+
     @property
     def passable(self) -> bool:
         """No impassable obstacle and no opposite-workspace violation on the path."""
@@ -117,6 +144,7 @@ class Classification:
             "distance": self.distance,
             "passable": self.passable,
             "counts": self.counts,
+            "obstacle_counts": self.obstacle_counts,
             "obstacles": [
                 {key: (list(value) if key == "ids" else value) for key, value in record.items()}
                 for record in self.records.drop(columns="features").to_dict("records")
@@ -130,10 +158,15 @@ class Classification:
 
         A feature on the path in both lanes gets side ``"both"`` and its more severe class; one
         off the path gets ``null``\\ s. Every record it contributes to is listed in
-        ``properties.records``.
+        ``properties.records``; ``properties.placement`` says where it lies
+        (:attr:`placements`) and the collection's ``obstacle_counts`` member counts them.
+        Coordinates are the map's own (its units and CRS, ``terrain.frame``).
         """
         document = self.terrain.to_geojson()
-        features = document["features"]
+        features = document.pop("features")
+        document["obstacle_counts"] = self.obstacle_counts
+        document["features"] = features
+        placements = dict(zip(self.terrain.indices, self.placements, strict=True))
         by_feature: dict[int, list[dict[str, Any]]] = {}
         for row in self.records.to_dict("records"):
             record = {k: row[k] for k in ("side", "class", "length")} | {"ids": list(row["ids"])}
@@ -150,8 +183,22 @@ class Classification:
             properties["side"] = None if not sides else sides[0] if len(sides) == 1 else "both"
             properties["length"] = max((r["length"] for r in records), default=None)
             properties["records"] = records
+            properties["placement"] = placements[feature_index]
         features.extend(self._lane_features())
         return document
+
+    @property
+    def __geo_interface__(self) -> dict[str, Any]:
+        """The classified terrain as GeoJSON (:meth:`to_geojson`)."""
+        return self.to_geojson()
+
+    def to_geodataframe(self) -> Any:
+        """The classified terrain (:meth:`to_geojson`) as a ``geopandas.GeoDataFrame`` in the
+        map's CRS: one row per feature (lanes included), with ``class``, ``side``, ``length``,
+        ``placement``. Needs geopandas (the ``gis`` extra)."""
+        from terrainkit.gis import to_geodataframe
+
+        return to_geodataframe(self.to_geojson(), self.terrain.frame.wkt)
 
     def _lane_features(self) -> list[dict[str, Any]]:
         rear, front = self.robot.reach
@@ -159,7 +206,7 @@ class Classification:
         for side in SIDES:
             v_lo, v_hi = lane_bounds(self.robot, side)
             local = shapely.box(rear, v_lo, front + self.distance, v_hi)
-            world = self.terrain.to_world(np.array([local]))[0]
+            world = self.terrain.to_map(self.terrain.to_world(np.array([local])))[0]
             lanes.append(
                 {
                     "type": "Feature",

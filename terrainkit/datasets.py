@@ -66,11 +66,14 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
 
 
 def _validate_one(
-    item: tuple[Path, Path | None], robot: Robot, distance: float | None
+    item: tuple[Path, Path | None],
+    robot: Robot,
+    distance: float | None,
+    start: tuple[float, float, float] | None = None,
 ) -> FileReport:
     path, fix_target = item
     try:
-        report = validate_file(path, robot, distance)
+        report = validate_file(path, robot, distance, start=start)
         if fix_target is not None:
             fix = fix_file(path, fix_target, robot, distance)
             report = FileReport(report.path, report.problems, fix)
@@ -86,6 +89,7 @@ def validate_paths(
     *,
     jobs: int | None = None,
     fix_to: dict[Path, Path] | None = None,
+    start: tuple[float, float, float] | None = None,
 ) -> Iterator[FileReport]:
     """Validate files, in the order given, in parallel when there are many.
 
@@ -101,6 +105,8 @@ def validate_paths(
     fix_to
         Also write a repaired copy of each file to ``fix_to[path]`` (see :func:`fix_file` and
         :func:`fix_targets`); each report then carries its :class:`FixResult`.
+    start
+        ``(x, y, heading)`` in each map's units, replacing its start feature (``--start``).
     """
     robot = default_robot() if robot is None else robot
     files = [Path(p) for p in paths]
@@ -109,7 +115,7 @@ def validate_paths(
     workers = jobs or ((os.cpu_count() or 1) if len(files) >= 64 else 1)
     workers = min(workers, max(1, len(files)))
     items = [(f, None if fix_to is None else fix_to[f]) for f in files]
-    one = partial(_validate_one, robot=robot, distance=distance)
+    one = partial(_validate_one, robot=robot, distance=distance, start=start)
     if workers == 1:
         yield from map(one, items)
         return

@@ -44,6 +44,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from terrainkit import gis
 from terrainkit._io import InputTooLarge, read_bounded
 from terrainkit._util import gc_paused
 from terrainkit.errors import ParameterError
@@ -60,8 +61,10 @@ __all__ = [
     "read_terrain",
 ]
 
-#: What a source may be.
-Source = str | os.PathLike[str] | bytes | bytearray | memoryview | Mapping[str, Any]
+#: What a source may be (or any object with ``__geo_interface__``).
+Source = str | os.PathLike[str] | bytes | bytearray | memoryview | Mapping[str, Any] | Any
+#: A start pose given apart from the map: ``(x, y, heading)`` in the map's units.
+StartPose = tuple[float, float, float]
 
 _BOMS: tuple[tuple[bytes, str, str], ...] = (
     (codecs.BOM_UTF32_LE, "utf-32-le", "UTF-32 LE"),
@@ -94,7 +97,11 @@ class Reading:
 
 
 def read_terrain(
-    source: Source, *, name: str | None = None
+    source: Source,
+    *,
+    name: str | None = None,
+    start: StartPose | None = None,
+    layer: str | None = None,
 ) -> tuple[Terrain | None, list[Problem]]:
     """Read a terrain from any source, collecting every problem; never raises for its content.
 
@@ -105,18 +112,34 @@ def read_terrain(
     name
         The name messages and :attr:`Terrain.source <terrainkit.terrain.Terrain.source>` use;
         default: the path, ``<stdin>``, ``<bytes>`` or ``<terrain>``.
+    start
+        ``(x, y, heading)`` in the map's units: the start pose, replacing the map's start
+        feature (``--start``). A map in a CRS or in metres needs one of the two.
+    layer
+        The layer of an OGR source with several (``--layer``; docs/gis.md).
 
     Returns
     -------
     terrain, problems
         The terrain (``None`` if any problem is an error) and every problem found.
     """
-    reading = read_source(source, name=name)
+    reading = read_source(source, name=name, start=start, layer=layer)
     return reading.terrain, list(reading.problems)
 
 
-def load_terrain(source: Source, *, name: str | None = None) -> Terrain:
+def load_terrain(
+    source: Source,
+    *,
+    name: str | None = None,
+    start: StartPose | None = None,
+    layer: str | None = None,
+) -> Terrain:
     """Read a terrain from any source; raise its first error.
+
+    ``source`` is a path (GeoJSON, or with the ``gis`` extra any OGR vector format), ``"-"``,
+    ``bytes``, a GeoJSON-like mapping (lists or tuples) or any object with
+    ``__geo_interface__`` (a GeoDataFrame, GeoSeries, shapely geometry). ``start`` and
+    ``layer`` are as for :func:`read_terrain`.
 
     Raises
     ------
@@ -130,7 +153,7 @@ def load_terrain(source: Source, *, name: str | None = None) -> Terrain:
     >>> terrain.start.distance
     140.0
     """
-    reading = read_source(source, name=name)
+    reading = read_source(source, name=name, start=start, layer=layer)
     error = first_error(reading.problems)
     if error is not None:
         raise error.to_error(reading.source)
@@ -139,11 +162,15 @@ def load_terrain(source: Source, *, name: str | None = None) -> Terrain:
 
 
 def load_terrain_and_warnings(
-    source: Source, *, name: str | None = None
+    source: Source,
+    *,
+    name: str | None = None,
+    start: StartPose | None = None,
+    layer: str | None = None,
 ) -> tuple[Terrain, list[Problem]]:
     """As :func:`load_terrain`, also returning the source's warnings (say ``encoding-bom``),
     which a command shows on stderr (:func:`describe`) before its result."""
-    reading = read_source(source, name=name)
+    reading = read_source(source, name=name, start=start, layer=layer)
     error = first_error(reading.problems)
     if error is not None:
         raise error.to_error(reading.source)
@@ -157,17 +184,31 @@ def describe(problem: Problem, source: str) -> str:
     return " ".join(str(problem.to_error(source)).split())
 
 
-def read_source(source: Source, *, name: str | None = None) -> Reading:
+def read_source(
+    source: Source,
+    *,
+    name: str | None = None,
+    start: StartPose | None = None,
+    layer: str | None = None,
+) -> Reading:
     """Read ``source`` and keep what was read on the way (see :class:`Reading`)."""
+    where = {"start": start, "crs": None}
     if isinstance(source, Mapping):
         label = "<terrain>" if name is None else name
-        return _read_data(label, None, source, [], booleans=True)
+        data = source if isinstance(source, dict) else gis.plain(source)
+        return _read_data(label, None, data, [], booleans=True, **where)
+    if hasattr(source, "__geo_interface__") and not isinstance(source, str | bytes):
+        label = "<geo_interface>" if name is None else name
+        data, where["crs"] = gis.from_geo_interface(source)
+        return _read_data(label, None, data, [], booleans=True, **where)
     if isinstance(source, bytes | bytearray | memoryview):
-        return _read_bytes("<bytes>" if name is None else name, bytes(source))
+        return _read_bytes("<bytes>" if name is None else name, bytes(source), **where)
     if isinstance(source, str | os.PathLike):
         label = str(source) if name is None else name
         if isinstance(source, str) and source == "-":
             label = "<stdin>" if name is None else name
+        elif layer is not None or gis.is_ogr_source(source) or os.path.isdir(source):
+            return _read_ogr(label, source, layer, start)
         try:
             raw = read_bounded(source)
         except InputTooLarge as exc:
@@ -180,18 +221,39 @@ def read_source(source: Source, *, name: str | None = None) -> Reading:
         except OSError as exc:
             message = f"cannot read: {exc.strerror or exc}"
             return _unreadable(label, None, Problem.of("file-unreadable", message))
-        return _read_bytes(label, raw)
+        if gis.is_ogr_source(source, raw[:16]):
+            if label == "<stdin>" or source == "-":
+                message = "an OGR format (GeoPackage, FlatGeobuf) on standard input; give a file"
+                return _unreadable(label, raw, Problem.of("file-unreadable", message))
+            return _read_ogr(label, source, layer, start)
+        return _read_bytes(label, raw, **where)
     raise ParameterError(
-        "The 'source' parameter of read_terrain must be a path, '-', bytes or a mapping; "
-        f"got {type(source).__name__} instead."
+        "The 'source' parameter of read_terrain must be a path, '-', bytes, a mapping or an "
+        f"object with __geo_interface__; got {type(source).__name__} instead.",
+        parameter="source",
     )
+
+
+def _read_ogr(
+    label: str, path: str | os.PathLike[str], layer: str | None, start: StartPose | None
+) -> Reading:
+    """An OGR source (GeoPackage, Shapefile, ...) through :func:`terrainkit.gis.read_ogr`."""
+    try:
+        data, crs = gis.read_ogr(path, layer)
+    except gis.GisUnavailable as exc:
+        return _unreadable(label, None, Problem.of("file-unreadable", str(exc)))
+    except gis.OgrReadError as exc:
+        return _unreadable(label, None, Problem.of("file-unreadable", str(exc)))
+    return _read_data(label, None, data, [], booleans=True, start=start, crs=crs)
 
 
 def _unreadable(source: str, raw: bytes | None, *problems: Problem) -> Reading:
     return Reading(source, raw, False, None, None, tuple(problems))
 
 
-def _read_bytes(source: str, raw: bytes) -> Reading:
+def _read_bytes(
+    source: str, raw: bytes, *, start: StartPose | None = None, crs: str | None = None
+) -> Reading:
     if not raw.strip():
         return _unreadable(source, raw, Problem.of("file-empty", "file is empty"))
     problems, text = _decode_text(raw)
@@ -200,14 +262,22 @@ def _read_bytes(source: str, raw: bytes) -> Reading:
         problems += json_problems
         if data is _NOT_JSON:
             return _unreadable(source, raw, *problems)
-        return _read_data(source, raw, data, problems, booleans="true" in text or "false" in text)
+        booleans = "true" in text or "false" in text
+        return _read_data(source, raw, data, problems, booleans=booleans, start=start, crs=crs)
 
 
 def _read_data(
-    source: str, raw: bytes | None, data: Any, problems: list[Problem], *, booleans: bool
+    source: str,
+    raw: bytes | None,
+    data: Any,
+    problems: list[Problem],
+    *,
+    booleans: bool,
+    start: StartPose | None = None,
+    crs: str | None = None,
 ) -> Reading:
     try:
-        terrain, found = read_document(data, source, _booleans=booleans)
+        terrain, found = read_document(data, source, start=start, crs=crs, _booleans=booleans)
     except RecursionError:
         found = [Problem.of("json-invalid", "nested too deeply to be read")]
         terrain = None

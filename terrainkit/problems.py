@@ -91,7 +91,9 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("heading-invalid", "error", "read", "a start heading that is not a finite number"),
     ("distance-invalid", "error", "read", "a start distance that is not a finite number >= 0"),
     ("start-multiple", "error", "read", "more than one start feature"),
-    ("units-degrees", "error", "read", "the whole map looks like longitude/latitude degrees"),
+    ("units-degrees", "error", "read", "degrees: a geographic CRS, or a map that looks like one"),
+    ("frame-invalid", "error", "read", 'a "terrainkit" or "crs" member that names no usable frame'),
+    ("start-missing", "error", "read", "a map in a CRS or in metres (or far off) with no start"),
     # terrainkit validate only
     ("schema", "error", "dataset", "breaks the terrain JSON Schema where the reader found nothing"),
     ("id-duplicate", "error", "dataset", "two features share an id"),
@@ -99,7 +101,7 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("obstacle-overlap", "warning", "dataset", "two obstacles overlap (area > 0)"),
     ("units-tiny", "warning", "dataset", "obstacles far smaller than a step: metres, not mm?"),
     ("units-far", "warning", "dataset", "obstacles over 1 km from the start: a projected CRS?"),
-    ("crs-member", "warning", "dataset", 'a "crs" member: coordinates must be local millimetres'),
+    ("crs-member", "warning", "dataset", 'a "crs" member: RFC 7946 removed it, not all read it'),
     # the path, for a robot and a distance
     ("start-on-obstacle", "error", "path", "a foot of the start pose stands on an obstacle"),
     ("impassable-on-path", "error", "path", "an obstacle on the path over max_crossing long"),

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from terrainkit.frame import LOCAL, MEMBER, Frame, frame_of
 from terrainkit.limits import LIMITS
 from terrainkit.problems import Problem, Severity
 
@@ -92,6 +93,10 @@ class Obstacle:
 class Terrain:
     """A terrain read from a file: obstacles (world coordinates, mm) and the start pose.
 
+    ``frame`` is the map's own frame (units, CRS; :class:`~terrainkit.frame.Frame`): a map in
+    metres or a projected CRS is measured in millimetres from its start, and its outputs
+    (:meth:`to_geojson`, :meth:`to_geodataframe`) go back to the map's coordinates.
+
     Obstacles are kept column-wise (``ids``, ``indices``, ``geometries``, ``heights``) so that
     maps of 100k obstacles are measured with vectorized shapely calls; :attr:`obstacles` gives
     them one by one. ``features`` are the input features in file order, obstacles without their
@@ -107,6 +112,7 @@ class Terrain:
     heights: tuple[float | None, ...]
     features: tuple[Any, ...] = field(repr=False)
     document: dict[str, Any] = field(repr=False, default_factory=dict)
+    frame: Frame = field(repr=False, default=LOCAL)
 
     @property
     def name(self) -> str:
@@ -139,16 +145,38 @@ class Terrain:
         rotation = np.array([[cos, sin], [-sin, cos]])
         return shapely.transform(geometries, lambda uv: uv @ rotation + origin)
 
+    def to_map(self, geometries: np.ndarray) -> np.ndarray:
+        """World geometries (mm) in the map's own coordinates (:attr:`frame`)."""
+        return self.frame.to_map(geometries)
+
     def to_geojson(self) -> dict[str, Any]:
-        """The terrain as a GeoJSON FeatureCollection (the input features, unchanged)."""
-        document = {k: v for k, v in self.document.items() if k != "features"}
-        document["type"] = "FeatureCollection"
+        """The terrain as a GeoJSON FeatureCollection: the input features, unchanged, in the
+        map's own coordinates, with the frame's members (``terrainkit`` and a ``crs`` member
+        GDAL and geopandas read; a local millimetre map gets an engineering CRS, so that no GIS
+        tool takes its millimetres for degrees)."""
+        document: dict[str, Any] = {"type": "FeatureCollection"}
+        document |= {k: v for k, v in self.document.items() if k not in ("features", "type")}
+        for key, value in self.frame.members().items():
+            document.setdefault(key, value)
         features = [json.loads(json.dumps(f)) for f in self.features]
-        shapes = shapely.to_geojson(self.geometries) if len(self.geometries) else []
+        geometries = self.to_map(self.geometries)
+        shapes = shapely.to_geojson(geometries) if len(geometries) else []
         for index, shape in zip(self.indices, shapes, strict=True):
             features[index]["geometry"] = json.loads(shape)
         document["features"] = features
         return document
+
+    @property
+    def __geo_interface__(self) -> dict[str, Any]:
+        """The terrain as GeoJSON (:meth:`to_geojson`), for shapely, geopandas and others."""
+        return self.to_geojson()
+
+    def to_geodataframe(self) -> Any:
+        """The terrain as a ``geopandas.GeoDataFrame`` in the map's CRS: one row per feature,
+        columns ``id``, the properties and ``geometry``. Needs geopandas."""
+        from terrainkit.gis import to_geodataframe
+
+        return to_geodataframe(self.to_geojson(), self.frame.wkt)
 
 
 _QUARTER_TURNS = {0.0: (1.0, 0.0), 90.0: (0.0, 1.0), 180.0: (-1.0, 0.0), 270.0: (0.0, -1.0)}
@@ -244,13 +272,22 @@ def explain_invalid(reason: str) -> str:
 
 
 def read_document(
-    data: Any, source: str = "<terrain>", *, _booleans: bool = True
+    data: Any,
+    source: str = "<terrain>",
+    *,
+    start: tuple[float, float, float] | None = None,
+    crs: str | None = None,
+    _booleans: bool = True,
 ) -> tuple[Terrain | None, list[Problem]]:
     """Check parsed GeoJSON against the terrain format, collecting every problem.
 
     Returns the terrain (``None`` when any problem is an error) and the problems, in feature
     order. Files, bytes and JSON text are read by :func:`terrainkit.io.read_terrain`, which
     ends here.
+
+    ``start`` ``(x, y, heading)``, in the map's units, is the start pose as if the map had that
+    start feature (it replaces the map's own); ``crs`` is the CRS of the source itself (an OGR
+    layer), which wins over the document's members (:func:`terrainkit.frame.frame_of`).
     """
     if not isinstance(data, dict) or data.get("type") != "FeatureCollection":
         found = data.get("type") if isinstance(data, dict) else type(data).__name__
@@ -262,7 +299,7 @@ def read_document(
             )
         ]
     features = data.get("features")
-    if not isinstance(features, list):
+    if not isinstance(features, list | tuple):
         return None, [
             Problem(
                 "features-invalid",
@@ -270,7 +307,13 @@ def read_document(
                 f'"features" must be a list of Feature objects; got {_show(features)}',
             )
         ]
+    if start is not None:
+        data = _with_start(data, start)
+        features = data["features"]
     reader = _Reader(source, scan_booleans=_booleans)
+    reader.frame, frame_problems = frame_of(data, crs)
+    for code, message in frame_problems:
+        reader.problems.append(Problem(code, "error", message))
     for index, feature in enumerate(features):
         if not reader.read_plain_polygon(index, feature):
             reader.read_feature(index, feature)
@@ -301,6 +344,7 @@ class _Reader:
         self.ring_sizes = np.empty(0, dtype=np.int64)
         self.coords = np.empty((0, 2))
         self.part_obstacle: list[int] = []
+        self.frame: Frame = LOCAL
 
     def error(self, code: str, message: str, index: int | None = None, fid: Any = None) -> None:
         self.problems.append(Problem(code, "error", message, index, fid))
@@ -331,11 +375,11 @@ class _Reader:
         if type(geometry) is not dict or geometry.get("type") != "Polygon":
             return False
         rings = geometry.get("coordinates")
-        if type(rings) is not list or not rings:
+        if type(rings) not in (list, tuple) or not rings:
             return False
         arrays = []
         for ring in rings:
-            if type(ring) is not list:
+            if type(ring) not in (list, tuple):
                 return False
             try:
                 array = np.asarray(ring, dtype=None)
@@ -485,9 +529,9 @@ class _Reader:
         coordinates = geometry.get("coordinates")
         polygons = [coordinates] if geometry["type"] == "Polygon" else coordinates
         if (
-            not isinstance(polygons, list)
+            not isinstance(polygons, list | tuple)
             or not polygons
-            or (geometry["type"] == "Polygon" and not isinstance(coordinates, list))
+            or (geometry["type"] == "Polygon" and not isinstance(coordinates, list | tuple))
         ):
             self.error(
                 "geometry-empty" if polygons == [] else "coordinates-invalid",
@@ -500,7 +544,7 @@ class _Reader:
             return
         rings: list[tuple[int, int, np.ndarray]] = []
         for part, polygon in enumerate(polygons):
-            if not isinstance(polygon, list) or not polygon:
+            if not isinstance(polygon, list | tuple) or not polygon:
                 what = "has no rings" if polygon == [] else "must be a list of rings"
                 self.error(
                     "geometry-empty" if polygon == [] else "coordinates-invalid",
@@ -613,9 +657,25 @@ class _Reader:
                 self.ids[position],
             )
         self.check_units(geometries)
+        self.check_start(geometries)
         if any(p.severity == "error" for p in self.problems):
             return None
         start = self.starts[0] if self.starts else Start()
+        frame = self.frame
+        if frame.needs_start:
+            # measured in mm from the start: the map's own origin may be a UTM zone's
+            frame = frame.placed_at(start.x, start.y)
+            geometries = frame.to_local(geometries)
+            scale = frame.mm_per_unit
+            distance = None if start.distance is None else start.distance * scale
+            start = Start(0.0, 0.0, start.heading, distance, start.index)
+            if len(geometries) and np.abs(shapely.total_bounds(geometries)).max() > _MAX_COORDINATE:
+                self.error(
+                    "coordinates-range",
+                    f"the map spans beyond +-{_MAX_COORDINATE:g} mm from its start in "
+                    f"{frame.units}; terrains are local maps",
+                )
+                return None
         return Terrain(
             source=self.source,
             start=start,
@@ -625,6 +685,7 @@ class _Reader:
             heights=tuple(self.heights),
             features=_without_obstacle_geometries(features, self.indices),
             document={key: value for key, value in document.items() if key != "features"},
+            frame=frame,
         )
 
     def build_geometries(self) -> np.ndarray:
@@ -647,8 +708,37 @@ class _Reader:
             geometries[np.flatnonzero(multi)] = built
         return geometries
 
+    def check_start(self, geometries: np.ndarray) -> None:
+        """A map in a CRS or in metres must say where the walk starts: its origin is nowhere
+        (a UTM zone's false origin), so the default start at (0, 0) would describe no path.
+        So must a map without start whose every obstacle is over 1 km from the origin: that is
+        a projected map that did not say so."""
+        if self.starts or any(p.severity == "error" for p in self.problems):
+            return
+        how = (
+            "give the start in the map's units with --start X,Y,HEADING (start= in Python), "
+            'or add a Point feature with properties.kind "start"'
+        )
+        frame = self.frame
+        if frame.needs_start:
+            said = f"is in {frame.crs}" if frame.crs else f"is in {frame.units}"
+            self.error("start-missing", f"the map {said} but has no start: {how}")
+            return
+        if not len(geometries):
+            return
+        nearest = float(shapely.distance(shapely.points(0.0, 0.0), geometries).min())
+        if nearest > _FAR_FROM_ORIGIN:
+            self.error(
+                "start-missing",
+                f"the map has no start and its nearest obstacle is {nearest:.4g} units from the "
+                f"origin, over 1 km of millimetres: projected coordinates (UTM metres?); declare "
+                f'the units ("{MEMBER}": {{"units": "m"}} or a "crs" member) and {how}',
+            )
+
     def check_units(self, geometries: np.ndarray) -> None:
         if not len(geometries) or any(p.severity == "error" for p in self.problems):
+            return
+        if self.frame.declared:  # a map that says its units or CRS is not guessed at
             return
         xmin, ymin, xmax, ymax = shapely.total_bounds(geometries)
         for start in self.starts:
@@ -660,9 +750,42 @@ class _Reader:
             self.error(
                 "units-degrees",
                 f"coordinates look like longitude/latitude degrees (the whole map spans "
-                f"{extent:.3g} units inside [-180, 180] x [-90, 90]); terrain files are planar "
-                "millimetres in a local frame",
+                f"{extent:.3g} units inside [-180, 180] x [-90, 90]); reproject the map to a "
+                "projected CRS in metres (ogr2ogr -t_srs EPSG:32633 ..., gdf.to_crs(...)) and "
+                "declare it, or write planar millimetres in a local frame",
             )
+
+
+#: A map without start whose nearest obstacle is farther from the origin than this is taken for
+#: projected coordinates (1 km of millimetres; UTM eastings are 100 km and more).
+_FAR_FROM_ORIGIN = 1_000_000.0
+
+
+def _with_start(data: dict[str, Any], start: tuple[float, float, float]) -> dict[str, Any]:
+    """``data`` with the start pose ``(x, y, heading)``: its start feature's position and
+    heading replaced (its distance kept), else a start feature added at the end. ``data`` itself
+    is not modified."""
+    x, y, heading = start
+    features = list(data["features"])
+    point = {"type": "Point", "coordinates": [x, y]}
+    for index, feature in enumerate(features):
+        properties = feature.get("properties") if isinstance(feature, dict) else None
+        if isinstance(properties, dict) and properties.get("kind") == "start":
+            features[index] = feature | {
+                "properties": properties | {"heading": heading},
+                "geometry": point,
+            }
+            break
+    else:
+        features.append(
+            {
+                "type": "Feature",
+                "id": "start",
+                "properties": {"kind": "start", "heading": heading},
+                "geometry": point,
+            }
+        )
+    return data | {"features": features}
 
 
 def _without_obstacle_geometries(features: list, obstacles: list[int]) -> tuple[Any, ...]:
@@ -677,7 +800,7 @@ def _without_obstacle_geometries(features: list, obstacles: list[int]) -> tuple[
 
 def _coordinate_array(ring: Any, scan_booleans: bool = True) -> np.ndarray | str:
     """A ring's positions as an (n, 2) float array, or what is wrong with them."""
-    if not isinstance(ring, list):
+    if not isinstance(ring, list | tuple):
         return f"a ring must be a list of positions; got {_show(ring)}"
     try:
         array = np.asarray(ring)
@@ -698,7 +821,7 @@ def _coordinate_array(ring: Any, scan_booleans: bool = True) -> np.ndarray | str
 
 
 def _position(value: Any) -> tuple[float, ...] | str:
-    if not isinstance(value, list) or len(value) not in (2, 3):
+    if not isinstance(value, list | tuple) or len(value) not in (2, 3):
         return f"a position must be a list of 2 or 3 numbers; got {_show(value)}"
     for number in value:
         if not _is_number(number):

@@ -102,6 +102,7 @@ def validate_file(
     distance: float | None = None,
     *,
     name: str | None = None,
+    start: tuple[float, float, float] | None = None,
 ) -> FileReport:
     """Validate one terrain source; never raises for anything it contains.
 
@@ -116,9 +117,11 @@ def validate_file(
         classification's default (:attr:`terrainkit.classify.Survey.default_distance`).
     name
         The name of the source in the report (default: as the reader names it).
+    start
+        ``(x, y, heading)`` in the map's units, replacing its start feature (``--start``).
     """
     try:
-        reading = read_source(source, name=name)
+        reading = read_source(source, name=name, start=start)
     except RecursionError:
         problem = Problem.of("json-invalid", "nested too deeply to be read")
         return FileReport(str(source) if name is None else name, (problem,))
@@ -353,8 +356,8 @@ def _crs_problems(data: Any) -> list[Problem]:
     return [
         Problem.of(
             "crs-member",
-            f'has a "crs" member ({crs}): RFC 7946 removed it, and terrainkit reads every file '
-            "as planar millimetres in a local frame, whatever it says",
+            f'has a "crs" member ({crs}): RFC 7946 removed it; terrainkit and GDAL read it '
+            "(docs/gis.md), other GeoJSON readers take the coordinates for WGS84 degrees",
         )
     ]
 

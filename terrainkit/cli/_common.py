@@ -8,6 +8,7 @@ core never imports them.
 from __future__ import annotations
 
 import json
+import math
 import os
 import re
 from pathlib import Path
@@ -21,15 +22,18 @@ from terrainkit.io import describe, load_terrain_and_warnings
 from terrainkit.terrain import Terrain
 
 __all__ = [
+    "StartPose",
     "check_not_input",
     "dumps_json",
     "echo",
     "emit",
     "error_line",
+    "layer_option",
     "load_map",
     "one_line",
     "option_flag",
     "robot_option",
+    "start_option",
 ]
 
 robot_option = click.option(
@@ -89,13 +93,19 @@ def emit(
     write_atomic(output, text)
 
 
-def load_map(path: str) -> Terrain:
-    """The terrain file a command was given, read by the one reader (:mod:`terrainkit.io`).
+def load_map(
+    path: str,
+    *,
+    start: tuple[float, float, float] | None = None,
+    layer: str | None = None,
+) -> Terrain:
+    """The terrain file a command was given, read by the one reader (:mod:`terrainkit.io`);
+    ``start`` and ``layer`` are the ``--start`` and ``--layer`` options (docs/gis.md).
 
     Its warnings (say a UTF-8 byte-order mark) go to stderr, one line each, before the result;
     its first error is raised as :class:`~terrainkit.errors.TerrainFileError`.
     """
-    terrain, warnings = load_terrain_and_warnings(path)
+    terrain, warnings = load_terrain_and_warnings(path, start=start, layer=layer)
     for problem in warnings:
         echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
     return terrain
@@ -149,3 +159,48 @@ def error_line(error: TerrainkitError, command: click.Command | None = None) -> 
             elif flag not in message:
                 message = f"{flag}: {message}"
     return f"terrainkit: error: {one_line(message)}"
+
+
+# --start and --layer: where a map is and how to read it (docs/gis.md)
+
+
+class StartPose(click.ParamType):
+    """``X,Y[,HEADING]``: the start in the map's own units, heading in degrees (default 0)."""
+
+    name = "X,Y,HEADING"
+
+    def convert(self, value: Any, param: Any, ctx: Any) -> tuple[float, float, float]:
+        if isinstance(value, tuple):
+            return value
+        parts = [p.strip() for p in str(value).split(",")]
+        try:
+            numbers = [float(p) for p in parts]
+        except ValueError:
+            numbers = []
+        if len(numbers) not in (2, 3) or not all(math.isfinite(n) for n in numbers):
+            self.fail(
+                f"{value!r}: write X,Y,HEADING, three finite numbers in the map's units and "
+                "degrees, e.g. 500012.5,5500020,90",
+                param,
+                ctx,
+            )
+        x, y, *heading = numbers
+        return (x, y, heading[0] if heading else 0.0)
+
+
+start_option = click.option(
+    "--start",
+    type=StartPose(),
+    default=None,
+    metavar="X,Y,HEADING",
+    help="The start pose in the map's own units (heading in degrees counter-clockwise from +x, "
+    "default 0); replaces the map's start feature. Needed for a map in a CRS or in metres "
+    "that has none.",
+)
+
+layer_option = click.option(
+    "--layer",
+    default=None,
+    metavar="NAME",
+    help="The layer of a GeoPackage (or another OGR source) with several (the gis extra).",
+)

@@ -96,7 +96,8 @@ def _csv(result: Classification) -> str:
     """The records, then one row per obstacle off the path (``placement`` says which), with
     its stretch along the walk: every obstacle of the map is in the file."""
     records = result.records.drop(columns="features").copy()
-    records["ids"] = [";".join(str(i) for i in ids) for ids in records["ids"]]
+    joined = [";".join(str(i) for i in ids) for ids in records["ids"]]
+    records["ids"] = pd.Series(joined, index=records.index, dtype=object)  # text when empty too
     records["placement"] = "on_path"
     terrain = result.terrain
     off = [k for k, p in enumerate(result.placements) if p != "on_path"]

@@ -9,7 +9,7 @@ from collections.abc import Iterator
 import click
 
 from terrainkit import _validation
-from terrainkit.cli._common import dumps_json, echo, robot_option
+from terrainkit.cli._common import dumps_json, echo, robot_option, start_option
 from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem
@@ -23,6 +23,7 @@ __all__ = ["validate"]
 @click.command()
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
 @robot_option
+@start_option
 @click.option(
     "--distance",
     type=float,
@@ -53,6 +54,7 @@ __all__ = ["validate"]
 def validate(
     paths: tuple[str, ...],
     robot_path: str | None,
+    start: tuple[float, float, float] | None,
     distance: float | None,
     fmt: str,
     fix_dir: str | None,
@@ -76,7 +78,7 @@ def validate(
             f"no terrain files (*.geojson, *.json) in {', '.join(paths)}; nothing to validate"
         )
     targets = fix_targets(files, fix_dir) if fix_dir is not None else None
-    reports = validate_paths(files, robot, distance, jobs=jobs, fix_to=targets)
+    reports = validate_paths(files, robot, distance, jobs=jobs, fix_to=targets, start=start)
     collected = list(_with_progress(reports, len(files)))
     if fmt == "json":
         _print_json(collected, strict)

@@ -59,8 +59,12 @@ def test_json_has_the_documented_shape(cli):
 
 def test_csv_lists_the_records(cli, paper_terrain_path):
     result = cli("classify", paper_terrain_path(2), "--distance", "49", "--format", "csv")
-    rows = list(csv.DictReader(io.StringIO(result.stdout)))
+    every = list(csv.DictReader(io.StringIO(result.stdout)))
+    rows = [row for row in every if row["placement"] == "on_path"]
     assert len(rows) == 5  # Table 2, terrain 2, m = 6: 3 small left, 2 small right
+    # then the other obstacles of the map, each once, saying where it lies
+    assert len(every) == 5 + sum(row["placement"] != "on_path" for row in every)
+    assert {row["placement"] for row in every[5:]} <= {"off_path", "outside_section"}
     assert rows[0] == {
         "ids": "rock-01",
         "side": "left",
@@ -69,6 +73,7 @@ def test_csv_lists_the_records(cli, paper_terrain_path):
         "u_start": "4.1",
         "u_end": "15.4",
         "enters_at": "0.0",
+        "placement": "on_path",
     }
     assert [row["side"] for row in rows] == ["left", "left", "right", "left", "right"]
 
