@@ -51,7 +51,7 @@ class TripodEvaluator(BaseEvaluator):
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
         walk = model.rollout(tripod_gait(model), m)
-        return self._result(model, m, seed, walk.actions, walk.advances)
+        return self._result(model, m, seed, walk.actions, walk.ticks)
 
 
 class RandomEvaluator(BaseEvaluator):
@@ -67,7 +67,7 @@ class RandomEvaluator(BaseEvaluator):
     ) -> Evaluation:
         draws = np.random.default_rng(seed).random(m).tolist()
         walk = model.rollout(lambda k, sid, transitions: int(draws[k] * len(transitions[0])), m)
-        return self._result(model, m, seed, walk.actions, walk.advances)
+        return self._result(model, m, seed, walk.actions, walk.ticks)
 
 
 def _is_action_sequence(value: Any) -> bool:
@@ -140,4 +140,4 @@ class ReplayEvaluator(BaseEvaluator):
                     parameter="actions",
                 )
         walk = model.replay(sequence)
-        return self._result(model, m, seed, walk.actions, walk.advances)
+        return self._result(model, m, seed, walk.actions, walk.ticks)

@@ -1,7 +1,11 @@
 """An evaluator conformance checker, in the spirit of Gymnasium's ``check_env``.
 
 :func:`check_evaluator` runs one evaluator on a terrain and checks what every evaluator must
-guarantee. The test suite runs it over every registered evaluator.
+guarantee. It calls the evaluator exactly as the hosts do
+(:func:`planner.evaluation.call_evaluator`, with progress reporting off as in a study or a pipe,
+and on as on a terminal), so what it
+approves runs under ``terrainkit plan`` and ``terrainkit study``. The test suite runs it over
+every registered evaluator.
 """
 
 from __future__ import annotations
@@ -10,10 +14,16 @@ import json
 import math
 from typing import Any
 
-from planner.evaluation import Evaluation, Evaluator
+from planner.evaluation import (
+    Evaluation,
+    Evaluator,
+    call_evaluator,
+    protocol_problem,
+    shared_model,
+)
 from planner.model import WalkingModel
 from planner.optimal import optimal_values
-from planner.registry import evaluator_spec, get_evaluator
+from planner.registry import _create, evaluator_spec
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
@@ -110,9 +120,14 @@ def check_evaluator(
 ) -> Evaluation:
     """Run evaluator ``name`` and check the evaluator contract; return its first result.
 
-    Checks: the result is an :class:`Evaluation` naming the evaluator, ``m`` and the seed;
-    it is a legal walk (:func:`check_walk`); the same seed gives the same result (and so do
-    different seeds for a deterministic evaluator); it never beats the exact optimum; learners
+    Checks: ``evaluate`` takes the keywords every host passes
+    (:func:`~planner.evaluation.protocol_problem`); called as the hosts call it
+    (:func:`~planner.evaluation.call_evaluator`) the result is an :class:`Evaluation` naming
+    the evaluator, ``m`` and the seed; it is a legal walk (:func:`check_walk`); the same seed
+    gives the same result, with progress reporting off or on and with a fresh or a used model
+    (and so do different seeds for a deterministic evaluator); progress, when reported, is
+    ``(done, total)`` integers with ``done`` rising to at most ``total``; it never beats the
+    exact optimum; learners
     report their cycles, a learning curve with one entry per cycle and a ``cycles_to_max``
     that points at the curve's maximum, others report ``None``; ``to_dict()`` is JSON.
 
@@ -132,16 +147,31 @@ def check_evaluator(
     if "actions" in spec.parameters and spec.parameters["actions"] is None:
         params.setdefault("actions", [model.actions[a] for a in best_actions])
         m = len(params["actions"])
-    evaluator: Evaluator = get_evaluator(name, **params)
-    first = evaluator.evaluate(terrain, robot, m, seed=seeds[0])
+    evaluator: Evaluator = _create(name, params)
+    problem = protocol_problem(evaluator)
+    _require(problem is None, name, f"does not follow the evaluator protocol: {problem}")
+    # As a study worker and `terrainkit plan` off a terminal call it: progress off.
+    first = _call(name, evaluator, terrain, robot, m, seeds[0], shared_model(terrain, robot))
     _require(isinstance(first, Evaluation), name, f"returned {type(first).__name__}")
     _require(first.evaluator == name, name, f"result names evaluator {first.evaluator!r}")
     _require(first.m == m and first.seed == seeds[0], name, "result has the wrong m or seed")
     check_walk(model, first, m)
-    again = get_evaluator(name, **params).evaluate(terrain, robot, m, seed=seeds[0])
+    # As `terrainkit plan` on a terminal calls it: progress on; and a model nothing walked yet.
+    reports: list[tuple[Any, Any]] = []
+    again = _call(
+        name,
+        _create(name, params),
+        terrain,
+        robot,
+        m,
+        seeds[0],
+        WalkingModel(terrain, robot),
+        lambda done, total: reports.append((done, total)),
+    )
     _require(again == first, name, f"seed {seeds[0]} gave two different results")
     _require(again.to_dict() == first.to_dict(), name, "same seed, different to_dict()")
-    other = evaluator.evaluate(terrain, robot, m, seed=seeds[1])
+    _check_progress(name, reports)
+    other = _call(name, evaluator, terrain, robot, m, seeds[1], None)
     check_walk(model, other, m)
     if spec.deterministic:
         _require(
@@ -192,3 +222,40 @@ def check_evaluator(
         )
     json.dumps(first.to_dict())
     return first
+
+
+def _call(
+    name: str,
+    evaluator: Evaluator,
+    terrain: Terrain,
+    robot: Robot,
+    m: int,
+    seed: int,
+    model: WalkingModel | None,
+    progress: Any = None,
+) -> Evaluation:
+    try:
+        return call_evaluator(
+            evaluator, terrain, robot, m, seed=seed, model=model, progress=progress
+        )
+    except TypeError as exc:  # most likely a keyword the protocol has and evaluate() lacks
+        raise ConformanceError(
+            f"{name}: called as the hosts call it (seed={seed}, model=..., "
+            f"progress={'...' if progress else None}), evaluate() raised TypeError: {exc}"
+        ) from exc
+
+
+def _check_progress(name: str, reports: list[tuple[Any, Any]]) -> None:
+    last = 0
+    for done, total in reports:
+        _require(
+            all(isinstance(v, int) and not isinstance(v, bool) for v in (done, total)),
+            name,
+            f"progress({done!r}, {total!r}): done and total must be ints",
+        )
+        _require(
+            last <= done <= total,
+            name,
+            f"progress({done}, {total}) after {last}: done must rise to at most total",
+        )
+        last = done

@@ -10,9 +10,18 @@ Importing this module registers the id :data:`ENV_ID`; Gymnasium can import it o
 
 Observation: the paper's state ``(p_R1 .. p_L3, r_R1 .. r_L3)`` in grid ticks (see
 :mod:`planner.model`). Action: an index into the model's action set. Reward: the trunk advance
-(mm, or m with ``reward_unit="m"``). An unavailable action moves nothing and earns 0;
-``info["action_mask"]`` marks the available ones. The episode is truncated after ``m`` actions
-and terminated when no action is available (the walker is stuck).
+(mm, or m with ``reward_unit="m"``). An unavailable action moves nothing and earns 0. The
+available actions are marked two ways: :meth:`HexapodWalkEnv.action_masks` (a boolean array,
+the convention of sb3-contrib's ``MaskablePPO``) and ``info["action_mask"]`` (the same as 0/1
+``np.int8``, what ``env.action_space.sample(mask=...)`` takes). The episode is truncated after
+``m`` actions and terminated when no action is available (the walker is stuck).
+
+    >>> masks = env.get_wrapper_attr("action_masks")  # through gymnasium.make's wrappers
+    >>> masks()[:3], masks().dtype, info["action_mask"].dtype
+    (array([ True,  True,  True]), dtype('bool'), dtype('int8'))
+    >>> action = env.action_space.sample(mask=info["action_mask"])
+    >>> bool(masks()[action])
+    True
 """
 
 from __future__ import annotations
@@ -87,10 +96,18 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
     def _observation(self) -> np.ndarray:
         return np.array(self.model.observation_vector(self._sid), dtype=np.int64)
 
+    def action_masks(self) -> np.ndarray:
+        """Which actions are available now: a boolean array over the action space (``True``:
+        the action moves the walker; the convention of sb3-contrib's ``MaskablePPO``)."""
+        mask = np.zeros(self.action_space.n, dtype=bool)
+        mask[list(self.model._moves(self._sid)[0])] = True
+        return mask
+
     def _info(self) -> dict[str, Any]:
-        mask = np.zeros(len(self.model.actions), dtype=np.int8)
-        mask[list(self.model.transitions(self._sid)[0])] = 1
-        return {"action_mask": mask, "distance": self.model.trunk(self._sid)}
+        return {
+            "action_mask": self.action_masks().astype(np.int8),
+            "distance": self.model.trunk(self._sid),
+        }
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None

@@ -4,6 +4,15 @@ An evaluator answers one question about a terrain: how far does a hexapod get in
 and with which actions? Built-in evaluators derive from :class:`BaseEvaluator`, which stores
 hyperparameters given as explicit keyword arguments and validates them when work starts.
 
+Every host — ``terrainkit plan``, the study workers and the conformance checker — calls an
+evaluator one way, :func:`call_evaluator`::
+
+    evaluator.evaluate(terrain, robot, m, seed=seed, model=model, progress=progress)
+
+so the protocol below is the whole truth: an evaluator that accepts these keywords (each with a
+default) runs everywhere, and :func:`protocol_problem` says what is missing from one that does
+not.
+
 Walks have exactly ``m`` actions, with one exception: a walk that reaches a state where the
 evaluator has no action it may take (the robot is stuck, e.g. in front of an impassable
 obstacle) ends there, with fewer actions. ``l_required`` only ends Q-learning's *learning*
@@ -27,10 +36,13 @@ from terrainkit.terrain import Terrain
 
 __all__ = [
     "DEFAULT_DETERMINISTIC",
+    "HOST_KEYWORDS",
     "BaseEvaluator",
     "Evaluation",
     "Evaluator",
     "Progress",
+    "call_evaluator",
+    "protocol_problem",
     "shared_model",
 ]
 
@@ -38,8 +50,12 @@ __all__ = [
 #: registry and :class:`BaseEvaluator` both use it.
 DEFAULT_DETERMINISTIC = False
 
-#: Called by learners as ``progress(cycles_done, cycles_total)``.
+#: Offered by a host as ``progress(done, total)``; an evaluator may call it (learners after
+#: learning cycles) with ``0 <= done <= total``, or ignore it.
 Progress = Callable[[int, int], None]
+
+#: The keywords every host passes to ``evaluate`` (:func:`call_evaluator`), and nothing else.
+HOST_KEYWORDS = ("seed", "model", "progress")
 
 
 @dataclass(frozen=True)
@@ -98,7 +114,33 @@ def _plain(value: Any) -> Any:
 
 @runtime_checkable
 class Evaluator(Protocol):
-    """What the registry hands out: a named, parametrised ``evaluate``."""
+    """What the registry hands out: a named, parametrised ``evaluate``.
+
+    Attributes
+    ----------
+    name
+        The registered name; the :class:`Evaluation` it returns carries it.
+    params
+        The hyperparameters in use (JSON-able values).
+
+    Notes
+    -----
+    ``evaluate(terrain, robot, m, seed=None, *, model=None, progress=None)`` walks ``m``
+    actions and returns an :class:`Evaluation`. Hosts always pass all three keywords
+    (:data:`HOST_KEYWORDS`, through :func:`call_evaluator`), so each must be accepted:
+
+    ``seed``
+        ``int`` or ``None``; the same seed must give the same result.
+    ``model``
+        A :class:`~planner.model.WalkingModel` of this terrain and robot (or ``None``): use it
+        (its ``start``, ``available``, ``step``, ``transitions``; advances in mm) or ignore it.
+    ``progress``
+        ``None``, or a :data:`Progress` callable a learner may report to (the CLI shows a bar on
+        a terminal); it must not change the result.
+
+    Class attributes ``deterministic`` and ``learner`` (default ``False``) describe it to the
+    registry.
+    """
 
     name: str
 
@@ -106,8 +148,78 @@ class Evaluator(Protocol):
     def params(self) -> dict[str, Any]: ...
 
     def evaluate(
-        self, terrain: Terrain, robot: Robot, m: int, seed: int | None = None
+        self,
+        terrain: Terrain,
+        robot: Robot,
+        m: int,
+        seed: int | None = None,
+        *,
+        model: WalkingModel | None = None,
+        progress: Progress | None = None,
     ) -> Evaluation: ...
+
+
+def protocol_problem(evaluator: Any) -> str | None:
+    """What keeps ``evaluator`` from being called the way hosts call it, or ``None``.
+
+    Checks that it has a ``name`` and a callable ``evaluate`` that accepts ``terrain, robot, m``
+    positionally and each of :data:`HOST_KEYWORDS` by keyword with a default.
+
+    Examples
+    --------
+    >>> class Old:
+    ...     name = "old"
+    ...     params = {}
+    ...     def evaluate(self, terrain, robot, m, seed=None): ...
+    >>> protocol_problem(Old())
+    "evaluate() takes no keyword 'model' (hosts call evaluate(terrain, robot, m, seed=..., \
+model=..., progress=...); add model=None, progress=None)"
+    """
+    if not isinstance(getattr(evaluator, "name", None), str):
+        return "it has no str attribute 'name'"
+    evaluate = getattr(evaluator, "evaluate", None)
+    if not callable(evaluate):
+        return "it has no evaluate() method"
+    try:
+        signature = inspect.signature(evaluate)
+    except (TypeError, ValueError):  # a builtin without a signature: trust it
+        return None
+    parameters = signature.parameters.values()
+    if any(p.kind is p.VAR_KEYWORD for p in parameters):
+        taken = set(HOST_KEYWORDS)
+    else:
+        taken = {p.name for p in parameters if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+    missing = [k for k in HOST_KEYWORDS if k not in taken]
+    if missing:
+        needed = ", ".join(f"{k}=None" for k in missing)
+        return (
+            f"evaluate() takes no keyword {missing[0]!r} (hosts call evaluate(terrain, robot, m, "
+            f"seed=..., model=..., progress=...); add {needed})"
+        )
+    try:
+        signature.bind(None, None, 0)
+    except TypeError as exc:
+        return f"evaluate(terrain, robot, m) must work with every keyword left out ({exc})"
+    return None
+
+
+def call_evaluator(
+    evaluator: Evaluator,
+    terrain: Terrain,
+    robot: Robot,
+    m: int,
+    *,
+    seed: int | None = None,
+    model: WalkingModel | None = None,
+    progress: Progress | None = None,
+) -> Evaluation:
+    """Run ``evaluator`` the one way every host does: ``terrain, robot, m`` positionally and
+    every keyword of :data:`HOST_KEYWORDS`, given or not.
+
+    ``terrainkit plan``, the study workers and :func:`~planner.checker.check_evaluator` all call
+    through here, so what the checker approves is what the hosts run.
+    """
+    return evaluator.evaluate(terrain, robot, m, seed=seed, model=model, progress=progress)
 
 
 class BaseEvaluator:
@@ -172,7 +284,8 @@ class BaseEvaluator:
         seed
             Seed of the evaluator's random generator (``numpy.random.default_rng``).
         model
-            A :class:`~planner.model.WalkingModel` of this terrain and robot to reuse.
+            A :class:`~planner.model.WalkingModel` of this terrain and robot to reuse (one of
+            another terrain or robot is not used).
         progress
             Learners call it as ``progress(cycles_done, cycles_total)``.
         """

@@ -47,23 +47,39 @@ _EPS = 1e-9
 _NO_FREE = -(10**12)
 _CHUNK = 512
 
-#: ``(actions, next states, advances in ticks)`` of the available actions of one state.
-Transitions = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
+#: ``(actions, next states, advances in mm)`` of the available actions of one state
+#: (:meth:`WalkingModel.transitions`).
+Transitions = tuple[tuple[int, ...], tuple[int, ...], tuple[float, ...]]
+#: The same in grid ticks (exact integers), the form the model caches and the evaluators
+#: compute with (:meth:`WalkingModel._moves`).
+_Moves = tuple[tuple[int, ...], tuple[int, ...], tuple[int, ...]]
 #: A rollout's decision: ``choose(k, sid, transitions)`` -> the position ``j`` in
-#: ``transitions`` of the action to take as the walk's action ``k`` (0-based) from state
-#: ``sid``, or ``None`` to end the walk there.
+#: ``transitions`` (:data:`Transitions`, advances in mm) of the action to take as the walk's
+#: action ``k`` (0-based) from state ``sid``, or ``None`` to end the walk there.
 Choice = Callable[[int, int, Transitions], "int | None"]
 
 
 @dataclass(frozen=True)
 class Rollout:
-    """A walk from the model's start: the executed actions (indices into
-    :attr:`WalkingModel.actions`), their advances (grid ticks) and the visited states
-    (``states[k]`` before action ``k``; one more than actions: the last is where it ended)."""
+    """A walk from the model's start.
+
+    Attributes
+    ----------
+    actions
+        The executed actions (indices into :attr:`WalkingModel.actions`).
+    advances
+        Their trunk advances (mm).
+    states
+        The visited states: ``states[k]`` before action ``k``; one more than actions, the last
+        is where the walk ended.
+    ticks
+        The advances in grid ticks (exact integers; ``advances[k] == ticks[k] * resolution``).
+    """
 
     actions: tuple[int, ...]
-    advances: tuple[int, ...]
+    advances: tuple[float, ...]
     states: tuple[int, ...]
+    ticks: tuple[int, ...]
 
     def __len__(self) -> int:
         return len(self.actions)
@@ -209,7 +225,7 @@ class WalkingModel:
         self._check_start()
         self._states: list[tuple[int, ...]] = []
         self._state_ids: dict[tuple[int, ...], int] = {}
-        self._transitions: list[Transitions | None] = []
+        self._transitions: list[_Moves | None] = []
         self._observations: list[int] = []
         self._observation_ids: dict[tuple[int, ...], int] = {}
         self.start: int = self._intern((0, *self.rear))
@@ -296,8 +312,27 @@ class WalkingModel:
         return None
 
     def transitions(self, sid: int) -> Transitions:
-        """``(actions, next states, advances in ticks)`` of every available action of ``sid``,
-        in action order; computed once per state."""
+        """``(actions, next states, advances)`` of every available action of state ``sid``, in
+        action order: indices into :attr:`actions`, state ids, trunk advances in mm.
+
+        Examples
+        --------
+        >>> from terrainkit import load_terrain
+        >>> flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
+        >>> model = WalkingModel(flat, Robot(), resolution=0.5)
+        >>> tripod = model.action_index[("R1", "L2", "R3")]
+        >>> after = model.step(model.start, tripod)[0]
+        >>> acts, nexts, advances = model.transitions(after)
+        >>> advances[acts.index(model.action_index[("L1", "R2", "L3")])]
+        12.0
+        """
+        acts, nexts, ticks = self._moves(sid)
+        q = self.resolution
+        return acts, nexts, tuple(t * q for t in ticks)
+
+    def _moves(self, sid: int) -> _Moves:
+        """:meth:`transitions` with the advances in grid ticks (exact integers), computed once
+        per state: what the evaluators sum and compare."""
         cached = self._transitions[sid]
         if cached is not None:
             return cached
@@ -319,7 +354,7 @@ class WalkingModel:
         """Execute ``action`` (index into :attr:`actions`, or leg names) from state ``sid``:
         ``(next state, advance in mm)``, or ``None`` when it is unavailable there."""
         a = self._index(action, "WalkingModel.step")
-        acts, nexts, advances = self.transitions(sid)
+        acts, nexts, advances = self._moves(sid)
         try:
             k = acts.index(a)
         except ValueError:
@@ -328,7 +363,7 @@ class WalkingModel:
 
     def available(self, sid: int) -> tuple[Action, ...]:
         """The actions available in state ``sid``."""
-        return tuple(self.actions[a] for a in self.transitions(sid)[0])
+        return tuple(self.actions[a] for a in self._moves(sid)[0])
 
     def rollout(self, choose: Choice, m: int, start: int | None = None) -> Rollout:
         """Walk up to ``m`` actions from the start (or ``start``), letting ``choose`` pick each.
@@ -336,7 +371,8 @@ class WalkingModel:
         This is the one walk loop: the baselines, the optimum's reconstruction and learners'
         greedy walks are each a ``choose``. At each step ``k`` (0-based) from state ``sid`` the
         loop calls ``choose(k, sid, (actions, next states, advances))`` with the state's
-        available actions (:meth:`transitions`) and takes the one at the position it returns.
+        available actions (:meth:`transitions`, advances in mm) and takes the one at the
+        position it returns.
         The walk ends after ``m`` actions, in a state with no available action (stuck), or
         where ``choose`` returns ``None``.
 
@@ -355,7 +391,7 @@ class WalkingModel:
             walk = model.rollout(greedy, m)
 
         The tripods in turn on flat ground: the first only lifts three feet to the front of
-        their workspaces, every later one carries the trunk a whole workspace (12 ticks):
+        their workspaces, every later one carries the trunk a whole workspace (12 mm):
 
         >>> from terrainkit import load_terrain
         >>> flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
@@ -363,25 +399,26 @@ class WalkingModel:
         >>> tripods = [model.action_index[t] for t in (("R1", "L2", "R3"), ("L1", "R2", "L3"))]
         >>> walk = model.rollout(lambda k, sid, options: options[0].index(tripods[k % 2]), 3)
         >>> walk.advances, len(walk.states)
-        ((0, 12, 12), 4)
+        ((0.0, 12.0, 12.0), 4)
         """
         sid = self.start if start is None else start
         actions: list[int] = []
-        advances: list[int] = []
+        ticks: list[int] = []
         states = [sid]
-        transitions = self.transitions
+        moves, transitions = self._moves, self.transitions
         for k in range(m):
-            options = transitions(sid)
+            options = moves(sid)
             if not options[0]:
                 break
-            j = choose(k, sid, options)
+            j = choose(k, sid, transitions(sid))
             if j is None:
                 break
             actions.append(options[0][j])
-            advances.append(options[2][j])
+            ticks.append(options[2][j])
             sid = options[1][j]
             states.append(sid)
-        return Rollout(tuple(actions), tuple(advances), tuple(states))
+        q = self.resolution
+        return Rollout(tuple(actions), tuple(t * q for t in ticks), tuple(states), tuple(ticks))
 
     def replay(self, actions: Iterable[int | Sequence[str]], start: int | None = None) -> Rollout:
         """:meth:`rollout` of a given sequence of actions (indices into :attr:`actions`, or leg
@@ -407,7 +444,7 @@ class WalkingModel:
         return [
             Step(
                 self.actions[a],
-                advance * self.resolution,
+                advance,
                 self.trunk(before),
                 self.trunk(after),
                 self.feet(before),

@@ -22,7 +22,7 @@ __all__ = ["OptimalEvaluator", "optimal_values"]
 def _lower_bound(model: WalkingModel, m: int) -> int:
     """Distance (ticks) of a quick legal walk, the tripod gait's. Any legal walk bounds the
     optimum from below."""
-    return sum(model.rollout(tripod_gait(model), m).advances)
+    return sum(model.rollout(tripod_gait(model), m).ticks)
 
 
 def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[int]]:
@@ -41,7 +41,7 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         reach = bound - (m - k - 1) * stroke  # a state k + 1 actions in must be at least here
         seen: dict[int, None] = {}
         for sid in layers[-1]:
-            for nxt in model.transitions(sid)[1]:
+            for nxt in model._moves(sid)[1]:
                 if model.state(nxt)[0] - origin >= reach:
                     seen[nxt] = None
         layers.append(list(seen))
@@ -51,7 +51,7 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         after = values[k + 1]
         here: dict[int, int] = {}
         for sid in layers[k]:
-            acts, nexts, advances = model.transitions(sid)
+            acts, nexts, advances = model._moves(sid)
             if not acts:
                 here[sid] = 0
                 continue
@@ -64,8 +64,9 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         values[k] = here
 
     def best(k: int, sid: int, transitions: Transitions) -> int:
-        # The first action whose advance plus the best value after it is this state's value.
-        _, nexts, advances = transitions
+        # The first action whose advance plus the best value after it is this state's value
+        # (in ticks, exact: the same moves as ``transitions``, whose advances are in mm).
+        _, nexts, advances = model._moves(sid)
         target, after = values[k][sid], values[k + 1]
         return next(
             j
@@ -74,7 +75,7 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         )
 
     walk = model.rollout(best, m)
-    return values[0][model.start], list(walk.actions), list(walk.advances)
+    return values[0][model.start], list(walk.actions), list(walk.ticks)
 
 
 class OptimalEvaluator(BaseEvaluator):

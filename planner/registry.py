@@ -8,10 +8,11 @@ A third-party package adds an evaluator without touching terrainkit by declaring
     my-planner = "my_package.planner:MyEvaluator"
 
 The target is called with the evaluator's keyword hyperparameters and must return an object
-with ``name``, ``params`` and ``evaluate(terrain, robot, m, seed=None)`` (see
-:class:`planner.evaluation.Evaluator`). Class attributes ``deterministic`` and ``learner``
-describe it (default ``False`` for both; for ``deterministic`` that is
-:data:`planner.evaluation.DEFAULT_DETERMINISTIC`, the default of
+with ``name``, ``params`` and ``evaluate(terrain, robot, m, seed=None, *, model=None,
+progress=None)`` (the protocol :class:`planner.evaluation.Evaluator`; hosts pass every one of
+those keywords, and :func:`get_evaluator` refuses an evaluator that does not take them).
+Class attributes ``deterministic`` and ``learner`` describe it (default ``False`` for both;
+for ``deterministic`` that is :data:`planner.evaluation.DEFAULT_DETERMINISTIC`, the default of
 :class:`~planner.evaluation.BaseEvaluator` too); its keyword arguments with defaults are its
 parameters.
 """
@@ -21,13 +22,14 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
+import re
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from typing import Any
 
-from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator
+from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator, protocol_problem
 from terrainkit import _validation
 from terrainkit.errors import EvaluatorNotFound, ParameterError
 
@@ -74,7 +76,7 @@ class EvaluatorSpec:
     parameters
         Hyperparameter names and their defaults.
     description
-        The first line of its docstring.
+        The first sentence of its docstring, as plain text (no reStructuredText markup).
     origin
         ``"builtin"``, ``"entry point"`` or ``"register()"``.
     """
@@ -220,10 +222,31 @@ def evaluator_spec(name: str) -> EvaluatorSpec:
             deterministic=bool(getattr(factory, "deterministic", DEFAULT_DETERMINISTIC)),
             learner=bool(getattr(factory, "learner", False)),
             parameters=_parameters(factory),
-            description=doc.splitlines()[0] if doc else "",
+            description=plain_text(doc.split("\n\n")[0]) if doc else "",
             origin=registration.origin,
         )
     return registration.spec
+
+
+#: reStructuredText and Markdown markup that a docstring's first line may carry.
+_ROLE = re.compile(r":[a-z]+(?::[a-z]+)?:`~?([^`<]*?)(?:\s*<[^>]*>)?`")
+_LITERAL = re.compile(r"``(.+?)``|`([^`]+)`")
+_EMPHASIS = re.compile(r"\*\*(.+?)\*\*|\*(\S(?:.*?\S)?)\*")
+
+
+def plain_text(text: str) -> str:
+    """``text`` (a docstring's summary) without markup, on one line: roles such as
+    ``:func:`x``` become ``x``, literals and emphasis lose their marks.
+
+    Examples
+    --------
+    >>> plain_text("Executes a given sequence; ``m`` must be its *length* (:func:`~a.b`).")
+    'Executes a given sequence; m must be its length (b).'
+    """
+    text = _ROLE.sub(lambda match: match.group(1).rsplit(".", 1)[-1], text)
+    text = _LITERAL.sub(lambda match: match.group(1) or match.group(2), text)
+    text = _EMPHASIS.sub(lambda match: match.group(1) or match.group(2), text)
+    return " ".join(text.split())
 
 
 def get_evaluator(name: str, **params: Any) -> Evaluator:
@@ -233,7 +256,8 @@ def get_evaluator(name: str, **params: Any) -> Evaluator:
     Raises
     ------
     EvaluatorNotFound
-        No such name; the message suggests the closest one.
+        No such name (the message suggests the closest one), or an evaluator that does not
+        follow the evaluator protocol (:func:`planner.evaluation.protocol_problem`).
     ParameterError
         An unknown parameter, or a value outside what the parameter allows.
 
@@ -246,6 +270,17 @@ def get_evaluator(name: str, **params: Any) -> Evaluator:
     ...
     terrainkit.errors.EvaluatorNotFound: no evaluator named 'qlearnin'. Did you mean ...
     """
+    evaluator = _create(name, params)
+    problem = protocol_problem(evaluator)
+    if problem is not None:
+        raise EvaluatorNotFound(
+            f"evaluator {name!r} ({evaluator_spec(name).entry_point}) cannot be used: {problem}"
+        )
+    return evaluator
+
+
+def _create(name: str, params: dict[str, Any]) -> Evaluator:
+    """:func:`get_evaluator` without the protocol check (the conformance checker reports it)."""
     spec = evaluator_spec(name)
     factory = _load(name, _lookup(name))
     unknown = [k for k in params if k not in spec.parameters]

@@ -150,19 +150,12 @@ CASES: dict[str, tuple[bytes, str, str | None]] = {
 
 #: Cases a command still judges otherwise because of code outside the reader and the catalogue
 #: (filled in below, with the reason).
-_PLAN = (
-    "planner/cli.py (plan) walks the terrain without judging its path: it should exit 1 with one "
-    "line when terrainkit.validate.path_problems finds an error (a start foot on an obstacle is "
-    "today the walking model's TerrainFileError, exit 2)"
-)
 _STUDY = (
     "planner/study refuses a terrain only when it is unreadable: it should refuse one whose "
     "path_problems has an error, in one line naming the file, and exit 1"
 )
 KNOWN: dict[tuple[str, str], str] = {
-    **{(case, "plan"): _PLAN for case in ("start-foot-on-obstacle", "opposite-workspace")},
     **{(case, "study"): _STUDY for case in ("start-foot-on-obstacle", "opposite-workspace")},
-    ("impassable-on-path", "plan"): _PLAN,
     ("impassable-on-path", "study"): _STUDY,
 }
 

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import pytest
+
+CHECKS = Path(__file__).resolve().parents[1] / "data" / "checks"
 
 
 def _one_error_line(result) -> str:
@@ -164,8 +167,38 @@ def test_plan_map_with_start_on_a_rock(cli, tmp_path):
          "geometry": {"type": "Polygon", "coordinates": [rock]}}]}  # fmt: skip
     path = tmp_path / "rock.geojson"
     path.write_text(json.dumps(doc))
-    line = _one_error_line(cli("plan", path, "-m", "3", "--evaluator", "optimal"))
-    assert "rock.geojson: start: foot R1" in line
+    result = cli("plan", path, "-m", "3", "--evaluator", "optimal")
+    # a path finding (docs/verdicts.md): exit 1, one line, no walk
+    assert result.exit_code == 1 and result.stdout == ""
+    assert result.stderr.splitlines() == [
+        f'terrainkit: error: {path}: feature 0 ("rock"): the start pose puts the foot of leg R1 '
+        '(u = 34, the rear of its workspace) on obstacle "rock"; not walked'
+    ]
+
+
+@pytest.mark.parametrize(
+    ("check", "words"),
+    [
+        ("start-on-obstacle", "the start pose puts the foot of leg L1"),
+        ("impassable-on-path", 'impassable obstacle "rock-3" on the left side'),
+        ("opposite-workspace", "are in the workspaces of both legs of pair 1"),
+    ],
+)
+def test_plan_does_not_walk_a_path_with_an_error_finding(cli, check, words):
+    # the one judge of a path decides, as for classify and validate (docs/verdicts.md)
+    from terrainkit import load_robot, load_terrain, survey
+    from terrainkit.io import describe
+    from terrainkit.validate import path_problems
+
+    path = CHECKS / f"{check}.fail.geojson"
+    first = path_problems(survey(load_terrain(path), load_robot()).classify())[0]
+    assert first.code == check
+    result = cli("plan", path, "-m", "3", "--evaluator", "tripod")
+    assert result.exit_code == 1 and result.stdout == ""
+    [line] = result.stderr.splitlines()
+    assert line.startswith(f"terrainkit: error: {describe(first, str(path))}; not walked")
+    assert words in line
+    assert cli("plan", CHECKS / f"{check}.pass.geojson", "-m", "3").exit_code == 0
 
 
 def test_plan_bad_robot(cli, paper_terrain_path, tmp_path):

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 
 gymnasium = pytest.importorskip("gymnasium")
@@ -56,7 +57,7 @@ def test_stuck_walker_terminates(make_terrain, robot):
     env.reset(seed=0)
     terminated = False
     for _ in range(50):
-        mask = env._info()["action_mask"]
+        mask = env.action_masks()
         if not mask.any():
             break
         _, _, terminated, _, _ = env.step(int(mask.nonzero()[0][0]))
@@ -70,3 +71,54 @@ def test_env_parameters_are_validated():
         HexapodWalkEnv(m=0)
     with pytest.raises(ParameterError, match="'reward_unit' parameter"):
         HexapodWalkEnv(reward_unit="km")
+
+
+def _masks_against_the_model(env, model, sid):
+    """The env's two masks, checked against the model's available actions in state ``sid``."""
+    available = set(model.available(sid))
+    expected = [action in available for action in model.actions]
+    mask = env.action_masks()
+    assert mask.dtype == bool and mask.shape == (env.action_space.n,)
+    assert mask.tolist() == expected
+    info_mask = env._info()["action_mask"]
+    assert info_mask.dtype == np.int8 and info_mask.tolist() == [int(e) for e in expected]
+
+
+@pytest.mark.parametrize(
+    "rocks",
+    [(), (("left", 44, 58), ("right", 70, 90)), (("left", 36, 61), ("right", 36, 61))],
+    ids=["flat", "rocks", "stuck"],
+)
+def test_action_masks_are_the_models_available_actions(make_terrain, robot, rocks):
+    # A seeded walk of masked random actions (the way MaskablePPO explores): at every step both
+    # masks are exactly the model's available actions in the state the model reached by the same
+    # actions, and a masked action always moves the walker on as the model says.
+    terrain = make_terrain(list(rocks))
+    env = HexapodWalkEnv(terrain, robot, m=30)
+    model = WalkingModel(terrain, robot)
+    observation, info = env.reset(seed=3)
+    sid = model.start
+    _masks_against_the_model(env, model, sid)
+    assert (info["action_mask"] == env.action_masks()).all()
+    for _ in range(30):
+        if not env.action_masks().any():
+            break
+        action = int(env.action_space.sample(mask=info["action_mask"]))
+        assert env.action_masks()[action]
+        observation, reward, terminated, truncated, info = env.step(action)
+        sid, advance = model.step(sid, action)
+        assert reward == advance and info["distance"] == model.trunk(sid)
+        assert observation.tolist() == list(model.observation_vector(sid))
+        _masks_against_the_model(env, model, sid)
+        assert terminated == (not model.available(sid))
+        if terminated or truncated:
+            break
+
+
+def test_action_masks_through_gymnasium_make():
+    # MaskablePPO finds action_masks through the wrappers (get_wrapper_attr), as here.
+    env = gymnasium.make(ENV_ID, m=4)
+    _, info = env.reset(seed=0)
+    masks = env.get_wrapper_attr("action_masks")()
+    assert masks.dtype == bool and (masks == info["action_mask"].astype(bool)).all()
+    check_env(env.unwrapped, skip_render_check=True)

@@ -190,8 +190,8 @@ class Bare:
     name = "bare"
     params: dict = {}  # noqa: RUF012
 
-    def evaluate(self, terrain, robot, m, seed=None):  # pragma: no cover - never run
-        raise NotImplementedError
+    def evaluate(self, terrain, robot, m, seed=None, *, model=None, progress=None):
+        raise NotImplementedError  # never run
 
 
 def test_deterministic_has_one_default_for_the_base_class_and_the_registry(fresh_registry):

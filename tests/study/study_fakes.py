@@ -48,7 +48,16 @@ class FakeLearner:
     delay: float = 0.0
     name: str = "fake-learner"
 
-    def evaluate(self, terrain: Any, robot: Any, m: int, seed: int | None = None) -> FakeEvaluation:
+    def evaluate(
+        self,
+        terrain: Any,
+        robot: Any,
+        m: int,
+        seed: int | None = None,
+        *,
+        model: Any = None,
+        progress: Any = None,
+    ) -> FakeEvaluation:  # the evaluator protocol (planner.evaluation.Evaluator)
         time.sleep(self.delay)
         rng = np.random.default_rng(seed)
         advances = tuple(float(a) for a in rng.choice([0.0, 6.0, 12.0], size=m))
@@ -73,7 +82,16 @@ class FakeOptimal:
 
     name: str = "optimal"
 
-    def evaluate(self, terrain: Any, robot: Any, m: int, seed: int | None = None) -> FakeEvaluation:
+    def evaluate(
+        self,
+        terrain: Any,
+        robot: Any,
+        m: int,
+        seed: int | None = None,
+        *,
+        model: Any = None,
+        progress: Any = None,
+    ) -> FakeEvaluation:  # the evaluator protocol (planner.evaluation.Evaluator)
         advances = (0.0,) + (12.0,) * (m - 1)
         actions = tuple(TRIPODS[i % 2] for i in range(m))
         return FakeEvaluation(
