@@ -67,6 +67,7 @@ def study(
     from planner.study.config import load_study
     from planner.study.executors import make_executor
     from planner.study.run import run_study
+    from planner.study.tasks import UnwalkableTerrain
 
     spec = load_study(study_file)
     pool = make_executor(executor, scheduler=scheduler, workers=workers)
@@ -82,6 +83,9 @@ def study(
             err=True,
         )
         sys.exit(130)
+    except UnwalkableTerrain as exc:  # readable, but its path is not walkable: exit 1
+        click.echo(f"terrainkit: error: {exc}", err=True)
+        sys.exit(1)
     finally:
         pool.close()
     reporter.finish()

@@ -1,14 +1,17 @@
 """Study files: the TOML that names a study's terrains, robot, m values, evaluators and seed.
 
 :func:`load_study` reads and validates one (see ``docs/study.md``); :func:`parse_study` validates an
-already-parsed mapping. Everything a study does with the result is in :mod:`planner.study.tasks`
-(expansion into runs), :mod:`planner.study.run` (running) and :mod:`planner.study.results` (the
-output folder).
+already-parsed mapping. A study's terrains are files (``study.terrains``), generated sets
+(``[[study.generated]]``, :class:`GeneratedSet`), or both; its evaluators are registered names or
+named variants of one (``[evaluators.NAME]`` with ``evaluator = "BASE"``). Everything a study does
+with the result is in :mod:`planner.study.tasks` (expansion into runs), :mod:`planner.study.run`
+(running) and :mod:`planner.study.results` (the output folder).
 """
 
 from __future__ import annotations
 
 import glob
+import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,14 +19,84 @@ from typing import Any
 
 from terrainkit._io import read_toml
 from terrainkit.errors import StudyConfigError
+from terrainkit.limits import limit
 
-__all__ = ["OPTIMUM", "Study", "load_study", "parse_study"]
+__all__ = ["COUNT_KEYS", "OPTIMUM", "SHAPES", "GeneratedSet", "Study", "load_study", "parse_study"]
 
 #: The evaluator whose distance fills ``optimal_distance``; run once per (terrain, m) if registered.
 OPTIMUM = "optimal"
 
-_STUDY_KEYS = ("name", "terrains", "robot", "actions", "runs", "cycles", "evaluators", "seed")
+_STUDY_KEYS = (
+    "name",
+    "terrains",
+    "generated",
+    "robot",
+    "actions",
+    "runs",
+    "cycles",
+    "evaluators",
+    "seed",
+)
 _TOP_KEYS = ("study", "evaluators")
+#: The requested counts of a generated set (``terrainkit.generate.COUNT_KEYS``, Table 2's order).
+COUNT_KEYS: tuple[str, ...] = ("small_left", "large_left", "small_right", "large_right")
+#: Obstacle shapes of a generated set (``terrainkit generate --shapes``).
+SHAPES: tuple[str, ...] = ("rect", "convex", "any")
+_GENERATED_KEYS = ("name", "count", "seed", "distance", "shapes", *COUNT_KEYS)
+#: The key of an ``[evaluators.NAME]`` table that makes NAME a variant of a registered evaluator.
+VARIANT_KEY = "evaluator"
+#: Names of terrains, generated sets and variants: they become file names and run keys.
+_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9._-]*")
+
+
+@dataclass(frozen=True)
+class GeneratedSet:
+    """A set of generated terrains (one ``[[study.generated]]`` table).
+
+    The set is exactly what ``terrainkit generate --count COUNT --seed SEED --distance D
+    --shapes S --small-left ...`` writes (:func:`terrainkit.generate.generate_terrains` with
+    ``SeedSequence(seed)``), for the study's robot; its terrains are named ``NAME-0001``, ...
+
+    Parameters
+    ----------
+    name
+        The prefix of its terrains' names.
+    count
+        How many terrains.
+    counts
+        The requested counts per class and side: a number, or an inclusive range ``(lo, hi)``
+        drawn per terrain.
+    distance
+        The distance D [mm] the counts are for (written into each terrain's start).
+    shapes
+        ``"rect"``, ``"convex"`` or ``"any"``.
+    seed
+        The set's seed: the same seed, the same bytes.
+    """
+
+    name: str
+    count: int
+    counts: Mapping[str, int | tuple[int, int]]
+    distance: float
+    shapes: str
+    seed: int
+
+    @property
+    def terrain_names(self) -> tuple[str, ...]:
+        """The names of its terrains, in order (``NAME-0001``, ...)."""
+        width = max(4, len(str(self.count)))
+        return tuple(f"{self.name}-{i:0{width}d}" for i in range(1, self.count + 1))
+
+    def to_config(self) -> dict[str, object]:
+        """The set's definition as plain JSON data (counted in the config hash)."""
+        return {
+            "name": self.name,
+            "count": self.count,
+            "counts": {k: list(v) if isinstance(v, tuple) else v for k, v in self.counts.items()},
+            "distance": self.distance,
+            "shapes": self.shapes,
+            "seed": self.seed,
+        }
 
 
 @dataclass(frozen=True)
@@ -38,6 +111,8 @@ class Study:
         The study file it was read from (for messages).
     terrains
         Terrain files, resolved relative to the study file, globs expanded, in the file's order.
+    generated
+        Generated sets (``[[study.generated]]``), whose terrains follow the files.
     robot
         Robot file, or None for the bundled default robot.
     actions
@@ -47,11 +122,15 @@ class Study:
     cycles
         Learning cycles given to every learner, or None for each learner's default.
     evaluators
-        Evaluator names, in the file's order.
+        Evaluator names, in the file's order: registered names or names of variants.
     seed
         The base seed every run's seed is derived from (:func:`derive_seed`).
     params
-        Hyperparameter overrides per evaluator (``[evaluators.NAME]`` tables).
+        Hyperparameter overrides per evaluator (``[evaluators.NAME]`` tables, without the
+        ``evaluator`` key).
+    bases
+        Variant name -> the registered evaluator it configures (``evaluator = "BASE"``); names
+        absent here are registered evaluators themselves (see :meth:`base`).
     """
 
     name: str
@@ -64,6 +143,21 @@ class Study:
     evaluators: tuple[str, ...]
     seed: int
     params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    generated: tuple[GeneratedSet, ...] = ()
+    bases: Mapping[str, str] = field(default_factory=dict)
+
+    def base(self, name: str) -> str:
+        """The registered evaluator that runs under ``name`` (``name`` itself unless a variant).
+
+        Examples
+        --------
+        >>> study = parse_study({"study": {"generated": [{"count": 2, "seed": 1}], "actions": [3],
+        ...     "evaluators": ["qlearning-mm"]}, "evaluators": {"qlearning-mm": {
+        ...     "evaluator": "qlearning", "reward_unit": "mm"}}})
+        >>> study.base("qlearning-mm"), study.params["qlearning-mm"]
+        ('qlearning', {'reward_unit': 'mm'})
+        """
+        return self.bases.get(name, name)
 
 
 def load_study(path: str | Path) -> Study:
@@ -117,7 +211,18 @@ def parse_study(
     if not isinstance(name, str) or not name.strip():
         raise fail("study.name", f"must be a non-empty string; got {name!r}")
 
-    terrains = _terrain_paths(table, base, fail)
+    generated = _generated_sets(table, fail)
+    terrains = _terrain_paths(table, base, fail, required=not generated)
+    names = {p.stem for p in terrains}
+    for generated_set in generated:
+        for terrain_name in generated_set.terrain_names:
+            if terrain_name in names:
+                raise fail(
+                    "study.generated",
+                    f"set {generated_set.name!r} names a terrain {terrain_name!r} that the study "
+                    "already has: give the set another name",
+                )
+            names.add(terrain_name)
     robot_entry = table.get("robot")
     robot: Path | None = None
     if robot_entry is not None:
@@ -150,17 +255,34 @@ def parse_study(
     if not isinstance(overrides, Mapping):
         raise fail("evaluators", "must hold one table of parameters per evaluator")
     params: dict[str, dict[str, Any]] = {}
+    bases: dict[str, str] = {}
     for evaluator, values in overrides.items():
+        where = f"evaluators.{evaluator}"
         if evaluator not in evaluators and evaluator != OPTIMUM:
-            raise fail(
-                f"evaluators.{evaluator}",
-                f"not in study.evaluators ({', '.join(evaluators)})",
-            )
+            raise fail(where, f"not in study.evaluators ({', '.join(evaluators)})")
         if not isinstance(values, Mapping):
-            raise fail(f"evaluators.{evaluator}", "must be a table of parameter = value")
+            raise fail(where, "must be a table of parameter = value")
         if "cycles" in values:
-            raise fail(f"evaluators.{evaluator}.cycles", "set learning cycles with study.cycles")
-        params[evaluator] = dict(values)
+            raise fail(f"{where}.cycles", "set learning cycles with study.cycles")
+        chosen = dict(values)
+        if VARIANT_KEY in chosen:
+            chosen_base = chosen.pop(VARIANT_KEY)
+            if not isinstance(chosen_base, str) or not _NAME.fullmatch(chosen_base):
+                raise fail(
+                    f"{where}.{VARIANT_KEY}",
+                    f"must be the name of a registered evaluator; got {chosen_base!r}",
+                )
+            if chosen_base != evaluator:
+                if not _NAME.fullmatch(evaluator):
+                    raise fail(
+                        where,
+                        "a variant's name may hold only letters, digits, '.', '_' and '-' "
+                        "(and start with a letter or digit)",
+                    )
+                if evaluator == OPTIMUM:
+                    raise fail(where, f"{OPTIMUM!r} fills optimal_distance: it cannot be a variant")
+                bases[evaluator] = chosen_base
+        params[evaluator] = chosen
 
     return Study(
         name=name,
@@ -173,13 +295,88 @@ def parse_study(
         evaluators=tuple(evaluators),
         seed=seed,
         params=params,
+        generated=generated,
+        bases=bases,
     )
 
 
-def _terrain_paths(table: Mapping[str, Any], base: Path, fail: Callable) -> tuple[Path, ...]:
+def _generated_sets(table: Mapping[str, Any], fail: Callable) -> tuple[GeneratedSet, ...]:
+    entries = table.get("generated")
+    if entries is None:
+        return ()
+    if isinstance(entries, Mapping):
+        entries = [entries]
+    if not isinstance(entries, list) or not entries:
+        raise fail("study.generated", "must be one or more [[study.generated]] tables")
+    sets: list[GeneratedSet] = []
+    most = int(limit("count"))
+    for index, entry in enumerate(entries):
+        where = f"study.generated[{index}]"
+        if not isinstance(entry, Mapping):
+            raise fail(where, "must be a table (count, seed, distance, shapes, counts)")
+        for key in entry:
+            if key not in _GENERATED_KEYS:
+                raise fail(f"{where}.{key}", f"unknown key (allowed: {', '.join(_GENERATED_KEYS)})")
+        name = entry.get("name", "generated" if len(entries) == 1 else f"generated{index + 1}")
+        if not isinstance(name, str) or not _NAME.fullmatch(name):
+            raise fail(
+                f"{where}.name",
+                f"must be a name of letters, digits, '.', '_' and '-'; got {name!r}",
+            )
+        if any(other.name == name for other in sets):
+            raise fail(f"{where}.name", f"two generated sets are named {name!r}")
+        count = entry.get("count")
+        if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= most:
+            raise fail(f"{where}.count", f"must be an integer in [1, {most}]; got {count!r}")
+        seed = entry.get("seed")
+        if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+            raise fail(
+                f"{where}.seed",
+                f"must be an integer >= 0 (the same seed writes the same terrains); got {seed!r}",
+            )
+        distance = entry.get("distance", 140.0)
+        if (
+            isinstance(distance, bool)
+            or not isinstance(distance, int | float)
+            or not 0 < distance < float("inf")
+        ):
+            raise fail(f"{where}.distance", f"must be a positive number of mm; got {distance!r}")
+        shapes = entry.get("shapes", "any")
+        if shapes not in SHAPES:
+            raise fail(f"{where}.shapes", f"must be one of {', '.join(SHAPES)}; got {shapes!r}")
+        counts: dict[str, int | tuple[int, int]] = {}
+        for key in COUNT_KEYS:
+            value = entry.get(key, 0)
+            if _count(value):
+                counts[key] = value
+            elif isinstance(value, list) and len(value) == 2 and all(map(_count, value)):
+                if value[0] > value[1]:
+                    raise fail(f"{where}.{key}", f"a range [lo, hi] needs lo <= hi; got {value!r}")
+                counts[key] = (value[0], value[1])
+            else:
+                raise fail(
+                    f"{where}.{key}",
+                    f"must be a count >= 0 or a range [lo, hi] of counts; got {value!r}",
+                )
+        sets.append(GeneratedSet(name, count, counts, float(distance), shapes, seed))
+    return tuple(sets)
+
+
+def _count(value: Any) -> bool:
+    return isinstance(value, int) and not isinstance(value, bool) and value >= 0
+
+
+def _terrain_paths(
+    table: Mapping[str, Any], base: Path, fail: Callable, *, required: bool = True
+) -> tuple[Path, ...]:
     entries = table.get("terrains")
     if entries is None:
-        raise fail("study.terrains", "missing: list terrain files (globs allowed)")
+        if not required:
+            return ()
+        raise fail(
+            "study.terrains",
+            "missing: list terrain files (globs allowed) or declare [[study.generated]] sets",
+        )
     if isinstance(entries, str):
         entries = [entries]
     if not isinstance(entries, list) or not entries or not all(isinstance(e, str) for e in entries):

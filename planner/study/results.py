@@ -7,15 +7,20 @@ A study's output folder holds:
 - ``terrains/<name>.geojson``: each terrain classified at its default distance (class and side of
   every obstacle, both lanes, the start), so that a report can draw it without the terrain files
   (:func:`read_terrains`);
+- ``terrains/generated/<name>.geojson``: the bytes of each generated terrain, as the study read
+  them (what ``terrainkit generate`` writes for the set's definition);
 - ``runs/<key>.json``: each finished run on its own, written atomically when it arrives;
 - ``results.csv``: one tidy row per run, assembled from the run files at the end
-  (:func:`read_results`). Actions are written in the syntax of ``plan --actions``
-  (:func:`planner.actions.format_actions`).
+  (:func:`read_results`);
+- ``complexity.csv``: one row per terrain × m, the complexity measures of the section a walk of
+  m actions sweeps on flat ground (:func:`write_complexity`, :func:`read_complexity`).
+
+Actions are written in the syntax of ``plan --actions`` (:func:`planner.actions.format_actions`).
 
 :mod:`planner.study.run` writes through :func:`prepare`, :func:`store_run` and
 :func:`write_results`; ``reports`` reads through :func:`read_meta`, :func:`read_results`,
-:func:`read_terrains` (as GeoJSON), :func:`read_terrain` (as a terrain, by the core's reader)
-and :func:`read_robot`. Nothing else opens these files.
+:func:`read_terrains` (as GeoJSON), :func:`read_terrain` (as a terrain, by the core's reader),
+:func:`read_complexity` and :func:`read_robot`. Nothing else opens these files.
 """
 
 from __future__ import annotations
@@ -40,12 +45,14 @@ from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
 __all__ = [
+    "COMPLEXITY_COLUMNS",
     "COUNT_COLUMNS",
     "RESULT_COLUMNS",
     "STUDY_PACKAGES",
     "TIMING_COLUMNS",
     "classified_geojson",
     "prepare",
+    "read_complexity",
     "read_meta",
     "read_results",
     "read_robot",
@@ -55,6 +62,7 @@ __all__ = [
     "store_run",
     "stored_keys",
     "versions",
+    "write_complexity",
     "write_results",
 ]
 
@@ -90,6 +98,8 @@ COUNT_COLUMNS: tuple[str, ...] = (
     "impassable_left",
     "impassable_right",
 )
+#: The columns of ``complexity.csv`` before the measures (``terrainkit.complexity.MEASURES``).
+COMPLEXITY_COLUMNS: tuple[str, ...] = ("terrain", "m", "section", "flat_distance")
 #: Packages whose versions ``study.json`` records: the ones a study's results depend on.
 STUDY_PACKAGES: tuple[str, ...] = (
     "terrainkit",
@@ -145,6 +155,10 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
     if not meta_path.is_file():
         write_atomic(meta_path, json.dumps(_meta(plan), indent=2, sort_keys=True) + "\n")
     for terrain in plan.terrains:
+        if terrain.generated is not None:
+            written = out / "terrains" / "generated" / f"{terrain.name}.geojson"
+            if not written.is_file():
+                write_atomic(written, terrain.content)
         target = out / "terrains" / f"{terrain.name}.geojson"
         if not target.is_file():
             document = classified_geojson(plan.parsed[terrain.name], plan.robot)
@@ -160,6 +174,7 @@ def _meta(plan: StudyPlan) -> dict[str, Any]:
         "config": plan.config,
         "specs": {
             name: {
+                "evaluator": plan.study.base(name),  # the registered evaluator a variant runs
                 "deterministic": bool(spec.deterministic),
                 "learner": bool(spec.learner),
                 "parameters": plain_json(
@@ -179,7 +194,7 @@ def _meta(plan: StudyPlan) -> dict[str, Any]:
 def _clear(out: Path) -> None:
     for name in ("runs", "terrains"):
         shutil.rmtree(out / name, ignore_errors=True)
-    for name in ("study.json", "results.csv"):
+    for name in ("study.json", "results.csv", "complexity.csv"):
         (out / name).unlink(missing_ok=True)
 
 
@@ -233,6 +248,18 @@ def write_results(out: Path, plan: StudyPlan) -> None:
     for column in _OPTIONAL_INT_COLUMNS:
         frame[column] = frame[column].astype("Int64")
     write_atomic(out / "results.csv", frame.to_csv(index=False, lineterminator="\n"))
+
+
+def write_complexity(out: Path, rows: Iterable[Mapping[str, Any]]) -> None:
+    """Write ``out/complexity.csv``: one row per terrain × m (``COMPLEXITY_COLUMNS`` and the
+    measures of :data:`terrainkit.complexity.MEASURES`, in that order)."""
+    import pandas as pd
+
+    from terrainkit.complexity import MEASURES
+
+    columns = [*COMPLEXITY_COLUMNS, *(measure.name for measure in MEASURES)]
+    frame = pd.DataFrame(list(rows), columns=columns)
+    write_atomic(out / "complexity.csv", frame.to_csv(index=False, lineterminator="\n"))
 
 
 def classified_geojson(terrain: Terrain, robot: Robot) -> dict[str, Any]:
@@ -332,6 +359,34 @@ def read_results(out: str | Path) -> Any:
     except (TypeError, ValueError) as exc:
         raise StudyConfigError(f"{path}: column {column!r} is not integers ({exc})") from None
     frame["actions"] = frame["actions"].fillna("")
+    return frame
+
+
+def read_complexity(out: str | Path) -> Any:
+    """``OUT/complexity.csv`` as a pandas DataFrame (``m`` integers, the rest floats); an empty
+    frame when the folder has none (a study run before it was written).
+
+    Raises
+    ------
+    StudyConfigError
+        ``complexity.csv`` is not a complexity table.
+    """
+    import pandas as pd
+
+    path = Path(out) / "complexity.csv"
+    if not path.is_file():
+        return pd.DataFrame()
+    try:
+        frame = pd.read_csv(path, dtype={"terrain": str})
+    except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
+        raise StudyConfigError(f"{path}: not a complexity table ({exc})") from None
+    missing = [c for c in COMPLEXITY_COLUMNS if c not in frame.columns]
+    if missing:
+        raise StudyConfigError(f"{path}: missing columns {', '.join(missing)}")
+    try:
+        frame["m"] = frame["m"].astype("int64")
+    except (TypeError, ValueError) as exc:
+        raise StudyConfigError(f"{path}: column 'm' is not integers ({exc})") from None
     return frame
 
 

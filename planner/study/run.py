@@ -3,8 +3,9 @@
 :func:`run_study` plans the study (:mod:`planner.study.tasks`), prepares the output folder and
 skips the runs it already holds (:mod:`planner.study.results`), runs the rest with
 :func:`execute_task` on an executor (:mod:`planner.study.executors`) and assembles
-``results.csv``. An interrupted study (Ctrl-C or ``kill -9``) loses only the runs in flight;
-rerunning it ends with exactly the results of an uninterrupted one.
+``results.csv`` and ``complexity.csv`` (:func:`complexity_rows`). An interrupted study (Ctrl-C
+or ``kill -9``) loses only the runs in flight; rerunning it ends with exactly the results of an
+uninterrupted one.
 """
 
 from __future__ import annotations
@@ -17,15 +18,23 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from planner.evaluation import call_evaluator, shared_model
 from planner.study import results as folder
 from planner.study.config import Study
 from planner.study.executors import LocalExecutor
 from planner.study.results import COUNT_COLUMNS, robot_from_record
-from planner.study.tasks import EvaluatorSource, Task, plan_tasks, read_terrain_bytes
+from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
 from terrainkit.errors import StudyConfigError, TerrainkitError
 
-__all__ = ["Progress", "StudyOutcome", "execute_task", "run_study"]
+__all__ = [
+    "Progress",
+    "StudyOutcome",
+    "complexity_rows",
+    "execute_task",
+    "flat_distances",
+    "run_study",
+]
 
 
 # --------------------------------------------------------------------------------------------
@@ -79,11 +88,14 @@ def _execute(task: Task) -> dict[str, Any]:
         lambda: read_terrain_bytes(task.terrain.content, task.terrain.source),
     )
     params = plain_json(task.params, nonfinite="repr")
-    evaluator_key = task.evaluator + json.dumps(params, sort_keys=True)
+    # a variant is its base evaluator with its own parameters: cached by what it creates
+    evaluator_key = task.registered + json.dumps(params, sort_keys=True)
     evaluator = _cached(
-        _EVALUATORS, evaluator_key, lambda: task.source.create(task.evaluator, task.params)
+        _EVALUATORS, evaluator_key, lambda: task.source.create(task.registered, task.params)
     )
-    evaluation = evaluator.evaluate(terrain, robot, task.m, seed=task.seed)
+    # the one way every host calls an evaluator (planner.evaluation.call_evaluator)
+    model = shared_model(terrain, robot)
+    evaluation = call_evaluator(evaluator, terrain, robot, task.m, seed=task.seed, model=model)
     # the survey lives on the cached terrain: measured once per worker, shared with the evaluator
     description = survey(terrain, robot).classify(float(evaluation.distance))
     counts = {key: int(description.counts[key]) for key in COUNT_COLUMNS}
@@ -200,6 +212,7 @@ def run_study(
             if owned:
                 executor.close()
     folder.write_results(out, plan)
+    folder.write_complexity(out, complexity_rows(plan))
     return StudyOutcome(
         out=out,
         config_hash=plan.config_hash,
@@ -207,3 +220,58 @@ def run_study(
         ran=len(pending),
         reused=total - len(pending),
     )
+
+
+# --------------------------------------------------------------------------------------------
+# The terrains' complexity
+
+
+def flat_distances(robot: Any, actions: Any) -> dict[int, float]:
+    """m -> the exact optimum of m actions on flat ground [mm] (the section a walk of m sweeps).
+
+    Computed with the walking model (:func:`planner.optimal.optimal_values` on an empty terrain)
+    for ``robot``, on the model's default grid.
+
+    Examples
+    --------
+    >>> from terrainkit import load_robot
+    >>> flat_distances(load_robot(), [3, 6])
+    {3: 24.0, 6: 60.0}
+    """
+    from planner.model import WalkingModel
+    from planner.optimal import optimal_values
+    from terrainkit.io import load_terrain
+
+    flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat ground")
+    model = WalkingModel(flat, robot)
+    return {int(m): float(optimal_values(model, int(m))[0] * model.resolution) for m in actions}
+
+
+def complexity_rows(plan: StudyPlan) -> list[dict[str, Any]]:
+    """One row per terrain × m of the study: ``terrain, m, section, flat_distance`` and every
+    measure of :data:`terrainkit.complexity.MEASURES`.
+
+    ``section`` is the path section a walk of m actions sweeps on flat ground, the flat-ground
+    optimum (``flat_distance``, the same number: the distance the terrain's obstacles cost
+    against); the measures are :func:`terrainkit.complexity.complexity` of the terrain classified
+    at that distance.
+    """
+    from terrainkit.classify import survey
+    from terrainkit.complexity import complexity
+
+    flat = flat_distances(plan.robot, plan.study.actions)
+    rows: list[dict[str, Any]] = []
+    for terrain in plan.terrains:
+        measured = survey(plan.parsed[terrain.name], plan.robot)
+        for m in plan.study.actions:
+            section = flat[m]
+            rows.append(
+                {
+                    "terrain": terrain.name,
+                    "m": int(m),
+                    "section": section,
+                    "flat_distance": section,
+                    **complexity(measured.classify(section)),
+                }
+            )
+    return rows

@@ -1,10 +1,13 @@
 """A study expanded into tasks: one per run, each with its seed, and the study's config hash.
 
 :func:`plan_tasks` reads every terrain once, through the core's reader (so a study judges a
-terrain file exactly as ``terrainkit classify`` does), checks the evaluators and their parameters,
-and gives one :class:`Task` per (terrain, evaluator, m, run). A task carries everything a worker
-needs — the terrain file's bytes, the robot, the evaluator's name and parameters, the seed — and
-nothing from the parent's disk, so it runs the same on this machine or on a Dask cluster.
+terrain file exactly as ``terrainkit classify`` does), generates the study's generated sets and
+reads their bytes through the same reader, refuses a terrain whose path the robot cannot walk
+(:func:`terrainkit.validate.path_problems`, as ``plan`` does), checks the evaluators (registered
+names or named variants) and their parameters, and gives one :class:`Task` per (terrain,
+evaluator, m, run). A task carries everything a worker needs — the terrain's bytes, the robot,
+the evaluator's name and parameters, the seed — and nothing from the parent's disk, so it runs the
+same on this machine or on a Dask cluster.
 """
 
 from __future__ import annotations
@@ -13,14 +16,14 @@ import hashlib
 import json
 import re
 import zlib
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 
-from planner.study.config import OPTIMUM, Study
+from planner.study.config import OPTIMUM, GeneratedSet, Study
 from terrainkit._io import plain_json
 from terrainkit.errors import (
     EvaluatorNotFound,
@@ -29,6 +32,7 @@ from terrainkit.errors import (
     StudyConfigError,
 )
 from terrainkit.io import describe, load_terrain, load_terrain_and_warnings
+from terrainkit.problems import Problem
 from terrainkit.robot import Robot, load_robot
 from terrainkit.terrain import Terrain
 
@@ -40,6 +44,7 @@ __all__ = [
     "StudyPlan",
     "Task",
     "TerrainInput",
+    "UnwalkableTerrain",
     "config_hash",
     "derive_seed",
     "plan_tasks",
@@ -52,6 +57,21 @@ SEED_DERIVATION = "SeedSequence([seed, crc32(terrain name), m, run]).generate_st
 FORMAT_VERSION = 1
 
 
+class UnwalkableTerrain(StudyConfigError):
+    """A readable terrain whose path the robot cannot walk (``terrainkit study`` exits 1).
+
+    The message is one line naming the file and the first path finding of severity error
+    (:func:`terrainkit.validate.path_problems`, docs/verdicts.md); ``problems`` holds them all.
+    """
+
+    def __init__(self, message: str, problems: tuple[Problem, ...] = ()) -> None:
+        self.problems = problems
+        super().__init__(message)
+
+    def __reduce__(self):  # type: ignore[no-untyped-def]
+        return type(self), (str(self), self.problems)
+
+
 # --------------------------------------------------------------------------------------------
 # Seeds
 
@@ -61,7 +81,8 @@ def derive_seed(seed: int, terrain: str, m: int, run: int) -> int:
 
     ``numpy.random.SeedSequence([seed, crc32(terrain), m, run]).generate_state(1, uint32)[0]``,
     with ``terrain`` the terrain's name (its file stem) encoded as UTF-8. Python's ``hash()`` is
-    salted per process and therefore never used.
+    salted per process and therefore never used. The evaluator is not an input: every evaluator
+    and every variant of one get the same seed in the same (terrain, m, run), a paired comparison.
 
     Examples
     --------
@@ -124,18 +145,25 @@ class TerrainInput:
     """A terrain as it travels to a worker: the file's bytes and their SHA-256.
 
     Workers read ``content`` with :func:`read_terrain_bytes`, the core's reader, once per
-    process (they cache by ``digest``).
+    process (they cache by ``digest``). ``generated`` names the generated set a terrain comes
+    from (None for a file); the study folder keeps the bytes of generated terrains.
     """
 
     name: str
     source: str
     digest: str
     content: bytes = field(repr=False, compare=False)
+    generated: str | None = None
 
 
 @dataclass(frozen=True)
 class Task:
-    """One run of one evaluator: everything a worker needs, nothing from the parent's disk."""
+    """One run of one evaluator: everything a worker needs, nothing from the parent's disk.
+
+    ``evaluator`` is the name the study runs it under (a registered name or a variant's name,
+    the ``evaluator`` column of ``results.csv``); ``base`` the registered evaluator it creates
+    (None: ``evaluator`` itself).
+    """
 
     key: str
     terrain: TerrainInput
@@ -146,6 +174,12 @@ class Task:
     run: int
     seed: int
     source: Any = field(repr=False)
+    base: str | None = None
+
+    @property
+    def registered(self) -> str:
+        """The registered evaluator this task creates (its variant's base, or its name)."""
+        return self.evaluator if self.base is None else self.base
 
     @property
     def filename(self) -> str:
@@ -195,8 +229,8 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
     parsed: dict[str, Terrain] = {}
     terrains: list[TerrainInput] = []
     warnings: list[str] = []
-    for path in study.terrains:
-        terrain_input, terrain, found = _read_terrain_input(path)
+    for terrain_input, terrain, found in _terrain_inputs(study, robot):
+        _refuse_unwalkable(terrain, robot)
         terrains.append(terrain_input)
         parsed[terrain_input.name] = terrain
         warnings.extend(found)
@@ -210,15 +244,22 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
     specs: dict[str, Any] = {}
     params: dict[str, dict[str, Any]] = {}
     for name in evaluators:
+        base = study.base(name)
+        where = f"evaluators.{name}.evaluator" if base != name else "study.evaluators"
         try:
-            spec = source.spec(name)
+            spec = source.spec(base)
         except EvaluatorNotFound as exc:
-            raise StudyConfigError(f"{study.source}: study.evaluators: {exc}") from None
+            raise StudyConfigError(f"{study.source}: {where}: {exc}") from None
+        if base != name and name in registered:
+            raise StudyConfigError(
+                f"{study.source}: evaluators.{name}: names the registered evaluator {name!r}; "
+                f"give the variant of {base!r} another name"
+            )
         chosen = dict(study.params.get(name, {}))
         if spec.learner and study.cycles is not None:
             chosen["cycles"] = study.cycles
         try:
-            source.create(name, chosen)
+            source.create(base, chosen)
         except (ParameterError, TypeError) as exc:
             raise StudyConfigError(f"{study.source}: evaluators.{name}: {exc}") from None
         specs[name] = spec
@@ -228,6 +269,7 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
     for terrain in terrains:
         for name in evaluators:
             runs = 1 if specs[name].deterministic else study.runs
+            base = study.base(name)
             for m in study.actions:
                 for run in range(runs):
                     tasks.append(
@@ -241,9 +283,10 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
                             run=run,
                             seed=derive_seed(study.seed, terrain.name, m, run),
                             source=source,
+                            base=None if base == name else base,
                         )
                     )
-    config = {
+    config: dict[str, Any] = {
         "format": FORMAT_VERSION,
         "name": study.name,
         "terrains": [{"name": t.name, "sha256": t.digest} for t in terrains],
@@ -263,6 +306,12 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
         },
         "seed": study.seed,
     }
+    # Present only when used, so that the hash of a study without them is what it always was.
+    variants = {name: study.base(name) for name in evaluators if study.base(name) != name}
+    if variants:
+        config["variants"] = variants
+    if study.generated:
+        config["generated"] = [generated.to_config() for generated in study.generated]
     return StudyPlan(
         study=study,
         robot=robot,
@@ -300,6 +349,66 @@ def read_terrain_bytes(content: bytes, source: str) -> Terrain:
         The bytes are not a readable terrain; the message names ``source`` and the feature.
     """
     return load_terrain(content, name=source)
+
+
+def _terrain_inputs(
+    study: Study, robot: Robot
+) -> Iterator[tuple[TerrainInput, Terrain, list[str]]]:
+    """Every terrain of the study, read by the core's reader: the files, then the generated sets."""
+    for path in study.terrains:
+        yield _read_terrain_input(path)
+    for index, generated in enumerate(study.generated):
+        yield from _generated_inputs(study, index, generated, robot)
+
+
+def _generated_inputs(
+    study: Study, index: int, generated: GeneratedSet, robot: Robot
+) -> Iterator[tuple[TerrainInput, Terrain, list[str]]]:
+    """The terrains of one generated set, as ``terrainkit generate`` writes them, read back."""
+    from terrainkit.generate import dumps_terrain, generate_terrains
+
+    where = f"{study.source}: study.generated[{index}]"
+    drawn = generate_terrains(
+        generated.count,
+        robot,
+        counts=generated.counts,
+        distance=generated.distance,
+        seed=np.random.SeedSequence(generated.seed),
+        shapes=generated.shapes,  # type: ignore[arg-type]
+    )
+    names = iter(generated.terrain_names)
+    while True:
+        try:
+            data = next(drawn, None)
+        except ParameterError as exc:  # the request cannot be placed: the generator says why
+            raise StudyConfigError(f"{where}: {exc}") from None
+        if data is None:
+            return
+        name = next(names)
+        content = dumps_terrain(data).encode("utf-8")
+        source = f"{where}: {name}"
+        terrain, problems = load_terrain_and_warnings(content, name=source)
+        digest = hashlib.sha256(content).hexdigest()
+        found = [describe(problem, terrain.source) for problem in problems]
+        yield TerrainInput(name, source, digest, content, generated.name), terrain, found
+
+
+def _refuse_unwalkable(terrain: Terrain, robot: Robot) -> None:
+    """Raise :class:`UnwalkableTerrain` when the terrain's path has a finding of severity error,
+    judged at its described distance as ``classify`` and ``plan`` judge it (docs/verdicts.md)."""
+    from terrainkit.classify import survey
+    from terrainkit.validate import path_problems
+
+    errors = tuple(
+        problem
+        for problem in path_problems(survey(terrain, robot).classify())
+        if problem.severity == "error"
+    )
+    if not errors:
+        return
+    more = len(errors) - 1
+    also = f" (and {more} more: terrainkit validate {terrain.source})" if more else ""
+    raise UnwalkableTerrain(f"{describe(errors[0], terrain.source)}; not studied{also}", errors)
 
 
 def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:

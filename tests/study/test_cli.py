@@ -177,6 +177,9 @@ def test_a_run_the_evaluator_refuses_is_one_clear_line(
     robot = str(ROOT / "data" / "robots" / "default.toml")
     path = write_study(REAL.format(robot=robot).replace("paper-*", "paper-1"))
     result = cli("study", path, "-o", tmp_path / "out", "--workers", "1")
-    assert result.exit_code == 2
-    assert result.stderr.startswith("terrainkit: error: run paper-1/")
+    # a path finding of severity error refuses the terrain before any run (docs/verdicts.md)
+    terrain = (study_dir / "terrains" / "paper-1.geojson").resolve()
+    assert result.exit_code == 1
+    assert result.stderr.startswith(f"terrainkit: error: {terrain}: ")
     assert "under-foot" in result.stderr and len(result.stderr.strip().splitlines()) == 1
+    assert not (tmp_path / "out" / "runs").exists()
