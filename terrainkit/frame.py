@@ -35,6 +35,7 @@ __all__ = [
     "Frame",
     "crs_info",
     "frame_of",
+    "is_local_marker",
     "local_wkt",
 ]
 
@@ -160,6 +161,14 @@ class Frame:
 
 #: terrainkit's own frame: local millimetres.
 LOCAL = Frame()
+
+
+def is_local_marker(member: Any) -> bool:
+    """Whether a ``crs`` member is the one terrainkit writes for a local frame
+    (:func:`local_wkt`), which validate does not flag."""
+    properties = member.get("properties") if isinstance(member, dict) else None
+    name = properties.get("name") if isinstance(properties, dict) else None
+    return isinstance(name, str) and name.startswith('LOCAL_CS["terrainkit local frame (')
 
 
 def _crs_name(crs: str) -> str:

@@ -41,6 +41,7 @@ import shapely
 
 from terrainkit._data import data_path
 from terrainkit.classify import Classification, survey
+from terrainkit.frame import is_local_marker
 from terrainkit.io import Reading, Source, internal_error, read_source
 from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot, leg_named
@@ -350,6 +351,8 @@ def _id_problems(data: Any) -> list[Problem]:
 
 def _crs_problems(data: Any) -> list[Problem]:
     if not isinstance(data, dict) or "crs" not in data:
+        return []
+    if is_local_marker(data["crs"]):  # terrainkit's own local-frame CRS (docs/gis.md)
         return []
     crs = json.dumps(data["crs"])
     crs = crs if len(crs) <= 60 else crs[:57] + "..."

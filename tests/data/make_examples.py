@@ -201,6 +201,28 @@ CASES: dict[str, tuple[str | bytes, str | bytes, str]] = {
         GOOD,
         "geojson",
     ),
+    "frame-invalid": (dumps(doc(terrainkit={"units": "furlong"})), GOOD, "geojson"),
+    "start-missing": (
+        # metres: a map that says its units must say where the walk starts
+        dumps(
+            {
+                "type": "FeatureCollection",
+                "terrainkit": {"units": "m"},
+                "features": [obstacle("rock-1", box(0.010, 0.016, 0.025, 0.045))],
+            }
+        ),
+        dumps(
+            {
+                "type": "FeatureCollection",
+                "terrainkit": {"units": "m"},
+                "features": [
+                    {**START, "properties": {"kind": "start", "heading": 0.0, "distance": 0.04}},
+                    obstacle("rock-1", box(0.010, 0.016, 0.025, 0.045)),
+                ],
+            }
+        ),
+        "geojson",
+    ),
     "id-duplicate": (edit(_set(["features", 2, "id"], "rock-1")), GOOD, "geojson"),
     "id-missing": (edit(lambda d: d["features"][2].pop("id")), GOOD, "geojson"),
     "obstacle-overlap": (
