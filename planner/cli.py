@@ -24,6 +24,13 @@ __all__ = ["evaluators", "plan"]
 _PROGRESS_MIN_CYCLES = 200
 
 
+def _evaluator_names(prefix: str) -> list[str]:
+    """Registered evaluator names starting with ``prefix`` (shell completion of --evaluator)."""
+    from planner import evaluator_names
+
+    return [name for name in evaluator_names() if name.startswith(prefix)]
+
+
 def _on_terminal() -> bool:
     """Whether stderr is a terminal (where ``plan`` offers evaluators a progress bar)."""
     return sys.stderr.isatty()
@@ -49,6 +56,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
     default=None,
     metavar="NAME",
     help="Evaluator (see `terrainkit evaluators`). Default: qlearning; replay with --actions.",
+    shell_complete=lambda ctx, param, incomplete: _evaluator_names(incomplete),
 )
 @click.option("--seed", type=int, default=None, metavar="S", help="Random seed (default: drawn).")
 @click.option("--cycles", type=int, default=None, metavar="N", help="Learning cycles (learners).")

@@ -20,7 +20,7 @@ __all__ = ["report"]
 )
 def report(folder: Path, output: Path | None) -> None:
     """Write the report of the study in OUT: setup, terrains, the paper's Tables 2-4 and
-    Figs. 4-5 side by side with this study's, Jarque-Bera tests, gaits and the paper's claims.
+    Figures 4-5 side by side with this study's, Jarque-Bera tests, gaits and the paper's claims.
 
     The page has no scripts and loads nothing: it opens offline and can be mailed as one file.
     """

@@ -31,6 +31,9 @@ __all__ = ["COMMAND_GROUP", "main"]
 #: The entry-point group every ``terrainkit`` command is registered in.
 COMMAND_GROUP = "terrainkit.commands"
 
+#: Longest command summary in ``terrainkit --help`` (a first sentence is far shorter).
+_SUMMARY_LIMIT = 300
+
 #: The distribution whose commands win when another one registers the same name.
 _OWN_DISTRIBUTION = "terrainkit"
 
@@ -120,11 +123,18 @@ class _EntryPointGroup(click.Group):
             raise
 
     def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        # click cuts a command's summary to the first column's leftover width ("..."); here
+        # each summary is its whole first sentence, wrapped beside the name instead.
+        rows = []
         for name in self.list_commands(ctx):
             command = self.get_command(ctx, name)
             if isinstance(command, _BrokenCommand):
                 echo(f"terrainkit: warning: {command.problem}", err=True)
-        super().format_commands(ctx, formatter)
+            if command is not None and not command.hidden:
+                rows.append((name, command.get_short_help_str(limit=_SUMMARY_LIMIT)))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
 
     def invoke(self, ctx: click.Context):  # type: ignore[no-untyped-def]
         try:

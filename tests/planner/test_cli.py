@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -243,3 +244,129 @@ def test_evaluators_lists_every_builtin_with_parameters(cli):
     assert by_name["qlearning"]["parameters"]["cycles"] == 2500
     assert by_name["qlearning"]["learner"] is True
     assert by_name["optimal"]["deterministic"] is True
+
+
+# ---------------------------------------------------------------- the host call and CLI polish
+
+
+class _Recorder:
+    """A plugin that records how the host called it, then walks the tripod gait."""
+
+    name = "recorder"
+    deterministic = True
+    calls: list = []  # noqa: RUF012
+
+    @property
+    def params(self):
+        return {}
+
+    def evaluate(self, terrain, robot, m, seed=None, *, model=None, progress=None):
+        from planner import get_evaluator
+
+        type(self).calls.append({"seed": seed, "model": model, "progress": progress})
+        result = get_evaluator("tripod").evaluate(terrain, robot, m, seed)
+        return result.__class__(**{**result.__dict__, "evaluator": self.name})
+
+
+@pytest.fixture
+def recorder(monkeypatch):
+    import planner.registry as registry
+    from planner import evaluator_names, register
+
+    evaluator_names()
+    monkeypatch.setattr(registry, "_registry", dict(registry._registry))
+    register("recorder", _Recorder)
+    _Recorder.calls = []
+    return _Recorder
+
+
+@pytest.mark.parametrize("terminal", [False, True])
+def test_plan_passes_every_protocol_keyword_on_and_off_a_terminal(
+    cli, paper_terrain_path, recorder, monkeypatch, terminal
+):
+    import planner.cli
+    from planner.model import WalkingModel
+
+    monkeypatch.setattr(planner.cli, "_on_terminal", lambda: terminal)
+    result = cli("plan", paper_terrain_path(1), "-m", "3", "--evaluator", "recorder")
+    assert result.exit_code == 0, result.stderr
+    [call] = recorder.calls
+    assert call["seed"] is None  # deterministic: no seed drawn
+    assert isinstance(call["model"], WalkingModel) and call["model"].terrain.name == "paper-1"
+    assert callable(call["progress"]) is terminal
+    if terminal:
+        call["progress"](3, 10)  # a short total shows no bar and does not fail
+
+
+def test_plan_refuses_an_evaluator_without_the_protocol_keywords(
+    cli, paper_terrain_path, monkeypatch
+):
+    import planner.registry as registry
+    from planner import evaluator_names, register
+
+    class Old(_Recorder):
+        name = "old"
+
+        def evaluate(self, terrain, robot, m, seed=None):  # the protocol before `progress`
+            raise AssertionError("never called")
+
+    evaluator_names()
+    monkeypatch.setattr(registry, "_registry", dict(registry._registry))
+    register("old", Old)
+    line = _one_error_line(cli("plan", paper_terrain_path(1), "-m", "3", "--evaluator", "old"))
+    assert line == (
+        "terrainkit: error: evaluator 'old' (tests.planner.test_cli:"
+        "test_plan_refuses_an_evaluator_without_the_protocol_keywords.<locals>.Old) cannot be "
+        "used: evaluate() takes no keyword 'model' (hosts call evaluate(terrain, robot, m, "
+        "seed=..., model=..., progress=...); add model=None, progress=None)"
+    )
+
+
+MARKUP = ("``", ":func:", ":class:", ":meth:", ":data:", "**", "`")
+
+
+def test_evaluators_lists_plain_text(cli):
+    table = cli("evaluators").stdout
+    data = json.loads(cli("evaluators", "--format", "json").stdout)
+    for mark in MARKUP:
+        assert mark not in table, mark
+        assert all(mark not in d["description"] for d in data), mark
+    assert "Executes a given sequence of actions; m must be its length." in table
+    assert max(len(line) for line in table.splitlines()) <= 88
+
+
+def test_top_level_help_shows_whole_summaries(cli):
+    import click
+
+    from terrainkit.cli import main
+
+    text = cli("--help").stdout
+    commands = text.split("Commands:")[1]
+    assert not re.search(r"\w\.\.\.$", commands, re.MULTILINE)  # click's cut: "word..."
+    context = click.Context(main)
+    for name in main.list_commands(context):
+        first = main.get_command(context, name).get_short_help_str(limit=300)
+        assert "".join(first.split()) in "".join(text.split()), name  # wrapped, whole
+
+
+def test_shell_completion_script_and_completions(monkeypatch):
+    from click.testing import CliRunner
+
+    from terrainkit.cli import main
+
+    runner = CliRunner()
+    for shell, marker in (("bash", "_terrainkit_completion()"), ("zsh", "#compdef terrainkit"),
+                          ("fish", "function _terrainkit_completion")):  # fmt: skip
+        script = runner.invoke(main, [], prog_name="terrainkit",
+                               env={"_TERRAINKIT_COMPLETE": f"{shell}_source"})  # fmt: skip
+        assert script.exit_code == 0 and marker in script.stdout, shell
+    env = {
+        "_TERRAINKIT_COMPLETE": "bash_complete",
+        "COMP_WORDS": "terrainkit pl",
+        "COMP_CWORD": "1",
+    }
+    assert runner.invoke(main, [], prog_name="terrainkit", env=env).stdout.split() == ["plain,plan"]
+    env |= {"COMP_WORDS": "terrainkit plan MAP --evaluator o", "COMP_CWORD": "4"}
+    assert runner.invoke(main, [], prog_name="terrainkit", env=env).stdout.split() == [
+        "plain,optimal"
+    ]

@@ -95,9 +95,54 @@ class _Wobbly(TripodEvaluator):
         return replace(honest, actions=(("R1", "L1"), *honest.actions[1:]))
 
 
+class _Watched(TripodEvaluator):
+    """Walks one action less when someone watches its progress."""
+
+    name = "watched"
+
+    def _evaluate(self, model, m, seed, progress):
+        return super()._evaluate(model, m - 1 if progress is not None else m, seed, progress)
+
+
+class _Backwards(TripodEvaluator):
+    """Reports its progress counting down."""
+
+    name = "backwards"
+
+    def _evaluate(self, model, m, seed, progress):
+        if progress is not None:
+            progress(2, 2)
+            progress(1, 2)
+        return super()._evaluate(model, m, seed, progress)
+
+
+class _Old:
+    """The protocol before ``model`` and ``progress``: the third-party learner that crashed."""
+
+    name = "old"
+    params: dict = {}  # noqa: RUF012
+
+    def evaluate(self, terrain, robot, m, seed=None):
+        raise AssertionError("never called: the checker refuses it first")
+
+
+class _Rigid:
+    """Takes the keywords, but ``progress`` has no default."""
+
+    name = "rigid"
+    params: dict = {}  # noqa: RUF012
+
+    def evaluate(self, terrain, robot, m, seed=None, *, model=None, progress):
+        raise AssertionError("never called")
+
+
 @pytest.mark.parametrize(
     ("factory", "message"),
     [
+        (_Old, "does not follow the evaluator protocol: evaluate\\(\\) takes no keyword 'model'"),
+        (_Rigid, "must work with every keyword left out"),
+        (_Watched, "seed 0 gave two different results"),
+        (_Backwards, r"progress\(1, 2\) after 2: done must rise"),
         (_Cheater, "advances sum to"),
         (_Teleporter, "action 1 advanced 5.0, the model says 0.0"),
         (_Short, "with actions still available"),
@@ -124,3 +169,16 @@ def test_checker_compares_with_the_optimum(make_terrain, robot):
 def test_replay_is_checked_with_the_optimal_walk(flat, robot):
     result = check_evaluator("replay", flat, robot, 6)
     assert result.distance == 60.0
+
+
+def test_a_keyword_catch_all_follows_the_protocol(flat, robot, monkeypatch):
+    class Catchall(TripodEvaluator):
+        name = "catchall"
+
+        def evaluate(self, terrain, robot, m, seed=None, **host):
+            return super().evaluate(terrain, robot, m, seed, **host)
+
+    evaluator_names()
+    monkeypatch.setattr(registry, "_registry", dict(registry._registry))
+    register("catchall", Catchall)
+    assert check_evaluator("catchall", flat, robot, 4).distance == 36.0

@@ -11,6 +11,7 @@ MODULES = [
     "planner",
     "planner.actions",
     "planner.model",
+    "planner.evaluation",
     "planner.qlearning",
     "planner.registry",
     "planner.env",
