@@ -32,6 +32,9 @@ class StudyData:
         Terrain name -> the classified GeoJSON the study wrote (``terrains/<name>.geojson``).
     reference
         The paper's Tables 2-4 (``table2``, ``table3``, ``table4``), from ``data/reference``.
+    complexity
+        ``complexity.csv``: one row per terrain × m (``terrain, m, section, flat_distance`` and
+        the measures of ``terrainkit.complexity.MEASURES``); empty when the folder has none.
     """
 
     folder: Path
@@ -39,6 +42,7 @@ class StudyData:
     results: pd.DataFrame = field(repr=False)
     terrains: Mapping[str, Mapping[str, Any]] = field(repr=False)
     reference: Mapping[str, pd.DataFrame] = field(repr=False)
+    complexity: pd.DataFrame = field(default_factory=pd.DataFrame, repr=False)
 
     @property
     def terrain_names(self) -> list[str]:
@@ -83,7 +87,8 @@ def load_study_output(folder: str | Path) -> StudyData:
     results = study_folder.read_results(folder)
     meta = study_folder.read_meta(folder)
     terrains = study_folder.read_terrains(folder)
-    return StudyData(folder, meta, results, terrains, load_reference())
+    complexity = study_folder.read_complexity(folder)
+    return StudyData(folder, meta, results, terrains, load_reference(), complexity)
 
 
 def load_reference() -> dict[str, pd.DataFrame]:

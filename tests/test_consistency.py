@@ -149,15 +149,8 @@ CASES: dict[str, tuple[bytes, str, str | None]] = {
 }
 
 #: Cases a command still judges otherwise because of code outside the reader and the catalogue
-#: (filled in below, with the reason).
-_STUDY = (
-    "planner/study refuses a terrain only when it is unreadable: it should refuse one whose "
-    "path_problems has an error, in one line naming the file, and exit 1"
-)
-KNOWN: dict[tuple[str, str], str] = {
-    **{(case, "study"): _STUDY for case in ("start-foot-on-obstacle", "opposite-workspace")},
-    ("impassable-on-path", "study"): _STUDY,
-}
+#: (with the reason); none left.
+KNOWN: dict[tuple[str, str], str] = {}
 
 
 def write_case(tmp_path: Path, name: str) -> Path:

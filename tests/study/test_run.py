@@ -162,3 +162,32 @@ def test_a_changed_evaluator_default_changes_the_hash(write_study, source, monke
     changed = dataclasses.replace(spec, parameters={**spec.parameters, "delay": 0.5})
     monkeypatch.setitem(study_fakes._SPECS, "fake-learner", changed)
     assert plan_tasks(study, source).config_hash != before
+
+
+def test_complexity_csv_is_the_core_measures_at_the_flat_ground_section(
+    write_study, source, pool, tmp_path: Path
+) -> None:
+    from planner import get_evaluator
+    from planner.study.results import read_complexity
+    from terrainkit.complexity import MEASURES, complexity
+
+    out = tmp_path / "out"
+    run_study(load_study(write_study(SMALL)), out, executor=pool, source=source)
+    table = read_complexity(out)
+    names = [measure.name for measure in MEASURES]
+    assert list(table.columns) == ["terrain", "m", "section", "flat_distance", *names]
+    assert list(zip(table["terrain"], table["m"], strict=True)) == [
+        (f"paper-{n}", m) for n in (1, 2, 3) for m in (3, 6)
+    ]
+    robot = default_robot()
+    flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
+    optimal = get_evaluator("optimal")
+    for row in table.to_dict("records"):
+        # on flat ground the first action lifts a tripod and each one after it advances a full
+        # step of max_step = 12 mm: 12 (m - 1), which the exact optimum also finds
+        assert row["flat_distance"] == row["section"] == 12.0 * (row["m"] - 1)
+        assert optimal.evaluate(flat, robot, row["m"]).distance == row["flat_distance"]
+        terrain = load_terrain(data_path("terrains", f"{row['terrain']}.geojson"))
+        expected = complexity(classify(terrain, robot, row["section"]))
+        assert {name: row[name] for name in names} == pytest.approx(expected, rel=1e-15)
+    assert read_complexity(tmp_path / "nothing-here").empty

@@ -95,3 +95,41 @@ def test_bad_terrain_file_is_refused_once_at_planning(write_study, study_dir: Pa
         load_terrain(bad.resolve())
     assert str(refused.value) == str(classify_refusal.value)
     assert str(refused.value).startswith(f"{bad.resolve()}: not a GeoJSON FeatureCollection")
+
+
+@pytest.mark.parametrize("code", ["start-on-obstacle", "impassable-on-path", "opposite-workspace"])
+def test_a_terrain_whose_path_has_an_error_is_refused_naming_the_file(
+    write_study, study_dir: Path, code: str
+) -> None:
+    import pickle
+    import shutil
+
+    from study_fakes import FakeSource
+
+    from planner.study.tasks import UnwalkableTerrain
+    from terrainkit.classify import survey
+    from terrainkit.io import describe
+    from terrainkit.robot import default_robot
+    from terrainkit.validate import path_problems
+
+    bad = study_dir / "terrains" / f"{code}.geojson"
+    shutil.copy(ROOT / "tests" / "data" / "checks" / f"{code}.fail.geojson", bad)
+    text = SMALL.replace('"terrains/paper-*.geojson"', f'"terrains/paper-1.geojson", "{bad.name}"')
+    text = text.replace(f'"{bad.name}"', f'"terrains/{bad.name}"')
+    with pytest.raises(UnwalkableTerrain) as caught:
+        plan_tasks(load_study(write_study(text)), FakeSource())
+    terrain = load_terrain(bad.resolve())
+    first = path_problems(survey(terrain, default_robot()).classify())[0]
+    assert first.code == code
+    message = str(caught.value)
+    assert message.startswith(describe(first, str(bad.resolve())) + "; not studied")
+    assert "\n" not in message and caught.value.problems[0].code == code
+    again = pickle.loads(pickle.dumps(caught.value))  # survives the trip from a worker
+    assert str(again) == message and again.problems == caught.value.problems
+
+
+def test_the_paper_terrains_have_no_path_error(write_study) -> None:
+    from study_fakes import FakeSource
+
+    plan = plan_tasks(load_study(write_study(SMALL)), FakeSource())
+    assert [t.name for t in plan.terrains] == ["paper-1", "paper-2", "paper-3"]
