@@ -18,6 +18,7 @@ import json
 import math
 import os
 import tempfile
+import warnings
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -87,7 +88,15 @@ def read_ogr(
     OgrReadError
         OGR cannot open the source or has no such layer.
     """
-    pyogrio = _pyogrio(f"reading {Path(path).suffix or 'this format'} files")
+    _pyogrio(f"reading {Path(path).suffix or 'this format'} files")
+    # GDAL's notes (say a GeoPackage named .geojson) would be stray lines beside the result
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        return _read_ogr(path, layer)
+
+
+def _read_ogr(path: str | os.PathLike[str], layer: str | None) -> tuple[dict[str, Any], str | None]:
+    import pyogrio
     from pyogrio.errors import DataLayerError, DataSourceError
 
     try:
