@@ -4,7 +4,10 @@ counts of the mm original (terrainkit.gis, classify --format gpkg, --layer)."""
 
 from __future__ import annotations
 
+import itertools
 import json
+import re
+import shlex
 import sys
 from pathlib import Path
 
@@ -182,3 +185,44 @@ def test_shapes_survive_the_gpkg(cli, tmp_path: Path) -> None:
     given = given[given["kind"] == "obstacle"].set_index("id")
     for fid, geometry in given.geometry.items():
         assert shapely.equals(written.geometry[fid], geometry), fid
+
+
+README = Path(__file__).resolve().parents[2] / "README.md"
+
+
+def readme_section(title: str) -> list[tuple[str, str]]:
+    """The fenced blocks ``(language, text)`` of one ``###`` section of the README."""
+    text = README.read_text("utf-8").split(f"### {title}\n", 1)[1].split("\n## ", 1)[0]
+    return re.findall(r"```(\w+)\n(.*?)```", text, flags=re.S)
+
+
+def test_the_readme_gis_round_trip_runs(cli, tmp_path: Path, monkeypatch) -> None:
+    (tmp_path / "data").symlink_to(data_path("terrains").parent, target_is_directory=True)
+    monkeypatch.chdir(tmp_path)
+    blocks = readme_section("A GIS round trip")
+    assert [language for language, _ in blocks] == ["python", "console", "console", "python"]
+    namespace: dict = {}
+    exec(blocks[0][1], namespace)
+    for _, console in blocks[1:3]:
+        lines = console.splitlines()
+        for k, line in enumerate(lines):
+            if not line.startswith("$ terrainkit "):
+                continue
+            shown = list(itertools.takewhile(lambda s: not s.startswith("$ "), lines[k + 1 :]))
+            result = cli(*shlex.split(line[len("$ terrainkit ") :]))
+            printed = (result.stdout + result.stderr).splitlines()
+            assert result.exit_code == (2 if shown[:1] and "error" in shown[0] else 0)
+            for expected, got in zip(shown, printed, strict=False):
+                if expected == "...":
+                    break
+                assert got == expected
+    assert Path("classified.gpkg").exists()
+    namespace = {}
+    exec(blocks[3][1], namespace)
+    assert namespace["result"].obstacle_counts == {
+        "total": 14,
+        "on_path": 11,
+        "off_path": 3,
+        "outside_section": 0,
+    }
+    assert gpd.read_file("classified.geojson").crs.to_epsg() == 32633
