@@ -198,7 +198,7 @@ def read_source(
         data = source if isinstance(source, dict) else gis.plain(source)
         return _read_data(label, None, data, [], booleans=True, **where)
     if hasattr(source, "__geo_interface__") and not isinstance(source, str | bytes):
-        label = "<geo_interface>" if name is None else name
+        label = f"<{type(source).__name__}>" if name is None else name
         data, where["crs"] = gis.from_geo_interface(source)
         return _read_data(label, None, data, [], booleans=True, **where)
     if isinstance(source, bytes | bytearray | memoryview):

@@ -35,7 +35,7 @@ def test_a_mapping_with_tuples_reads_as_with_lists() -> None:
 
 def test_a_shapely_geometry_is_a_one_obstacle_terrain() -> None:
     terrain = load_terrain(shapely.box(50, 25, 60, 45))
-    assert (len(terrain), terrain.ids, terrain.source) == (1, (0,), "<geo_interface>")
+    assert (len(terrain), terrain.ids, terrain.source) == (1, (0,), "<Polygon>")
 
 
 def test_terrain_geo_interface_feeds_shapely_and_geopandas(paper) -> None:
