@@ -50,6 +50,7 @@ from shapely.geometry.polygon import orient
 from terrainkit import _validation
 from terrainkit.classify import survey
 from terrainkit.errors import ParameterError
+from terrainkit.frame import LOCAL
 from terrainkit.io import load_terrain
 from terrainkit.robot import Robot, default_robot
 
@@ -500,7 +501,8 @@ def _draw(
                 },
             }
         )
-    return {"type": "FeatureCollection", "features": features}
+    # local millimetres, said so that GDAL and geopandas do not read them as degrees
+    return {"type": "FeatureCollection", **LOCAL.members(), "features": features}
 
 
 def dumps_terrain(data: Mapping[str, Any]) -> str:

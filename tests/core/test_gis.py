@@ -226,3 +226,13 @@ def test_the_readme_gis_round_trip_runs(cli, tmp_path: Path, monkeypatch) -> Non
         "outside_section": 0,
     }
     assert gpd.read_file("classified.geojson").crs.to_epsg() == 32633
+
+
+def test_generated_terrains_read_as_millimetres(cli, tmp_path: Path) -> None:
+    path = tmp_path / "generated.geojson"
+    result = cli("generate", "-o", path, "--small-left", "2", "--distance", "40", "--seed", "0")
+    assert result.exit_code == 0, result.stderr
+    read = gpd.read_file(path)
+    assert read.crs.axis_info[0].unit_name == "millimetre" and not read.crs.is_geographic
+    assert len(read) == 3  # the start and two small obstacles
+    assert cli("validate", "--strict", path).exit_code == 0  # its crs member is terrainkit's own
