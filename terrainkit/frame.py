@@ -18,6 +18,7 @@ as degrees. See ``docs/gis.md``.
 
 from __future__ import annotations
 
+import functools
 import math
 import re
 from dataclasses import dataclass, replace
@@ -262,6 +263,7 @@ def _short(crs: str) -> str:
     return crs.strip()
 
 
+@functools.lru_cache(maxsize=64)  # parsing WKT with pyproj costs a millisecond per map
 def crs_info(crs: str) -> CrsInfo:
     """The kind and linear unit of a CRS given as ``EPSG:n``, a URN or WKT.
 
@@ -274,6 +276,8 @@ def crs_info(crs: str) -> CrsInfo:
     ('m', 'geographic')
     """
     crs = _short(crs)
+    if crs.startswith('LOCAL_CS["terrainkit local frame ('):  # our own: no need to ask pyproj
+        return _known_crs(crs)
     try:
         import pyproj
     except ImportError:
