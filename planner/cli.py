@@ -11,6 +11,7 @@ from typing import Any
 
 import click
 
+from terrainkit._io import plain_json
 from terrainkit.cli._common import load_map, robot_option, start_option
 from terrainkit.errors import ParameterError
 from terrainkit.io import describe
@@ -145,7 +146,8 @@ def plan(
         )  # fmt: skip
     if fmt == "json":
         data = {"terrain": terrain.source, "robot": robot.name} | result.to_dict()
-        click.echo(json.dumps(data, indent=2))
+        # RFC 8259: a plugin's NaN/inf (say in its learning curve) is written as null
+        click.echo(json.dumps(plain_json(data, nonfinite="null"), indent=2, allow_nan=False))
     else:
         click.echo(_table(terrain.source, robot.name, result), nl=False)
 
