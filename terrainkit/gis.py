@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 import shapely
 
-from terrainkit.errors import TerrainkitError
+from terrainkit._io import write_atomic
+from terrainkit.errors import OutputError, TerrainkitError
 
 __all__ = [
     "OGR_SUFFIXES",
@@ -186,46 +187,39 @@ def write_gpkg(document: Mapping[str, Any], path: str | os.PathLike[str], crs: s
         groups["lanes" if kind == "lane" else "start" if kind == "start" else "obstacles"].append(
             feature
         )
-    target = Path(path)
-    handle, temporary = tempfile.mkstemp(
-        prefix=f".{target.name}.", suffix=".gpkg", dir=target.parent
-    )
-    os.close(handle)
-    os.unlink(temporary)  # GDAL creates the file itself
-    try:
-        written = False
-        for name in LAYERS:
-            if not groups[name]:
-                continue
-            geometry, fields, columns = _layer(groups[name])
-            pyogrio.raw.write(
-                temporary,
-                geometry,
-                columns,
-                fields,
-                layer=name,
-                driver="GPKG",
-                geometry_type="Point" if name == "start" else "MultiPolygon",
-                promote_to_multi=name != "start",
-                crs=crs,
-                append=written,
-            )
-            written = True
-        if not written:  # an empty map: an empty obstacles layer keeps the file a GeoPackage
-            pyogrio.raw.write(
-                temporary,
-                np.array([], dtype=object),
-                [],
-                [],
-                layer="obstacles",
-                driver="GPKG",
-                geometry_type="MultiPolygon",
-                crs=crs,
-            )
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
+    with tempfile.TemporaryDirectory(prefix="terrainkit-gpkg-") as folder:
+        # GDAL writes a file of its own; the bytes then go out through the one atomic writer
+        temporary = os.path.join(folder, "out.gpkg")
+        try:
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore", RuntimeWarning)
+                _write_layers(pyogrio, temporary, groups, crs)
+        except Exception as exc:  # GDAL's errors are its own classes
+            raise OutputError(
+                f"{path}: GDAL cannot write the GeoPackage: {_one_line(exc)}"
+            ) from None
+        raw = Path(temporary).read_bytes()
+    write_atomic(path, raw)
+
+
+def _write_layers(
+    pyogrio: Any, temporary: str, groups: dict[str, list[dict[str, Any]]], crs: str
+) -> None:
+    for number, name in enumerate(name for name in LAYERS if groups[name] or name == "obstacles"):
+        # the obstacles layer is written even when empty: the file reads back as a terrain
+        geometry, fields, columns = _layer(groups[name])
+        pyogrio.raw.write(
+            temporary,
+            geometry,
+            columns,
+            fields,
+            layer=name,
+            driver="GPKG",
+            geometry_type="Point" if name == "start" else "MultiPolygon",
+            promote_to_multi=name != "start",
+            crs=crs,
+            append=number > 0,
+        )
 
 
 def _layer(features: list[dict[str, Any]]) -> tuple[np.ndarray, list[str], list[np.ndarray]]:

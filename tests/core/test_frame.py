@@ -183,7 +183,7 @@ def test_a_local_map_is_written_with_an_engineering_crs_in_mm(paper) -> None:
     assert load_terrain(no_start).frame.needs_start is False
 
 
-def test_crs_units_without_pyproj(monkeypatch) -> None:
+def test_crs_units_without_pyproj(monkeypatch, request) -> None:
     real_import = builtins.__import__
 
     def without_pyproj(name, *args, **kwargs):
@@ -192,6 +192,8 @@ def test_crs_units_without_pyproj(monkeypatch) -> None:
         return real_import(name, *args, **kwargs)
 
     monkeypatch.setattr(builtins, "__import__", without_pyproj)
+    crs_info.cache_clear()  # memoised: what pyproj said must not answer here, nor this later
+    request.addfinalizer(crs_info.cache_clear)
     assert crs_info("urn:ogc:def:crs:EPSG::32633").units == "m"
     assert crs_info("EPSG:4326").kind == "geographic"
     assert crs_info(local_wkt("m")).units == "m"

@@ -236,3 +236,22 @@ def test_generated_terrains_read_as_millimetres(cli, tmp_path: Path) -> None:
     assert read.crs.axis_info[0].unit_name == "millimetre" and not read.crs.is_geographic
     assert len(read) == 3  # the start and two small obstacles
     assert cli("validate", "--strict", path).exit_code == 0  # its crs member is terrainkit's own
+
+
+def test_gpkg_of_a_map_without_obstacles_and_bad_targets(cli, tmp_path: Path) -> None:
+    empty = tmp_path / "empty.gpkg"
+    paper_1 = data_path("terrains", "paper-1.geojson")  # a start, no obstacles
+    assert cli("classify", paper_1, "--format", "gpkg", "-o", empty).exit_code == 0
+    assert [str(row[0]) for row in pyogrio.list_layers(empty)] == ["obstacles", "start", "lanes"]
+    assert classify_json(cli, empty)["obstacle_counts"]["total"] == 0  # reads back
+    folder = tmp_path / "folder.gpkg"
+    folder.mkdir()
+    result = cli("classify", PAPER_3, "--format", "gpkg", "-o", folder)
+    assert result.exit_code == 2 and result.stderr.count("\n") == 1
+    assert "is a directory" in result.stderr
+    source = tmp_path / "utm.gpkg"
+    utm_obstacles().to_file(source)
+    before = source.read_bytes()
+    onto = cli("classify", source, "--start", START, "--format", "gpkg", "-o", source)
+    assert onto.exit_code == 2 and "input" in onto.stderr
+    assert source.read_bytes() == before
