@@ -18,8 +18,8 @@ from typing import Any
 
 import shapely
 
-from terrainkit._io import write_atomic
-from terrainkit.errors import ParameterError
+from terrainkit._io import encode_text, write_atomic
+from terrainkit.errors import OutputError, ParameterError
 from terrainkit.io import guess_encoding, read_source
 from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot
@@ -40,8 +40,8 @@ __all__ = ["FixResult", "fix_file", "fix_targets", "repair_document"]
 class FixResult:
     """What ``--fix`` did to one file: where the copy went, what changed, what is left.
 
-    ``written`` is False when the file could not be read as JSON at all (``reason`` says why);
-    ``remaining`` are the problems of the repaired copy.
+    ``written`` is False when the file could not be read as JSON at all, or the copy could not
+    be written (``reason`` says why); ``remaining`` are the problems of the repaired copy.
     """
 
     source: str
@@ -52,28 +52,89 @@ class FixResult:
     reason: str | None = None
 
 
-def fix_targets(files: Sequence[Path], outdir: str | os.PathLike[str]) -> dict[Path, Path]:
+def fix_targets(
+    files: Sequence[Path],
+    outdir: str | os.PathLike[str],
+    *,
+    other_inputs: Sequence[str | os.PathLike[str] | None] = (),
+) -> dict[Path, Path]:
     """Where ``--fix OUTDIR`` writes each file: its path relative to the inputs' common folder.
+
+    Every copy is checked before anything is written: it must not be an input file by any name
+    (the same path, a symlink to it, a hard link), nor land on a folder or under a file.
+
+    Parameters
+    ----------
+    files
+        The terrain files to repair.
+    outdir
+        The output folder (``--fix OUTDIR``).
+    other_inputs
+        Further files the command reads (say ``--robot``), which no copy may replace either.
 
     Raises
     ------
     ParameterError
-        When a copy would land on an input file (inputs are never modified).
+        When a copy would land on an input file (inputs are never modified), on a folder or
+        under a file, or its path cannot be resolved (a symlink loop, say).
     """
     if not files:
         return {}
-    resolved = [f.resolve() for f in files]
-    root = Path(os.path.commonpath([r.parent for r in resolved]))
     out = Path(outdir)
-    targets = {f: out / r.relative_to(root) for f, r in zip(files, resolved, strict=True)}
-    inputs = set(resolved)
-    for source, target in targets.items():
-        if target.resolve() in inputs:
-            raise ParameterError(
-                f"--fix {outdir}: the repaired copy of {source} would overwrite an input file; "
-                "choose an output folder outside the inputs' folder"
-            )
+    try:
+        resolved = [f.resolve() for f in files]
+        root = Path(os.path.commonpath([r.parent for r in resolved]))
+        targets = {f: out / r.relative_to(root) for f, r in zip(files, resolved, strict=True)}
+        given = [*files, *(Path(p) for p in other_inputs if p is not None)]
+        inputs = {key for key in map(_identity, given) if key is not None}
+        paths = {p.resolve() for p in given}
+        for source, target in targets.items():
+            _refuse_landing(source, target, out, outdir, inputs, paths)
+    except (OSError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
+        raise ParameterError(
+            f"--fix {outdir}: cannot use it for the repaired copies: "
+            f"{getattr(exc, 'strerror', None) or exc}"
+        ) from None
     return targets
+
+
+def _identity(path: Path) -> tuple[int, int] | None:
+    """(device, inode) of the file ``path`` names, following symlinks; None if there is none."""
+    try:
+        info = path.stat()
+    except OSError:
+        return None
+    return (info.st_dev, info.st_ino)
+
+
+def _refuse_landing(
+    source: Path,
+    target: Path,
+    out: Path,
+    outdir: str | os.PathLike[str],
+    inputs: set[tuple[int, int]],
+    paths: set[Path],
+) -> None:
+    """Refuse a copy that would replace an input, or that cannot be written as a file."""
+    if target.resolve() in paths or _identity(target) in inputs:
+        raise ParameterError(
+            f"--fix {outdir}: the repaired copy of {source} would overwrite an input file; "
+            "choose an output folder outside the inputs' folder"
+        )
+    if target.is_dir():
+        raise ParameterError(
+            f"--fix {outdir}: the repaired copy of {source} would land on the folder {target}"
+        )
+    # the nearest existing folder on the way to the copy must be a folder, not a file
+    for parent in target.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                what = "" if parent == out else f"{parent} "
+                raise ParameterError(
+                    f"--fix {outdir}: {what}is a file, not a folder; give a folder for the "
+                    "repaired copies"
+                )
+            return
 
 
 def fix_file(
@@ -100,13 +161,14 @@ def fix_file(
     changes = _decode_changes(raw, reading.problems)
     repaired, repairs = repair_document(reading.data)
     changes += repairs
-    if changes:
-        out = json.dumps(repaired, ensure_ascii=False, indent=1) + "\n"
-        write_atomic(target, out)
-        remaining = validate_file(out.encode("utf-8"), robot, distance, name=str(target)).problems
-    else:
-        write_atomic(target, raw)
-        remaining = validate_file(raw, robot, distance, name=str(target)).problems
+    copy = raw
+    if changes:  # a lone surrogate is written as its JSON escape (encode_text)
+        copy = encode_text(json.dumps(repaired, ensure_ascii=False, indent=1) + "\n")
+    try:
+        write_atomic(target, copy)
+    except OutputError as exc:  # a full disk, a read-only folder: this copy only, said so
+        return FixResult(source, str(target), False, tuple(changes), reason=str(exc))
+    remaining = validate_file(copy, robot, distance, name=str(target)).problems
     return FixResult(source, str(target), True, tuple(changes), tuple(remaining))
 
 

@@ -77,7 +77,8 @@ def validate(
         raise ParameterError(
             f"no terrain files (*.geojson, *.json) in {', '.join(paths)}; nothing to validate"
         )
-    targets = fix_targets(files, fix_dir) if fix_dir is not None else None
+    # checked before anything is written: no copy may replace an input (the robot file too)
+    targets = None if fix_dir is None else fix_targets(files, fix_dir, other_inputs=(robot_path,))
     reports = validate_paths(files, robot, distance, jobs=jobs, fix_to=targets, start=start)
     collected = list(_with_progress(reports, len(files)))
     if fmt == "json":
