@@ -55,7 +55,8 @@ Run::
 
 ``--write`` writes ``paper-2.geojson``, ``paper-3.geojson`` and ``paper-3-table2.geojson`` into
 ``DIR``, never into the repository's data by itself; the documents are drawn as
-``tools/paper_terrains.py`` draws them (varied outlines, off-lane distractors).
+``tools/paper_terrains.py`` draws them (varied outlines, off-lane distractors). One file of
+about 600 lines, so that it runs as a script with nothing but the installed package.
 """
 
 from __future__ import annotations
@@ -87,7 +88,7 @@ REFERENCE = ROOT / "data" / "reference"
 KEYS = ("small_left", "large_left", "small_right", "large_right")
 SIDES = {"left": +1, "right": -1}
 M_VALUES = (3, 6, 9, 12, 15)
-#: Obstacle lengths (and spans) keep this far (mm) from max_step, large ones from max_crossing.
+#: Obstacle lengths keep this far (mm) from max_step, large ones also from max_crossing.
 MARGIN = 1.5
 #: Shortest small obstacle (mm).
 MIN_SMALL = 3.0
@@ -122,7 +123,7 @@ START = {
 }
 DEFAULT_SEED = 2016
 #: Proposals per terrain: about equal time, paper-2's optima cost about 4 times paper-3's.
-DEFAULT_ITERATIONS = {2: 40, 3: 120}
+DEFAULT_ITERATIONS = {2: 80, 3: 240}
 #: Annealing temperature (mm of error), geometric from the first proposal to the last.
 T_START, T_END = 1.0, 0.05
 TENTH = 10  # endpoints are integers in tenths of a mm; grid ticks are whole mm
@@ -397,36 +398,6 @@ class Evaluator:
             if total > threshold:
                 return total
         return total
-
-
-def random_placement(spec: Spec, rng: np.random.Generator) -> Placement:
-    """A placement that passes :func:`placement_problem`, by seeded rejection sampling: small
-    obstacles near their longest, large ones near their shortest (the longer a large one, the
-    likelier the walker is stuck), starts uniform in their windows."""
-    order = sorted(range(len(spec.slots)), key=lambda i: (spec.slots[i].hi, spec.slots[i].side))
-    for _ in range(100_000):
-        chosen: dict[int, tuple[int, int]] = {}
-        ends = {side: -(10**6) for side in SIDES}
-        for i in order:
-            slot = spec.slots[i]
-            # long obstacles: the paper's terrains slow the walker to 5-9 mm per action
-            n = (
-                slot.max_ticks - int(rng.integers(0, 3))
-                if slot.kind == "small"
-                else slot.min_ticks + int(rng.integers(0, 4))
-            )
-            lo = max(slot.lo // TENTH + 1, ends[slot.side] + 2)
-            hi = slot.hi // TENTH
-            if lo > hi:
-                break
-            first = int(rng.integers(lo, hi + 1))
-            chosen[i] = (first, first + n - 1)
-            ends[slot.side] = first + n - 1
-        else:
-            placement = tuple(chosen[i] for i in range(len(spec.slots)))
-            if placement_problem(spec, placement) is None:
-                return placement
-    raise RuntimeError(f"{spec.name}: found no placement that meets the constraints")
 
 
 def propose(placement: Placement, movable: list[int], rng: np.random.Generator) -> Placement:

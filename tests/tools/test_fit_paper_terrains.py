@@ -12,7 +12,6 @@ import json
 import sys
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from terrainkit import load_robot, load_terrain
@@ -68,10 +67,18 @@ def test_same_seed_same_bytes_serial_or_parallel(runs):
         assert serial == (runs["2"] / f"{name}.geojson").read_bytes(), name
 
 
-def test_the_seed_decides_the_start_of_the_search():
-    spec = fit.fitted_spec(2, load_robot())
-    draws = [fit.random_placement(spec, np.random.default_rng([s, 2])) for s in (7, 7, 8)]
-    assert draws[0] == draws[1] != draws[2]
+def test_endpoints_sit_in_the_free_ticks_around_the_blocked_run():
+    """Ticks 5..15 blocked (11 mm of grid) as a small obstacle: the middle of the free ticks
+    (4.5 .. 15.5, 11 mm) is too long, so the start moves to 5.0 (the first of the equally near
+    choices); ticks 71..84 as a large obstacle starting after u = 70: 70.5 .. 84.5 as it is."""
+    spec = fit.fitted_spec(3, load_robot())
+    small = next(s for s in spec.slots if s.kind == "small")
+    large = next(s for s in spec.slots if s.kind == "large")
+    assert (small.lo, small.hi, large.lo, large.hi) == (-1, 700, 700, 950)
+    assert fit.endpoints(small, 5, 15) == (50, 155)
+    assert fit.endpoints(large, 71, 84) == (705, 845)
+    assert fit.endpoints(large, 70, 84) is None  # would start at or before u = 70
+    assert fit.endpoints(small, 5, 16) is None  # 12 ticks: at least 11 mm
 
 
 @pytest.mark.parametrize("name", NAMES)
