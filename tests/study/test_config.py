@@ -116,3 +116,50 @@ def test_terrains_sharing_a_name_are_refused(write_study, study_dir: Path) -> No
     )
     with pytest.raises(StudyConfigError, match="share the name 'paper-1'"):
         load_study(write_study(text))
+
+
+def test_bundled_complexity_study_declares_its_generated_terrains() -> None:
+    from planner.study.config import COUNT_KEYS
+    from terrainkit._data import data_path
+
+    study = load_study(data_path("studies", "complexity.toml"))
+    assert study.terrains == ()
+    assert sum(s.count for s in study.generated) >= 200
+    assert study.actions == (6, 9, 12, 15) and study.runs == 5
+    assert study.evaluators == ("qlearning", "optimal") and study.params == {}
+    assert len({s.seed for s in study.generated}) == len(study.generated)
+    # flat to crowded: a flat set, and sets reaching 4 large obstacles a side and 16 small ones
+    highest = {key: max(_top(s.counts[key]) for s in study.generated) for key in COUNT_KEYS}
+    assert any(all(_top(v) == 0 for v in s.counts.values()) for s in study.generated)
+    assert highest == {"small_left": 16, "large_left": 4, "small_right": 16, "large_right": 4}
+
+
+def _top(value) -> int:
+    return value[1] if isinstance(value, tuple) else value
+
+
+def test_bundled_sensitivity_study_is_every_reading_of_the_model() -> None:
+    import itertools
+
+    from terrainkit._data import data_path
+
+    study = load_study(data_path("studies", "sensitivity.toml"))
+    assert [p.stem for p in study.terrains] == ["paper-1", "paper-2", "paper-3"]
+    assert study.actions == (3, 6, 9, 12, 15) and (study.runs, study.cycles) == (10, 2500)
+    variants = [name for name in study.evaluators if name != "optimal"]
+    assert {study.base(name) for name in variants} == {"qlearning"}
+    readings = {
+        (
+            study.params[n]["reward_unit"],
+            study.params[n]["temperature_schedule"],
+            study.params[n]["beta"],
+        )
+        for n in variants
+    }
+    assert readings == set(itertools.product(("m", "mm"), ("state", "cycle"), (0.9, 0.99)))
+    assert len(variants) == 8
+    for name in variants:
+        unit, schedule, beta = (
+            study.params[name][k] for k in ("reward_unit", "temperature_schedule", "beta")
+        )
+        assert name == f"q-{unit}-{schedule}-b{round(beta * 100)}"
