@@ -53,6 +53,11 @@ Run::
     nice -n 10 python tools/fit_paper_terrains.py                  # check: print the figures
     nice -n 10 python tools/fit_paper_terrains.py --write DIR      # and write the three files
 
+With the defaults (seed 2016, 80 and 240 proposals) the exact optima are 24, 43, 64, 79, 95 mm
+on terrain 2 and 24, 50, 67, 91, 114 mm on terrain 3 (paper: 24, 49, 64, 79, 94 and 24, 49,
+66, 88, 114): 7 + 5 = 12 mm in total, in about 4.5 minutes of CPU (2.5 minutes on 2 idle cores).
+The exact-Table-2 variant reaches 24, 49, 67, 91, 107 mm.
+
 ``--write`` writes ``paper-2.geojson``, ``paper-3.geojson`` and ``paper-3-table2.geojson`` into
 ``DIR``, never into the repository's data by itself; the documents are drawn as
 ``tools/paper_terrains.py`` draws them (varied outlines, off-lane distractors). One file of
