@@ -264,3 +264,23 @@ def test_seeds_are_numpy_generators() -> None:
     a = dumps_terrain(generate_terrain(small_left=1, seed=rng))
     b = dumps_terrain(generate_terrain(small_left=1, seed=np.random.default_rng(3)))
     assert a == b
+
+
+def test_the_generator_docstring_examples_run() -> None:
+    import doctest
+
+    import terrainkit.generate
+
+    result = doctest.testmod(terrainkit.generate, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0 and result.failed == 0
+
+
+def test_the_layout_keeps_its_limits_apart_from_class_boundaries() -> None:
+    # the planned lengths stay clear of max_step and max_crossing, so drawing cannot change a class
+    from terrainkit.generate.layout import limits
+
+    lim = limits(DEFAULT, 140.0)
+    s, lmax = DEFAULT.max_step, DEFAULT.max_crossing
+    assert lim.small_length[1] < s < lim.large_length[0] <= lim.large_length[1] < lmax
+    assert lim.section == (DEFAULT.reach[0], DEFAULT.reach[1] + 140.0)
+    assert lim.min_gap == s / 4 and lim.foot_margin == s / 8
