@@ -90,3 +90,37 @@ seed = 11
     local = _results(tmp_path / "local")
     assert set(local["evaluator"]) == {"qlearning", "tripod", "optimal"}
     pd.testing.assert_frame_equal(local, _results(tmp_path / "dask"))
+
+
+def test_a_generated_study_with_variants_on_dask_matches_local(write_study, tmp_path) -> None:
+    # the complexity study's kind, small: generated terrains, a variant, the real planner
+    text = """
+[study]
+actions = [3, 6]
+runs = 2
+cycles = 200
+evaluators = ["qlearning", "qlearning-mm"]
+seed = 2
+
+[[study.generated]]
+name = "gen"
+count = 3
+seed = 8
+small_left = [0, 4]
+large_right = [0, 2]
+
+[evaluators.qlearning-mm]
+evaluator = "qlearning"
+reward_unit = "mm"
+"""
+    study = load_study(write_study(text))
+    with LocalExecutor(workers=2) as pool:
+        run_study(study, tmp_path / "local", executor=pool)
+    with DaskExecutor(workers=2) as dask:
+        run_study(study, tmp_path / "dask", executor=dask)
+    local = _results(tmp_path / "local")
+    assert set(local["terrain"]) == {"gen-0001", "gen-0002", "gen-0003"}
+    assert set(local["evaluator"]) == {"qlearning", "qlearning-mm", "optimal"}
+    pd.testing.assert_frame_equal(local, _results(tmp_path / "dask"))
+    for name in ("complexity.csv", *(f"terrains/generated/gen-000{n}.geojson" for n in (1, 2, 3))):
+        assert (tmp_path / "local" / name).read_bytes() == (tmp_path / "dask" / name).read_bytes()
