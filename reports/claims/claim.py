@@ -1,0 +1,64 @@
+"""A claim of the paper with its verdict on a study's data, and what every check shares."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import asdict, dataclass, field
+from typing import Any, Literal
+
+import pandas as pd
+
+from terrainkit._io import plain_json
+
+__all__ = ["Claim", "Verdict", "by_kind", "distances_by_m", "join_values"]
+
+Verdict = Literal["holds", "does not hold", "not testable"]
+
+
+@dataclass(frozen=True)
+class Claim:
+    """One claim of the paper and what this study's data say about it."""
+
+    key: str
+    statement: str
+    verdict: Verdict
+    reason: str
+    numbers: Mapping[str, Any] = field(default_factory=dict)
+    #: Share of bootstrap resamples of the runs in which the claim holds (None: not resampled).
+    support: float | None = None
+    resamples: int = 0
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self) | {"numbers": plain_json(self.numbers), "how_sure": self.how_sure}
+
+    @property
+    def how_sure(self) -> str:
+        """The support in words: ``holds in 93% of 1000 resamples of the runs``."""
+        if self.support is None:
+            return ""
+        return f"holds in {_percent(self.support)} of {self.resamples} resamples of the runs"
+
+
+def _percent(share: float) -> str:
+    value = 100 * share
+    if 0 < value < 1:
+        return "<1%"
+    if 99 < value < 100:
+        return ">99%"
+    return f"{value:.0f}%"
+
+
+def join_values(values: Any) -> str:
+    """``1, 2, 3``: values as a reason lists them."""
+    return ", ".join(str(v) for v in values)
+
+
+def by_kind(kinds: Mapping[str, str], *wanted: str) -> list[str]:
+    """The terrains whose kind is one of ``wanted``, in the order of ``kinds``."""
+    return [name for name, kind in kinds.items() if kind in wanted]
+
+
+def distances_by_m(best: pd.DataFrame, terrain: str) -> dict[int, float]:
+    """m -> the best walk's distance on ``terrain``, by increasing m."""
+    rows = best[best["terrain"] == terrain].sort_values("m")
+    return {int(m): float(d) for m, d in zip(rows["m"], rows["distance"], strict=True)}

@@ -1,0 +1,221 @@
+"""Claims 1-4, on the best walks' distances and gaits: flat ground, obstacles, small vs large."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+import pandas as pd
+
+from reports.analysis import gait
+from reports.claims.claim import Claim, by_kind, distances_by_m, join_values
+
+__all__ = [
+    "LINEARITY_R2",
+    "flat_linear_and_cyclic",
+    "large_terrain_acyclic",
+    "obstacles_reduce_distance",
+    "small_reduce_more_than_large",
+]
+
+#: A flat terrain's distance "grows linearly" with m when a least-squares line explains at least
+#: this share of its variance (R²).
+LINEARITY_R2 = 0.99
+
+
+def flat_linear_and_cyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
+    """The flat terrain's distance grows linearly with m, and its gait is cyclic."""
+    statement = (
+        "On the flat terrain the walked distance grows linearly with m and the gait is cyclic."
+    )
+    flats = by_kind(kinds, "flat")
+    if not flats:
+        return Claim(
+            "flat_linear_cyclic", statement, "not testable", "no flat terrain in the study"
+        )
+    numbers: dict[str, Any] = {}
+    failures: list[str] = []
+    for name in flats:
+        distances = distances_by_m(best, name)
+        if len(distances) < 3:
+            return Claim(
+                "flat_linear_cyclic",
+                statement,
+                "not testable",
+                f"{name}: a line needs at least 3 values of m, got {len(distances)}",
+            )
+        m = np.array(list(distances), dtype=float)
+        d = np.array(list(distances.values()), dtype=float)
+        slope, intercept = np.polyfit(m, d, 1)
+        residuals = d - (slope * m + intercept)
+        total = float(np.sum((d - d.mean()) ** 2))
+        r2 = 1.0 - float(np.sum(residuals**2)) / total if total > 0 else float("nan")
+        rows = best[best["terrain"] == name].sort_values("m")
+        gaits = {int(r.m): gait(r.actions) for r in rows.itertuples()}
+        verdicts = {m_: g.verdict for m_, g in gaits.items()}
+        numbers[name] = {
+            "distance_by_m": distances,
+            "slope_mm_per_action": float(slope),
+            "intercept_mm": float(intercept),
+            "r2": r2,
+            "r2_margin": r2 - LINEARITY_R2,
+            "max_abs_residual_mm": float(np.max(np.abs(residuals))),
+            "gait_by_m": verdicts,
+        }
+        if not (r2 >= LINEARITY_R2):
+            failures.append(f"{name}: R² = {r2:.4f} < {LINEARITY_R2}")
+        acyclic = [m_ for m_, g in gaits.items() if g.judged and not g.cyclic]
+        if acyclic:
+            failures.append(f"{name}: acyclic gait at m = {join_values(acyclic)}")
+        if not any(g.judged for g in gaits.values()):
+            return Claim(
+                "flat_linear_cyclic",
+                statement,
+                "not testable",
+                f"{name}: every gait is too short to tell whether it repeats",
+                numbers,
+            )
+    if failures:
+        return Claim("flat_linear_cyclic", statement, "does not hold", "; ".join(failures), numbers)
+    parts = []
+    for n, v in numbers.items():
+        short = [m_ for m_, text in v["gait_by_m"].items() if text.startswith("too short")]
+        judged = "all gaits cyclic" + (
+            f" (at m = {join_values(short)} too short to tell)" if short else ""
+        )
+        parts.append(
+            f"{n}: {v['slope_mm_per_action']:.2f} mm per action, R² = {v['r2']:.4f} "
+            f"(threshold {LINEARITY_R2}), {judged}"
+        )
+    return Claim("flat_linear_cyclic", statement, "holds", "; ".join(parts), numbers)
+
+
+def obstacles_reduce_distance(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
+    """Obstacle terrains walk no farther than the flat one at any m, and less at some m."""
+    statement = "Obstacles reduce the maximum walked distance (compared with the flat terrain)."
+    flats = by_kind(kinds, "flat")
+    others = by_kind(kinds, "small", "large")
+    if not flats or not others:
+        missing = "no flat terrain" if not flats else "no terrain with obstacles"
+        return Claim("obstacles_reduce", statement, "not testable", f"{missing} in the study")
+    flat = distances_by_m(best, flats[0])
+    numbers: dict[str, Any] = {"baseline": flats[0]}
+    failures: list[str] = []
+    for name in others:
+        own = distances_by_m(best, name)
+        shared = sorted(set(own) & set(flat))
+        deficit = {m: flat[m] - own[m] for m in shared}
+        numbers[name] = {"distance_by_m": own, "deficit_by_m": deficit}
+        if not shared:
+            failures.append(f"{name}: no m in common with {flats[0]}")
+        elif any(v < 0 for v in deficit.values()):
+            worse = [m for m, v in deficit.items() if v < 0]
+            failures.append(f"{name} walks farther than {flats[0]} at m = {join_values(worse)}")
+        elif not any(v > 0 for v in deficit.values()):
+            failures.append(f"{name} walks as far as {flats[0]} at every m")
+    if failures:
+        return Claim("obstacles_reduce", statement, "does not hold", "; ".join(failures), numbers)
+    parts = [
+        f"{n}: up to {max(v['deficit_by_m'].values()):g} mm less than {flats[0]}, never farther"
+        for n, v in numbers.items()
+        if n != "baseline"
+    ]
+    return Claim("obstacles_reduce", statement, "holds", "; ".join(parts), numbers)
+
+
+def small_reduce_more_than_large(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
+    """A terrain of many small obstacles walks no farther than one with fewer, large ones."""
+    statement = (
+        "Many small obstacles reduce the distance more than a smaller number of large obstacles."
+    )
+    smalls, larges = by_kind(kinds, "small"), by_kind(kinds, "large")
+    if not smalls or not larges:
+        return Claim(
+            "small_more_than_large",
+            statement,
+            "not testable",
+            "needs a terrain with small obstacles only and one with large obstacles",
+        )
+    numbers: dict[str, Any] = {}
+    failures: list[str] = []
+    for s in smalls:
+        for big in larges:
+            a, b = distances_by_m(best, s), distances_by_m(best, big)
+            shared = sorted(set(a) & set(b))
+            totals = {}
+            for name in (s, big):
+                rows = best[(best["terrain"] == name) & best["m"].isin(shared)]
+                small_n = int((rows["small_left"] + rows["small_right"]).sum())
+                large_n = int((rows["large_left"] + rows["large_right"]).sum())
+                totals[name] = {"small": small_n, "large": large_n}
+            gap = {m: b[m] - a[m] for m in shared}
+            numbers[f"{s} vs {big}"] = {
+                f"{s}_distance_by_m": {m: a[m] for m in shared},
+                f"{big}_distance_by_m": {m: b[m] for m in shared},
+                "gap_by_m": gap,
+                "obstacles_overcome_summed_over_m": totals,
+            }
+            if not shared:
+                failures.append(f"{s} and {big} share no m")
+            elif any(v < 0 for v in gap.values()):
+                worse = [m for m in gap if gap[m] < 0]
+                by = ", ".join(f"{-gap[m]:g} mm at m = {m}" for m in worse)
+                failures.append(f"{s} walks farther than {big}: {by}")
+            elif not any(v > 0 for v in gap.values()):
+                failures.append(f"{s} and {big} walk equally far at every m")
+    if failures:
+        return Claim(
+            "small_more_than_large", statement, "does not hold", "; ".join(failures), numbers
+        )
+    parts = [
+        f"{k.split(' vs ')[0]} walks up to {max(v['gap_by_m'].values()):g} mm less than "
+        f"{k.split(' vs ')[1]}, never farther"
+        for k, v in numbers.items()
+    ]
+    return Claim("small_more_than_large", statement, "holds", "; ".join(parts), numbers)
+
+
+def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
+    """Every best walk whose section holds a large obstacle has an acyclic gait (gaits too
+    short to tell count neither way)."""
+    statement = "Gaits in the terrain with large obstacles are acyclic."
+    larges = by_kind(kinds, "large")
+    if not larges:
+        return Claim("large_acyclic", statement, "not testable", "no terrain with large obstacles")
+    numbers: dict[str, Any] = {}
+    cyclic: list[str] = []
+    tested = 0
+    for name in larges:
+        rows = best[best["terrain"] == name].sort_values("m")
+        crossing = rows[(rows["large_left"] + rows["large_right"]) > 0]
+        gaits = {int(r.m): gait(r.actions) for r in crossing.itertuples()}
+        numbers[name] = {
+            "gait_by_m": {int(r.m): gait(r.actions).verdict for r in rows.itertuples()},
+            "m_with_large_obstacles_overcome": [int(m) for m in crossing["m"]],
+        }
+        tested += sum(g.judged for g in gaits.values())
+        cyclic += [f"{name} at m = {m} ({g.verdict})" for m, g in gaits.items() if g.cyclic]
+    if tested == 0:
+        return Claim(
+            "large_acyclic",
+            statement,
+            "not testable",
+            "no best walk long enough to tell had a large obstacle on its section",
+            numbers,
+        )
+    if cyclic:
+        return Claim(
+            "large_acyclic",
+            statement,
+            "does not hold",
+            f"cyclic gaits: {', '.join(cyclic)}",
+            numbers,
+        )
+    return Claim(
+        "large_acyclic",
+        statement,
+        "holds",
+        f"all {tested} best walks with a large obstacle on their section are acyclic",
+        numbers,
+    )
