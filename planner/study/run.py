@@ -189,30 +189,33 @@ def run_study(
         for line in plan.warnings:
             warn(line)
     out = Path(out)
-    folder.prepare(out, plan, force)
-    stored = folder.stored_keys(out, plan)
-    pending = [task for task in plan.tasks if task.key not in stored]
-    # Longest first (runs grow with m), so that no long run starts last and idles the other
-    # workers; the order of execution changes nothing in the results.
-    pending.sort(key=lambda task: -task.m)
-    total = len(plan.tasks)
-    done = total - len(pending)
-    if progress is not None:
-        progress(done, total, None)
-    if pending:
-        owned = executor is None
-        executor = LocalExecutor() if owned else executor
-        try:
-            for task, record in executor.map_unordered(execute_task, pending):
-                folder.store_run(out, task, record, plan.config_hash)
-                done += 1
-                if progress is not None:
-                    progress(done, total, record)
-        finally:
-            if owned:
-                executor.close()
-    folder.write_results(out, plan)
-    folder.write_complexity(out, complexity_rows(plan))
+    # One writer per folder: a second study on it is refused while this one runs (the lock
+    # also keeps anyone else from touching this study's temporary files).
+    with folder.lock(out):
+        folder.prepare(out, plan, force)
+        stored = folder.stored_keys(out, plan, warn)
+        pending = [task for task in plan.tasks if task.key not in stored]
+        # Longest first (runs grow with m), so that no long run starts last and idles the other
+        # workers; the order of execution changes nothing in the results.
+        pending.sort(key=lambda task: -task.m)
+        total = len(plan.tasks)
+        done = total - len(pending)
+        if progress is not None:
+            progress(done, total, None)
+        if pending:
+            owned = executor is None
+            executor = LocalExecutor() if owned else executor
+            try:
+                for task, record in executor.map_unordered(execute_task, pending):
+                    folder.store_run(out, task, record, plan.config_hash)
+                    done += 1
+                    if progress is not None:
+                        progress(done, total, record)
+            finally:
+                if owned:
+                    executor.close()
+        folder.write_results(out, plan)
+        folder.write_complexity(out, complexity_rows(plan))
     return StudyOutcome(
         out=out,
         config_hash=plan.config_hash,
