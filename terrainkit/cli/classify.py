@@ -178,5 +178,31 @@ def _table(result: Classification) -> str:
     conflicts = result.survey.start_conflicts
     for leg, ids in conflicts:
         lines.append(f"error: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
-    lines.append("passable" if result.passable and not conflicts else "NOT passable")
+    lines.append(_verdict(result, bool(conflicts)))
     return "\n".join(lines) + "\n"
+
+
+def _verdict(result: Classification, start_blocked: bool) -> str:
+    """The table's last line: what the classification says of the path, and only that.
+
+    Whether the walker gets across is the planner's statement (``terrainkit plan``); the paper's
+    own rule is that counts with two large obstacles in opposite workspaces at once do not
+    describe the path.
+    """
+    counts = result.counts
+    findings = []
+    if start_blocked:
+        findings.append("the start pose is not free (see above)")
+    if counts["impassable_left"] or counts["impassable_right"]:
+        findings.append("impassable obstacles: no single action carries a leg across them")
+    if result.violations:
+        findings.append(
+            "the counts do not describe the path: large obstacles sit in the workspaces of two "
+            "opposite legs at once (see the violations above); whether the walker can pass is "
+            "for `terrainkit plan` to say"
+        )
+    if not findings:
+        return (
+            "the counts describe the path: no impassable obstacle, no opposite-workspace violation"
+        )
+    return "\n".join(findings)

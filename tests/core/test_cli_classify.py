@@ -21,7 +21,9 @@ def test_table_shows_the_counts_and_each_record(cli, paper_terrain_path):
     assert lines[3].split() == ["left", "2", "0", "0"]
     assert lines[4].split() == ["right", "0", "0", "0"]
     assert sum(1 for line in lines if line.split()[:2] == ["left", "small"]) == 2
-    assert lines[-1] == "passable"
+    assert lines[-1] == (
+        "the counts describe the path: no impassable obstacle, no opposite-workspace violation"
+    )
 
 
 EXACT = Path(__file__).resolve().parent.parent / "data" / "paper-3-table2.geojson"
@@ -127,7 +129,20 @@ def test_exit_code_1_for_impassable_obstacles(cli, tmp_path):
     path = write_json(tmp_path, collection(feature(box(60, 25, 90, 30), "wall")))
     result = cli("classify", path)
     assert result.exit_code == 1
-    assert result.stdout.splitlines()[-1] == "NOT passable"
+    assert result.stdout.splitlines()[-1] == (
+        "impassable obstacles: no single action carries a leg across them"
+    )
+
+
+def test_violations_say_the_counts_do_not_describe_the_path(cli):
+    # The paper's rule: two large obstacles in opposite workspaces at once leave the counts
+    # without meaning; passing is the planner's statement, not classify's.
+    result = cli("classify", "tests/data/paper-3-table2.geojson")
+    assert result.exit_code == 1
+    last = result.stdout.splitlines()[-1]
+    assert last.startswith("the counts do not describe the path: large obstacles sit in")
+    assert "whether the walker can pass is for `terrainkit plan` to say" in last
+    assert "NOT passable" not in result.stdout and "passable" not in result.stdout.splitlines()
 
 
 def test_usage_errors_exit_2(cli, paper_terrain_path):
