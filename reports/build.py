@@ -12,7 +12,7 @@ from typing import Any
 import pandas as pd
 from markupsafe import Markup
 
-from planner.study.results import versions
+from planner.study.results import is_study_file, versions
 from reports.analysis import (
     ALPHA,
     COUNTS,
@@ -36,6 +36,7 @@ from reports.feet import study_crossings, study_walks
 from reports.sensitivity import sensitivity
 from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
+from terrainkit.errors import OutputError
 
 __all__ = ["Report", "build_report", "compute_numbers", "embedded_json", "render_html"]
 
@@ -77,14 +78,40 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
     >>> report.html.name, report.json.name  # doctest: +SKIP
     ('report.html', 'report.json')
     """
+    target, json_path = report_paths(folder, output)
     data = load_study_output(folder)
     numbers = compute_numbers(data)
-    target = Path(folder) / "report.html" if output is None else Path(output)
-    json_path = target.with_suffix(".json")
     html = render_html(data, numbers, json_name=json_path.name)
     write_atomic(target, html)
     write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False) + "\n")
     return Report(target, json_path, numbers)
+
+
+def report_paths(folder: str | Path, output: str | Path | None = None) -> tuple[Path, Path]:
+    """The HTML file and its JSON copy: ``output`` (default ``folder/report.html``) and the same
+    path with the suffix ``.json``.
+
+    Raises
+    ------
+    OutputError
+        Either would be written over a file of the study folder (``study.json``,
+        ``results.csv``, ``runs/``, ...), or the HTML would be its own JSON copy
+        (``-o report.json``).
+    """
+    target = Path(folder) / "report.html" if output is None else Path(output)
+    json_path = target.with_suffix(".json")
+    for path in (target, json_path):
+        if is_study_file(folder, path):
+            raise OutputError(
+                f"{path}: is a file of the study folder {folder}; the report never writes over "
+                "the study (choose another -o)"
+            )
+    if target.suffix.lower() == ".json" or json_path.resolve() == target.resolve():
+        raise OutputError(
+            f"{target}: the report's JSON copy goes beside the HTML as {json_path.name}, the "
+            "same file; give the HTML a name ending in .html"
+        )
+    return target, json_path
 
 
 # --------------------------------------------------------------------------------------------

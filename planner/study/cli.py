@@ -6,7 +6,9 @@ finds it there and never imports the planner itself.
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
 import time
 from collections.abc import Mapping
 from pathlib import Path
@@ -71,29 +73,49 @@ def study(
 
     spec = load_study(study_file)
     pool = make_executor(executor, scheduler=scheduler, workers=workers)
-    reporter = _Reporter(sys.stderr.isatty())
+    reporter = _Reporter(sys.stderr.isatty(), spec.name, spec.cycles)
     started = time.perf_counter()
+    previous = _on_sigterm()
     try:
         outcome = run_study(spec, out, executor=pool, force=force, progress=reporter, warn=_warn)
-    except KeyboardInterrupt:
+    except (KeyboardInterrupt, _Terminated) as exc:
         reporter.finish()
+        how = "terminated" if isinstance(exc, _Terminated) else "interrupted"
         click.echo(
-            f"terrainkit: interrupted: {reporter.done} of {reporter.total} runs are stored in "
+            f"terrainkit: {how}: {reporter.done} of {reporter.total} runs are stored in "
             f"{out}; run the same command again to continue",
             err=True,
         )
-        sys.exit(130)
+        sys.exit(143 if isinstance(exc, _Terminated) else 130)
     except UnwalkableTerrain as exc:  # readable, but its path is not walkable: exit 1
         click.echo(f"terrainkit: error: {exc}", err=True)
         sys.exit(1)
     finally:
         pool.close()
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     reporter.finish()
     elapsed = time.perf_counter() - started
     click.echo(
         f"study {spec.name}: {outcome.total} runs ({outcome.ran} run now, {outcome.reused} "
         f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}"
     )
+
+
+class _Terminated(Exception):
+    """SIGTERM arrived: stop as Ctrl-C does (the pool's workers are ended, stored runs kept)."""
+
+
+def _raise_terminated(signum: int, frame: Any) -> None:
+    raise _Terminated
+
+
+def _on_sigterm() -> Any:
+    """Turn SIGTERM into :class:`_Terminated` in the main thread; the previous handler, or None
+    when signals cannot be set here (not the main thread)."""
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGTERM, _raise_terminated)
 
 
 def _warn(line: str) -> None:
@@ -103,8 +125,10 @@ def _warn(line: str) -> None:
 class _Reporter:
     """A progress bar on a terminal, plain log lines (at most one a second) otherwise."""
 
-    def __init__(self, tty: bool) -> None:
+    def __init__(self, tty: bool, name: str = "study", cycles: int | None = None) -> None:
         self.tty = tty
+        self.name = name
+        self.cycles = cycles
         self.done = 0
         self.total = 0
         self._bar: Any = None
@@ -117,6 +141,12 @@ class _Reporter:
         if record is None:
             self._first = done
             self._start = time.perf_counter()
+            each = (
+                f" x {self.cycles:,} learning cycles each (learners)"
+                if self.cycles is not None
+                else " (learners at their default cycles)"
+            )
+            click.echo(f"study {self.name}: {total:,} runs{each}", err=True)
             if done:
                 click.echo(f"{done} of {total} runs already stored; continuing", err=True)
             if self.tty:

@@ -18,8 +18,8 @@ from pathlib import Path
 from typing import Any
 
 from terrainkit._io import read_toml
-from terrainkit.errors import StudyConfigError
-from terrainkit.limits import limit
+from terrainkit.errors import ParameterError, StudyConfigError
+from terrainkit.limits import check_at_most, limit
 
 __all__ = ["COUNT_KEYS", "OPTIMUM", "SHAPES", "GeneratedSet", "Study", "load_study", "parse_study"]
 
@@ -235,6 +235,12 @@ def parse_study(
     actions = _int_list(table, "actions", fail, required=True)
     runs = _positive_int(table, "runs", fail, default=1)
     cycles = _positive_int(table, "cycles", fail, default=None)
+    # the study's limits (docs/cli.md), before anything is planned or allocated
+    _within(source, "study-terrains", len(names), f"study.terrains: {len(names)} terrains")
+    _within(source, "study-m", max(actions), f"study.actions: m = {max(actions)}")
+    _within(source, "study-runs", runs, f"study.runs = {runs}")
+    if cycles is not None:
+        _within(source, "study-cycles", cycles, f"study.cycles = {cycles}")
     seed = table.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise fail("study.seed", f"must be an integer >= 0; got {seed!r}")
@@ -360,6 +366,14 @@ def _generated_sets(table: Mapping[str, Any], fail: Callable) -> tuple[Generated
                 )
         sets.append(GeneratedSet(name, count, counts, float(distance), shapes, seed))
     return tuple(sets)
+
+
+def _within(source: str, name: str, value: int, what: str) -> None:
+    """Refuse ``value`` past the limit ``name`` (:mod:`terrainkit.limits`) naming the file."""
+    try:
+        check_at_most(name, value, what)
+    except ParameterError as exc:
+        raise StudyConfigError(f"{source}: {exc}") from None
 
 
 def _count(value: Any) -> bool:

@@ -15,7 +15,11 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import re
 import signal
+import sys
+import threading
+import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -59,9 +63,51 @@ def _check_workers(workers: int | None) -> int:
     return workers
 
 
-def _ignore_sigint() -> None:
-    # Ctrl-C is the parent's business: it stores what finished and stops the workers itself.
+#: Seconds between a worker's checks that the study process is still alive.
+_WATCH_INTERVAL = 0.5
+_PR_SET_PDEATHSIG = 1
+
+
+def _start_worker(study_pid: int) -> None:
+    """Initialise a pool worker: ignore Ctrl-C, and die with the study process.
+
+    Ctrl-C is the parent's business: it stores what finished and stops the workers itself. If
+    the study process ends without stopping them (``kill -9``), a worker ends too, within
+    about a second: on Linux the kernel kills it when its parent (the fork server, which ends
+    with the study) dies (``prctl(PR_SET_PDEATHSIG)``), and on every system a watchdog thread
+    ends it once its parent changes or the study's pid is gone.
+    """
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    parent = os.getppid()
+    if sys.platform.startswith("linux"):
+        try:
+            import ctypes
+
+            libc = ctypes.CDLL(None, use_errno=True)
+            libc.prctl(_PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0)
+        except (OSError, AttributeError):  # pragma: no cover - no prctl: the watchdog remains
+            pass
+        if os.getppid() != parent:  # pragma: no cover - the parent died before prctl
+            os._exit(1)
+    threading.Thread(
+        target=_watch, args=(parent, study_pid), name="terrainkit-watchdog", daemon=True
+    ).start()
+
+
+def _alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:  # pragma: no cover - a pid reused by another user's process
+        return False
+    return True
+
+
+def _watch(parent: int, study_pid: int) -> None:
+    while os.getppid() == parent and _alive(study_pid):
+        time.sleep(_WATCH_INTERVAL)
+    os._exit(1)  # orphaned: nobody will store what this worker computes
 
 
 class LocalExecutor:
@@ -100,7 +146,10 @@ class LocalExecutor:
             else:  # pragma: no cover - Windows, macOS without forkserver
                 context = multiprocessing.get_context("spawn")
             self._pool = ProcessPoolExecutor(
-                max_workers=self.workers, mp_context=context, initializer=_ignore_sigint
+                max_workers=self.workers,
+                mp_context=context,
+                initializer=_start_worker,
+                initargs=(os.getpid(),),
             )
         return self._pool
 
@@ -185,9 +234,10 @@ class DaskExecutor:
                 )
                 self._client = distributed.Client(self._cluster)
             else:
+                _check_address(self.scheduler)
                 try:
                     self._client = distributed.Client(self.scheduler, timeout=f"{self.timeout}s")
-                except OSError as exc:
+                except (OSError, ValueError, TypeError) as exc:
                     raise StudyConfigError(
                         f"--scheduler: cannot reach a Dask scheduler at {self.scheduler} ({exc})"
                     ) from None
@@ -219,6 +269,28 @@ class DaskExecutor:
             cluster.close()
 
 
+_ADDRESS = re.compile(
+    r"(?:(tcp|tls|inproc|ucx|ws|wss)://)?(\[[0-9A-Fa-f:.]+\]|[^\s:/\[\]]+):(\d{1,5})"
+)
+
+
+def _check_address(address: str) -> None:
+    """Refuse a scheduler address that is not ``[PROTOCOL://]HOST:PORT``.
+
+    Raises
+    ------
+    ParameterError
+        The address names no host and port (``"not a url"``).
+    """
+    match = _ADDRESS.fullmatch(address.strip()) if isinstance(address, str) else None
+    if match is None or not 0 < int(match.group(3)) < 65536:
+        raise ParameterError(
+            f"--scheduler {address!r}: not a scheduler address; write it as tcp://HOST:PORT "
+            "(e.g. tcp://10.0.0.5:8786)",
+            parameter="scheduler",
+        )
+
+
 def make_executor(
     name: str, *, scheduler: str | None = None, workers: int | None = None
 ) -> LocalExecutor | DaskExecutor:
@@ -228,5 +300,7 @@ def make_executor(
             raise ParameterError("--scheduler needs --executor dask")
         return LocalExecutor(workers)
     if name == "dask":
+        if scheduler is not None:
+            _check_address(scheduler)
         return DaskExecutor(scheduler=scheduler, workers=workers)
     raise ParameterError(f"The 'executor' parameter must be one of {EXECUTORS}. Got {name!r}.")
