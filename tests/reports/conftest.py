@@ -19,8 +19,8 @@ from report_cases import HOSTILE_ID, HOSTILE_NAME, HOSTILE_STUDY, SMALL_REAL  # 
 
 
 def _run(study_text: str, folder: Path, terrains: dict[str, bytes]) -> Path:
-    from planner.study.executors import LocalExecutor
     from planner.study import load_study, run_study
+    from planner.study.executors import LocalExecutor
 
     (folder / "terrains").mkdir(parents=True)
     for name, content in terrains.items():
