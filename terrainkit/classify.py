@@ -398,7 +398,7 @@ def classify(terrain: Terrain, robot: Robot, distance: float | None = None) -> C
     >>> terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
     >>> result = classify(terrain, load_robot(), distance=66)
     >>> [result.counts[k] for k in ("small_left", "large_left", "small_right", "large_right")]
-    [3, 1, 1, 0]
+    [3, 1, 1, 1]
     """
     return survey(terrain, robot).classify(distance)
 

@@ -48,15 +48,15 @@ def test_json_has_the_documented_shape(cli):
     assert first == {
         "ids": ["rock-01"],
         "side": "left",
-        "length": 6.0,
+        "length": 10.0,
         "class": "small",
-        "u_start": 12.0,
-        "u_end": 18.0,
+        "u_start": 4.5,
+        "u_end": 14.5,
         "enters_at": 0.0,
     }
     assert data["violations"] == [
-        {"pair": 1, "left": ["rock-05"], "right": ["rock-06"], "at": 54.0}
-    ]
+        {"pair": 1, "left": ["rock-05"], "right": ["rock-06"], "at": 55.5}
+    ]  # pair 2 meets them at trunk u = 95.5, beyond D = 66
 
 
 def test_csv_lists_the_records(cli, paper_terrain_path):
@@ -70,10 +70,10 @@ def test_csv_lists_the_records(cli, paper_terrain_path):
     assert rows[0] == {
         "ids": "rock-01",
         "side": "left",
-        "length": str(15.4 - 4.1),
+        "length": str(15.5 - 5.0),
         "class": "small",
-        "u_start": "4.1",
-        "u_end": "15.4",
+        "u_start": "5.0",
+        "u_end": "15.5",
         "enters_at": "0.0",
         "placement": "on_path",
     }

@@ -93,7 +93,7 @@ def test_declared_units_are_not_taken_for_degrees(paper) -> None:
     assert undeclared.value.code == "units-degrees"
     assert "reproject" in str(undeclared.value)
     data["terrainkit"] = {"units": "m"}
-    assert len(load_terrain(data)) == 14
+    assert len(load_terrain(data)) == len(paper["features"]) - 1  # every obstacle, not the start
 
 
 def test_a_map_in_a_crs_without_start_names_start(paper) -> None:
@@ -222,7 +222,8 @@ def test_cli_refuses_a_utm_map_without_start_naming_start(cli, paper, tmp_path: 
     placed = cli("classify", path, "--start", f"{EAST},{NORTH},0", "--distance", "140")
     original = cli("classify", PAPER_3, "--format", "json")
     assert placed.exit_code == 0
-    assert "11 on the path, 3 off the path, 0 outside the section" in placed.stdout
+    # paper-3's last two rocks start past u = 140 + 46, the front reach of a 140 mm walk
+    assert "11 on the path, 3 off the path, 2 outside the section" in placed.stdout
     assert json.loads(original.stdout)["obstacle_counts"]["on_path"] == 11
 
 
@@ -250,6 +251,6 @@ def test_obstacle_counts_by_hand(paper) -> None:
     } == outside
     assert (
         short.obstacle_counts["total"]
-        == 14
+        == len(paper["features"]) - 1
         == sum(short.obstacle_counts[k] for k in ("on_path", "off_path", "outside_section"))
     )

@@ -106,7 +106,9 @@ def test_gpkg_output_layers_crs_and_round_trip(cli, tmp_path: Path, original) ->
     utm_obstacles().to_file(source)
     out = tmp_path / "classified.gpkg"
     assert cli("classify", source, "--start", START, "--format", "gpkg").exit_code == 2  # no -o
-    result = cli("classify", source, "--start", START, "--format", "gpkg", "-o", out)
+    result = cli(
+        "classify", source, "--start", START, "--distance", "140", "--format", "gpkg", "-o", out
+    )  # the original's distance: a map without a start feature has no default of 140 mm
     assert result.exit_code == 0, result.stderr
     assert [tuple(layer) for layer in pyogrio.list_layers(out)] == [
         ("obstacles", "MultiPolygon"),
@@ -123,7 +125,7 @@ def test_gpkg_output_layers_crs_and_round_trip(cli, tmp_path: Path, original) ->
     lanes = gpd.read_file(out, layer="lanes")
     assert list(lanes["side"]) == ["left", "right"]
     # the GeoPackage reads back as the terrain (obstacles and start layers), same counts
-    again = classify_json(cli, out)
+    again = classify_json(cli, out, "--distance", "140")
     assert again["counts"] == original["counts"]
     # a mm map goes out with the local engineering CRS
     local = tmp_path / "local.gpkg"
@@ -220,10 +222,10 @@ def test_the_readme_gis_round_trip_runs(cli, tmp_path: Path, monkeypatch) -> Non
     namespace = {}
     exec(blocks[3][1], namespace)
     assert namespace["result"].obstacle_counts == {
-        "total": 14,
+        "total": 16,
         "on_path": 11,
         "off_path": 3,
-        "outside_section": 0,
+        "outside_section": 2,
     }
     assert gpd.read_file("classified.geojson").crs.to_epsg() == 32633
 

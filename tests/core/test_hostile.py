@@ -225,7 +225,7 @@ def test_classify_csv_neutralises_a_formula_id(cli, tmp_path) -> None:
     assert restore(row["ids"]) == FORMULA  # and read back exactly
     assert not any(cell.startswith(("=", "+", "@")) for r in rows for cell in r.values())
     # numbers stay numbers: the length column parses as floats, unquoted
-    assert float(row["length"]) == pytest.approx(9.8)
+    assert float(row["length"]) == pytest.approx(193.5 - 183.5)  # rock-14 in the left lane
     assert f",{row['length']}," in result.stdout
 
 

@@ -29,8 +29,10 @@ def terrain(n):
 
 
 TABLE_2_EXACT = Path(__file__).resolve().parent.parent / "data" / "paper-3-table2.geojson"
-# The one cell the bundled terrain 3 cannot match without an opposite-workspace violation.
-DEVIATION = {(3, 66): (3, 1, 1, 0)}
+# The one cell in which the bundled terrain 3 differs from Table 2 (its left large obstacle is on
+# the path from D = 24.5 on, Table 2 has it from D = 49 to 66): without an opposite-workspace
+# violation and with the fit's length margins, no other cell can (tests/core/test_paper_fit.py).
+DEVIATION = {(3, 49): (3, 1, 1, 0)}
 
 
 @pytest.mark.parametrize(("n", "distance"), CELLS)
@@ -61,19 +63,24 @@ def test_no_violations_on_the_bundled_terrains(n):
 
 def test_the_exact_variant_of_terrain_3_has_exactly_the_unavoidable_violations():
     """Table 2 has one large obstacle per side entering between D = 49 and D = 66: both start in
-    u in (95, 112], less than max_step apart, so pair 1's workspaces meet both at trunk
-    u = max(starts) - 46 <= 66 — see the next test. The file has that one pair and no other."""
-    result = classify(load_terrain(TABLE_2_EXACT), ROBOT, 114)
+    u in (95, 112], less than max_step apart, so some pair's workspaces meet both — see the next
+    test. In the file they are rock-05 (left, u 95.5-109.5) and rock-06 (right, 101.5-115.5).
+    Pair i's workspace (centre c, half-length 6) meets [a, b] for trunk x in [a - c - 6,
+    b - c + 6], so both ranges first overlap at x = 101.5 - c - 6: 55.5, 95.5 and 135.5 for
+    c = 40, 0, -40 — all within the 140 mm path, and no other pair of obstacles."""
+    result = classify(load_terrain(TABLE_2_EXACT), ROBOT, 140)
     assert [(v.pair, v.left, v.right, v.at) for v in result.violations] == [
-        (1, ("rock-05",), ("rock-06",), 54.0),
-        (2, ("rock-05",), ("rock-06",), 94.0),
+        (1, ("rock-05",), ("rock-06",), 55.5),
+        (2, ("rock-05",), ("rock-06",), 95.5),
+        (3, ("rock-05",), ("rock-06",), 135.5),
     ]
-    assert classify(load_terrain(TABLE_2_EXACT), ROBOT, 49).violations == ()
+    assert classify(load_terrain(TABLE_2_EXACT), ROBOT, 55).violations == ()
 
 
-def test_terrain_3_keeps_its_large_obstacles_just_out_of_each_others_way():
-    """The bundled terrain 3's left large obstacle ends 12.3 mm before the right one starts:
-    0.3 mm more than max_step, the nearest miss the opposite-workspace check allows."""
+def test_terrain_3_keeps_its_large_obstacles_out_of_each_others_way():
+    """The bundled terrain 3's left large obstacle enters at D = 24.5 (it starts at u = 70.5,
+    pair 1's workspace reaches 40 + 6 mm ahead of the trunk) and ends 17 mm before the first
+    right-hand one starts: more than max_step, so no opposite-workspace violation."""
     intervals = survey(terrain(3), ROBOT).intervals
     left_large = [
         (a, b)
@@ -85,8 +92,11 @@ def test_terrain_3_keeps_its_large_obstacles_just_out_of_each_others_way():
         for a, b in zip(intervals.right.starts, intervals.right.ends, strict=True)
         if b - a > 12
     ]
-    assert left_large == [(95.5, 107.7)]
-    assert right_large[0][0] - left_large[0][1] == pytest.approx(12.3)
+    assert left_large == [(70.5, 84.5)]
+    assert right_large == [(101.5, 115.5), (125.5, 141.5)]
+    assert right_large[0][0] - left_large[0][1] == pytest.approx(17.0)
+    large = classify(terrain(3), ROBOT, 140).records.query("`class` == 'large'")
+    assert large["enters_at"].tolist() == [24.5, 55.5, 79.5]
 
 
 @settings(max_examples=200, deadline=None)
@@ -110,5 +120,5 @@ def test_table_2_terrain_3_forces_a_violation_at_d_66(a_left, a_right, len_left,
 
 def test_lengths_of_the_obstacles_on_terrain_3():
     intervals = survey(terrain(3), ROBOT).intervals
-    assert intervals.left.lengths.round(6).tolist() == [5.9, 11.0, 8.9, 12.2, 5.3, 7.4]
-    assert intervals.right.lengths.round(6).tolist() == [10.5, 12.2, 12.5, 5.2, 5.0]
+    assert intervals.left.lengths.round(6).tolist() == [10.0, 10.5, 14.0, 10.5, 7.0, 4.0, 4.0]
+    assert intervals.right.lengths.round(6).tolist() == [5.0, 14.0, 16.0, 8.0, 3.0, 6.0]
