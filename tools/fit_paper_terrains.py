@@ -373,7 +373,7 @@ class Evaluator:
             self.evaluations += 1
             data = document(self.spec, placement)
             try:
-                terrain = terrainkit.parse_terrain(data, data["name"])
+                terrain = terrainkit.load_terrain(data, name=data["name"])
                 whole = terrainkit.classify(terrain, self.robot, terrain.start.distance)
                 counts = counts_by_distance(whole, sorted(self.spec.counts))
                 if counts != self.spec.counts or whole.violations:
@@ -389,7 +389,8 @@ class Evaluator:
             if m not in known:
                 if model is None:
                     data = document(self.spec, placement)
-                    model = WalkingModel(terrainkit.parse_terrain(data, data["name"]), self.robot)
+                    terrain = terrainkit.load_terrain(data, name=data["name"])
+                    model = WalkingModel(terrain, self.robot)
                 clock = time.perf_counter()
                 value, actions, _ = optimal_values(model, m)
                 self.slowest = max(self.slowest, (time.perf_counter() - clock, m))
@@ -526,7 +527,7 @@ def describe(data: dict, spec: Spec, robot: terrainkit.Robot) -> tuple[list[str]
     """The figures of one document, computed from it alone: Table 2's cells (by
     :func:`terrainkit.classify` at each distance), violations, the exact optima and the
     obstacles' lengths and spans."""
-    terrain = terrainkit.parse_terrain(data, data["name"])
+    terrain = terrainkit.load_terrain(data, name=data["name"])
     lines = [f"{spec.name}:"]
     for d in sorted(spec.counts):
         c = terrainkit.classify(terrain, robot, d).counts

@@ -30,7 +30,9 @@ from planner.model import WalkingModel  # noqa: E402
 from terrainkit import load_robot, load_terrain  # noqa: E402
 from terrainkit._data import data_path  # noqa: E402
 from terrainkit._io import write_atomic  # noqa: E402
-from terrainkit.robot import LEGS  # noqa: E402
+from terrainkit.robot import LEGS as _LEGS  # noqa: E402
+
+LEGS = tuple(leg.name for leg in _LEGS)  # "R1" ... "L3", the paper's order
 
 OUT = Path(__file__).resolve().parent
 plt.rcParams.update({"font.size": 9})
