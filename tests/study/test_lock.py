@@ -88,8 +88,7 @@ def test_two_real_studies_on_one_folder(write_study, source, tmp_path: Path) -> 
 
 def test_the_cli_refuses_a_held_folder_with_one_line(cli, write_study, tmp_path: Path) -> None:
     path = write_study(
-        "[study]\nterrains = ['terrains/paper-1.geojson']\nactions = [3]\n"
-        "evaluators = ['tripod']\n"
+        "[study]\nterrains = ['terrains/paper-1.geojson']\nactions = [3]\nevaluators = ['tripod']\n"
     )
     out = tmp_path / "out"
     with lock(out):
