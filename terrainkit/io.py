@@ -44,6 +44,8 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+import numpy as np
+
 from terrainkit import gis
 from terrainkit._io import InputTooLarge, read_bounded
 from terrainkit._util import gc_paused
@@ -284,12 +286,50 @@ def _read_data(
     except Exception as exc:  # a bug must not hide the file's other problems
         found = [internal_error(exc, "terrainkit.terrain.read_document")]
         terrain = None
-    if terrain is not None:
+    if terrain is not None and not _shallow(raw, problems):
         found += _nesting_problems(data)
     problems = problems + found
     if terrain is not None and first_error(problems) is not None:
         terrain = None
     return Reading(source, raw, True, data, terrain, tuple(problems))
+
+
+def _shallow(raw: bytes | None, problems: list[Problem]) -> bool:
+    """Whether UTF-8 JSON bytes certainly stay within the nesting limit, coordinates included.
+
+    A vectorized scan of the brackets outside strings (only the bytes that matter are looked
+    at); it spares the per-value walk of :func:`_nesting_problems` for every file that is not
+    close to the limit, which is every real one.
+    """
+    if raw is None or any(p.code == "file-encoding" for p in problems):
+        return False
+    text = np.frombuffer(raw, dtype=np.uint8)
+    where = np.flatnonzero(_STRUCTURAL[text])
+    kinds = text[where]
+    quotes = np.flatnonzero(kinds == ord('"'))
+    if len(quotes) and np.any(kinds == ord("\\")):
+        quotes = quotes[[not _escaped(raw, int(where[q])) for q in quotes]]
+    opened = np.zeros(len(kinds) + 1, dtype=np.int32)
+    opened[quotes] = 1
+    in_string = (np.cumsum(opened[:-1]) & 1).astype(bool)  # a closing quote counts as inside
+    step = _STEP[kinds]
+    step[in_string] = 0
+    return bool(len(step) == 0 or np.cumsum(step).max() <= int(LIMITS["nesting"].value()))
+
+
+def _escaped(raw: bytes, index: int) -> bool:
+    run = 0
+    while index - run - 1 >= 0 and raw[index - run - 1] == 0x5C:  # backslash
+        run += 1
+    return run % 2 == 1
+
+
+#: The bytes :func:`_shallow` looks at, and what each does to the nesting depth.
+_STRUCTURAL = np.zeros(256, dtype=bool)
+_STRUCTURAL[[ord(c) for c in '"\\[]{}']] = True
+_STEP = np.zeros(256, dtype=np.int32)
+_STEP[[ord("["), ord("{")]] = 1
+_STEP[[ord("]"), ord("}")]] = -1
 
 
 def _nesting_problems(data: Any) -> list[Problem]:
