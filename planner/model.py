@@ -21,6 +21,9 @@ Executing an action (a set of swinging legs) from a state:
 The observation used by learners is the paper's ``(p, r)``: ``r_i`` = how far the foot is behind
 the front of its LW (0 = front, ``S`` = rear, in ticks; the paper's ``n_i = r_i / S``) and
 ``p_i`` = the longest step the leg could make now, trunk still, to free ground in its LW.
+
+The module is longer than most: the model, its state interning and the one rollout loop that
+every evaluator walks with are one idea, and splitting them would expose the state encoding.
 """
 
 from __future__ import annotations

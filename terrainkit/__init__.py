@@ -38,7 +38,7 @@ from terrainkit.errors import (
 from terrainkit.io import load_terrain, read_terrain
 from terrainkit.problems import Problem
 from terrainkit.robot import LEG_NAMES, LEGS, Leg, Robot, default_robot, leg_named, load_robot
-from terrainkit.terrain import Obstacle, Start, Terrain
+from terrainkit.terrain import Start, Terrain
 
 try:
     __version__ = version("terrainkit")
@@ -53,7 +53,6 @@ __all__ = [
     "IntervalSet",
     "Intervals",
     "Leg",
-    "Obstacle",
     "ParameterError",
     "Problem",
     "Robot",

@@ -22,6 +22,10 @@ already-parsed GeoJSON-like mapping. The bytes and JSON layer is decided here on
 Then the terrain format's rules (:func:`terrainkit.terrain.read_document`) apply. Codes,
 severities and summaries are those of :data:`terrainkit.problems.CATALOGUE`.
 
+The module is longer than most because it is the whole of that one idea: every way bytes can
+fail to be a terrain, found in one place for every caller (OGR sources are in
+:mod:`terrainkit.gis`).
+
 Examples
 --------
 >>> from terrainkit._data import data_path

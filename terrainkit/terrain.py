@@ -20,7 +20,6 @@ import math
 import re
 import warnings
 from dataclasses import dataclass, field
-from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -33,7 +32,6 @@ from terrainkit.problems import Problem, Severity
 
 __all__ = [
     "KINDS",
-    "Obstacle",
     "Problem",
     "Severity",
     "Start",
@@ -79,16 +77,6 @@ class Start:
     index: int | None = None
 
 
-@dataclass(frozen=True)
-class Obstacle:
-    """One obstacle feature: its index in the collection, identity, geometry and height."""
-
-    index: int
-    id: str | int
-    geometry: shapely.Geometry
-    height: float | None = None
-
-
 @dataclass(frozen=True, eq=False)
 class Terrain:
     """A terrain read from a file: obstacles (world coordinates, mm) and the start pose.
@@ -98,10 +86,10 @@ class Terrain:
     (:meth:`to_geojson`, :meth:`to_geodataframe`) go back to the map's coordinates.
 
     Obstacles are kept column-wise (``ids``, ``indices``, ``geometries``, ``heights``) so that
-    maps of 100k obstacles are measured with vectorized shapely calls; :attr:`obstacles` gives
-    them one by one. ``features`` are the input features in file order, obstacles without their
-    ``geometry`` member (it is ``geometries``, the same float64 coordinates); ``document`` is the
-    collection's other top-level members. :meth:`to_geojson` puts the two back together.
+    maps of 100k obstacles are measured with vectorized shapely calls. ``features`` are the input
+    features in file order, obstacles without their ``geometry`` member (it is ``geometries``, the
+    same float64 coordinates); ``document`` is the collection's other top-level members.
+    :meth:`to_geojson` puts the two back together.
     """
 
     source: str
@@ -118,15 +106,6 @@ class Terrain:
     def name(self) -> str:
         """The file's stem (``paper-3`` for ``data/terrains/paper-3.geojson``)."""
         return Path(self.source).stem
-
-    @cached_property
-    def obstacles(self) -> tuple[Obstacle, ...]:
-        return tuple(
-            Obstacle(index, obstacle_id, geometry, height)
-            for index, obstacle_id, geometry, height in zip(
-                self.indices, self.ids, self.geometries, self.heights, strict=True
-            )
-        )
 
     def __len__(self) -> int:
         return len(self.ids)
