@@ -386,7 +386,8 @@ def _generated_inputs(
             return
         name = next(names)
         content = dumps_terrain(data).encode("utf-8")
-        source = f"{where}: {name}"
+        # named like the file the study folder keeps it as: the terrain's name is its stem
+        source = f"{where}/{name}.geojson"
         terrain, problems = load_terrain_and_warnings(content, name=source)
         digest = hashlib.sha256(content).hexdigest()
         found = [describe(problem, terrain.source) for problem in problems]

@@ -130,6 +130,7 @@ def test_generated_terrains_run_and_are_kept_classified(
         expected = survey(source, robot).classify(60.0).counts
         counts = document["terrainkit"]["counts"]
         assert document["terrainkit"]["distance"] == 60.0
+        assert document["terrainkit"]["name"] == name
         assert counts == {key: int(expected[key]) for key in counts}
         assert counts["small_right"] == 1 and 0 <= counts["small_left"] <= 3
         assert read_terrain(out, name).name  # the classified copy reads back by the one reader
@@ -189,3 +190,10 @@ def test_a_generated_name_may_not_be_a_files_name(write_study, study_dir: Path) 
     )
     with pytest.raises(StudyConfigError, match=r"study\.generated: .*'gen-0002'"):
         load_study(write_study(text))
+
+
+def test_a_generated_terrain_is_named_like_its_file(write_study) -> None:
+    plan = plan_tasks(load_study(write_study(GENERATED.format(seed=5))), FakeSource())
+    for terrain in plan.terrains:
+        assert plan.parsed[terrain.name].name == terrain.name
+        assert terrain.source.endswith(f"study.toml: study.generated[0]/{terrain.name}.geojson")
