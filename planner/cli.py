@@ -12,7 +12,7 @@ from typing import Any
 import click
 
 from terrainkit._io import plain_json
-from terrainkit.cli._common import load_map, robot_option, start_option
+from terrainkit.cli._common import layer_option, load_map, robot_option, start_option
 from terrainkit.errors import ParameterError
 from terrainkit.io import describe
 from terrainkit.limits import check_at_most
@@ -63,6 +63,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @click.option("--cycles", type=int, default=None, metavar="N", help="Learning cycles (learners).")
 @robot_option
 @start_option
+@layer_option
 @click.option(
     "--actions",
     "sequence",
@@ -88,6 +89,7 @@ def plan(
     cycles: int | None,
     robot_path: str | None,
     start: tuple[float, float, float] | None,
+    layer: str | None,
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
@@ -133,7 +135,7 @@ def plan(
         given = f"--cycles {learnt}" if cycles is not None else f"--param cycles={learnt}"
         check_at_most("cycles", learnt, given)
     evaluator = get_evaluator(name, **params)
-    terrain = load_map(map_path, start=start)
+    terrain = load_map(map_path, start=start, layer=layer)
     robot = load_robot(robot_path)
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)
     if seed is None and not spec.deterministic:

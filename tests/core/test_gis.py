@@ -257,3 +257,14 @@ def test_gpkg_of_a_map_without_obstacles_and_bad_targets(cli, tmp_path: Path) ->
     onto = cli("classify", source, "--start", START, "--format", "gpkg", "-o", source)
     assert onto.exit_code == 2 and "input" in onto.stderr
     assert source.read_bytes() == before
+
+
+def test_plan_reads_a_chosen_layer_like_classify(cli, tmp_path: Path) -> None:
+    path = tmp_path / "survey.gpkg"
+    utm_obstacles().to_file(path, layer="rocks")
+    utm_obstacles().iloc[:2].to_file(path, layer="other", mode="a")
+    assert cli("plan", path, "--start", START, "-m", "6", "--evaluator", "optimal").exit_code == 2
+    args = ("-m", "6", "--evaluator", "optimal", "--format", "json")
+    walked = json.loads(cli("plan", path, "--start", START, "--layer", "rocks", *args).stdout)
+    mm = json.loads(cli("plan", PAPER_3, *args).stdout)
+    assert walked["distance"] == mm["distance"]
