@@ -150,6 +150,14 @@ LIMITS: dict[str, Limit] = _limits(
         "TERRAINKIT_MAX_TERRAINS",
         "study",
     ),
+    Limit(
+        "study-tasks",
+        1_000_000,
+        "runs",
+        "a study's runs in all (terrains × m × evaluators × runs), planned before any starts",
+        "TERRAINKIT_MAX_TASKS",
+        "study",
+    ),
 )
 
 

@@ -290,6 +290,9 @@ def parse_study(
                 bases[evaluator] = chosen_base
         params[evaluator] = chosen
 
+    n_terrains = len(terrains) + sum(g.count for g in generated)
+    tasks = n_terrains * len(actions) * len(evaluators) * runs
+    _within(source, "study-tasks", tasks, f"{tasks:,} runs in all")
     return Study(
         name=name,
         source=source,

@@ -36,6 +36,12 @@ def _one_line(result, code: int = 2) -> str:
         ("runs = 1000000000", "over the study-runs limit of 10,000 runs; raise it with TERRAIN"),
         ("cycles = 1000000000000", "over the study-cycles limit of 1,000,000 cycles"),
         ("actions = [3, 100000]", "study.actions: m = 100000: over the study-m limit"),
+        # each number within its own limit, their product (101 m × 10,000 runs) is not
+        (
+            f"actions = {list(range(1, 102))}\nruns = 10000",
+            "1,010,000 runs in all: over the study-tasks limit of 1,000,000 runs; "
+            "raise it with TERRAINKIT_MAX_TASKS",
+        ),
     ],
 )
 def test_study_limits(cli, write_study, tmp_path: Path, line: str, message: str) -> None:
