@@ -23,6 +23,7 @@ __all__ = [
     "SEED",
     "best_rows",
     "best_support",
+    "every_cell_support",
     "median_trend_support",
     "no_farther_support",
     "rejection_support",
@@ -103,6 +104,38 @@ def best_support(
         if decide(runs.iloc[best[first[k]]].reset_index(drop=True)):
             holds += int(counts[k])
     return holds / resamples
+
+
+def every_cell_support(
+    runs: pd.DataFrame,
+    decide: Callable[[pd.DataFrame], bool],
+    reads: Sequence[str],
+    resamples: int,
+    stream: int,
+    *,
+    needs: np.ndarray | None = None,
+) -> float | None:
+    """:func:`best_support` for a claim that holds when it holds of every cell's best walk
+    alone (and, with ``needs``, when at least one best walk has ``needs`` True).
+
+    Each run is decided once, as a one-row frame (per distinct combination of ``reads``), and
+    the resamples are counted with array operations: the cost no longer grows with the number
+    of distinct combinations over the cells, which for a study of hundreds of terrains is one
+    per resample.
+    """
+    if runs.empty or resamples <= 0:
+        return None
+    runs = runs.reset_index(drop=True)
+    _, best = best_rows(runs, resamples, stream)
+    codes, first = pd.MultiIndex.from_frame(runs[list(reads)].astype(str)).factorize()[0], {}
+    for position, code in enumerate(codes.tolist()):
+        first.setdefault(code, position)
+    verdicts = {code: decide(runs.iloc[[at]].reset_index(drop=True)) for code, at in first.items()}
+    ok = np.array([verdicts[code] for code in codes.tolist()], dtype=bool)
+    holds = ok[best].all(axis=1)
+    if needs is not None:
+        holds &= np.asarray(needs, dtype=bool)[best].any(axis=1)
+    return float(holds.mean())
 
 
 def no_farther_support(

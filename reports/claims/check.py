@@ -25,6 +25,7 @@ from reports.claims.walks import (
 from reports.support import (
     RESAMPLES,
     best_support,
+    every_cell_support,
     median_trend_support,
     no_farther_support,
     rejection_support,
@@ -110,7 +111,20 @@ def check_claims(
     for index, frame, decide, reads in by_best:
         if claims[index].verdict == "not testable" or frame.empty:
             continue
-        support = best_support(frame, decide, reads, resamples, index)
+        if index == 0:
+            support = best_support(frame, decide, reads, resamples, index)
+        elif index == 3:  # no judged gait on a large section is cyclic, and one is judged
+            frame = frame.reset_index(drop=True)
+            support = every_cell_support(
+                frame,
+                lambda row: row["_large_gait"].iloc[0] != "cyclic",
+                reads,
+                resamples,
+                index,
+                needs=(frame["_large_gait"] != "-").to_numpy(),
+            )
+        else:  # claim 7 holds when every best walk overcame all its obstacles
+            support = every_cell_support(frame, decide, reads, resamples, index)
         out[index] = _supported(claims[index], support, resamples)
     flats, smalls = by_kind(kinds, "flat"), by_kind(kinds, "small")
     others, larges = by_kind(kinds, "small", "large"), by_kind(kinds, "large")

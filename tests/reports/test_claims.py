@@ -502,3 +502,27 @@ def test_all_overcome_names_first_the_walks_short_of_the_optimum() -> None:
         claim.reason
     )
     assert claim.reason.endswith("; and 1 more")
+
+
+def test_every_cell_support_agrees_with_deciding_each_resample() -> None:
+    # A conjunction over cells ("no best walk is cyclic", with at least one judged) counted with
+    # arrays must equal deciding the whole set of best walks of every resample.
+    from reports.support import best_support, every_cell_support
+
+    rng = np.random.default_rng(5)
+    runs = runs_of({"large": {m: list(rng.choice([20.0, 30.0], size=5)) for m in (3, 6, 9, 12)}})
+    runs = runs.assign(_g=rng.choice(["-", "cyclic", "acyclic"], size=len(runs), p=[0.3, 0.1, 0.6]))
+
+    def whole(best: pd.DataFrame) -> bool:
+        return bool((best["_g"] != "-").any() and not (best["_g"] == "cyclic").any())
+
+    slow = best_support(runs, whole, ["_g"], 300, 3)
+    fast = every_cell_support(
+        runs,
+        lambda row: row["_g"].iloc[0] != "cyclic",
+        ["_g"],
+        300,
+        3,
+        needs=(runs["_g"] != "-").to_numpy(),
+    )
+    assert fast == slow and 0 < fast < 1
