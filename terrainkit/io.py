@@ -307,6 +307,15 @@ def _shallow(raw: bytes | None, problems: list[Problem]) -> bool:
     """
     if raw is None or any(p.code == "file-encoding" for p in problems):
         return False
+    kinds, outside = _outside_strings(raw)
+    step = _STEP[kinds]
+    step[~outside] = 0
+    return bool(len(step) == 0 or np.cumsum(step).max() <= int(LIMITS["nesting"].value()))
+
+
+def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
+    """The structural bytes of JSON text (quotes, backslashes, brackets, colons) and which of
+    them lie outside strings."""
     text = np.frombuffer(raw, dtype=np.uint8)
     where = np.flatnonzero(_STRUCTURAL[text])
     kinds = text[where]
@@ -315,10 +324,34 @@ def _shallow(raw: bytes | None, problems: list[Problem]) -> bool:
         quotes = quotes[[not _escaped(raw, int(where[q])) for q in quotes]]
     opened = np.zeros(len(kinds) + 1, dtype=np.int32)
     opened[quotes] = 1
-    in_string = (np.cumsum(opened[:-1]) & 1).astype(bool)  # a closing quote counts as inside
-    step = _STEP[kinds]
-    step[in_string] = 0
-    return bool(len(step) == 0 or np.cumsum(step).max() <= int(LIMITS["nesting"].value()))
+    inside = (np.cumsum(opened[:-1]) & 1).astype(bool)  # a closing quote counts as inside
+    return kinds, ~inside
+
+
+def _members(value: Any) -> int:
+    """How many members all objects in parsed JSON hold (geometry coordinates not walked)."""
+    total, stack = 0, [value]
+    while stack:
+        item = stack.pop()
+        if isinstance(item, dict):
+            total += len(item)
+            stack.extend(v for k, v in item.items() if k != "coordinates" and type(v) in _NESTED)
+        else:
+            stack.extend(v for v in item if type(v) in _NESTED)
+    return total
+
+
+_NESTED = (dict, list)
+
+
+def _may_repeat_keys(text: str, data: Any) -> bool:
+    """False when no object of ``text`` repeats a key: every member's colon (outside strings)
+    is accounted for by a member of the parsed objects (a repeated key loses one)."""
+    if type(data) not in _NESTED:
+        return ":" in text
+    kinds, outside = _outside_strings(text.encode("utf-8", "surrogatepass"))
+    colons = int(np.count_nonzero((kinds == ord(":")) & outside))
+    return colons != _members(data)
 
 
 def _escaped(raw: bytes, index: int) -> bool:
@@ -330,7 +363,7 @@ def _escaped(raw: bytes, index: int) -> bool:
 
 #: The bytes :func:`_shallow` looks at, and what each does to the nesting depth.
 _STRUCTURAL = np.zeros(256, dtype=bool)
-_STRUCTURAL[[ord(c) for c in '"\\[]{}']] = True
+_STRUCTURAL[[ord(c) for c in '"\\[]{}:']] = True
 _STEP = np.zeros(256, dtype=np.int32)
 _STEP[[ord("["), ord("{")]] = 1
 _STEP[[ord("]"), ord("}")]] = -1
@@ -470,6 +503,12 @@ def _parse_json(text: str) -> tuple[Any, list[Problem]]:
         return float(name)
 
     def parse(parse_int: Any = None) -> Any:
+        # Objects are built by the C scanner; only a text whose colons outnumber the parsed
+        # members (a repeated key) is parsed again with the hook that names the repeats.
+        data = json.loads(text, parse_constant=constant, parse_int=parse_int)
+        if not _may_repeat_keys(text, data):
+            return data
+        constants.clear()
         return json.loads(
             text, object_pairs_hook=pairs, parse_constant=constant, parse_int=parse_int
         )

@@ -44,3 +44,23 @@ def test_scan_agrees_with_the_parsed_depth(value: object, extra: int) -> None:
 def test_closing_brackets_inside_strings_do_not_hide_depth() -> None:
     raw = json.dumps({"id": "]" * 200, "deep": nest(0, LIMIT + 1)}).encode()
     assert not _shallow(raw, [])
+
+
+@given(st.lists(st.tuples(TRICKY, VALUES), max_size=6))
+def test_repeated_keys_are_found_without_the_hook(members: list[tuple[str, object]]) -> None:
+    # A repeated key anywhere (nested values hold their own objects) sends the text to the
+    # parse that names the repeats; a text without one never pays for it.
+    from terrainkit.io import _may_repeat_keys
+
+    text = "{" + ",".join(f"{json.dumps(k)}: {json.dumps(v)}" for k, v in members) + "}"
+    data = json.loads(text)
+
+    def repeats(value: object) -> bool:
+        if isinstance(value, dict):
+            return any(repeats(v) for v in value.values())
+        if isinstance(value, list):
+            return any(repeats(v) for v in value)
+        return False
+
+    repeated = len({k for k, _ in members}) < len(members) or any(repeats(v) for _, v in members)
+    assert _may_repeat_keys(text, data) == repeated
