@@ -331,13 +331,18 @@ def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
 def _members(value: Any) -> int:
     """How many members all objects in parsed JSON hold (geometry coordinates not walked)."""
     total, stack = 0, [value]
+    push = stack.append
     while stack:
         item = stack.pop()
-        if isinstance(item, dict):
+        if type(item) is dict:
             total += len(item)
-            stack.extend(v for k, v in item.items() if k != "coordinates" and type(v) in _NESTED)
+            for key, child in item.items():
+                if type(child) in _NESTED and key != "coordinates":
+                    push(child)
         else:
-            stack.extend(v for v in item if type(v) in _NESTED)
+            for child in item:
+                if type(child) in _NESTED:
+                    push(child)
     return total
 
 
