@@ -98,9 +98,9 @@ class Classification:
         """Obstacles on the path per class and side: ``small_left``, ..., ``impassable_right``."""
         counts = {f"{c}_{s}": 0 for s in SIDES for c in ("small", "large")}
         counts |= {f"impassable_{s}": 0 for s in SIDES}
-        tally = self.records.groupby(["class", "side"], observed=True).size()
-        for (cls, side), n in tally.items():
-            counts[f"{cls}_{side}"] = int(n)
+        records = self.records
+        for cls, side in zip(records["class"].tolist(), records["side"].tolist(), strict=True):
+            counts[f"{cls}_{side}"] += 1
         return counts
 
     @cached_property
@@ -405,31 +405,49 @@ def classify(terrain: Terrain, robot: Robot, distance: float | None = None) -> C
 
 def _records(terrain: Terrain, robot: Robot, intervals: Intervals, distance: float) -> pd.DataFrame:
     rear, front = robot.reach
-    frames = []
+    ids: list[Any] = []
+    features: list[tuple[int, ...]] = []
+    sides: list[str] = []
+    lengths, starts, ends = [], [], []
+    indices = terrain.indices
     for side in SIDES:
         s = intervals.side(side)
-        on_path = np.flatnonzero((s.ends >= rear) & (s.starts <= front + distance))
-        lengths = s.lengths[on_path]
-        ids, members = s.ids, s.members
-        frames.append(
-            pd.DataFrame(
-                {
-                    "ids": [ids[k] for k in on_path],
-                    "side": side,
-                    "length": lengths,
-                    "class": _classes(lengths, robot),
-                    "u_start": s.starts[on_path],
-                    "u_end": s.ends[on_path],
-                    "enters_at": np.maximum(0.0, s.starts[on_path] - front),
-                    "features": [tuple(terrain.indices[o] for o in members[k]) for k in on_path],
-                }
-            )
-        )
-    records = pd.concat(frames, ignore_index=True)
-    records = records.sort_values(["u_start", "side"], kind="stable", ignore_index=True)
-    records["side"] = records["side"].astype(object)
+        on_path = np.flatnonzero((s.ends >= rear) & (s.starts <= front + distance)).tolist()
+        ids.extend(s.ids[k] for k in on_path)
+        features.extend(tuple(indices[o] for o in s.members[k]) for k in on_path)
+        sides.extend([side] * len(on_path))
+        lengths.append(s.lengths[on_path])
+        starts.append(s.starts[on_path])
+        ends.append(s.ends[on_path])
+    length, u_start, u_end = (np.concatenate(a).astype(float) for a in (lengths, starts, ends))
+    # by position along the path, left before right at one position (both sorts are stable)
+    order = np.lexsort((np.array([side == "right" for side in sides], dtype=bool), u_start))
+    pick = order.tolist()
+    records = pd.DataFrame(
+        {
+            "ids": _objects([ids[k] for k in pick]),
+            "side": _objects([sides[k] for k in pick]),
+            "length": length[order],
+            "class": _classes(length[order], robot),
+            "u_start": u_start[order],
+            "u_end": u_end[order],
+            "enters_at": np.maximum(0.0, u_start[order] - front),
+            "features": _objects([features[k] for k in pick]),
+        }
+    )
+    records["side"] = records["side"].astype(object)  # plain text cells, not pandas' str dtype
     records["class"] = records["class"].astype(object)
     return records
+
+
+def _objects(values: list[Any]) -> np.ndarray:
+    """A 1-d object array of ``values`` (tuples stay whole cells); empty: a float array, the
+    dtype pandas has always given an empty column of these records."""
+    if not values:
+        return np.empty(0)
+    cells = np.empty(len(values), dtype=object)
+    cells[:] = values
+    return cells
 
 
 def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:
