@@ -14,7 +14,10 @@ import numpy as np
 
 from terrainkit.classify import Classification
 
-__all__ = ["MEASURES", "Measure", "complexity"]
+__all__ = ["MEASURES", "NEAR_VIOLATION_STEPS", "Measure", "complexity"]
+
+#: A near violation: large obstacles on opposite sides less than this many d_kSmax apart.
+NEAR_VIOLATION_STEPS = 2.0
 
 
 @dataclass(frozen=True)
@@ -46,7 +49,7 @@ MEASURES: tuple[Measure, ...] = (
         "near_violations",
         "count",
         "pairs of a left and a right large obstacle less than one workspace length (d_kSmax) "
-        "apart along the path",
+        "farther apart along the path than an opposite-workspace violation (gap < 2 d_kSmax)",
     ),
     Measure(
         "step_shortfall",
@@ -101,7 +104,12 @@ def complexity(result: Classification) -> dict[str, float]:
 
 def _near_violations(result: Classification) -> int:
     """Pairs of a left and a right obstacle longer than d_kSmax whose along-path intervals come
-    within d_kSmax of each other (overlapping ones included)."""
+    less than 2 d_kSmax apart (overlapping ones included).
+
+    A gap of at most d_kSmax puts both in the workspaces of one leg pair at some trunk position:
+    that is the opposite-workspace violation itself, which no passable terrain has (and the
+    generator never places). A near violation misses it by less than one workspace length.
+    """
     records = result.records
     big = records[records["length"] > result.robot.max_step]
     left = big[big["side"] == "left"]
@@ -113,4 +121,4 @@ def _near_violations(result: Classification) -> int:
     r_start = right["u_start"].to_numpy(dtype=float)[None, :]
     r_end = right["u_end"].to_numpy(dtype=float)[None, :]
     gap = np.maximum(l_start, r_start) - np.minimum(l_end, r_end)
-    return int(np.count_nonzero(gap < result.robot.max_step))
+    return int(np.count_nonzero(gap < NEAR_VIOLATION_STEPS * result.robot.max_step))

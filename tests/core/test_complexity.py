@@ -40,9 +40,54 @@ def test_hand_computed_section() -> None:
     assert list(got) == [m.name for m in MEASURES]
 
 
-def test_far_apart_large_obstacles_are_no_near_violation() -> None:
-    terrain = terrain_of(shapely.box(40, -30, 54, -25), shapely.box(66, 25, 80, 30))
-    assert complexity(classify(terrain, ROBOT, 100))["near_violations"] == 0  # gap 12 mm
+@pytest.mark.parametrize(
+    ("gap", "near", "violation"),
+    [
+        (11.5, 1, True),  # within d_kSmax: one leg pair has both in its workspaces at once
+        (12.5, 1, False),  # no violation, but less than one workspace length more than one
+        (23.5, 1, False),
+        (24.5, 0, False),  # 2 d_kSmax and more apart: far
+    ],
+)
+def test_near_violation_is_one_workspace_length_short_of_a_violation(
+    gap: float, near: int, violation: bool
+) -> None:
+    start = 54.0 + gap  # the right one ends at 54 mm
+    terrain = terrain_of(shapely.box(40, -30, 54, -25), shapely.box(start, 25, start + 14, 30))
+    result = classify(terrain, ROBOT, 100)
+    assert result.counts["large_left"] == result.counts["large_right"] == 1
+    assert bool(result.violations) is violation
+    assert complexity(result)["near_violations"] == near
+
+
+def test_near_violations_count_pairs_and_only_large_obstacles() -> None:
+    terrain = terrain_of(
+        shapely.box(40, 25, 54, 30),  # left large, 40-54
+        shapely.box(80, 25, 94, 30),  # left large, 80-94
+        shapely.box(58, -30, 63, -25),  # right small, 4 mm past the first: never counts
+        shapely.box(70, -30, 84, -25),  # right large, 70-84: gaps 16 and overlap with the 2nd
+        shapely.box(120, -30, 134, -25),  # right large, 120-134: gaps 66 and 26 -> far
+    )
+    result = classify(terrain, ROBOT, 100)
+    assert result.counts["large_left"] == result.counts["large_right"] == 2
+    assert result.counts["small_right"] == 1
+    assert complexity(result)["near_violations"] == 2
+
+
+def test_generated_terrains_hold_near_violations_but_no_violation() -> None:
+    # Large obstacles on both sides, as the complexity study's "near" set asks: the generator
+    # keeps opposite large obstacles more than d_kSmax apart (no violation), not 2 d_kSmax.
+    from terrainkit.generate import generate_terrains
+    from terrainkit.io import load_terrain
+
+    near = []
+    for data in generate_terrains(
+        4, ROBOT, counts={"large_left": (3, 4), "large_right": (3, 4)}, seed=1206
+    ):
+        result = classify(load_terrain(data, name="generated.geojson"), ROBOT, 140)
+        assert not result.violations
+        near.append(complexity(result)["near_violations"])
+    assert sum(near) > 0
 
 
 def test_flat_ground_is_all_zero() -> None:
