@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from planner._model_kernel import Expander, Ground
 from planner.actions import Action, action_set, format_action, format_actions
 from terrainkit import _validation
 from terrainkit.classify import Intervals, Survey, survey
@@ -47,8 +48,6 @@ __all__ = ["DEFAULT_RESOLUTION", "Choice", "Rollout", "Step", "Transitions", "Wa
 DEFAULT_RESOLUTION = 1.0
 
 _EPS = 1e-9
-_NO_FREE = -(10**12)
-_CHUNK = 512
 
 #: ``(actions, next states, advances in mm)`` of the available actions of one state
 #: (:meth:`WalkingModel.transitions`).
@@ -114,44 +113,6 @@ class Step:
         )
 
 
-class _Ground:
-    """Largest free grid tick at or below a tick, on one side (closed obstacle intervals)."""
-
-    def __init__(self, starts: np.ndarray, ends: np.ndarray, resolution: float, origin: int):
-        self.starts = np.asarray(starts, dtype=float)
-        self.ends = np.asarray(ends, dtype=float)
-        self.resolution = resolution
-        self.origin = origin  # tick of prev[0]; nothing is asked below it
-        self.prev: list[int] = []
-        self._extend(origin + _CHUNK)
-
-    def blocked(self, ticks: np.ndarray) -> np.ndarray:
-        u = ticks * self.resolution
-        k = np.searchsorted(self.starts, u, side="right") - 1
-        inside = np.zeros(len(u), dtype=bool)
-        ok = k >= 0
-        inside[ok] = u[ok] <= self.ends[k[ok]]
-        return inside
-
-    def _extend(self, upto: int) -> None:
-        first = self.origin + len(self.prev)
-        if upto < first:
-            return
-        ticks = np.arange(first, upto + _CHUNK, dtype=np.int64)
-        free = np.where(self.blocked(ticks), _NO_FREE, ticks)
-        if self.prev:
-            free[0] = max(free[0], self.prev[-1])
-        self.prev.extend(np.maximum.accumulate(free).tolist())
-
-    def prev_free(self, tick: int) -> int:
-        index = tick - self.origin
-        if index < 0:
-            return _NO_FREE
-        if index >= len(self.prev):
-            self._extend(tick)
-        return self.prev[index]
-
-
 class WalkingModel:
     """The paper's six-legged walking model over one terrain for one robot.
 
@@ -215,15 +176,15 @@ class WalkingModel:
         origin = min(self.rear) - self.crossing - 2
         intervals = self.intervals
         self._ground = {
-            side: _Ground(intervals.side(side).starts, intervals.side(side).ends, q, origin)
+            side: Ground(intervals.side(side).starts, intervals.side(side).ends, q, origin)
             for side in ("left", "right")
         }
         self._leg_ground = tuple(self._ground[leg.side] for leg in LEGS)
         self._masks = tuple(
             tuple(i for i, leg in enumerate(LEG_NAMES) if leg in action) for action in self.actions
         )
-        self._stance = tuple(
-            tuple(i for i in range(len(LEGS)) if i not in swing) for swing in self._masks
+        self._expander = Expander(
+            self.rear, self.front, self.crossing, self._leg_ground, self._masks
         )
         self._check_start()
         self._states: list[tuple[int, ...]] = []
@@ -275,44 +236,9 @@ class WalkingModel:
         return sid
 
     def _observe(self, state: tuple[int, ...]) -> tuple[int, ...]:
-        trunk = state[0]
-        r = []
-        p = []
-        for i in range(len(LEGS)):
-            foot = state[i + 1]
-            front = trunk + self.front[i]
-            r.append(front - foot)
-            best = self._leg_ground[i].prev_free(min(front, foot + self.crossing))
-            p.append(best - foot if best > foot else 0)
-        return (*p, *r)
+        return self._expander.observe(state)
 
     # ---------------------------------------------------------------- the dynamics
-
-    def _execute(self, state: tuple[int, ...], a: int) -> tuple[tuple[int, ...], int] | None:
-        trunk = state[0]
-        feet = state[1:]
-        rear, front, ground, crossing = self.rear, self.front, self._leg_ground, self.crossing
-        limit = min(feet[i] - trunk - rear[i] for i in self._stance[a])
-        swing = self._masks[a]
-        for advance in range(limit, -1, -1):
-            new_trunk = trunk + advance
-            landings = []
-            for i in swing:
-                foot = feet[i]
-                hi = min(new_trunk + front[i], foot + crossing)
-                lo = max(new_trunk + rear[i], foot + 1)
-                if hi < lo:
-                    break
-                land = ground[i].prev_free(hi)
-                if land < lo:
-                    break
-                landings.append(land)
-            else:
-                new_feet = list(feet)
-                for i, land in zip(swing, landings, strict=True):
-                    new_feet[i] = land
-                return (new_trunk, *new_feet), advance
-        return None
 
     def transitions(self, sid: int) -> Transitions:
         """``(actions, next states, advances)`` of every available action of state ``sid``, in
@@ -339,16 +265,9 @@ class WalkingModel:
         cached = self._transitions[sid]
         if cached is not None:
             return cached
-        state = self._states[sid]
-        acts: list[int] = []
-        nexts: list[int] = []
-        advances: list[int] = []
-        for a in range(len(self.actions)):
-            result = self._execute(state, a)
-            if result is not None:
-                acts.append(a)
-                nexts.append(self._intern(result[0]))
-                advances.append(result[1])
+        acts, states, advances = self._expander.expand(self._states[sid])
+        intern = self._intern
+        nexts = [intern(state) for state in states]
         cached = (tuple(acts), tuple(nexts), tuple(advances))
         self._transitions[sid] = cached
         return cached

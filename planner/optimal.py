@@ -9,7 +9,7 @@ that provably cannot beat a known legal walk are not expanded (branch and bound)
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
 from planner.baselines import tripod_gait
@@ -19,37 +19,108 @@ from planner.model import Transitions, WalkingModel
 __all__ = ["OptimalEvaluator", "optimal_values"]
 
 
+#: States kept per layer by the beam walk that bounds the optimum from below.
+BEAM_WIDTH = 24
+
+
 def _lower_bound(model: WalkingModel, m: int) -> int:
-    """Distance (ticks) of a quick legal walk, the tripod gait's. Any legal walk bounds the
-    optimum from below."""
-    return sum(model.rollout(tripod_gait(model), m).ticks)
+    """Distance (ticks, from the start) of the best of two quick legal walks: the tripod
+    gait's, and a beam search's that keeps the :data:`BEAM_WIDTH` states farthest ahead after
+    each action. Any state reached in at most ``m`` actions is the end of a legal walk (a walk
+    may go on or end stuck there, never walking back), so its trunk bounds the optimum from
+    below."""
+    origin = model.state(model.start)[0]
+    best = sum(model.rollout(tripod_gait(model), m).ticks)
+    layer = [model.start]
+    for _ in range(m):
+        ahead: dict[int, int] = {}
+        for sid in layer:
+            for nxt in model._moves(sid)[1]:
+                ahead[nxt] = model.state(nxt)[0]
+        if not ahead:
+            break
+        # Farthest first; ties in order of discovery (deterministic).
+        layer = sorted(ahead, key=ahead.__getitem__, reverse=True)[:BEAM_WIDTH]
+        best = max(best, ahead[layer[0]] - origin)
+    return best
+
+
+def _first_advance_bound(model: WalkingModel) -> Callable[[tuple[int, ...]], int]:
+    """``bound(state)``: no action from ``state`` advances the trunk farther (ticks): the
+    largest room any action's stance legs leave (a stance foot stays inside its LW). Only the
+    actions whose stance legs include no other action's matter: more stance legs, less room."""
+    rear = model.rear
+    legs = range(len(rear))
+    stances = [frozenset(legs) - frozenset(swing) for swing in model._masks]
+    getters = [
+        plan[1]
+        for plan, stance in zip(model._expander.plans, stances, strict=True)
+        if not any(other < stance for other in stances)
+    ]
+
+    def bound(state: tuple[int, ...]) -> int:
+        trunk = state[0]
+        rooms = [state[i + 1] - trunk - rear[i] for i in legs]
+        return max(min(get(rooms)) for get in getters)
+
+    return bound
 
 
 def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[int]]:
     """Exact optimum of ``m`` actions from the start: ``(distance in ticks, action indices,
     advances in ticks)``; ties go to the earlier action of ``model.actions``.
 
-    A state's trunk position is the distance walked to reach it, and no action advances more
-    than one workspace length ``S``, so a state ``k`` actions in whose trunk is more than
-    ``(m - k) S`` behind a known legal walk cannot lie on an optimal walk and is not expanded.
+    A state's trunk position is the distance walked to reach it. With ``r`` actions left, a
+    state's walk can gain at most its first action's room (:func:`_first_advance_bound`) plus
+    one workspace length ``S`` per later action, so a state whose trunk plus that is behind a
+    known legal walk (:func:`_lower_bound`, raised by every layer's farthest state) cannot lie
+    on an optimal walk and is not expanded. Every state of an optimal walk is kept, and its
+    value is exact, so the optimum and the tie-breaking (the first action, in action order,
+    whose advance plus the value after it is the state's value) are those of the full dynamic
+    programme; ``tests/planner/test_model_equivalence.py`` pins both. The last layer's moves
+    are computed without interning the states they lead to: only their advances count.
     """
     stroke = max(model.span)
     origin = model.state(model.start)[0]
     bound = _lower_bound(model, m)
+    first_advance = _first_advance_bound(model)
+    state = model.state
     layers: list[list[int]] = [[model.start]]
-    for k in range(m):
-        reach = bound - (m - k - 1) * stroke  # a state k + 1 actions in must be at least here
+    for k in range(m - 1):
+        left = m - k - 2  # actions left after the first one from a state k + 1 actions in
+        reach = bound - left * stroke  # trunk + first advance must be at least this
         seen: dict[int, None] = {}
+        rejected: set[int] = set()
+        farthest = bound
         for sid in layers[-1]:
             for nxt in model._moves(sid)[1]:
-                if model.state(nxt)[0] - origin >= reach:
+                if nxt in seen or nxt in rejected:
+                    continue
+                after = state(nxt)
+                trunk = after[0] - origin
+                if trunk > farthest:
+                    farthest = trunk
+                if trunk >= reach or (
+                    trunk + stroke >= reach and trunk + first_advance(after) >= reach
+                ):
                     seen[nxt] = None
+                else:
+                    rejected.add(nxt)
+        bound = farthest  # the farthest state of a layer ends a legal walk
         layers.append(list(seen))
-    values: list[dict[int, int]] = [{} for _ in range(m)] + [dict.fromkeys(layers[m], 0)]
     missing = -(10**18)  # pruned states: no optimal walk passes them
-    for k in range(m - 1, -1, -1):
+    values: list[dict[int, int]] = [{} for _ in range(m + 1)]
+    if m:
+        # The last action: only its advance counts.
+        expand, cached = model._expander.expand, model._transitions
+        here = values[m - 1]
+        for sid in layers[m - 1]:
+            moves = cached[sid]
+            advances = moves[2] if moves is not None else expand(state(sid))[2]
+            here[sid] = max(advances, default=0)
+    for k in range(m - 2, -1, -1):
         after = values[k + 1]
-        here: dict[int, int] = {}
+        here = values[k]
         for sid in layers[k]:
             acts, nexts, advances = model._moves(sid)
             if not acts:
@@ -61,21 +132,21 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
                 if v > best:
                     best = v
             here[sid] = best
-        values[k] = here
 
     def best(k: int, sid: int, transitions: Transitions) -> int:
         # The first action whose advance plus the best value after it is this state's value
         # (in ticks, exact: the same moves as ``transitions``, whose advances are in mm).
         _, nexts, advances = model._moves(sid)
         target, after = values[k][sid], values[k + 1]
+        last = k == m - 1
         return next(
             j
             for j, (nxt, adv) in enumerate(zip(nexts, advances, strict=True))
-            if adv + after.get(nxt, missing) == target
+            if adv + (0 if last else after.get(nxt, missing)) == target
         )
 
     walk = model.rollout(best, m)
-    return values[0][model.start], list(walk.actions), list(walk.ticks)
+    return values[0][model.start] if m else 0, list(walk.actions), list(walk.ticks)
 
 
 class OptimalEvaluator(BaseEvaluator):
