@@ -25,7 +25,6 @@ whole analysis of 200 terrains × 4 m under a second — a modelling library wou
 from __future__ import annotations
 
 import itertools
-import warnings
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -250,6 +249,33 @@ def _resampled_ranks(column: np.ndarray, weights: np.ndarray) -> np.ndarray:
     return (below + (drawn + 1) / 2)[:, group]
 
 
+def _draw_counts(draws: np.ndarray, n: int) -> np.ndarray:
+    """How often each resample (a row of ``draws``, indices into ``n`` values) drew each value:
+    (B, n) floats, one bincount over all rows at once."""
+    offsets = (draws + n * np.arange(len(draws))[:, None]).ravel()
+    return np.bincount(offsets, minlength=n * len(draws)).reshape(len(draws), n).astype(float)
+
+
+def _nan_percentiles(values: np.ndarray, qs: Sequence[float]) -> list[np.ndarray]:
+    """``np.nanpercentile(values, q, axis=0)`` for each q (linear interpolation), over all
+    columns at once; NaN where a column holds no finite value. nanpercentile itself walks the
+    columns one by one in Python once any value is NaN."""
+    ordered = np.sort(values, axis=0)  # NaN last
+    finite = np.sum(~np.isnan(values), axis=0)
+    out = []
+    for q in qs:
+        position = (np.maximum(finite, 1) - 1) * (q / 100)
+        below = np.floor(position).astype(np.intp)
+        above = np.minimum(below + 1, np.maximum(finite, 1) - 1)
+        low = np.take_along_axis(ordered, below[None], axis=0)[0]
+        high = np.take_along_axis(ordered, above[None], axis=0)[0]
+        t = position - below
+        step = high - low  # numpy's lerp, for the same last bit
+        value = np.where(t >= 0.5, high - step * (1 - t), low + step * t)
+        out.append(np.where(finite > 0, value, np.nan))
+    return out
+
+
 def _bootstrap_corr(x: np.ndarray, y: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """Spearman's ρ of every column of ``x`` with every column of ``y`` in each resample, the
     resamples given as draw counts ``weights`` (B, n): (B, kx, ky)."""
@@ -293,15 +319,9 @@ def correlations(
         point = _ranks_corr(values) if n >= 3 else np.full((k, k), np.nan)
         low, high = np.full((k, k), np.nan), np.full((k, k), np.nan)
         if n >= 3 and resamples > 0:
-            draws = _rng(1, int(m)).integers(0, n, (resamples, n))
-            weights = np.stack([np.bincount(d, minlength=n) for d in draws]).astype(float)
+            weights = _draw_counts(_rng(1, int(m)).integers(0, n, (resamples, n)), n)
             boot = _bootstrap_corr(values[:, :split], values[:, split:], weights)
-            percentile = np.nanpercentile if np.isnan(boot).any() else np.percentile
-            with warnings.catch_warnings():  # all-NaN where a variable is constant
-                warnings.simplefilter("ignore", RuntimeWarning)
-                low[:split, split:], high[:split, split:] = percentile(
-                    boot, [low_q, high_q], axis=0
-                )
+            low[:split, split:], high[:split, split:] = _nan_percentiles(boot, (low_q, high_q))
         for j, outcome in enumerate(outcome_names, start=split):
             for i, measure in enumerate(measures):
                 defined = bool(np.isfinite(point[i, j]))
@@ -509,8 +529,7 @@ def small_versus_large(
     np.add.at(per_terrain_gram, terrain, gram)
     np.add.at(per_terrain_cross, terrain, cross)
     point = np.linalg.lstsq(x, y, rcond=None)[0]
-    draws = _rng(5).integers(0, len(names), (resamples, len(names)))
-    weights = np.stack([np.bincount(d, minlength=len(names)) for d in draws]).astype(float)
+    weights = _draw_counts(_rng(5).integers(0, len(names), (resamples, len(names))), len(names))
     coef = np.einsum(
         "bij,bj->bi",
         np.linalg.pinv(np.einsum("bt,tij->bij", weights, per_terrain_gram)),
@@ -735,7 +754,20 @@ def figure(numbers: Mapping[str, Any]) -> Any:
     with matplotlib.rc_context(style | {"font.size": 10, "axes.titlesize": 10}):
         columns = min(3, len(curves))
         rows = -(-len(curves) // columns)
-        fig = Figure(figsize=(3.4 * columns, 2.9 * rows), layout="constrained")
+        # Fixed margins in inches instead of a layout engine: constrained layout measured every
+        # text again at each of the two draws of to_svg, 40 % of the figure's time.
+        panel, gap_x, gap_y, left, bottom, top = (2.55, 2.2), 0.85, 0.7, 0.75, 0.55, 0.45
+        width = left + columns * panel[0] + (columns - 1) * gap_x + 0.15
+        height = bottom + rows * panel[1] + (rows - 1) * gap_y + top
+        fig = Figure(figsize=(width, height))
+        fig.subplots_adjust(
+            left=left / width,
+            right=1 - 0.15 / width,
+            bottom=bottom / height,
+            top=1 - top / height,
+            wspace=gap_x / panel[0],
+            hspace=gap_y / panel[1],
+        )
         axes = np.atleast_1d(fig.subplots(rows, columns, squeeze=False)).ravel()
         for ax, curve in zip(axes, curves, strict=False):
             points = pd.DataFrame(curve["points"])

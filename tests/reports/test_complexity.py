@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import types
+import warnings
 
 import numpy as np
 import pandas as pd
@@ -139,6 +140,25 @@ def test_bootstrap_correlations_match_one_by_one() -> None:
         for i in range(2):
             expected = stats.spearmanr(x[d, i], y[d, 0]).statistic
             assert boot[b, i, 0] == pytest.approx(expected, abs=1e-12)
+
+
+def test_batched_percentiles_equal_nanpercentile_bit_for_bit() -> None:
+    rng = np.random.default_rng(5)
+    for trial in range(50):
+        values = rng.normal(size=(int(rng.integers(1, 40)), 3, 2))
+        values[rng.uniform(size=values.shape) < rng.uniform(0, 0.9)] = np.nan
+        values[:, 0, 0] = np.nan if trial % 3 == 0 else 0.25  # all NaN / constant
+        with warnings.catch_warnings():  # all-NaN columns warn
+            warnings.simplefilter("ignore", RuntimeWarning)
+            expected = np.nanpercentile(values, [2.5, 97.5], axis=0)
+        for want, got in zip(expected, cx._nan_percentiles(values, (2.5, 97.5)), strict=True):
+            assert np.array_equal(want, got, equal_nan=True)
+
+
+def test_draw_counts_are_the_bincount_of_each_resample() -> None:
+    draws = np.random.default_rng(6).integers(0, 9, (40, 9))
+    expected = np.stack([np.bincount(d, minlength=9) for d in draws]).astype(float)
+    np.testing.assert_array_equal(cx._draw_counts(draws, 9), expected)
 
 
 def test_correlations_have_the_known_sign_and_are_deterministic() -> None:
