@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import datetime as _dt
 import json
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 from markupsafe import Markup
 
@@ -32,13 +33,27 @@ from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.complexity import answer as complexity_answer
 from reports.complexity import figure as complexity_study_figure
 from reports.data import StudyData, load_study_output
-from reports.feet import study_crossings, study_walks
+from reports.feet import Replays, study_crossings, study_walks
 from reports.sensitivity import sensitivity
 from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError
 
-__all__ = ["Report", "build_report", "compute_numbers", "embedded_json", "render_html"]
+__all__ = [
+    "FIGURE_TERRAINS",
+    "Report",
+    "build_report",
+    "compute_numbers",
+    "embedded_json",
+    "figure_terrains",
+    "render_html",
+]
+
+#: The per-terrain figures (terrain maps, best walks, Fig. 4's curves, Fig. 5's panels, gait
+#: diagrams) are drawn for at most this many terrains (:func:`figure_terrains`): a study of
+#: hundreds of terrains keeps a fast, light page; every terrain's numbers stay in the tables and
+#: in ``report.json``.
+FIGURE_TERRAINS = 6
 
 #: Packages whose versions the report records beside the study's (the page's makers).
 REPORT_PACKAGES = ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "seaborn", "jinja2")
@@ -80,8 +95,9 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
     """
     target, json_path = report_paths(folder, output)
     data = load_study_output(folder)
-    numbers = compute_numbers(data)
-    html = render_html(data, numbers, json_name=json_path.name)
+    replays = Replays(data.folder, data.meta)  # the walks replayed once for every section
+    numbers = compute_numbers(data, replays=replays)
+    html = render_html(data, numbers, json_name=json_path.name, replays=replays)
     write_atomic(target, html)
     write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False) + "\n")
     return Report(target, json_path, numbers)
@@ -133,24 +149,57 @@ def _kinds(data: StudyData) -> dict[str, str]:
 
 
 def _reference(data: StudyData, table: str, terrain: str, m: int) -> dict[str, Any] | None:
-    frame = data.reference.get(table)
-    if frame is None or frame.empty:
-        return None
-    rows = frame[(frame["terrain"] == terrain) & (frame["m"] == m)]
-    if rows.empty:
-        return None
-    return {k: plain_json(v) for k, v in rows.iloc[0].items() if k not in ("terrain", "m")}
+    return data.reference_cells.get(table, {}).get((terrain, m))
 
 
-def compute_numbers(data: StudyData) -> dict[str, Any]:
-    """Every number the report shows, as JSON-able data (the content of ``report.json``)."""
+def figure_terrains(
+    names: Sequence[str],
+    kinds: Mapping[str, str],
+    paper: Iterable[str] = (),
+    limit: int = FIGURE_TERRAINS,
+) -> list[str]:
+    """The terrains whose figures the page draws, in the study's order: all of them when there
+    are at most ``limit``; otherwise first those the paper has (``paper``: its Table 3's
+    terrains), then in turn the first not yet chosen of each kind (flat, small, large,
+    impassable, as :func:`reports.analysis.terrain_kind`), until ``limit``.
+
+    Examples
+    --------
+    >>> kinds = {"f1": "flat", "s1": "small", "s2": "small", "l1": "large", "l2": "large"}
+    >>> figure_terrains(list(kinds), kinds, limit=3)
+    ['f1', 's1', 'l1']
+    >>> figure_terrains(list(kinds), kinds, paper=["l2"], limit=3)
+    ['f1', 's1', 'l2']
+    """
+    names = list(names)
+    if len(names) <= limit:
+        return names
+    chosen = [n for n in names if n in set(paper)][:limit]
+    queues = {
+        kind: [n for n in names if kinds.get(n) == kind and n not in chosen]
+        for kind in dict.fromkeys(("flat", "small", "large", "impassable", *kinds.values()))
+    }
+    while len(chosen) < limit and any(queues.values()):
+        for queue in queues.values():
+            if queue and len(chosen) < limit:
+                chosen.append(queue.pop(0))
+    return [n for n in names if n in set(chosen)]
+
+
+def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[str, Any]:
+    """Every number the report shows, as JSON-able data (the content of ``report.json``).
+
+    ``replays``: the walking models and replayed walks to share (:class:`reports.feet.Replays`
+    of the study folder; by default made here).
+    """
+    replays = Replays(data.folder, data.meta) if replays is None else replays
     results = data.results
     evaluators = data.evaluators
     learners = [e for e in evaluators if data.is_learner(e)]
     primary = primary_evaluator(evaluators, learners)
     # where the feet of each run landed: claim 7 reads obstacles as crossed or only reached
     crossings, crossing_problems = study_crossings(
-        data.folder, data.meta, results[results["evaluator"] == primary]
+        data.folder, data.meta, results[results["evaluator"] == primary], replays=replays
     )
     results = results.assign(crossings=[crossings.get(i) for i in results.index])
     best = best_runs(results, primary)
@@ -175,30 +224,34 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
             )
 
     table3 = []
+    # per cell: each evaluator's farthest run, the first known optimum, the primary's distances
+    keys = ["terrain", "m", "evaluator"]
+    farthest = results.groupby(keys, sort=False)["distance"].max().to_dict()
+    optima = results["optimal_distance"].notna()
+    first_optimum = (
+        results[optima].groupby(["terrain", "m"], sort=False)["optimal_distance"].first().to_dict()
+    )
+    own = results[results["evaluator"] == primary]
+    own_distances = {
+        key: part.to_numpy(float)
+        for key, part in own.groupby(["terrain", "m"], sort=False)["distance"]
+    }
     for name in terrains:
-        part = results[results["terrain"] == name]
         cells = {}
         for m in ms:
-            cell = part[part["m"] == m]
             paper = _reference(data, "table3", name, m)
             by_evaluator = {
-                e: float(cell[cell["evaluator"] == e]["distance"].max())
-                for e in evaluators
-                if (cell["evaluator"] == e).any()
+                e: float(farthest[name, m, e]) for e in evaluators if (name, m, e) in farthest
             }
-            optimum = cell["optimal_distance"].dropna()
-            optimal = float(optimum.iloc[0]) if len(optimum) else None
-            learner_rows = cell[cell["evaluator"] == primary]
-            reached = (
-                int((learner_rows["distance"] >= optimal - 1e-9).sum())
-                if optimal is not None
-                else None
-            )
+            optimum = first_optimum.get((name, m))
+            optimal = None if optimum is None else float(optimum)
+            learner = own_distances.get((name, m), np.empty(0))
+            reached = int((learner >= optimal - 1e-9).sum()) if optimal is not None else None
             cells[m] = {
                 "max": by_evaluator,
                 "optimum": optimal,
                 "paper": None if paper is None else paper.get("distance"),
-                "runs": len(learner_rows),
+                "runs": len(learner),
                 "runs_at_optimum": reached,
             }
         table3.append({"terrain": name, "kind": kinds[name], "cells": cells})
@@ -326,9 +379,26 @@ def compute_numbers(data: StudyData) -> dict[str, Any]:
         "gaits": gaits,
         "claims": [c.to_dict() for c in claims],
         "complexity_study": complexity_answer(data, primary if primary in learners else None),
-        "sensitivity": sensitivity(data, kinds),
+        "sensitivity": sensitivity(data, kinds, replays=replays),
+        "figures": _figures_record(data, terrains, kinds),
     }
     return plain_json(numbers)
+
+
+def _figures_record(data: StudyData, terrains: list[str], kinds: Mapping[str, str]) -> dict:
+    table3 = data.reference.get("table3")
+    paper = [] if table3 is None or table3.empty else list(dict.fromkeys(table3["terrain"]))
+    drawn = figure_terrains(terrains, kinds, paper)
+    return {
+        "limit": FIGURE_TERRAINS,
+        "terrains": drawn,
+        "not_drawn": [n for n in terrains if n not in set(drawn)],
+        "rule": f"at most {FIGURE_TERRAINS} terrains have figures (maps, best walks, Fig. 4's "
+        "curves, Fig. 5's panels, gait diagrams): all when the study has no more; else the "
+        "paper's terrains, then in turn the first not yet drawn of each kind (flat, small, "
+        "large, impassable) in the study's order. Every terrain's numbers are in the tables and "
+        "in report.json (table2, table3, table4, gaits, claims)",
+    }
 
 
 # --------------------------------------------------------------------------------------------
@@ -392,19 +462,26 @@ def _robot_rows(robot: Mapping[str, Any] | None) -> list[dict[str, Any]]:
     return rows
 
 
-def _walk_figures(data: StudyData, numbers: Mapping[str, Any]) -> tuple[list, dict[str, str]]:
+def _walk_figures(
+    data: StudyData, numbers: Mapping[str, Any], replays: Replays | None = None
+) -> tuple[list, dict[str, str]]:
     """Per terrain, the strips of its best walks drawn over it (:func:`reports.maps.walk_strip`),
     and per terrain whose walks could not be replayed, why."""
     from reports import maps
 
     robot = numbers["study"]["robot"]
+    drawn = set(_drawn(data, numbers))
     cells = [
         (entry["terrain"], g["m"], g["actions"], g)
         for entry in numbers["gaits"]
+        if entry["terrain"] in drawn
         for g in entry["gaits"]
     ]
     walks, problems = study_walks(
-        data.folder, data.meta, [(name, m, actions) for name, m, actions, _ in cells]
+        data.folder,
+        data.meta,
+        [(name, m, actions) for name, m, actions, _ in cells],
+        replays=replays,
     )
     optimum = {
         (row["terrain"], int(m)): cell["optimum"]
@@ -413,6 +490,8 @@ def _walk_figures(data: StudyData, numbers: Mapping[str, Any]) -> tuple[list, di
     }
     figures = []
     for name in data.terrain_names:
+        if name not in drawn:
+            continue
         mine = [(m, g, walks[name, m]) for n, m, _, g in cells if n == name and (n, m) in walks]
         if not mine or name not in data.terrains:
             continue
@@ -435,15 +514,29 @@ def _walk_figures(data: StudyData, numbers: Mapping[str, Any]) -> tuple[list, di
     return figures, problems
 
 
-def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "report.json") -> str:
+def _drawn(data: StudyData, numbers: Mapping[str, Any]) -> list[str]:
+    """The terrains whose figures are drawn (``numbers["figures"]``; every terrain in numbers
+    made before the limit)."""
+    record = numbers.get("figures")
+    return list(record["terrains"]) if record else list(data.terrain_names)
+
+
+def render_html(
+    data: StudyData,
+    numbers: Mapping[str, Any],
+    json_name: str = "report.json",
+    *,
+    replays: Replays | None = None,
+) -> str:
     """The self-contained HTML page: the numbers in tables and embedded as JSON, the figures
-    inline as SVG."""
+    inline as SVG. ``replays``: the walks already replayed for ``numbers``, to draw them."""
     from reports import figures, maps
     from reports.render import render
 
     results = data.results
     primary = numbers["study"]["primary_evaluator"]
-    terrains = data.terrain_names
+    drawn = _drawn(data, numbers)
+    terrains = [n for n in data.terrain_names if n in set(drawn)]
     robot = numbers["study"]["robot"]
     terrain_svgs = [
         (
@@ -454,9 +547,11 @@ def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "r
         for name in terrains
         if name in data.terrains
     ]
-    walk_svgs, walk_problems = _walk_figures(data, numbers) if robot else ([], {})
+    walk_svgs, walk_problems = _walk_figures(data, numbers, replays) if robot else ([], {})
     curves = []
     for row in numbers["table3"]:
+        if row["terrain"] not in set(drawn):
+            continue
         for m, cell in row["cells"].items():
             for evaluator, distance in cell["max"].items():
                 if evaluator != "optimal":
@@ -467,7 +562,11 @@ def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "r
                 curves.append((row["terrain"], int(m), float(cell["paper"]), "paper (Table 3)"))
     curve_frame = pd.DataFrame(curves, columns=["terrain", "m", "distance", "source"])
     fig4 = figures.distance_figure(curve_frame) if len(curve_frame) else None
-    cycles = results[(results["evaluator"] == primary) & results["cycles_to_max"].notna()]
+    cycles = results[
+        (results["evaluator"] == primary)
+        & results["cycles_to_max"].notna()
+        & results["terrain"].isin(set(terrains))
+    ]
     paper4 = data.reference.get("table4")
     fig5 = figures.cycles_figure(cycles, terrains, paper4) if len(cycles) else None
     runs = results[results["evaluator"] == primary]
@@ -476,7 +575,7 @@ def render_html(data: StudyData, numbers: Mapping[str, Any], json_name: str = "r
     complexity_study_svg = complexity_study_figure(study) if study else None
     gait_svgs = []
     for entry in numbers["gaits"]:
-        if entry["gaits"]:
+        if entry["gaits"] and entry["terrain"] in set(drawn):
             items = [(g["m"], gait(g["actions"]), g["distance"]) for g in entry["gaits"]]
             gait_svgs.append((entry["terrain"], figures.gait_figure(entry["terrain"], items)))
     columns = ["all", *(str(m) for m in numbers["study"]["actions"])]

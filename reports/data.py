@@ -3,6 +3,7 @@ paper's reference tables."""
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,6 +13,7 @@ import pandas as pd
 
 from planner.study import results as study_folder
 from terrainkit._data import data_path
+from terrainkit._io import plain_json
 
 __all__ = ["StudyData", "load_reference", "load_study_output"]
 
@@ -57,6 +59,22 @@ class StudyData:
         names = list(self.meta.get("config", {}).get("evaluators", []))
         seen = list(dict.fromkeys(self.results["evaluator"]))
         return [n for n in names if n in seen] + [n for n in seen if n not in names]
+
+    @functools.cached_property
+    def reference_cells(self) -> dict[str, dict[tuple[Any, Any], dict[str, Any]]]:
+        """Each of the paper's tables by (terrain, m): the first row of each cell, without those
+        two keys, as JSON-able values (read once)."""
+        tables: dict[str, dict[tuple[Any, Any], dict[str, Any]]] = {}
+        for table, frame in self.reference.items():
+            rows: dict[tuple[Any, Any], dict[str, Any]] = {}
+            if frame is not None and not frame.empty:
+                for record in frame.to_dict("records"):
+                    rows.setdefault(
+                        (record["terrain"], record["m"]),
+                        {k: plain_json(v) for k, v in record.items() if k not in ("terrain", "m")},
+                    )
+            tables[table] = rows
+        return tables
 
     def is_learner(self, evaluator: str) -> bool:
         """Whether the study recorded ``evaluator`` as a learner (it has cycles to the maximum)."""

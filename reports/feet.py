@@ -26,7 +26,15 @@ from terrainkit.errors import TerrainFileError, TerrainkitError
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["Crossing", "Walk", "run_crossings", "study_crossings", "study_walks", "walk_crossings"]
+__all__ = [
+    "Crossing",
+    "Replays",
+    "Walk",
+    "run_crossings",
+    "study_crossings",
+    "study_walks",
+    "walk_crossings",
+]
 
 
 @dataclass(frozen=True)
@@ -101,10 +109,10 @@ def walk_crossings(
     if records is None:
         records = classify(terrain, robot, float(distance)).records
     found = []
-    for record in records.to_dict("records"):
-        side = str(record["side"])
+    columns = ("side", "class", "ids", "u_start", "u_end")
+    for side, cls, ids, u_start, u_end in zip(*(records[c].tolist() for c in columns), strict=True):
+        side, u_end = str(side), float(u_end)
         letter = "L" if side == "left" else "R"
-        u_end = float(record["u_end"])
         beyond = [(j, leg, u) for j, leg, u in landings if leg[0] == letter and u > u_end]
         if beyond:
             j, leg, u = beyond[0]
@@ -118,9 +126,9 @@ def walk_crossings(
         found.append(
             Crossing(
                 side,
-                str(record["class"]),
-                tuple(str(i) for i in record["ids"]),
-                float(record["u_start"]),
+                str(cls),
+                tuple(str(i) for i in ids),
+                float(u_start),
                 u_end,
                 crossed,
                 leg,
@@ -132,84 +140,42 @@ def walk_crossings(
 
 
 def run_crossings(
-    runs: pd.DataFrame, terrains: Mapping[str, Terrain], robot: Robot
+    runs: pd.DataFrame,
+    terrains: Mapping[str, Terrain],
+    robot: Robot,
+    *,
+    replays: Replays | None = None,
 ) -> tuple[dict[Any, tuple[Crossing, ...] | None], dict[str, str]]:
     """:func:`walk_crossings` of every run (``terrain, distance, actions``), by row label.
 
     Returns the crossings (None where a run could not be replayed) and, per terrain that could
-    not be replayed, why.
+    not be replayed, why. ``replays``: the models, classifications and replays to reuse and
+    keep for later calls (:class:`Replays`); by default fresh ones.
     """
-    from planner.model import WalkingModel
-
-    models: dict[str, Any] = {}
+    cache = Replays.of(terrains, robot) if replays is None else replays
     problems: dict[str, str] = {}
     out: dict[Any, tuple[Crossing, ...] | None] = {}
-    records: dict[tuple[str, float], pd.DataFrame] = {}
-    walks: dict[tuple[str, str, float], tuple[Crossing, ...]] = {}
-    for label, row in runs.iterrows():
-        name = str(row["terrain"])
+    columns = (runs["terrain"].astype(str), runs["distance"].astype(float), runs["actions"])
+    numbers = runs["run"] if "run" in runs.columns else pd.Series(None, index=runs.index)
+    for label, name, distance, actions, run in zip(
+        runs.index, *(c.tolist() for c in columns), numbers.tolist(), strict=True
+    ):
         out[label] = None
         if name not in terrains:
             problems.setdefault(name, "the study folder holds no copy of the terrain")
             continue
-        if name not in models and name not in problems:
-            try:
-                models[name] = WalkingModel(terrains[name], robot)
-            except TerrainkitError as exc:
-                problems[name] = f"the walking model cannot stand on it ({exc})"
+        if name not in problems:
+            model = cache.model(name, terrains[name], robot)
+            if isinstance(model, TerrainkitError):
+                problems[name] = f"the walking model cannot stand on it ({model})"
         if name in problems:
             continue
-        distance, actions = float(row["distance"]), str(row["actions"])
-        try:
-            if (name, distance) not in records:
-                records[name, distance] = classify(terrains[name], robot, distance).records
-            if (name, actions, distance) not in walks:
-                walks[name, actions, distance] = walk_crossings(
-                    models[name], terrains[name], robot, actions, distance, records[name, distance]
-                )
-            out[label] = walks[name, actions, distance]
-        except TerrainkitError as exc:
-            problems.setdefault(
-                name, f"run {row.get('run')}: the recorded walk replays no more ({exc})"
-            )
+        found = cache.crossings(name, terrains[name], robot, str(actions), distance)
+        if isinstance(found, TerrainkitError):
+            problems.setdefault(name, f"run {run}: the recorded walk replays no more ({found})")
+        else:
+            out[label] = found
     return out, problems
-
-
-def _study_inputs(
-    folder: Path, meta: Mapping[str, Any], names: list[str]
-) -> tuple[Robot | None, dict[str, Terrain], dict[str, str]]:
-    """The robot of ``study.json`` and the study folder's classified copies of the terrains
-    ``names`` (``terrains/<name>.geojson``), read through :mod:`planner.study.results`; per
-    terrain that cannot be read, why."""
-    from planner.study import results as study_folder
-
-    config = (meta.get("config") or {}).get("robot")
-    if not config:
-        return None, {}, {name: "study.json records no robot" for name in names}
-    robot = study_folder.robot_from_record(config, f"{Path(folder) / 'study.json'}: config.robot")
-    terrains: dict[str, Terrain] = {}
-    problems: dict[str, str] = {}
-    for name in names:
-        try:
-            terrains[name] = study_folder.read_terrain(folder, name)
-        except TerrainFileError as exc:
-            if exc.code != "file-missing":
-                problems[name] = f"its classified copy does not load ({exc})"
-    return robot, terrains, problems
-
-
-def study_crossings(
-    folder: Path, meta: Mapping[str, Any], runs: pd.DataFrame
-) -> tuple[dict[Any, tuple[Crossing, ...] | None], dict[str, str]]:
-    """:func:`run_crossings` with the robot of ``study.json`` and the study folder's classified
-    copies of its terrains (``terrains/<name>.geojson``), read through
-    :mod:`planner.study.results`."""
-    names = list(dict.fromkeys(str(n) for n in runs["terrain"]))
-    robot, terrains, problems = _study_inputs(folder, meta, names)
-    if robot is None:
-        return {label: None for label in runs.index}, problems
-    found, more = run_crossings(runs, terrains, robot)
-    return found, problems | more
 
 
 @dataclass(frozen=True)
@@ -226,36 +192,163 @@ class Walk:
     swung: tuple[tuple[str, ...], ...]
 
 
+class Replays:
+    """Walking models, classifications and replayed walks of one study, each made once.
+
+    A report reads the same walks several times: claim 7 the crossings of every run of the
+    evaluator under study, the sensitivity section the best walks of each variant (many of them
+    the same), the walk figures the best walks again. One walking model per terrain (its
+    expanded states kept), one classification per (terrain, distance) and one replay per
+    (terrain, actions, distance) serve them all. What a replay raised is kept too, so that each
+    caller reports it as it would have alone.
+
+    ``folder``, ``meta``: the study folder and its ``study.json``, whose robot and classified
+    terrain copies are read on first use (:meth:`inputs`).
+    """
+
+    def __init__(self, folder: Path | None = None, meta: Mapping[str, Any] | None = None) -> None:
+        self.folder = None if folder is None else Path(folder)
+        self.meta = meta or {}
+        self._robot: tuple[Robot | None] | None = None
+        self._terrains: dict[str, Terrain | str | None] = {}
+        self._models: dict[str, Any] = {}
+        self._records: dict[tuple[str, float], pd.DataFrame] = {}
+        self._crossings: dict[tuple[str, str, float], Any] = {}
+        self._walks: dict[tuple[str, str], Walk | str] = {}
+
+    @classmethod
+    def of(cls, terrains: Mapping[str, Terrain], robot: Robot) -> Replays:
+        """Replays over terrains and a robot already read (no study folder)."""
+        replays = cls()
+        replays._robot = (robot,)
+        replays._terrains.update(terrains)
+        return replays
+
+    def inputs(self, names: list[str]) -> tuple[Robot | None, dict[str, Terrain], dict[str, str]]:
+        """The robot of ``study.json`` and the study folder's classified copies of the terrains
+        ``names`` (``terrains/<name>.geojson``), read through :mod:`planner.study.results`; per
+        terrain that cannot be read, why (a copy that is missing is left out silently)."""
+        from planner.study import results as study_folder
+
+        if self._robot is None:
+            config = (self.meta.get("config") or {}).get("robot")
+            robot = None
+            if config:
+                where = f"{Path(self.folder or '.') / 'study.json'}: config.robot"
+                robot = study_folder.robot_from_record(config, where)
+            self._robot = (robot,)
+        (robot,) = self._robot
+        if robot is None:
+            return None, {}, {name: "study.json records no robot" for name in names}
+        terrains: dict[str, Terrain] = {}
+        problems: dict[str, str] = {}
+        for name in names:
+            if name not in self._terrains:
+                try:
+                    self._terrains[name] = study_folder.read_terrain(self.folder, name)
+                except TerrainFileError as exc:
+                    self._terrains[name] = None if exc.code == "file-missing" else str(exc)
+            found = self._terrains[name]
+            if isinstance(found, Terrain):
+                terrains[name] = found
+            elif isinstance(found, str):
+                problems[name] = f"its classified copy does not load ({found})"
+        return robot, terrains, problems
+
+    def model(self, name: str, terrain: Terrain, robot: Robot) -> Any:
+        """The walking model of a terrain, or what building it raised."""
+        from planner.model import WalkingModel
+
+        if name not in self._models:
+            try:
+                self._models[name] = WalkingModel(terrain, robot)
+            except TerrainkitError as exc:
+                self._models[name] = exc
+        return self._models[name]
+
+    def crossings(
+        self, name: str, terrain: Terrain, robot: Robot, actions: str, distance: float
+    ) -> tuple[Crossing, ...] | TerrainkitError:
+        """:func:`walk_crossings` of one walk on the terrain's model (built first with
+        :meth:`model`), or what it raised."""
+        key = (name, actions, distance)
+        if key not in self._crossings:
+            try:
+                records = self._records.get((name, distance))
+                if records is None:
+                    records = classify(terrain, robot, distance).records
+                    self._records[name, distance] = records
+                self._crossings[key] = walk_crossings(
+                    self._models[name], terrain, robot, actions, distance, records
+                )
+            except TerrainkitError as exc:
+                self._crossings[key] = exc
+        return self._crossings[key]
+
+    def walk(self, name: str, terrain: Terrain, robot: Robot, actions: str) -> Walk | str:
+        """One walk replayed on the terrain's model, or why it could not be (a string)."""
+        from planner.actions import parse_actions
+
+        key = (name, actions)
+        if key not in self._walks:
+            model = self.model(name, terrain, robot)
+            try:
+                if isinstance(model, TerrainkitError):
+                    raise model
+                steps = model.walk(parse_actions(actions)) if actions.strip() else []
+            except TerrainkitError as exc:
+                self._walks[key] = f"the recorded walk replays no more ({exc})"
+            else:
+                self._walks[key] = Walk(
+                    (model.trunk(model.start), *(s.trunk_after for s in steps)),
+                    (model.feet(model.start), *(s.feet_after for s in steps)),
+                    ((), *(tuple(_name(leg) for leg in s.action) for s in steps)),
+                )
+        return self._walks[key]
+
+
+def study_crossings(
+    folder: Path,
+    meta: Mapping[str, Any],
+    runs: pd.DataFrame,
+    *,
+    replays: Replays | None = None,
+) -> tuple[dict[Any, tuple[Crossing, ...] | None], dict[str, str]]:
+    """:func:`run_crossings` with the robot of ``study.json`` and the study folder's classified
+    copies of its terrains (``terrains/<name>.geojson``), read through
+    :mod:`planner.study.results`. ``replays``: shared with other calls on the same folder."""
+    replays = Replays(folder, meta) if replays is None else replays
+    names = list(dict.fromkeys(str(n) for n in runs["terrain"]))
+    robot, terrains, problems = replays.inputs(names)
+    if robot is None:
+        return {label: None for label in runs.index}, problems
+    found, more = run_crossings(runs, terrains, robot, replays=replays)
+    return found, problems | more
+
+
 def study_walks(
-    folder: Path, meta: Mapping[str, Any], walks: list[tuple[str, int, str]]
+    folder: Path,
+    meta: Mapping[str, Any],
+    walks: list[tuple[str, int, str]],
+    *,
+    replays: Replays | None = None,
 ) -> tuple[dict[tuple[str, int], Walk], dict[str, str]]:
     """Replay each ``(terrain, m, actions)`` of a study folder on the walking model.
 
     Returns the walks by ``(terrain, m)`` (missing where a walk could not be replayed) and, per
-    terrain that could not be replayed, why.
+    terrain that could not be replayed, why. ``replays``: shared with other calls on the folder.
     """
-    from planner.actions import parse_actions
-    from planner.model import WalkingModel
-
+    replays = Replays(folder, meta) if replays is None else replays
     names = list(dict.fromkeys(name for name, _, _ in walks))
-    robot, terrains, problems = _study_inputs(folder, meta, names)
+    robot, terrains, problems = replays.inputs(names)
     out: dict[tuple[str, int], Walk] = {}
-    models: dict[str, Any] = {}
     for name, m, actions in walks:
         if robot is None or name not in terrains or name in problems:
             problems.setdefault(name, "the study folder holds no copy of the terrain")
             continue
-        try:
-            if name not in models:
-                models[name] = WalkingModel(terrains[name], robot)
-            model = models[name]
-            steps = model.walk(parse_actions(actions)) if actions.strip() else []
-        except TerrainkitError as exc:
-            problems[name] = f"the recorded walk replays no more ({exc})"
+        found = replays.walk(name, terrains[name], robot, actions)
+        if isinstance(found, str):
+            problems[name] = found
             continue
-        out[name, m] = Walk(
-            (model.trunk(model.start), *(s.trunk_after for s in steps)),
-            (model.feet(model.start), *(s.feet_after for s in steps)),
-            ((), *(tuple(_name(leg) for leg in s.action) for s in steps)),
-        )
+        out[name, m] = found
     return out, problems

@@ -25,11 +25,10 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from reports.analysis import best_runs, cycle_stats
 from reports.claims import check_claims
-from reports.feet import study_crossings
+from reports.feet import Replays, study_crossings
 from terrainkit._io import plain_json
 
 __all__ = [
@@ -103,15 +102,22 @@ def table4_ratio(results: pd.DataFrame, table4: pd.DataFrame, evaluator: str) ->
 
 
 def variant_claims(
-    data: Any, evaluator: str, kinds: Mapping[str, str], replay: bool = True
+    data: Any,
+    evaluator: str,
+    kinds: Mapping[str, str],
+    replay: bool = True,
+    *,
+    replays: Replays | None = None,
 ) -> list[dict[str, Any]]:
     """The report's claims decided on ``evaluator``'s runs (its best walks, cycles and
     Jarque–Bera cells), as ``key, statement, verdict, reason``; with ``replay`` claim 7 reads the
-    best walks' footholds replayed from the study folder, as the report does."""
+    best walks' footholds replayed from the study folder, as the report does (``replays``: the
+    walking models and walks shared with the rest of the report, :class:`reports.feet.Replays`).
+    """
     runs = _runs(data.results, evaluator)
     best = best_runs(data.results, evaluator)
     if replay and not best.empty:
-        found, _ = study_crossings(data.folder, data.meta, best)
+        found, _ = study_crossings(data.folder, data.meta, best, replays=replays)
         best = best.assign(crossings=[found.get(i) for i in best.index])
     cycles = runs[pd.to_numeric(runs["cycles_to_max"], errors="coerce").notna()][
         ["terrain", "m", "run", "cycles_to_max"]
@@ -132,6 +138,8 @@ def closest(rows: Sequence[Mapping[str, Any]]) -> str | None:
     """The variant closest to the paper by :data:`CLOSENESS` (``rows``: ``variant``,
     ``table3_error``, ``table4_ratio``, in the study's order); None when no variant has a
     Table 3 error. Without Table 4 ratios the rank by Table 3 alone decides."""
+    from scipy import stats
+
     scored = [r for r in rows if r.get("table3_error") is not None]
     if not scored:
         return None
@@ -162,12 +170,19 @@ def _base(meta: Mapping[str, Any], name: str) -> str:
     return name
 
 
-def sensitivity(data: Any, kinds: Mapping[str, str], replay: bool = True) -> dict[str, Any] | None:
+def sensitivity(
+    data: Any,
+    kinds: Mapping[str, str],
+    replay: bool = True,
+    *,
+    replays: Replays | None = None,
+) -> dict[str, Any] | None:
     """Every number of the section "How the conclusions depend on the model's reading", or None
     when the study has fewer than two learner variants.
 
     ``data``: a :class:`reports.data.StudyData`; ``kinds``: terrain name -> kind, as the report
-    classifies them.
+    classifies them; ``replays``: the walking models and walks shared with the rest of the
+    report (by default made here, once for every variant).
     """
     learners = [e for e in data.evaluators if data.is_learner(e)]
     if len(learners) < 2:
@@ -175,10 +190,11 @@ def sensitivity(data: Any, kinds: Mapping[str, str], replay: bool = True) -> dic
     table3 = data.reference.get("table3")
     table4 = data.reference.get("table4")
     config = data.meta.get("config", {}) or {}
+    replays = Replays(data.folder, data.meta) if replays is None else replays
     rows = []
     for name in learners:
         t3, t4 = table3_error(data.results, table3, name), table4_ratio(data.results, table4, name)
-        claims = variant_claims(data, name, kinds, replay=replay)
+        claims = variant_claims(data, name, kinds, replay=replay, replays=replays)
         rows.append(
             {
                 "variant": name,

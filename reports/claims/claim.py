@@ -10,7 +10,7 @@ import pandas as pd
 
 from terrainkit._io import plain_json
 
-__all__ = ["Claim", "Verdict", "by_kind", "distances_by_m", "join_values"]
+__all__ = ["Claim", "Verdict", "by_kind", "cells_by_terrain", "distances_by_m", "join_values"]
 
 Verdict = Literal["holds", "does not hold", "not testable"]
 
@@ -62,3 +62,14 @@ def distances_by_m(best: pd.DataFrame, terrain: str) -> dict[int, float]:
     """m -> the best walk's distance on ``terrain``, by increasing m."""
     rows = best[best["terrain"] == terrain].sort_values("m")
     return {int(m): float(d) for m, d in zip(rows["m"], rows["distance"], strict=True)}
+
+
+def cells_by_terrain(best: pd.DataFrame, *columns: str) -> dict[str, dict[int, tuple[Any, ...]]]:
+    """terrain -> m -> the best walk's ``columns`` (by increasing m): what
+    :func:`distances_by_m` gives for one terrain, for all of them in one pass."""
+    rows = best.sort_values("m", kind="stable")
+    found: dict[str, dict[int, tuple[Any, ...]]] = {}
+    values = zip(rows["terrain"], rows["m"], *(rows[c] for c in columns), strict=True)
+    for terrain, m, *rest in values:
+        found.setdefault(terrain, {})[int(m)] = tuple(rest)
+    return found

@@ -9,7 +9,7 @@ import numpy as np
 import pandas as pd
 
 from reports.analysis import gait
-from reports.claims.claim import Claim, by_kind, distances_by_m, join_values
+from reports.claims.claim import Claim, by_kind, cells_by_terrain, distances_by_m, join_values
 
 __all__ = [
     "LINEARITY_R2",
@@ -139,15 +139,18 @@ def small_reduce_more_than_large(best: pd.DataFrame, kinds: Mapping[str, str]) -
         )
     numbers: dict[str, Any] = {}
     failures: list[str] = []
+    counts = ("small_left", "small_right", "large_left", "large_right")
+    cells = cells_by_terrain(best, "distance", *counts)  # one pass: the pairs are many
     for s in smalls:
         for big in larges:
-            a, b = distances_by_m(best, s), distances_by_m(best, big)
+            a = {m: float(c[0]) for m, c in cells.get(s, {}).items()}
+            b = {m: float(c[0]) for m, c in cells.get(big, {}).items()}
             shared = sorted(set(a) & set(b))
             totals = {}
             for name in (s, big):
-                rows = best[(best["terrain"] == name) & best["m"].isin(shared)]
-                small_n = int((rows["small_left"] + rows["small_right"]).sum())
-                large_n = int((rows["large_left"] + rows["large_right"]).sum())
+                own = [cells[name][m] for m in shared]
+                small_n = int(sum(c[1] + c[2] for c in own))
+                large_n = int(sum(c[3] + c[4] for c in own))
                 totals[name] = {"small": small_n, "large": large_n}
             gap = {m: b[m] - a[m] for m in shared}
             numbers[f"{s} vs {big}"] = {
