@@ -117,3 +117,50 @@ def test_variants_on_a_real_study(real_out: Path) -> None:
     assert result["closest"] in {"qlearning", "qlearning-b"}
     page = render_html(twice, compute_numbers(twice))
     assert 'id="sensitivity"' in page and "qlearning-b" in page and "Closest to the paper" in page
+
+
+def _documented_variants() -> list[dict]:
+    """The table of docs/walking-model.md's "The default is the reading closest to the paper"."""
+    text = (Path(__file__).parents[2] / "docs" / "walking-model.md").read_text(encoding="utf-8")
+    section = text.split("#### The default is the reading closest to the paper", 1)[1]
+    rows = []
+    for line in section.splitlines():
+        cells = [c.strip().strip("*") for c in line.strip().strip("|").split("|")]
+        if len(cells) == 6 and cells[0].startswith("q-"):
+            ranks = cells[4].split("=")[0].split("+")
+            rows.append(
+                {
+                    "variant": cells[0].split(" ")[0],
+                    "default": "(the default)" in cells[0],
+                    "table3_error": float(cells[1]),
+                    "table4_ratio": float(cells[3]),
+                    "ranks": tuple(float(r) for r in ranks),
+                    "sum": float(cells[4].split("=")[1]),
+                }
+            )
+    return rows
+
+
+def test_documented_default_is_the_closest_variant_by_the_stated_measure() -> None:
+    """The doc's table agrees with itself and with the code: its rank sums are the ranks of its
+    own numbers, ``closest`` on them names the variant marked as the default, and that variant's
+    name spells qlearning's default parameters."""
+    import inspect
+
+    from planner.qlearning import QLearningEvaluator
+
+    rows = _documented_variants()
+    assert len(rows) == 8
+    by_t3 = sorted(rows, key=lambda r: r["table3_error"])
+    by_t4 = sorted(rows, key=lambda r: abs(math.log(r["table4_ratio"])))
+    for row in rows:
+        t3, t4 = row["ranks"]
+        assert t3 == 1 + by_t3.index(row) and t4 == 1 + by_t4.index(row)  # no ties in the doc
+        assert row["sum"] == t3 + t4
+    (default,) = [r["variant"] for r in rows if r["default"]]
+    assert sv.closest(rows) == default == "q-m-state-b90"
+    defaults = inspect.signature(QLearningEvaluator.__init__).parameters
+    unit, schedule, beta = default.split("-")[1:]
+    assert defaults["reward_unit"].default == unit
+    assert defaults["temperature_schedule"].default == schedule
+    assert defaults["beta"].default == int(beta[1:]) / 100
