@@ -90,6 +90,33 @@ def test_generated_terrains_hold_near_violations_but_no_violation() -> None:
     assert sum(near) > 0
 
 
+def test_an_impassable_obstacle_counts_in_obstacles_and_lengths_only() -> None:
+    terrain = terrain_of(
+        shapely.box(30, -30, 38, -25),  # right, 8 mm: small
+        shapely.box(50, 25, 55, 30),  # left, 5 mm: small
+        shapely.box(100, 25, 126, 30),  # left, 26 mm > max_crossing 24: impassable
+    )
+    result = classify(terrain, ROBOT, 100)
+    assert result.counts["impassable_left"] == 1
+    section = 46 + 100 + 46
+    assert complexity(result) == pytest.approx(
+        {
+            "small_left": 1,
+            "large_left": 0,
+            "small_right": 1,
+            "large_right": 0,
+            "small": 2,
+            "large": 0,
+            "obstacles": 3,
+            "large_share": 0,  # of small and large only
+            "length_per_mm": (8 + 5 + 26) / (2 * section),
+            "imbalance": (2 - 1) / 3,
+            "near_violations": 0,  # no large obstacle on the right
+            "step_shortfall": 8**2 / 24 + 5**2 / 24 + (12**2 / 24 + 14),
+        }
+    )
+
+
 def test_flat_ground_is_all_zero() -> None:
     got = complexity(classify(terrain_of(), ROBOT, 100))
     assert set(got.values()) == {0.0}

@@ -220,8 +220,76 @@ def test_held_out_models_score_on_unseen_terrains() -> None:
     assert json.dumps(again) == json.dumps(result)  # deterministic under the seed
 
 
+def test_no_test_terrain_reaches_a_fit(monkeypatch) -> None:
+    # Every row's deficit is unique: each fit (the cross-validated penalty's folds included)
+    # must see only training terrains' values, and the scores only test terrains' rows.
+    study = _study(n_terrains=30)
+    frame = cx.outcomes(study.results, study.complexity, "qlearning")
+    frame["deficit"] = np.arange(len(frame), dtype=float) + frame["deficit"]
+    train, test = cx.split_terrains(frame["terrain"])
+    values_of = {name: set(part["deficit"]) for name, part in frame.groupby("terrain", sort=False)}
+    train_values = set().union(*(values_of[t] for t in train))
+    test_values = set().union(*(values_of[t] for t in test))
+    fitted, scored = [], []
+    ridge, r2 = cx._ridge, cx._r2
+    monkeypatch.setattr(cx, "_ridge", lambda x, y, p: fitted.append(set(y)) or ridge(x, y, p))
+    monkeypatch.setattr(cx, "_r2", lambda y, f: scored.append(set(y)) or r2(y, f))
+    result = cx.held_out_models(frame, ["small", "large"], ["deficit"])
+    assert (result["train"], result["test"]) == (train, test)
+    assert fitted and all(values <= train_values for values in fitted)
+    assert scored and all(values == test_values for values in scored)
+
+
 # --------------------------------------------------------------------------------------------
 # Verdicts
+
+
+def _table(rows: dict[str, list[tuple[float, float, float]]]) -> pd.DataFrame:
+    """A correlation table of obstacles with each outcome: (rho, low, high) at m = 6, 9, ..."""
+    return pd.DataFrame(
+        [
+            {"outcome": o, "measure": "obstacles", "m": 6 + 3 * i, "rho": r, "low": lo, "high": hi}
+            for o, cells in rows.items()
+            for i, (r, lo, hi) in enumerate(cells)
+        ]
+    )
+
+
+@pytest.mark.parametrize(
+    ("cells", "expected"),
+    [
+        ([(-0.6, -0.8, -0.3), (-0.5, -0.7, -0.05)], "holds"),  # every interval below 0
+        ([(-0.6, -0.8, -0.3), (-0.05, -0.09, 0.2)], "does not hold"),  # m = 9 rules out -0.1
+        ([(-0.6, -0.8, -0.3), (0.4, 0.2, 0.6)], "does not hold"),  # an increase
+        ([(-0.6, -0.8, -0.3), (-0.2, -0.5, 0.1)], "cannot tell"),  # includes 0, not -0.1 ruled out
+        ([(-0.6, -0.8, -0.3), (np.nan, np.nan, np.nan)], "cannot tell"),  # constant at m = 9
+    ],
+)
+def test_decrease_verdict_on_constructed_intervals(cells, expected) -> None:
+    verdict = cx._decrease_verdict(_table({"best_distance": cells}), "best_distance", "distance")
+    assert verdict["verdict"] == expected
+    assert sorted(verdict["cells"]) == [6, 9]
+
+
+@pytest.mark.parametrize(
+    ("distance", "actions", "expected"),
+    [
+        ("holds", "holds", "holds"),
+        ("holds", "cannot tell", "cannot tell"),
+        ("cannot tell", "does not hold", "does not hold"),
+        ("does not hold", "holds", "does not hold"),
+    ],
+)
+def test_the_first_expectation_needs_both_distance_and_actions(distance, actions, expected) -> None:
+    cells = {
+        "holds": [(-0.6, -0.8, -0.3)] * 2,
+        "cannot tell": [(-0.2, -0.5, 0.1)] * 2,
+        "does not hold": [(0.3, 0.1, 0.5)] * 2,
+    }
+    table = _table({"best_distance": cells[distance], "advancing_actions": cells[actions]})
+    frame = cx.outcomes(*synthetic(n_terrains=12), "qlearning")
+    first = cx.verdicts(frame, table, resamples=50)[0]
+    assert first["key"] == "complexity_decreases" and first["verdict"] == expected
 
 
 def _verdict(study: types.SimpleNamespace, key: str) -> dict:
