@@ -18,8 +18,10 @@ Longer than 500 lines for a reason: the outcomes, correlations, models, bins and
 one analysis whose steps share their seeds, intervals and frame; split, each would import the rest.
 
 scipy and numpy only: a ridge with a grouped cross-validated penalty is a dozen lines of linear
-algebra here, and batching the bootstrap as sums of per-terrain normal equations is what keeps the
-whole analysis of 200 terrains × 4 m under a second — a modelling library would not earn its place.
+algebra here, and batching the bootstraps (ranks from draw counts, sums of per-terrain normal
+equations, percentiles of all cells at once) keeps the numbers of the complexity study's 211
+terrains × 4 m at about 1 s and its figure at about 1 s (``benchmarks/complexity.py``) — a
+modelling library would not earn its place.
 """
 
 from __future__ import annotations
