@@ -1,12 +1,15 @@
-"""Benchmark: the paper's study end to end, as a user runs it.
+"""Benchmark: a study end to end, as a user runs it (the paper's study by default).
 
-    python benchmarks/study.py [--executor local|dask] [--workers N] [--keep OUT]
+    python benchmarks/study.py [--study data/studies/sensitivity.toml] [--no-report]
+                               [--executor local|dask] [--workers N] [--keep OUT]
                                [--screenshot docs/images/report.png]
 
-Times ``terrainkit study data/studies/paper.toml -o OUT`` and ``terrainkit report OUT`` as two
-fresh processes (interpreter start-up, imports and worker start-up included), then prints the
-paper-vs-terrainkit Table 3 as a markdown table. Target (issue #4): under 30 s on 2 cores.
-With ``--screenshot`` it also photographs the report in headless Chromium (for the docs).
+Times ``terrainkit study STUDY -o OUT`` and ``terrainkit report OUT`` as two fresh processes
+(interpreter start-up, imports and worker start-up included) into a fresh folder, prints both
+times against the study's target, then (for a study with Table 3) the paper-vs-terrainkit
+Table 3 as a markdown table and the claims. Targets on 2 cores, study and report together: the
+paper study 30 s (issue #4), the sensitivity study 30 s (issue #10), the complexity study 180 s
+(issue #12). With ``--screenshot`` it also photographs the report in headless Chromium.
 """
 
 from __future__ import annotations
@@ -22,7 +25,8 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 STUDY = ROOT / "data" / "studies" / "paper.toml"
-TARGET_S = 30.0
+#: Seconds for study and report together on 2 cores, by the study file's stem.
+TARGETS_S = {"paper": 30.0, "sensitivity": 30.0, "complexity": 180.0}
 CHROMIUM_ARGS = [
     "--no-sandbox",
     "--disable-gpu",
@@ -94,32 +98,46 @@ def screenshot(html: Path, target: Path) -> None:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--study", type=Path, default=STUDY, help="the study file to time")
+    parser.add_argument("--no-report", action="store_true", help="time the study alone")
     parser.add_argument("--executor", choices=["local", "dask"], default="local")
     parser.add_argument("--workers", type=int, default=None)
     parser.add_argument("--keep", type=Path, default=None, help="write the study here and keep it")
     parser.add_argument("--screenshot", type=Path, default=None)
     options = parser.parse_args()
 
+    study = options.study.resolve()
+    target = TARGETS_S.get(study.stem)
+    if options.keep is not None and options.keep.exists() and any(options.keep.iterdir()):
+        parser.error(f"--keep {options.keep}: not empty; a resumed study would time nothing")
     with tempfile.TemporaryDirectory() as scratch:
         out = options.keep or Path(scratch) / "out"
-        args = ["study", str(STUDY), "-o", str(out), "--executor", options.executor, "--force"]
+        args = ["study", str(study), "-o", str(out), "--executor", options.executor]
         if options.workers:
             args += ["--workers", str(options.workers)]
         study_s = _run(args)
+        runs = len(list((out / "runs").glob("*.json")))
+        print()
+        print(f"cores: {os.cpu_count()}, executor: {options.executor}, study: {study.name}")
+        print(f"study:  {study_s:6.1f} s  ({runs} runs)")
+        if options.no_report:
+            return
         report_s = _run(["report", str(out)])
         numbers = json.loads((out / "report.json").read_text())
         total = study_s + report_s
-        print()
-        print(f"cores: {os.cpu_count()}, executor: {options.executor}")
-        print(f"study:  {study_s:6.1f} s  ({numbers['study']['total_runs']} runs)")
         print(f"report: {report_s:6.1f} s  ({(out / 'report.html').stat().st_size / 1e3:.0f} kB)")
-        verdict = "under" if total < TARGET_S else "OVER"
-        print(f"total:  {total:6.1f} s  ({verdict} the {TARGET_S:g} s target)")
-        print()
-        print(table3_markdown(numbers))
-        print()
-        for claim in numbers["claims"]:
-            print(f"- {claim['verdict']}: {claim['statement']} ({claim['reason']})")
+        if target is None:
+            print(f"total:  {total:6.1f} s")
+        else:
+            verdict = "under" if total < target else "OVER"
+            print(f"total:  {total:6.1f} s  ({verdict} the {target:g} s target)")
+        if numbers.get("table3"):
+            print()
+            print(table3_markdown(numbers))
+        if numbers.get("claims"):
+            print()
+            for claim in numbers["claims"]:
+                print(f"- {claim['verdict']}: {claim['statement']} ({claim['reason']})")
         if options.screenshot:
             screenshot(out / "report.html", options.screenshot)
 

@@ -39,6 +39,8 @@ __all__ = [
 MAX_WHOLE = 2**63 - 1
 #: A distance or an advance beyond this many mm is no walk (coordinates are bounded by 1e9 mm).
 MAX_DISTANCE = 1e15
+#: The types of the numbers json reads (a learning curve is checked by these at once).
+_NUMBER_TYPES = frozenset({int, float})
 
 #: Columns of ``results.csv`` that are results: identical whichever executor ran the study.
 RESULT_COLUMNS: tuple[str, ...] = (
@@ -200,9 +202,13 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     if not all(_finite(a) for a in advances):
         return "result.advances: not all finite numbers of mm"
     curve = result.get("learning_curve")
+    # JSON's numbers are exactly int or float: checked by their types at once (thousands per run)
     if curve is not None and not (
         isinstance(curve, list)
-        and all(isinstance(c, int | float) and not isinstance(c, bool) for c in curve)
+        and (
+            set(map(type, curve)) <= _NUMBER_TYPES
+            or all(isinstance(c, int | float) and not isinstance(c, bool) for c in curve)
+        )
     ):
         return "result.learning_curve: not a list of numbers (or null)"
     for member, value in (expected or {}).items():

@@ -3,9 +3,13 @@
 An executor has one method that matters, ``map_unordered(fn, tasks)``: it yields ``(task,
 fn(task))`` pairs as they finish, in any order. The study stores each result as it arrives, so an
 executor never needs to be reliable about order, only about completeness: every task is yielded
-exactly once, or an exception is raised.
+exactly once, or an exception is raised. A study hands it batches of runs
+(:class:`planner.study.run.Batch`), as many as its ``capacity`` (the runs it computes at once)
+keeps busy; ``warm()``, when an executor has it, starts its workers while the study plans.
 
-- :class:`LocalExecutor`: a process pool over all cores of this machine.
+- :class:`LocalExecutor`: a process pool over all cores of this machine. Its fork server loads
+  what every run needs once (:mod:`planner.study._warm`: the imports, the robot's actions, the
+  compiled Q-learning kernel of the ``fast`` extra), and each worker it forks inherits that.
 - :class:`DaskExecutor`: Dask distributed, either a ``LocalCluster`` on 127.0.0.1 (no dashboard)
   or an existing cluster's scheduler. Dask reschedules the tasks of a worker that dies, and the
   study writes one file per task key, so a lost worker neither loses nor duplicates a run.
@@ -35,8 +39,15 @@ R = TypeVar("R")
 #: Names accepted by ``terrainkit study --executor``.
 EXECUTORS: tuple[str, ...] = ("local", "dask")
 
-#: Modules the local pool's fork server imports once, so that workers start warm.
-_PRELOAD = ["planner", "planner.study.run", "terrainkit.classify", "terrainkit.io"]
+#: Modules the local pool's fork server imports once, so that workers start warm (the last one
+#: loads the compiled kernel and the default robot's actions: :mod:`planner.study._warm`).
+_PRELOAD = [
+    "planner",
+    "planner.study.run",
+    "terrainkit.classify",
+    "terrainkit.io",
+    "planner.study._warm",
+]
 
 
 class Executor(Protocol):
@@ -135,6 +146,20 @@ class LocalExecutor:
     def __exit__(self, *exc: object) -> None:
         self.close()
 
+    @property
+    def capacity(self) -> int:
+        """Runs computed at once: the number of workers."""
+        return self.workers
+
+    def warm(self) -> None:
+        """Start the fork server now, so that it loads what workers need (:data:`_PRELOAD`)
+        while the study plans; without a fork server (Windows), nothing happens."""
+        self._ensure()
+        if "forkserver" in multiprocessing.get_all_start_methods():
+            from multiprocessing import forkserver
+
+            forkserver.ensure_running()
+
     def _ensure(self) -> ProcessPoolExecutor:
         if self._pool is None:
             methods = multiprocessing.get_all_start_methods()
@@ -210,6 +235,15 @@ class DaskExecutor:
 
     def __exit__(self, *exc: object) -> None:
         self.close()
+
+    @property
+    def capacity(self) -> int:
+        """Runs computed at once: the cluster's worker threads (at least 1)."""
+        try:
+            threads = sum(int(n) for n in self.client.nthreads().values())
+        except Exception:  # a scheduler that does not say: assume the local count
+            return self.workers
+        return max(threads, 1)
 
     @property
     def client(self) -> Any:

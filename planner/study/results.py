@@ -266,7 +266,13 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
 
 def _dumps(value: Any, **options: Any) -> str:
     """RFC 8259 JSON (a non-finite number is null, never NaN or Infinity), one line ending."""
-    return json.dumps(plain_json(value), allow_nan=False, **options) + "\n"
+    try:
+        # A run's record is plain JSON data already (the worker builds it of Python numbers
+        # and strings): json's C encoder writes it as it stands, the same text that walking it
+        # through plain_json first gives, at a fraction of the cost.
+        return json.dumps(value, allow_nan=False, **options) + "\n"
+    except (TypeError, ValueError):  # NumPy scalars, pandas' NA, non-finite numbers
+        return json.dumps(plain_json(value), allow_nan=False, **options) + "\n"
 
 
 def _regular_or_missing(path: Path) -> None:

@@ -1,19 +1,28 @@
 """Running a study: every task not yet stored in the folder, on an executor, stored as it ends.
 
 :func:`run_study` plans the study (:mod:`planner.study.tasks`), prepares the output folder and
-skips the runs it already holds (:mod:`planner.study.results`), runs the rest with
-:func:`execute_task` on an executor (:mod:`planner.study.executors`) and assembles
-``results.csv`` and ``complexity.csv`` (:func:`complexity_rows`). An interrupted study (Ctrl-C
-or ``kill -9``) loses only the runs in flight; rerunning it ends with exactly the results of an
-uninterrupted one.
+skips the runs it already holds (:mod:`planner.study.results`), groups the rest into
+:class:`Batch` es (:func:`plan_batches`: the tasks of one terrain, split when there are too few
+terrains to keep every worker busy), runs each batch with :func:`execute_batch` on an executor
+(:mod:`planner.study.executors`), stores each of its runs on its own, and assembles
+``results.csv`` and ``complexity.csv`` (:func:`complexity_rows`).
+
+A batch is what makes a study of hundreds of terrains cheap: its worker reads and surveys the
+terrain once and shares one walking model over all its runs (every m, evaluator and run), and
+the terrain's bytes travel once per batch, not once per run. Which runs share a batch, and in
+which order batches run, changes no result (a model only memoises; each run has its own seed).
+
+An interrupted study (Ctrl-C or ``kill -9``) loses only the runs in flight (those of the
+batches running); rerunning it ends with exactly the results of an uninterrupted one.
 """
 
 from __future__ import annotations
 
 import json
+import os
 import time
 from collections import OrderedDict
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -28,12 +37,16 @@ from terrainkit._io import plain_json
 from terrainkit.errors import StudyConfigError, TerrainkitError
 
 __all__ = [
+    "Batch",
     "Progress",
     "StudyOutcome",
     "complexity_rows",
+    "execute_batch",
     "execute_task",
     "flat_distances",
+    "plan_batches",
     "run_study",
+    "task_cost",
 ]
 
 
@@ -48,14 +61,27 @@ _TERRAINS: OrderedDict[str, Any] = OrderedDict()
 _EVALUATORS: OrderedDict[str, Any] = OrderedDict()
 
 
-def _cached(cache: OrderedDict[str, Any], key: str, make: Callable[[], Any]) -> Any:
+#: Per worker process: the counts and violations of a terrain classified at a walked distance
+#: (by terrain, robot and distance), for the runs that walk the same distance.
+_DESCRIPTIONS: OrderedDict[Any, tuple[dict[str, int], int]] = OrderedDict()
+_DESCRIPTIONS_SIZE = 4096
+
+
+def _cached(cache: OrderedDict[Any, Any], key: Any, make: Callable[[], Any]) -> Any:
     if key in cache:
         cache.move_to_end(key)
         return cache[key]
     value = cache[key] = make()
-    while len(cache) > _CACHE_SIZE:
+    limit = _DESCRIPTIONS_SIZE if cache is _DESCRIPTIONS else _CACHE_SIZE
+    while len(cache) > limit:
         cache.popitem(last=False)
     return value
+
+
+def _described(description: Any) -> tuple[dict[str, int], int]:
+    """What a run record keeps of a classification: the counts and the number of violations."""
+    counts = {key: int(description.counts[key]) for key in COUNT_COLUMNS}
+    return counts, len(description.violations)
 
 
 def execute_task(task: Task) -> dict[str, Any]:
@@ -82,9 +108,10 @@ def _execute(task: Task) -> dict[str, Any]:
 
     start = time.perf_counter()
     robot = robot_from_record(task.robot, f"run {task.key}")
+    terrain_key = f"{task.terrain.digest}:{task.terrain.source}"
     terrain = _cached(
         _TERRAINS,
-        f"{task.terrain.digest}:{task.terrain.source}",
+        terrain_key,
         lambda: read_terrain_bytes(task.terrain.content, task.terrain.source),
     )
     params = plain_json(task.params, nonfinite="repr")
@@ -96,9 +123,14 @@ def _execute(task: Task) -> dict[str, Any]:
     # the one way every host calls an evaluator (planner.evaluation.call_evaluator)
     model = shared_model(terrain, robot)
     evaluation = call_evaluator(evaluator, terrain, robot, task.m, seed=task.seed, model=model)
-    # the survey lives on the cached terrain: measured once per worker, shared with the evaluator
-    description = survey(terrain, robot).classify(float(evaluation.distance))
-    counts = {key: int(description.counts[key]) for key in COUNT_COLUMNS}
+    # the survey lives on the cached terrain: measured once per worker, shared with the evaluator;
+    # runs that walk the same distance share its classification (most do: a batch's runs of one m)
+    distance = float(evaluation.distance)
+    counts, violations = _cached(
+        _DESCRIPTIONS,
+        (terrain_key, robot, distance),
+        lambda: _described(survey(terrain, robot).classify(distance)),
+    )
     curve = evaluation.learning_curve
     result = {
         "terrain": task.terrain.name,
@@ -112,7 +144,7 @@ def _execute(task: Task) -> dict[str, Any]:
             None if evaluation.cycles_to_max is None else int(evaluation.cycles_to_max)
         ),
         **counts,
-        "violations": len(description.violations),
+        "violations": violations,
         "actions": [list(action) for action in evaluation.actions],
         "advances": [float(a) for a in evaluation.advances],
         "learning_curve": None if curve is None else [float(c) for c in curve],
@@ -123,6 +155,140 @@ def _execute(task: Task) -> dict[str, Any]:
         "result": result,
         "timing": {"wall_s": time.perf_counter() - start},
     }
+
+
+def execute_batch(batch: Batch) -> list[dict[str, Any]]:
+    """Run the tasks of ``batch`` one after another; their records, in the batch's order.
+
+    Each record is :func:`execute_task`'s, its ``wall_s`` the time of that run alone. The
+    batch's terrain is read once and its walking model shared by every run (the caches of
+    :func:`execute_task` and :func:`planner.evaluation.shared_model`).
+
+    Raises
+    ------
+    StudyConfigError
+        As :func:`execute_task`, for the first run that fails.
+    """
+    return [execute_task(task) for task in batch.tasks]
+
+
+# --------------------------------------------------------------------------------------------
+# Batches: the tasks one worker runs together
+
+#: A study aims at this many batches per worker at least, so that the last ones even out.
+BATCHES_PER_WORKER = 4
+#: The expected cost of a run that does not learn (the exact optimum), in learning steps: about
+#: that of a learner run of 2,500 cycles. Only the order and grouping of runs depend on it.
+_OTHER_COST = 2_500
+#: Learning cycles assumed for a learner whose cycles neither the study nor its spec gives.
+_DEFAULT_CYCLES = 1_000
+
+
+@dataclass(frozen=True)
+class Batch:
+    """Tasks of one terrain that one worker runs one after another (:func:`execute_batch`).
+
+    Its tasks share one :class:`~planner.study.tasks.TerrainInput` (pickled once with the
+    batch) and, in the worker, one terrain read and one walking model. ``cost`` is the expected
+    cost (:func:`task_cost`, summed), by which batches are formed and ordered.
+    """
+
+    tasks: tuple[Task, ...]
+    cost: float
+
+    @property
+    def terrain(self) -> str:
+        """The name of the batch's terrain."""
+        return self.tasks[0].terrain.name
+
+
+def task_cost(task: Task, spec: Any) -> float:
+    """The expected cost of one run, in learning steps: m x cycles for a learner, m x
+    ``_OTHER_COST`` otherwise. A rough guide for grouping and ordering; never a result.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace
+    >>> task = SimpleNamespace(m=6, params={"cycles": 100})
+    >>> task_cost(task, SimpleNamespace(learner=True, parameters={}))
+    600.0
+    """
+    if getattr(spec, "learner", False):
+        defaults = dict(getattr(spec, "parameters", {}) or {})
+        cycles = task.params.get("cycles", defaults.get("cycles", _DEFAULT_CYCLES))
+        if isinstance(cycles, int | float) and not isinstance(cycles, bool) and cycles > 0:
+            return float(task.m) * float(cycles)
+        return float(task.m) * _DEFAULT_CYCLES
+    return float(task.m) * _OTHER_COST
+
+
+def plan_batches(tasks: Sequence[Task], specs: Mapping[str, Any], workers: int) -> list[Batch]:
+    """Group ``tasks`` into batches for ``workers`` workers, costliest first.
+
+    One batch per terrain; a terrain costing more than a ``workers x BATCHES_PER_WORKER``-th of
+    the whole is split, first by m, then into halves of about equal cost, and so is the
+    costliest batch while there are fewer batches than that (a study of three terrains on two
+    workers). Tasks keep their plan order within a batch; ties between batches keep the plan's
+    order too, so the batches of one list of tasks are always the same.
+
+    Examples
+    --------
+    >>> from types import SimpleNamespace as NS
+    >>> spec = NS(learner=True, parameters={"cycles": 10})
+    >>> cell = [("a", 3), ("a", 6), ("b", 3), ("b", 6)]
+    >>> tasks = [NS(terrain=NS(name=t), evaluator="q", m=m, params={}) for t, m in cell]
+    >>> [(b.terrain, [t.m for t in b.tasks]) for b in plan_batches(tasks, {"q": spec}, 1)]
+    [('a', [6]), ('b', [6]), ('a', [3]), ('b', [3])]
+    """
+    costs = {id(task): task_cost(task, specs[task.evaluator]) for task in tasks}
+    if not costs:
+        return []
+    wanted = max(1, int(workers)) * BATCHES_PER_WORKER
+    limit = sum(costs.values()) / wanted
+    by_terrain: dict[str, list[Task]] = {}
+    for task in tasks:
+        by_terrain.setdefault(task.terrain.name, []).append(task)
+    parts: list[list[Task]] = []
+    for part in by_terrain.values():
+        if _cost(part, costs) <= limit:
+            parts.append(part)
+            continue
+        by_m: dict[int, list[Task]] = {}
+        for task in part:
+            by_m.setdefault(task.m, []).append(task)
+        for same_m in by_m.values():
+            parts.extend(_halves(same_m, costs, limit))
+    while len(parts) < wanted:
+        splittable = [k for k, part in enumerate(parts) if len(part) > 1]
+        if not splittable:
+            break
+        k = max(splittable, key=lambda k: (_cost(parts[k], costs), -k))
+        parts[k : k + 1] = _split(parts[k], costs)
+    batches = [Batch(tuple(part), _cost(part, costs)) for part in parts]
+    batches.sort(key=lambda batch: -batch.cost)  # stable: equal costs keep the plan's order
+    return batches
+
+
+def _cost(part: Sequence[Task], costs: Mapping[int, float]) -> float:
+    return sum(costs[id(task)] for task in part)
+
+
+def _split(part: list[Task], costs: Mapping[int, float]) -> list[list[Task]]:
+    """Two halves of about equal cost (each of one task at least), in order."""
+    half, total = 0.0, _cost(part, costs)
+    for cut in range(1, len(part)):
+        half += costs[id(part[cut - 1])]
+        if half >= total / 2:
+            break
+    return [part[:cut], part[cut:]]
+
+
+def _halves(part: list[Task], costs: Mapping[int, float], limit: float) -> list[list[Task]]:
+    """``part`` halved until no piece costs more than ``limit`` (or is a single task)."""
+    if len(part) == 1 or _cost(part, costs) <= limit:
+        return [part]
+    first, second = _split(part, costs)
+    return [*_halves(first, costs, limit), *_halves(second, costs, limit)]
 
 
 # --------------------------------------------------------------------------------------------
@@ -163,8 +329,9 @@ def run_study(
     out
         The output folder; created if missing. Runs already stored there are kept.
     executor
-        From :mod:`planner.study.executors` (``map_unordered(fn, tasks)``); default a local
-        process pool.
+        From :mod:`planner.study.executors` (``map_unordered(fn, items)``); default a local
+        process pool. It is given :class:`Batch` es (:func:`plan_batches`, for its
+        ``capacity`` workers if it says, else this machine's cores) and :func:`execute_batch`.
     force
         Discard the stored runs of a different study instead of refusing.
     source
@@ -184,6 +351,27 @@ def run_study(
     TerrainFileError
         A terrain file cannot be read (the core reader's message).
     """
+    owned = executor is None
+    executor = LocalExecutor() if owned else executor
+    try:
+        return _run(study, out, executor, force, source, progress, warn)
+    finally:
+        if owned:
+            executor.close()
+
+
+def _run(
+    study: Study,
+    out: str | Path,
+    executor: Any,
+    force: bool,
+    source: EvaluatorSource | None,
+    progress: Progress | None,
+    warn: Callable[[str], None] | None,
+) -> StudyOutcome:
+    warm = getattr(executor, "warm", None)
+    if warm is not None:
+        warm()  # the workers start (imports, compiled kernel) while this process plans
     plan = plan_tasks(study, source)
     if warn is not None:
         for line in plan.warnings:
@@ -195,25 +383,20 @@ def run_study(
         folder.prepare(out, plan, force)
         stored = folder.stored_keys(out, plan, warn)
         pending = [task for task in plan.tasks if task.key not in stored]
-        # Longest first (runs grow with m), so that no long run starts last and idles the other
-        # workers; the order of execution changes nothing in the results.
-        pending.sort(key=lambda task: -task.m)
         total = len(plan.tasks)
         done = total - len(pending)
         if progress is not None:
             progress(done, total, None)
         if pending:
-            owned = executor is None
-            executor = LocalExecutor() if owned else executor
-            try:
-                for task, record in executor.map_unordered(execute_task, pending):
+            # Costliest first, so that no long batch starts last and idles the other workers;
+            # the grouping and order of execution change nothing in the results.
+            batches = plan_batches(pending, plan.specs, _capacity(executor))
+            for batch, records in executor.map_unordered(execute_batch, batches):
+                for task, record in zip(batch.tasks, records, strict=True):
                     folder.store_run(out, task, record, plan.config_hash)
                     done += 1
                     if progress is not None:
                         progress(done, total, record)
-            finally:
-                if owned:
-                    executor.close()
         folder.write_results(out, plan)
         folder.write_complexity(out, complexity_rows(plan))
     return StudyOutcome(
@@ -223,6 +406,14 @@ def run_study(
         ran=len(pending),
         reused=total - len(pending),
     )
+
+
+def _capacity(executor: Any) -> int:
+    """How many runs ``executor`` computes at once (its ``capacity``), else this machine's cores."""
+    capacity = getattr(executor, "capacity", None)
+    if isinstance(capacity, int) and not isinstance(capacity, bool) and capacity > 0:
+        return capacity
+    return os.cpu_count() or 1
 
 
 # --------------------------------------------------------------------------------------------
