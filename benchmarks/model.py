@@ -3,6 +3,7 @@
     python benchmarks/model.py                    # every terrain, m = 6, 9, 12, 15
     python benchmarks/model.py --ms 15 --terrains crowded-1 paper-3
     python benchmarks/model.py --discover 3000    # states expanded by the discovery timing
+    python benchmarks/model.py --kernel python    # the pure-Python expansion, not the compiled one
 
 Terrains: the bundled paper-1..3 and five generated ones, drawn exactly as the complexity study
 (``data/studies/complexity.toml``) draws its "crowded" (seed 1205) and "mixed" (seed 1204) sets,
@@ -13,6 +14,10 @@ so the figures are those of the study's slowest cells. For each terrain it print
   states/s that every evaluator pays when it walks into new states;
 * per m: the exact optimum (:func:`planner.optimal.optimal_values`) on a fresh model, its value in
   ticks, the states the model discovered for it and the seconds it took.
+
+``--kernel compiled`` (the default where numba is installed) loads the compiled expansion before
+timing, as a study does once its Q-learning kernel runs, so that every model switches to it
+after its first states; ``--kernel python`` keeps the pure-Python expansion.
 
 Seconds are CPU seconds of this process (``time.process_time``: the benchmark runs on one core,
 and on a shared machine the CPU time moves far less than the wall time); the totals give both.
@@ -25,6 +30,8 @@ code before and after a change (run it at both commits and compare).
 from __future__ import annotations
 
 import argparse
+import importlib.util
+import os
 import sys
 import time
 from collections.abc import Iterator
@@ -82,7 +89,16 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--ms", type=int, nargs="+", default=list(MS))
     parser.add_argument("--terrains", nargs="+", help="names to run (default: all)")
     parser.add_argument("--discover", type=int, default=2000, help="states to expand")
+    parser.add_argument("--kernel", choices=["compiled", "python"], default="compiled")
     args = parser.parse_args(argv)
+    if args.kernel == "python":
+        os.environ["TERRAINKIT_MODEL_KERNEL"] = "python"
+    elif importlib.util.find_spec("planner._model_kernel") is not None:  # absent before it
+        from planner import _model_kernel
+
+        started = time.perf_counter()
+        loaded = _model_kernel.compiled_expand() is not None
+        print(f"compiled kernel: {loaded} (loaded in {time.perf_counter() - started:.2f} s)")
     robot = load_robot()
     WalkingModel(load_terrain(data_path("terrains", "paper-1.geojson")), robot)  # warm caches
     total_opt = total_disc = 0.0

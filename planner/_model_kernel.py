@@ -16,17 +16,50 @@ straightforward reading), :meth:`Expander.expand` jumps there, which is exact: i
 same advance and landings, with one or two window tests per swinging leg instead of one per
 advance. ``tests/planner/test_model_equivalence.py`` pins it against a plain transcription of the
 dynamics.
+
+:func:`expand_arrays` is the same arithmetic over dense arrays, compiled by numba when the
+``fast`` extra is installed (:func:`compiled_expand`). A model switches to it once it has
+expanded :data:`COMPILED_AFTER` states in pure Python and loading it pays (:func:`worth_loading`:
+numba already runs in this process, e.g. for the Q-learning kernel, or the process has expanded
+:data:`PROCESS_AFTER` states), so that small models, tests and a quick ``plan`` never load
+numba. It also computes the observation of every next state. Same integers either way; the
+equivalence tests pin the compiled kernel against :class:`Expander`.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
-from collections.abc import Sequence
+import os
+import warnings
+from collections.abc import Callable, Sequence
 from operator import itemgetter
 
 import numpy as np
 
-__all__ = ["NO_FREE", "Expander", "Ground"]
+__all__ = [
+    "COMPILED_AFTER",
+    "ENVIRONMENT",
+    "NO_FREE",
+    "CompiledExpander",
+    "Expander",
+    "Ground",
+    "compiled_expand",
+    "expand_arrays",
+    "loaded",
+    "worth_loading",
+]
+
+#: Set to ``python`` to expand states in pure Python even where numba is installed.
+ENVIRONMENT = "TERRAINKIT_MODEL_KERNEL"
+#: States a model expands in pure Python before it uses the compiled kernel.
+COMPILED_AFTER = 256
+#: States this process expands in pure Python before loading numba for the kernel pays (the
+#: first numba kernel of a process costs about a second; the compiled kernel saves ~30 us a
+#: state).
+PROCESS_AFTER = 40_000
+#: The compiled kernel holds a side's free ground as one array: up to this many ticks.
+_DENSE_LIMIT = 1 << 22
 
 #: ``prev`` of a tick below every tick the model asks about.
 NO_FREE = -(10**12)
@@ -201,3 +234,234 @@ class Expander:
                 best = ground.prev_free(reach)
             p.append(best - foot if best > foot else 0)
         return (*p, *r)
+
+
+def expand_arrays(
+    state: np.ndarray,
+    rear: np.ndarray,
+    front: np.ndarray,
+    crossing: int,
+    side: np.ndarray,
+    prev: np.ndarray,
+    origin: int,
+    top: np.ndarray,
+    swings: np.ndarray,
+    n_swings: np.ndarray,
+    stances: np.ndarray,
+    n_stances: np.ndarray,
+    acts: np.ndarray,
+    states: np.ndarray,
+    advances: np.ndarray,
+    observations: np.ndarray,
+) -> int:
+    """:meth:`Expander.expand` over arrays: fills ``acts``, ``states`` (rows ``(T, f_1 ..
+    f_6)``), ``advances`` and ``observations`` (rows ``(p, r)``, see :meth:`Expander.observe`)
+    of the available actions, in action order, and returns how many there are.
+
+    ``prev[s, t - origin]`` is side ``s``'s largest free tick at or below ``t`` for ``t <
+    top[s]``; at and beyond ``top[s]`` every tick is free. Leg ``i`` stands on side
+    ``side[i]``; action ``a`` swings ``swings[a, :n_swings[a]]`` and stands on ``stances[a,
+    :n_stances[a]]``.
+    """
+    trunk = state[0]
+    legs = len(rear)
+    landings = np.empty(legs, dtype=np.int64)
+    count = 0
+    for a in range(len(n_swings)):
+        advance = -1
+        for k in range(n_stances[a]):
+            i = stances[a, k]
+            room = state[i + 1] - trunk - rear[i]
+            if k == 0 or room < advance:
+                advance = room
+        n = 0 if advance >= 0 else n_swings[a]
+        while n < n_swings[a]:
+            i = swings[a, n]
+            foot = state[i + 1]
+            hi = trunk + front[i] + advance
+            if hi > foot + crossing:
+                hi = foot + crossing
+            s = side[i]
+            land = hi if hi >= top[s] else prev[s, hi - origin]
+            lo = trunk + rear[i] + advance
+            if lo <= foot:
+                lo = foot + 1
+            if land >= lo:
+                landings[n] = land
+                n += 1
+                continue
+            if land <= foot:
+                advance = -1
+                break
+            advance = land - trunk - rear[i]
+            n = 0
+        if advance < 0:
+            continue
+        acts[count] = a
+        advances[count] = advance
+        row = states[count]
+        row[0] = trunk + advance
+        for i in range(legs):
+            row[i + 1] = state[i + 1]
+        for k in range(n_swings[a]):
+            row[swings[a, k] + 1] = landings[k]
+        observed = observations[count]
+        for i in range(legs):
+            foot = row[i + 1]
+            lw_front = row[0] + front[i]
+            observed[legs + i] = lw_front - foot
+            reach = lw_front if lw_front < foot + crossing else foot + crossing
+            s = side[i]
+            best = reach if reach >= top[s] else prev[s, reach - origin]
+            observed[i] = best - foot if best > foot else 0
+        count += 1
+    return count
+
+
+class CompiledExpander:
+    """:class:`Expander`'s :meth:`~Expander.expand`, by the compiled :func:`expand_arrays`,
+    plus the observations of the next states. Built by :meth:`build`, which returns ``None``
+    where the kernel cannot run (no numba, ``TERRAINKIT_MODEL_KERNEL=python``, or a side's free
+    ground too long for one array)."""
+
+    def __init__(self, expander: Expander, kernel: Callable[..., int]) -> None:
+        legs = len(expander.rear)
+        self.kernel = kernel
+        self.rear = np.array(expander.rear, dtype=np.int64)
+        self.front = np.array(expander.front, dtype=np.int64)
+        self.crossing = int(expander.crossing)
+        grounds = list(dict.fromkeys(expander.grounds))  # the sides, in order of first leg
+        self.side = np.array([grounds.index(g) for g in expander.grounds], dtype=np.int64)
+        self.origin = int(grounds[0].origin)
+        self.top = np.array([g.top for g in grounds], dtype=np.int64)
+        width = max(1, int(self.top.max()) - self.origin + 1)
+        self.prev = np.empty((len(grounds), width), dtype=np.int64)
+        for s, ground in enumerate(grounds):
+            ground._extend(ground.top)  # the whole side, as the lazy lookups would see it
+            known = np.array(ground.prev[:width], dtype=np.int64)
+            self.prev[s, : len(known)] = known
+            # Beyond the side's top every tick is free (never read: the kernel tests top).
+            self.prev[s, len(known) :] = np.arange(len(known), width) + self.origin
+        n = len(expander.plans)
+        self.swings = np.zeros((n, legs), dtype=np.int64)
+        self.stances = np.zeros((n, legs), dtype=np.int64)
+        self.n_swings = np.zeros(n, dtype=np.int64)
+        self.n_stances = np.zeros(n, dtype=np.int64)
+        for a, (_, _, swing, n_swing) in enumerate(expander.plans):
+            stance = [i for i in range(legs) if i not in swing]
+            self.swings[a, :n_swing] = swing
+            self.n_swings[a] = n_swing
+            self.stances[a, : len(stance)] = stance
+            self.n_stances[a] = len(stance)
+        self.state = np.zeros(legs + 1, dtype=np.int64)
+        self.acts = np.zeros(n, dtype=np.int64)
+        self.states = np.zeros((n, legs + 1), dtype=np.int64)
+        self.advances = np.zeros(n, dtype=np.int64)
+        self.observations = np.zeros((n, 2 * legs), dtype=np.int64)
+
+    @classmethod
+    def build(cls, expander: Expander) -> CompiledExpander | None:
+        grounds = set(expander.grounds)
+        if any(g.top - g.origin > _DENSE_LIMIT for g in grounds):
+            return None
+        kernel = compiled_expand()
+        return None if kernel is None else cls(expander, kernel)
+
+    def expand(
+        self, state: tuple[int, ...]
+    ) -> tuple[list[int], list[list[int]], list[int], list[list[int]]]:
+        """``(actions, next states, advances, their observations)`` as lists (rows as lists)."""
+        self.state[:] = state
+        count = self.kernel(
+            self.state,
+            self.rear,
+            self.front,
+            self.crossing,
+            self.side,
+            self.prev,
+            self.origin,
+            self.top,
+            self.swings,
+            self.n_swings,
+            self.stances,
+            self.n_stances,
+            self.acts,
+            self.states,
+            self.advances,
+            self.observations,
+        )
+        return (
+            self.acts[:count].tolist(),
+            self.states[:count].tolist(),
+            self.advances[:count].tolist(),
+            self.observations[:count].tolist(),
+        )
+
+
+_compiled: Callable[..., int] | None = None
+_failed = False
+
+
+_python_states = 0
+
+
+def loaded() -> bool:
+    """Whether this process has loaded the compiled kernel (a model may use it at once)."""
+    return _compiled is not None
+
+
+def worth_loading(model_states: int) -> bool:
+    """Whether a model that has expanded ``model_states`` states in pure Python (this one
+    included) should switch to the compiled kernel; counts the state for the process."""
+    global _python_states
+    _python_states += 1
+    if model_states <= COMPILED_AFTER:
+        return False
+    if loaded() or _python_states > PROCESS_AFTER:
+        return True
+    from planner import _qkernel  # numba runs here already: loading one more kernel is cheap
+
+    return _qkernel.loaded()
+
+
+def compiled_expand() -> Callable[..., int] | None:
+    """The compiled :func:`expand_arrays`, or ``None`` when it cannot run here: numba is not
+    installed, it failed to load (a one-time warning says why), or the environment variable
+    ``TERRAINKIT_MODEL_KERNEL=python`` asks for pure Python. numba is imported on first use,
+    never by ``import planner``, and caches the machine code next to this module."""
+    global _compiled, _failed
+    if os.environ.get(ENVIRONMENT, "auto") == "python" or _failed:
+        return None
+    if _compiled is not None:
+        return _compiled
+    if importlib.util.find_spec("numba") is None:
+        _failed = True
+        return None
+    try:
+        import numba
+
+        kernel = numba.njit(cache=True, nogil=True)(expand_arrays)
+        _load(kernel)
+        _compiled = kernel
+    except Exception as error:  # a broken numba install: pure Python gives the same states
+        _failed = True
+        warnings.warn(
+            f"numba is installed but unusable ({error}); the walking model expands its states "
+            "in (slower) pure Python",
+            RuntimeWarning,
+            stacklevel=2,
+        )
+    return _compiled
+
+
+def _load(kernel: Callable[..., int]) -> None:
+    """Compile (or load from numba's cache) the kernel for the argument types
+    :class:`CompiledExpander` passes, by a call on a flat one-leg model."""
+    one = np.zeros(1, dtype=np.int64)
+    two = np.zeros((1, 1), dtype=np.int64)
+    kernel(
+        np.zeros(2, dtype=np.int64),
+        *(one, one + 1, 1, one, two, -2, one),
+        *(two, one, two, one),
+        *(one, np.zeros((1, 2), dtype=np.int64), one, np.zeros((1, 2), dtype=np.int64)),
+    )

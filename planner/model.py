@@ -34,7 +34,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from planner._model_kernel import Expander, Ground
+from planner import _model_kernel
+from planner._model_kernel import CompiledExpander, Expander, Ground
 from planner.actions import Action, action_set, format_action, format_actions
 from terrainkit import _validation
 from terrainkit.classify import Intervals, Survey, survey
@@ -186,6 +187,10 @@ class WalkingModel:
         self._expander = Expander(
             self.rear, self.front, self.crossing, self._leg_ground, self._masks
         )
+        # The compiled expansion, once this model has expanded enough states in pure Python
+        # and loading it pays (_model_kernel.worth_loading); None: not yet, or unavailable.
+        self._compiled: CompiledExpander | None = None
+        self._python_expansions = 0
         self._check_start()
         self._states: list[tuple[int, ...]] = []
         self._state_ids: dict[tuple[int, ...], int] = {}
@@ -223,16 +228,20 @@ class WalkingModel:
     def _intern(self, state: tuple[int, ...]) -> int:
         sid = self._state_ids.get(state)
         if sid is None:
-            sid = len(self._states)
-            self._state_ids[state] = sid
-            self._states.append(state)
-            self._transitions.append(None)
-            key = self._observe(state)
-            oid = self._observation_ids.get(key)
-            if oid is None:
-                oid = len(self._observation_ids)
-                self._observation_ids[key] = oid
-            self._observations.append(oid)
+            sid = self._add(state, self._observe(state))
+        return sid
+
+    def _add(self, state: tuple[int, ...], observed: tuple[int, ...]) -> int:
+        """Intern a new ``state`` whose observation is ``observed`` (:meth:`_observe`)."""
+        sid = len(self._states)
+        self._state_ids[state] = sid
+        self._states.append(state)
+        self._transitions.append(None)
+        oid = self._observation_ids.get(observed)
+        if oid is None:
+            oid = len(self._observation_ids)
+            self._observation_ids[observed] = oid
+        self._observations.append(oid)
         return sid
 
     def _observe(self, state: tuple[int, ...]) -> tuple[int, ...]:
@@ -265,12 +274,43 @@ class WalkingModel:
         cached = self._transitions[sid]
         if cached is not None:
             return cached
-        acts, states, advances = self._expander.expand(self._states[sid])
-        intern = self._intern
-        nexts = [intern(state) for state in states]
+        compiled = self._compiled_expander()
+        if compiled is None:
+            acts, states, advances = self._expander.expand(self._states[sid])
+            intern = self._intern
+            nexts = [intern(state) for state in states]
+        else:
+            acts, rows, advances, observed = compiled.expand(self._states[sid])
+            ids, add = self._state_ids, self._add
+            nexts = []
+            for row, seen in zip(rows, observed, strict=True):
+                state = tuple(row)
+                nxt = ids.get(state)
+                nexts.append(add(state, tuple(seen)) if nxt is None else nxt)
         cached = (tuple(acts), tuple(nexts), tuple(advances))
         self._transitions[sid] = cached
         return cached
+
+    def _advances(self, sid: int) -> tuple[int, ...] | list[int]:
+        """The advances (ticks) of :meth:`_moves` without interning the states they lead to
+        (for a search's last layer, where only the advances count)."""
+        cached = self._transitions[sid]
+        if cached is not None:
+            return cached[2]
+        compiled = self._compiled_expander()
+        if compiled is None:
+            return self._expander.expand(self._states[sid])[2]
+        return compiled.expand(self._states[sid])[2]
+
+    def _compiled_expander(self) -> CompiledExpander | None:
+        """The compiled expansion of this model's states, or ``None``: pure Python, while the
+        model is small (or for good, where the kernel cannot run). Same states either way."""
+        if self._compiled is None and self._python_expansions >= 0:
+            self._python_expansions += 1
+            if _model_kernel.worth_loading(self._python_expansions):
+                self._compiled = CompiledExpander.build(self._expander)
+                self._python_expansions = -1  # decided
+        return self._compiled
 
     def step(self, sid: int, action: int | Sequence[str]) -> tuple[int, float] | None:
         """Execute ``action`` (index into :attr:`actions`, or leg names) from state ``sid``:

@@ -112,12 +112,9 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
     values: list[dict[int, int]] = [{} for _ in range(m + 1)]
     if m:
         # The last action: only its advance counts.
-        expand, cached = model._expander.expand, model._transitions
         here = values[m - 1]
         for sid in layers[m - 1]:
-            moves = cached[sid]
-            advances = moves[2] if moves is not None else expand(state(sid))[2]
-            here[sid] = max(advances, default=0)
+            here[sid] = max(model._advances(sid), default=0)
     for k in range(m - 2, -1, -1):
         after = values[k + 1]
         here = values[k]

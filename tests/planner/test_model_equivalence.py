@@ -7,6 +7,10 @@ The model's transitions (actions, next states, advances) and observations must e
 hand-made, random and generated terrains; the optimum must equal an exhaustive search over the
 reference's walks (small m) and the full, unpruned dynamic programme (larger m), tie-breaking
 included.
+
+Each comparison runs the model's three expansions (the ``kernel`` fixture): pure Python
+(:class:`planner._model_kernel.Expander`), the array kernel :func:`~planner._model_kernel.
+expand_arrays` run as plain Python, and the same kernel compiled by numba (skipped without it).
 """
 
 from __future__ import annotations
@@ -15,6 +19,8 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from planner import _model_kernel
+from planner._model_kernel import CompiledExpander
 from planner.model import WalkingModel
 from planner.optimal import optimal_values
 from terrainkit import load_terrain
@@ -94,6 +100,29 @@ class Reference:
         return best[0], best[1]
 
 
+KERNELS = ["python", "arrays", "compiled"]
+
+
+def use_kernel(model: WalkingModel, kernel: str) -> WalkingModel:
+    """Make ``model`` expand its states with ``kernel`` (one of :data:`KERNELS`) from now on."""
+    model._python_expansions = -1  # decided: no switch behind the test's back
+    if kernel == "python":
+        model._compiled = None
+    elif kernel == "arrays":
+        model._compiled = CompiledExpander(model._expander, _model_kernel.expand_arrays)
+    else:
+        compiled = _model_kernel.compiled_expand()
+        if compiled is None:
+            pytest.skip("numba is not installed (or TERRAINKIT_MODEL_KERNEL=python)")
+        model._compiled = CompiledExpander(model._expander, compiled)
+    return model
+
+
+@pytest.fixture(params=KERNELS)
+def kernel(request):
+    return request.param
+
+
 def assert_same_dynamics(model: WalkingModel, n_states: int = 150) -> None:
     """Breadth-first over the model's states from the start: every state's transitions and
     observation equal the reference's."""
@@ -163,29 +192,36 @@ HAND_MADE = [
 
 
 @pytest.mark.parametrize("obstacles", HAND_MADE)
-def test_transitions_equal_the_reference_on_hand_made_terrains(make_terrain, robot, obstacles):
-    assert_same_dynamics(WalkingModel(make_terrain(obstacles), robot))
+def test_transitions_equal_the_reference_on_hand_made_terrains(
+    make_terrain, robot, obstacles, kernel
+):
+    assert_same_dynamics(use_kernel(WalkingModel(make_terrain(obstacles), robot), kernel))
 
 
 @pytest.mark.parametrize("obstacles", HAND_MADE[3:])
-def test_transitions_equal_the_reference_on_a_half_millimetre_grid(make_terrain, robot, obstacles):
-    assert_same_dynamics(WalkingModel(make_terrain(obstacles), robot, resolution=0.5), 60)
+def test_transitions_equal_the_reference_on_a_half_millimetre_grid(
+    make_terrain, robot, obstacles, kernel
+):
+    model = WalkingModel(make_terrain(obstacles), robot, resolution=0.5)
+    assert_same_dynamics(use_kernel(model, kernel), 60)
 
 
-def test_transitions_equal_the_reference_for_another_robot(make_terrain):
+def test_transitions_equal_the_reference_for_another_robot(make_terrain, kernel):
     wide = Robot(max_step=20.0, max_crossing=30.0, centers=(50.0, 0.0, -50.0))
-    assert_same_dynamics(WalkingModel(make_terrain(HAND_MADE[-1]), wide))
+    assert_same_dynamics(use_kernel(WalkingModel(make_terrain(HAND_MADE[-1]), wide), kernel))
 
 
-def test_transitions_equal_the_reference_for_a_subset_of_actions(make_terrain, robot):
+def test_transitions_equal_the_reference_for_a_subset_of_actions(make_terrain, robot, kernel):
     full = WalkingModel(make_terrain(HAND_MADE[-2]), robot).actions
     subset = [a for a in full if len(a) != 2]
-    assert_same_dynamics(WalkingModel(make_terrain(HAND_MADE[-2]), robot, actions=subset))
+    model = WalkingModel(make_terrain(HAND_MADE[-2]), robot, actions=subset)
+    assert_same_dynamics(use_kernel(model, kernel))
 
 
-def test_transitions_equal_the_reference_on_the_paper_terrains(paper_terrain_path, robot):
+def test_transitions_equal_the_reference_on_the_paper_terrains(paper_terrain_path, robot, kernel):
     for n in (2, 3):
-        assert_same_dynamics(WalkingModel(load_terrain(paper_terrain_path(n)), robot), 100)
+        model = WalkingModel(load_terrain(paper_terrain_path(n)), robot)
+        assert_same_dynamics(use_kernel(model, kernel), 100)
 
 
 obstacle = st.tuples(
@@ -207,11 +243,15 @@ def _model(terrain, robot, resolution=1.0):
 
 
 @FEW
-@given(obstacles=st.lists(obstacle, max_size=10), resolution=st.sampled_from([1.0, 0.5]))
+@given(
+    obstacles=st.lists(obstacle, max_size=10),
+    resolution=st.sampled_from([1.0, 0.5]),
+    kernel=st.sampled_from(KERNELS),
+)
 def test_transitions_equal_the_reference_on_random_terrains(
-    make_terrain, robot, obstacles, resolution
+    make_terrain, robot, obstacles, resolution, kernel
 ):
-    assert_same_dynamics(_model(make_terrain(obstacles), robot, resolution), 80)
+    assert_same_dynamics(use_kernel(_model(make_terrain(obstacles), robot, resolution), kernel), 80)
 
 
 counts = st.fixed_dictionaries(
@@ -225,10 +265,10 @@ counts = st.fixed_dictionaries(
 
 
 @FEW
-@given(wanted=counts, seed=st.integers(0, 2**16))
-def test_transitions_equal_the_reference_on_generated_terrains(robot, wanted, seed):
+@given(wanted=counts, seed=st.integers(0, 2**16), kernel=st.sampled_from(KERNELS))
+def test_transitions_equal_the_reference_on_generated_terrains(robot, wanted, seed, kernel):
     terrain = load_terrain(generate_terrain(robot, seed=seed, **wanted), name="generated")
-    assert_same_dynamics(_model(terrain, robot), 80)
+    assert_same_dynamics(use_kernel(_model(terrain, robot), kernel), 80)
 
 
 # The optimum
@@ -262,7 +302,7 @@ def test_optimum_equals_the_full_dynamic_programme_on_the_paper_terrains(
     for n in (1, 2, 3):
         terrain = load_terrain(paper_terrain_path(n))
         got = optimal_values(WalkingModel(terrain, robot), m)
-        assert got == full_optimum(WalkingModel(terrain, robot), m)
+        assert got == full_optimum(use_kernel(WalkingModel(terrain, robot), "python"), m)
 
 
 @pytest.mark.parametrize(
@@ -274,11 +314,11 @@ def test_optimum_equals_the_full_dynamic_programme_on_the_paper_terrains(
         {"small_left": 10, "large_left": 3},  # one side only
     ],
 )
-def test_optimum_equals_the_full_dynamic_programme_on_generated_terrains(robot, wanted):
+def test_optimum_equals_the_full_dynamic_programme_on_generated_terrains(robot, wanted, kernel):
     for seed, m in [(1, 8), (2, 11)]:
         terrain = _generated(robot, seed, **wanted)
-        got = optimal_values(WalkingModel(terrain, robot), m)
-        assert got == full_optimum(WalkingModel(terrain, robot), m)
+        got = optimal_values(use_kernel(WalkingModel(terrain, robot), kernel), m)
+        assert got == full_optimum(use_kernel(WalkingModel(terrain, robot), "python"), m)
 
 
 @FEW
@@ -287,8 +327,35 @@ def test_optimum_equals_the_full_dynamic_programme_on_random_terrains(
     make_terrain, robot, obstacles, m
 ):
     model = _model(make_terrain(obstacles), robot)
-    assert optimal_values(model, m) == full_optimum(WalkingModel(model.survey), m)
+    expected = full_optimum(use_kernel(WalkingModel(model.survey), "python"), m)
+    assert optimal_values(model, m) == expected
 
 
 def test_optimum_of_no_action_is_nothing(flat, robot):
     assert optimal_values(WalkingModel(flat, robot), 0) == (0, [], [])
+
+
+def test_a_large_model_switches_to_the_compiled_kernel_once_numba_runs(make_terrain, robot):
+    if _model_kernel.compiled_expand() is None:
+        pytest.skip("numba is not installed (or TERRAINKIT_MODEL_KERNEL=python)")
+    model = WalkingModel(make_terrain(HAND_MADE[-1]), robot)
+    model._moves(model.start)
+    assert model._compiled is None  # small: pure Python
+    python = use_kernel(WalkingModel(make_terrain(HAND_MADE[-1]), robot), "python")
+    assert optimal_values(model, 12) == optimal_values(python, 12)
+    assert model.n_states > _model_kernel.COMPILED_AFTER
+    assert model._compiled is not None  # large, and this process has loaded the kernel
+    assert [model.state(sid) for sid in range(model.n_states)] == [
+        python.state(sid) for sid in range(python.n_states)
+    ]
+    assert [model.observation(sid) for sid in range(model.n_states)] == [
+        python.observation(sid) for sid in range(python.n_states)
+    ]
+
+
+def test_the_environment_keeps_the_model_in_pure_python(make_terrain, robot, monkeypatch):
+    monkeypatch.setenv(_model_kernel.ENVIRONMENT, "python")
+    model = WalkingModel(make_terrain(HAND_MADE[-1]), robot)
+    optimal_values(model, 12)
+    assert model.n_states > _model_kernel.COMPILED_AFTER
+    assert model._compiled is None
