@@ -56,7 +56,7 @@ __all__ = [
 FIGURE_TERRAINS = 6
 
 #: Packages whose versions the report records beside the study's (the page's makers).
-REPORT_PACKAGES = ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "seaborn", "jinja2")
+REPORT_PACKAGES = ("terrainkit", "numpy", "scipy", "pandas", "matplotlib", "jinja2")
 
 _COUNT_LABELS = {
     "small_left": "small, left side",

@@ -1,4 +1,5 @@
-"""The report's figures, drawn with matplotlib/seaborn and returned as inline SVG markup."""
+"""The report's figures, drawn with matplotlib (its object API, no pyplot) and returned as inline
+SVG markup."""
 
 from __future__ import annotations
 
@@ -6,16 +7,15 @@ import io
 import itertools
 import math
 import re
-import warnings
 from collections.abc import Sequence
 from typing import Any
 
 import matplotlib
 import numpy as np
 import pandas as pd
-import seaborn as sns
 from markupsafe import Markup, escape
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 
 from reports.analysis import Gait, cycles_to_optimum
 from reports.maps import CATEGORY_COLOURS, FONT_PX, obstacle_category, size_style
@@ -77,27 +77,75 @@ def _attr(text: str) -> str:
     )
 
 
+#: Colours of the terrains (in the study's order, then repeated) and markers of the m values or
+#: sources, as the figures cycle through them.
+COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3", "#8c8c8c")
+MARKERS = ("o", "X", "s", "P", "D", "^", "v", "*")
+DASHES = ((), (4, 1.5), (1, 1), (3, 1.25, 1.5, 1.25), (5, 1, 1, 1))
+#: A legend names at most this many terrains, one per colour (a large study's terrains are told
+#: apart by the tables, not by colour).
+LEGEND_TERRAINS = len(COLOURS)
+
+
+def _legend_entries(
+    title: str, labels: Sequence[str], handle: Any, limit: int | None = None
+) -> tuple[list[Any], list[str]]:
+    """A titled block of legend entries (the title as an entry without a mark)."""
+    shown = list(labels) if limit is None else list(labels)[:limit]
+    handles = [Line2D([], [], linestyle="none")] + [handle(i) for i in range(len(shown))]
+    names = [title, *map(str, shown)]
+    if len(shown) < len(labels):
+        handles.append(Line2D([], [], linestyle="none"))
+        names.append(f"… {len(labels) - len(shown)} more")
+    return handles, names
+
+
 def distance_figure(curves: pd.DataFrame) -> Markup:
     """Fig. 4 analogue: maximum walked distance vs m, per terrain (``terrain, m, distance,
-    source``)."""
+    source``): colour by terrain, line style and marker by source."""
+    terrains = list(dict.fromkeys(curves["terrain"]))
+    sources = list(dict.fromkeys(curves["source"]))
     with matplotlib.rc_context(_STYLE):
         fig = Figure(figsize=(6.5, 3.8))
         ax = fig.subplots()
-        sns.lineplot(
-            data=curves,
-            x="m",
-            y="distance",
-            hue="terrain",
-            style="source",
-            markers=True,
-            dashes=True,
-            ax=ax,
-        )
+        for (terrain, source), part in curves.groupby(["terrain", "source"], sort=False):
+            part = part.sort_values("m", kind="stable")
+            t, k = terrains.index(terrain), sources.index(source)
+            ax.plot(
+                part["m"].to_numpy(float),
+                part["distance"].to_numpy(float),
+                color=COLOURS[t % len(COLOURS)],
+                marker=MARKERS[k % len(MARKERS)],
+                dashes=DASHES[k % len(DASHES)],
+                markersize=6,
+                markeredgecolor="white",
+                markeredgewidth=0.75,
+                linewidth=1.5,
+            )
         ax.set_xlabel("predefined number m of actions")
         ax.set_ylabel("maximum walked distance [mm]")
         ax.set_xticks(sorted(curves["m"].unique()))
         ax.set_title("Maximum walked distance vs m (cf. the paper's Fig. 4)")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        by_terrain = _legend_entries(
+            "terrain",
+            terrains,
+            lambda i: Line2D([], [], color=COLOURS[i % len(COLOURS)], linewidth=1.5),
+            LEGEND_TERRAINS,
+        )
+        by_source = _legend_entries(
+            "source",
+            sources,
+            lambda k: Line2D(
+                [], [], color="#333333", marker=MARKERS[k % len(MARKERS)], dashes=DASHES[k % 5]
+            ),
+        )
+        ax.legend(
+            by_terrain[0] + by_source[0],
+            by_terrain[1] + by_source[1],
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            frameon=False,
+        )
         return to_svg(fig, "maximum walked distance against m")
 
 
@@ -116,17 +164,22 @@ def cycles_figure(
             part = cycles[cycles["terrain"] == name].assign(
                 cycles_to_max=lambda f: f["cycles_to_max"].astype(float)
             )
-            with warnings.catch_warnings():  # seaborn 0.13 passes matplotlib's deprecated vert=
-                warnings.simplefilter("ignore", DeprecationWarning)
-                sns.boxplot(
-                    data=part,
-                    x="m",
-                    y="cycles_to_max",
-                    order=ms,
-                    color="#9ecae1",
-                    ax=ax,
-                    fliersize=2,
+            groups = [part.loc[part["m"] == m, "cycles_to_max"].to_numpy(float) for m in ms]
+            filled = [i for i, g in enumerate(groups) if len(g)]
+            if filled:
+                ax.boxplot(
+                    [groups[i] for i in filled],
+                    positions=filled,
+                    widths=0.8,
+                    patch_artist=True,
+                    boxprops={"facecolor": "#9ecae1", "edgecolor": "#3f3f3f"},
+                    medianprops={"color": "#3f3f3f", "linewidth": 1.5},
+                    whiskerprops={"color": "#3f3f3f"},
+                    capprops={"color": "#3f3f3f"},
+                    flierprops={"marker": "d", "markersize": 2, "markerfacecolor": "#3f3f3f"},
                 )
+            ax.set_xticks(range(len(ms)), [str(m) for m in ms])
+            ax.set_xlim(-0.5, len(ms) - 0.5)
             _mark_censored(ax, part, ms)
             if paper_medians is not None and not paper_medians.empty:
                 ref = paper_medians[paper_medians["terrain"] == name]
@@ -199,24 +252,50 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
         fig = Figure(figsize=(4.2 * len(panels) + 1.2, 3.4))
         axes = fig.subplots(1, len(panels), squeeze=False)
         jitter = np.random.default_rng(0).uniform(-0.15, 0.15, len(runs))  # fixed: stable SVG
-        shown = runs.assign(obstacles_jittered=runs["obstacles"] + jitter)
-        for i, (ax, (column, label)) in enumerate(zip(axes[0], panels, strict=True)):
-            sns.scatterplot(
-                data=shown,
-                x="obstacles_jittered",
-                y=column,
-                hue="terrain",
-                style="m",
-                ax=ax,
-                s=18,
-                legend=(i == len(panels) - 1),
-                # thousands of markers as SVG paths would make the page heavy: embed them as an
-                # image inside the SVG instead (axes and text stay vector)
-                rasterized=len(shown) > RASTER_ABOVE,
-            )
+        x = runs["obstacles"].to_numpy(float) + jitter
+        terrains = list(dict.fromkeys(runs["terrain"]))
+        ms = sorted(runs["m"].unique())
+        index = {name: i for i, name in enumerate(terrains)}
+        colours = np.array([COLOURS[index[t] % len(COLOURS)] for t in runs["terrain"]])
+        m_of = runs["m"].to_numpy()
+        for ax, (column, label) in zip(axes[0], panels, strict=True):
+            y = runs[column].to_numpy(float)
+            for k, m in enumerate(ms):
+                mine = m_of == m
+                ax.scatter(
+                    x[mine],
+                    y[mine],
+                    c=colours[mine],
+                    marker=MARKERS[k % len(MARKERS)],
+                    s=18,
+                    linewidths=0.5,
+                    edgecolors="white",
+                    # thousands of markers as SVG paths would make the page heavy: embed them as
+                    # an image inside the SVG instead (axes and text stay vector)
+                    rasterized=len(runs) > RASTER_ABOVE,
+                )
             ax.set_xlabel("obstacles overcome (small + large, both sides)")
             ax.set_ylabel(label)
-        axes[0][-1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), frameon=False)
+        by_terrain = _legend_entries(
+            "terrain",
+            terrains,
+            lambda t: Line2D([], [], linestyle="none", marker="o", color=COLOURS[t % len(COLOURS)]),
+            LEGEND_TERRAINS,
+        )
+        by_m = _legend_entries(
+            "m",
+            [str(m) for m in ms],
+            lambda k: Line2D(
+                [], [], linestyle="none", marker=MARKERS[k % len(MARKERS)], color="#333333"
+            ),
+        )
+        axes[0][-1].legend(
+            by_terrain[0] + by_m[0],
+            by_terrain[1] + by_m[1],
+            loc="upper left",
+            bbox_to_anchor=(1.01, 1.0),
+            frameon=False,
+        )
         fig.suptitle("Terrain complexity and outcomes (each point one run)")
         return to_svg(fig, "walked distance and cycles against obstacles overcome")
 
