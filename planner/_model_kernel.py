@@ -236,84 +236,81 @@ class Expander:
         return (*p, *r)
 
 
+#: Columns of :func:`expand_arrays`'s ``legs`` table: each leg's workspace ends and its side.
+REAR, FRONT, SIDE = range(3)
+
+
 def expand_arrays(
     state: np.ndarray,
-    rear: np.ndarray,
-    front: np.ndarray,
+    legs: np.ndarray,
+    plans: np.ndarray,
     crossing: int,
-    side: np.ndarray,
     prev: np.ndarray,
     origin: int,
     top: np.ndarray,
-    swings: np.ndarray,
-    n_swings: np.ndarray,
-    stances: np.ndarray,
-    n_stances: np.ndarray,
-    acts: np.ndarray,
-    states: np.ndarray,
-    advances: np.ndarray,
-    observations: np.ndarray,
+    out: np.ndarray,
 ) -> int:
-    """:meth:`Expander.expand` over arrays: fills ``acts``, ``states`` (rows ``(T, f_1 ..
-    f_6)``), ``advances`` and ``observations`` (rows ``(p, r)``, see :meth:`Expander.observe`)
-    of the available actions, in action order, and returns how many there are.
+    """:meth:`Expander.expand` over arrays, with the next states' observations.
 
-    ``prev[s, t - origin]`` is side ``s``'s largest free tick at or below ``t`` for ``t <
-    top[s]``; at and beyond ``top[s]`` every tick is free. Leg ``i`` stands on side
-    ``side[i]``; action ``a`` swings ``swings[a, :n_swings[a]]`` and stands on ``stances[a,
-    :n_stances[a]]``.
+    Fills one row of ``out`` per available action, in action order: ``(action, advance, T,
+    f_1 .. f_n, p_1 .. p_n, r_1 .. r_n)`` (the next state and its observation, see
+    :meth:`Expander.observe`), and returns how many rows there are. ``legs[i]`` holds leg
+    ``i``'s ``REAR``, ``FRONT`` and ``SIDE``; ``plans[a]`` is ``(n_swing, n_stance, swinging
+    legs..., standing legs...)`` (``n`` columns for each list). ``prev[s, t - origin]`` is side
+    ``s``'s largest free tick at or below ``t`` for ``t < top[s]``; at and beyond ``top[s]``
+    every tick is free.
     """
     trunk = state[0]
-    legs = len(rear)
-    landings = np.empty(legs, dtype=np.int64)
+    n = len(legs)
+    landings = np.empty(n, dtype=np.int64)
     count = 0
-    for a in range(len(n_swings)):
+    for a in range(len(plans)):
+        n_swing = plans[a, 0]
         advance = -1
-        for k in range(n_stances[a]):
-            i = stances[a, k]
-            room = state[i + 1] - trunk - rear[i]
+        for k in range(plans[a, 1]):
+            i = plans[a, 2 + n + k]
+            room = state[i + 1] - trunk - legs[i, REAR]
             if k == 0 or room < advance:
                 advance = room
-        n = 0 if advance >= 0 else n_swings[a]
-        while n < n_swings[a]:
-            i = swings[a, n]
+        k = 0 if advance >= 0 else n_swing
+        while k < n_swing:
+            i = plans[a, 2 + k]
             foot = state[i + 1]
-            hi = trunk + front[i] + advance
+            hi = trunk + legs[i, FRONT] + advance
             if hi > foot + crossing:
                 hi = foot + crossing
-            s = side[i]
+            s = legs[i, SIDE]
             land = hi if hi >= top[s] else prev[s, hi - origin]
-            lo = trunk + rear[i] + advance
+            lo = trunk + legs[i, REAR] + advance
             if lo <= foot:
                 lo = foot + 1
             if land >= lo:
-                landings[n] = land
-                n += 1
+                landings[k] = land
+                k += 1
                 continue
             if land <= foot:
                 advance = -1
                 break
-            advance = land - trunk - rear[i]
-            n = 0
+            advance = land - trunk - legs[i, REAR]
+            k = 0
         if advance < 0:
             continue
-        acts[count] = a
-        advances[count] = advance
-        row = states[count]
-        row[0] = trunk + advance
-        for i in range(legs):
-            row[i + 1] = state[i + 1]
-        for k in range(n_swings[a]):
-            row[swings[a, k] + 1] = landings[k]
-        observed = observations[count]
-        for i in range(legs):
-            foot = row[i + 1]
-            lw_front = row[0] + front[i]
-            observed[legs + i] = lw_front - foot
+        row = out[count]
+        row[0] = a
+        row[1] = advance
+        row[2] = trunk + advance
+        for i in range(n):
+            row[3 + i] = state[i + 1]
+        for k in range(n_swing):
+            row[3 + plans[a, 2 + k]] = landings[k]
+        for i in range(n):
+            foot = row[3 + i]
+            lw_front = row[2] + legs[i, FRONT]
+            row[3 + 2 * n + i] = lw_front - foot
             reach = lw_front if lw_front < foot + crossing else foot + crossing
-            s = side[i]
+            s = legs[i, SIDE]
             best = reach if reach >= top[s] else prev[s, reach - origin]
-            observed[i] = best - foot if best > foot else 0
+            row[3 + n + i] = best - foot if best > foot else 0
         count += 1
     return count
 
@@ -325,13 +322,19 @@ class CompiledExpander:
     ground too long for one array)."""
 
     def __init__(self, expander: Expander, kernel: Callable[..., int]) -> None:
-        legs = len(expander.rear)
+        n = len(expander.rear)
         self.kernel = kernel
-        self.rear = np.array(expander.rear, dtype=np.int64)
-        self.front = np.array(expander.front, dtype=np.int64)
         self.crossing = int(expander.crossing)
         grounds = list(dict.fromkeys(expander.grounds))  # the sides, in order of first leg
-        self.side = np.array([grounds.index(g) for g in expander.grounds], dtype=np.int64)
+        self.legs = np.array(
+            [
+                (rear, front, grounds.index(g))
+                for rear, front, g in zip(
+                    expander.rear, expander.front, expander.grounds, strict=True
+                )
+            ],
+            dtype=np.int64,
+        )
         self.origin = int(grounds[0].origin)
         self.top = np.array([g.top for g in grounds], dtype=np.int64)
         width = max(1, int(self.top.max()) - self.origin + 1)
@@ -342,22 +345,15 @@ class CompiledExpander:
             self.prev[s, : len(known)] = known
             # Beyond the side's top every tick is free (never read: the kernel tests top).
             self.prev[s, len(known) :] = np.arange(len(known), width) + self.origin
-        n = len(expander.plans)
-        self.swings = np.zeros((n, legs), dtype=np.int64)
-        self.stances = np.zeros((n, legs), dtype=np.int64)
-        self.n_swings = np.zeros(n, dtype=np.int64)
-        self.n_stances = np.zeros(n, dtype=np.int64)
+        self.plans = np.zeros((len(expander.plans), 2 + 2 * n), dtype=np.int64)
         for a, (_, _, swing, n_swing) in enumerate(expander.plans):
-            stance = [i for i in range(legs) if i not in swing]
-            self.swings[a, :n_swing] = swing
-            self.n_swings[a] = n_swing
-            self.stances[a, : len(stance)] = stance
-            self.n_stances[a] = len(stance)
-        self.state = np.zeros(legs + 1, dtype=np.int64)
-        self.acts = np.zeros(n, dtype=np.int64)
-        self.states = np.zeros((n, legs + 1), dtype=np.int64)
-        self.advances = np.zeros(n, dtype=np.int64)
-        self.observations = np.zeros((n, 2 * legs), dtype=np.int64)
+            stance = [i for i in range(n) if i not in swing]
+            self.plans[a, :2] = n_swing, len(stance)
+            self.plans[a, 2 : 2 + n_swing] = swing
+            self.plans[a, 2 + n : 2 + n + len(stance)] = stance
+        self.state = np.zeros(n + 1, dtype=np.int64)
+        self.out = np.zeros((len(expander.plans), 3 + 3 * n), dtype=np.int64)
+        self.split = 3 + n  # a row: action, advance, the state up to here, then its observation
 
     @classmethod
     def build(cls, expander: Expander) -> CompiledExpander | None:
@@ -367,35 +363,21 @@ class CompiledExpander:
         kernel = compiled_expand()
         return None if kernel is None else cls(expander, kernel)
 
-    def expand(
-        self, state: tuple[int, ...]
-    ) -> tuple[list[int], list[list[int]], list[int], list[list[int]]]:
-        """``(actions, next states, advances, their observations)`` as lists (rows as lists)."""
+    def expand(self, state: tuple[int, ...]) -> list[list[int]]:
+        """One row ``[action, advance, T, f_1 .. f_n, p_1 .. p_n, r_1 .. r_n]`` per available
+        action, in action order (see :func:`expand_arrays`)."""
         self.state[:] = state
         count = self.kernel(
             self.state,
-            self.rear,
-            self.front,
+            self.legs,
+            self.plans,
             self.crossing,
-            self.side,
             self.prev,
             self.origin,
             self.top,
-            self.swings,
-            self.n_swings,
-            self.stances,
-            self.n_stances,
-            self.acts,
-            self.states,
-            self.advances,
-            self.observations,
+            self.out,
         )
-        return (
-            self.acts[:count].tolist(),
-            self.states[:count].tolist(),
-            self.advances[:count].tolist(),
-            self.observations[:count].tolist(),
-        )
+        return self.out[:count].tolist()
 
 
 _compiled: Callable[..., int] | None = None
@@ -456,12 +438,12 @@ def compiled_expand() -> Callable[..., int] | None:
 
 def _load(kernel: Callable[..., int]) -> None:
     """Compile (or load from numba's cache) the kernel for the argument types
-    :class:`CompiledExpander` passes, by a call on a flat one-leg model."""
-    one = np.zeros(1, dtype=np.int64)
+    :class:`CompiledExpander` passes, by a call on a model of one leg and no action."""
     two = np.zeros((1, 1), dtype=np.int64)
     kernel(
         np.zeros(2, dtype=np.int64),
-        *(one, one + 1, 1, one, two, -2, one),
-        *(two, one, two, one),
-        *(one, np.zeros((1, 2), dtype=np.int64), one, np.zeros((1, 2), dtype=np.int64)),
+        np.zeros((1, 3), dtype=np.int64),
+        np.zeros((0, 4), dtype=np.int64),
+        *(1, two, -2, np.zeros(1, dtype=np.int64)),
+        np.zeros((0, 6), dtype=np.int64),
     )

@@ -280,13 +280,15 @@ class WalkingModel:
             intern = self._intern
             nexts = [intern(state) for state in states]
         else:
-            acts, rows, advances, observed = compiled.expand(self._states[sid])
-            ids, add = self._state_ids, self._add
-            nexts = []
-            for row, seen in zip(rows, observed, strict=True):
-                state = tuple(row)
+            rows = compiled.expand(self._states[sid])
+            ids, add, split = self._state_ids, self._add, compiled.split
+            acts, nexts, advances = [], [], []
+            for row in rows:
+                acts.append(row[0])
+                advances.append(row[1])
+                state = tuple(row[2:split])
                 nxt = ids.get(state)
-                nexts.append(add(state, tuple(seen)) if nxt is None else nxt)
+                nexts.append(add(state, tuple(row[split:])) if nxt is None else nxt)
         cached = (tuple(acts), tuple(nexts), tuple(advances))
         self._transitions[sid] = cached
         return cached
@@ -300,7 +302,7 @@ class WalkingModel:
         compiled = self._compiled_expander()
         if compiled is None:
             return self._expander.expand(self._states[sid])[2]
-        return compiled.expand(self._states[sid])[2]
+        return [row[1] for row in compiled.expand(self._states[sid])]
 
     def _compiled_expander(self) -> CompiledExpander | None:
         """The compiled expansion of this model's states, or ``None``: pure Python, while the
