@@ -59,7 +59,7 @@ COMPILED_AFTER = 256
 #: state).
 PROCESS_AFTER = 40_000
 #: The compiled kernel holds a side's free ground as one array: up to this many ticks.
-_DENSE_LIMIT = 1 << 22
+_DENSE_LIMIT = 1 << 20
 
 #: ``prev`` of a tick below every tick the model asks about.
 NO_FREE = -(10**12)
@@ -109,6 +109,13 @@ class Ground:
         if self.prev:
             free[0] = max(free[0], self.prev[-1])
         self.prev.extend(np.maximum.accumulate(free).tolist())
+
+    def dense(self, width: int) -> np.ndarray:
+        """``prev`` of the ticks ``origin ... origin + width - 1`` as one array, computed at
+        once (the same running maximum as the chunks of the lazy list)."""
+        ticks = np.arange(self.origin, self.origin + width, dtype=np.int64)
+        free = np.where(self.blocked(ticks) & (ticks < self.top), NO_FREE, ticks)
+        return np.maximum.accumulate(free)
 
     def prev_free(self, tick: int) -> int:
         if tick >= self.top:
@@ -340,11 +347,7 @@ class CompiledExpander:
         width = max(1, int(self.top.max()) - self.origin + 1)
         self.prev = np.empty((len(grounds), width), dtype=np.int64)
         for s, ground in enumerate(grounds):
-            ground._extend(ground.top)  # the whole side, as the lazy lookups would see it
-            known = np.array(ground.prev[:width], dtype=np.int64)
-            self.prev[s, : len(known)] = known
-            # Beyond the side's top every tick is free (never read: the kernel tests top).
-            self.prev[s, len(known) :] = np.arange(len(known), width) + self.origin
+            self.prev[s] = ground.dense(width)
         self.plans = np.zeros((len(expander.plans), 2 + 2 * n), dtype=np.int64)
         for a, (_, _, swing, n_swing) in enumerate(expander.plans):
             stance = [i for i in range(n) if i not in swing]

@@ -359,3 +359,13 @@ def test_the_environment_keeps_the_model_in_pure_python(make_terrain, robot, mon
     optimal_values(model, 12)
     assert model.n_states > _model_kernel.COMPILED_AFTER
     assert model._compiled is None
+
+
+def test_a_side_too_long_for_one_array_stays_in_pure_python(make_terrain, robot, monkeypatch):
+    if _model_kernel.compiled_expand() is None:
+        pytest.skip("numba is not installed (or TERRAINKIT_MODEL_KERNEL=python)")
+    monkeypatch.setattr(_model_kernel, "_DENSE_LIMIT", 50)  # the obstacles reach past 91 mm
+    model = WalkingModel(make_terrain(HAND_MADE[-1]), robot)
+    python = use_kernel(WalkingModel(make_terrain(HAND_MADE[-1]), robot), "python")
+    assert optimal_values(model, 12) == optimal_values(python, 12)
+    assert model._compiled is None and model._python_expansions == -1
