@@ -14,7 +14,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 __all__ = [
     "COUNTS",
@@ -30,6 +29,7 @@ __all__ = [
     "optimum_cycle_stats",
     "parse_actions",
     "primary_evaluator",
+    "rankdata",
     "spearman",
     "terrain_kind",
 ]
@@ -140,8 +140,7 @@ def cycle_stats(values: Iterable[float], alpha: float = ALPHA) -> CycleStats:
         return CycleStats(*summary, None, None, None, f"undefined: only {n} value(s)")
     if np.all(x == x[0]):
         return CycleStats(*summary, None, None, None, f"undefined: all {n} values are equal")
-    result = stats.jarque_bera(x)
-    statistic, p = float(result.statistic), float(result.pvalue)
+    statistic, p = (float(v) for v in _jarque_bera(x))
     if not (math.isfinite(statistic) and math.isfinite(p)):
         return CycleStats(*summary, None, None, None, "undefined: degenerate sample")
     p_small = jb_small_sample_p(statistic, n)
@@ -287,6 +286,76 @@ def jb_small_sample_p(statistic: float, n: int) -> float | None:
 
 
 # --------------------------------------------------------------------------------------------
+# scipy.stats' tests, computed as scipy 1.17 computes them (same operations in the same order,
+# p-values from scipy.special), so that a report need not import scipy.stats (over a second);
+# tests/reports/test_analysis.py pins them bit for bit against scipy.stats.
+
+
+def rankdata(values: Any, axis: int | None = None) -> np.ndarray:
+    """Average ranks from 1 (tied values share the mean of their ranks) along ``axis`` (None:
+    of the flattened values), as ``scipy.stats.rankdata``'s default method; no NaN expected.
+
+    Examples
+    --------
+    >>> rankdata([10, 30, 20, 20]).tolist()
+    [1.0, 4.0, 2.5, 2.5]
+    """
+    x = np.asarray(values, dtype=float)
+    if axis is None:
+        x, axis = x.ravel(), -1
+    x = np.moveaxis(x, axis, -1)
+    n = x.shape[-1]
+    order = np.argsort(x, axis=-1, kind="stable")
+    ordered = np.take_along_axis(x, order, axis=-1)
+    index = np.broadcast_to(np.arange(n), x.shape)
+    starts = np.ones(x.shape, dtype=bool)
+    starts[..., 1:] = ordered[..., 1:] != ordered[..., :-1]
+    ends = np.ones(x.shape, dtype=bool)
+    ends[..., :-1] = starts[..., 1:]
+    first = np.maximum.accumulate(np.where(starts, index, 0), axis=-1)
+    last = np.flip(
+        np.minimum.accumulate(np.flip(np.where(ends, index, n), axis=-1), axis=-1), axis=-1
+    )
+    ranks = np.empty(x.shape)
+    np.put_along_axis(ranks, order, (first + last + 2) / 2, axis=-1)  # mean of first+1..last+1
+    return np.moveaxis(ranks, -1, axis)
+
+
+def _jarque_bera(x: np.ndarray) -> tuple[Any, Any]:
+    """``scipy.stats.jarque_bera(x)``'s statistic and p-value for 1-d ``x``."""
+    from scipy import special
+
+    mu = np.mean(x, keepdims=True)
+    diffx = x - mu
+    mean = np.mean(diffx, keepdims=True)  # skew and kurtosis centre diffx again
+    centred = diffx - mean
+    m2 = np.mean(centred**2)
+    m3 = np.mean(centred**2 * centred)
+    m4 = np.mean((centred**2) ** 2)
+    with np.errstate(all="ignore"):
+        zero = m2 <= (np.finfo(float).eps * mean[0]) ** 2
+        skew = np.nan if zero else m3 / m2**1.5
+        kurtosis = (np.nan if zero else m4 / m2**2.0) - 3
+    n = np.asarray(len(x), dtype=float)
+    statistic = n / 6 * (skew**2 + kurtosis**2 / 4)
+    return statistic, special.chdtrc(np.asarray(2.0), statistic)
+
+
+def _spearmanr(a: np.ndarray, b: np.ndarray) -> tuple[Any, Any]:
+    """``scipy.stats.spearmanr(a, b)``'s rho and two-sided p-value (at least 3 finite pairs,
+    neither variable constant: :func:`spearman` checks)."""
+    from scipy import special
+
+    ranked = np.column_stack((rankdata(a), rankdata(b)))
+    rs = np.corrcoef(ranked, rowvar=False)
+    dof = len(a) - 2
+    with np.errstate(divide="ignore"):
+        t = rs * np.sqrt((dof / ((rs + 1.0) * (1.0 - rs))).clip(0))
+    p = 2 * special.stdtr(dof, -np.abs(t))
+    return rs[1, 0], p[1, 0]
+
+
+# --------------------------------------------------------------------------------------------
 # Gaits
 
 
@@ -400,8 +469,8 @@ def spearman(x: Sequence[float], y: Sequence[float]) -> dict[str, Any]:
         return {"rho": None, "p": None, "n": n, "note": "undefined: a variable is constant"}
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        result = stats.spearmanr(a, b)
-    return {"rho": float(result.statistic), "p": float(result.pvalue), "n": n, "note": ""}
+        rho, p = _spearmanr(a, b)
+    return {"rho": float(rho), "p": float(p), "n": n, "note": ""}
 
 
 def complexity(runs: pd.DataFrame) -> list[dict[str, Any]]:

@@ -34,7 +34,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from scipy import stats
 
 from terrainkit._io import plain_json
 
@@ -229,6 +228,8 @@ def _advancing(text: Any) -> float:
 
 def _ranks_corr(values: np.ndarray) -> np.ndarray:
     """Spearman's ρ between every pair of columns of ``values`` (n, k): (k, k)."""
+    from scipy import stats  # here: a report without a complexity study never loads scipy.stats
+
     ranks = stats.rankdata(values, axis=0)
     centred = ranks - ranks.mean(axis=0)
     spread = np.sqrt((centred**2).sum(axis=0))

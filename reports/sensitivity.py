@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from reports.analysis import best_runs, cycle_stats
+from reports.analysis import best_runs, cycle_stats, rankdata
 from reports.claims import check_claims
 from reports.feet import Replays, study_crossings
 from terrainkit._io import plain_json
@@ -138,15 +138,13 @@ def closest(rows: Sequence[Mapping[str, Any]]) -> str | None:
     """The variant closest to the paper by :data:`CLOSENESS` (``rows``: ``variant``,
     ``table3_error``, ``table4_ratio``, in the study's order); None when no variant has a
     Table 3 error. Without Table 4 ratios the rank by Table 3 alone decides."""
-    from scipy import stats
-
     scored = [r for r in rows if r.get("table3_error") is not None]
     if not scored:
         return None
-    t3 = stats.rankdata([r["table3_error"] for r in scored])
+    t3 = rankdata([r["table3_error"] for r in scored])
     ratios = [r.get("table4_ratio") for r in scored]
     if all(x is not None and x > 0 for x in ratios):
-        t4 = stats.rankdata([abs(math.log(x)) for x in ratios])
+        t4 = rankdata([abs(math.log(x)) for x in ratios])
     else:
         t4 = np.zeros(len(scored))
     order = sorted(range(len(scored)), key=lambda i: (t3[i] + t4[i], scored[i]["table3_error"], i))

@@ -16,7 +16,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 import pandas as pd
-from scipy import stats
+
+from reports.analysis import rankdata
 
 __all__ = [
     "RESAMPLES",
@@ -179,8 +180,8 @@ def median_trend_support(
         ms = [m for t, m in keys if t == name]
         if len(ms) < 3:
             return 0.0
-        y = stats.rankdata(np.column_stack([medians[name, m] for m in ms]), axis=1)
-        x = stats.rankdata(ms)
+        y = rankdata(np.column_stack([medians[name, m] for m in ms]), axis=1)
+        x = rankdata(ms)
         yc = y - y.mean(axis=1, keepdims=True)
         xc = x - x.mean()
         spread = np.sqrt((yc**2).sum(axis=1) * (xc**2).sum())

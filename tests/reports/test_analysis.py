@@ -219,3 +219,39 @@ def test_cycle_stats_carry_both_jarque_bera_decisions() -> None:
     stats = cycle_stats(x)
     assert stats.jb_h == 0 and stats.jb_p > 0.05
     assert stats.jb_h_small == 1 and stats.jb_p_small < 0.05
+
+
+def test_the_report_computes_scipys_tests_bit_for_bit() -> None:
+    """The Jarque-Bera test, Spearman's rho and average ranks are computed as scipy.stats does
+    (so that a report need not import it): the same numbers to the last bit, on cycle counts
+    with ties, on skewed samples and on few distinct values."""
+    import warnings
+
+    from scipy import stats
+
+    from reports.analysis import _jarque_bera, _spearmanr, rankdata
+
+    rng = np.random.default_rng(20240)
+    checked = 0
+    for i in range(600):
+        n = int(rng.integers(3, 150))
+        x = [
+            rng.integers(1, 2500, n).astype(float),
+            rng.lognormal(4, 1.2, n),
+            rng.integers(1, 4, n).astype(float),
+        ][i % 3]
+        y = rng.integers(0, 7, n).astype(float)
+        if np.all(x == x[0]) or np.all(y == y[0]):
+            continue
+        expected = stats.jarque_bera(x)
+        assert tuple(map(float, _jarque_bera(x))) == (expected.statistic, expected.pvalue)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            rho = stats.spearmanr(x, y)
+        assert tuple(map(float, _spearmanr(x, y))) == (rho.statistic, rho.pvalue)
+        assert np.array_equal(rankdata(x), stats.rankdata(x))
+        table = rng.integers(0, 5, (6, n)).astype(float)
+        assert np.array_equal(rankdata(table, axis=1), stats.rankdata(table, axis=1))
+        assert np.array_equal(rankdata(table, axis=0), stats.rankdata(table, axis=0))
+        checked += 1
+    assert checked > 500
