@@ -22,6 +22,10 @@ The observation used by learners is the paper's ``(p, r)``: ``r_i`` = how far th
 the front of its LW (0 = front, ``S`` = rear, in ticks; the paper's ``n_i = r_i / S``) and
 ``p_i`` = the longest step the leg could make now, trunk still, to free ground in its LW.
 
+The expansion of a state (every action's advance and landings, and the observations) is
+computed by :mod:`planner._model_kernel`, in pure Python or, once a model is large and numba
+runs, compiled; both give the same integers (``tests/planner/test_model_equivalence.py``).
+
 The module is longer than most: the model, its state interning and the one rollout loop that
 every evaluator walks with are one idea, and splitting them would expose the state encoding.
 """

@@ -102,3 +102,15 @@ def test_optimum_never_drops_with_m(paper_terrain_path, robot):
     model = WalkingModel(load_terrain(paper_terrain_path(2)), robot)
     values = [optimal_values(model, m)[0] for m in range(1, 16)]
     assert values == sorted(values)
+
+
+def test_the_lower_bound_is_a_legal_walk_no_longer_than_the_optimum(paper_terrain_path, robot):
+    from planner.baselines import tripod_gait
+    from planner.optimal import _lower_bound
+
+    for n in (1, 2, 3):
+        model = WalkingModel(load_terrain(paper_terrain_path(n)), robot)
+        for m in (1, 5, 9, 15):
+            bound = _lower_bound(model, m)
+            tripod = sum(model.rollout(tripod_gait(model), m).ticks)
+            assert tripod <= bound <= optimal_values(model, m)[0]
