@@ -178,6 +178,13 @@ def full_optimum(model: WalkingModel, m: int) -> tuple[int, list[int], list[int]
     return values[0][model.start], actions, advances
 
 
+# Robots other than the default (each new robot's action set costs a stability computation).
+ROBOTS = [
+    Robot(max_step=20.0, max_crossing=30.0, centers=(50.0, 0.0, -50.0)),
+    Robot(max_step=10.0, max_crossing=12.5, centers=(30.0, 0.0, -30.0)),
+]
+
+
 HAND_MADE = [
     [],
     [("left", 40, 50)],  # stepped over
@@ -207,7 +214,7 @@ def test_transitions_equal_the_reference_on_a_half_millimetre_grid(
 
 
 def test_transitions_equal_the_reference_for_another_robot(make_terrain, kernel):
-    wide = Robot(max_step=20.0, max_crossing=30.0, centers=(50.0, 0.0, -50.0))
+    wide = ROBOTS[0]
     assert_same_dynamics(use_kernel(WalkingModel(make_terrain(HAND_MADE[-1]), wide), kernel))
 
 
@@ -369,3 +376,15 @@ def test_a_side_too_long_for_one_array_stays_in_pure_python(make_terrain, robot,
     python = use_kernel(WalkingModel(make_terrain(HAND_MADE[-1]), robot), "python")
     assert optimal_values(model, 12) == optimal_values(python, 12)
     assert model._compiled is None and model._python_expansions == -1
+
+
+@settings(
+    max_examples=8, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    robot=st.sampled_from(ROBOTS),
+    obstacles=st.lists(obstacle, max_size=8),
+    kernel=st.sampled_from(KERNELS),
+)
+def test_transitions_equal_the_reference_for_other_robots(make_terrain, robot, obstacles, kernel):
+    assert_same_dynamics(use_kernel(_model(make_terrain(obstacles), robot), kernel), 60)
