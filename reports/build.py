@@ -388,7 +388,7 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
 def _figures_record(data: StudyData, terrains: list[str], kinds: Mapping[str, str]) -> dict:
     table3 = data.reference.get("table3")
     paper = [] if table3 is None or table3.empty else list(dict.fromkeys(table3["terrain"]))
-    drawn = figure_terrains(terrains, kinds, paper)
+    drawn = figure_terrains(terrains, kinds, paper, limit=FIGURE_TERRAINS)
     return {
         "limit": FIGURE_TERRAINS,
         "terrains": drawn,

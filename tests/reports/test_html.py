@@ -241,3 +241,45 @@ def test_actions_wrap_between_actions_only(built) -> None:
         assert re.findall(r'<span class="act">([^<]*)</span>', cell) == actions.split(",")
         between = re.sub(r'<span class="act">[^<]*</span>', "|", cell)
         assert between == "|, " * actions.count(",") + "|"  # breaks only at the ", "
+
+
+def test_figure_terrains_are_bounded_and_span_the_kinds() -> None:
+    from reports.build import figure_terrains
+
+    kinds = {f"s{i}": "small" for i in range(5)} | {"f1": "flat", "l1": "large", "l2": "large"}
+    names = ["s0", "s1", "s2", "s3", "s4", "f1", "l1", "l2"]
+    assert figure_terrains(names, kinds, limit=8) == names  # all when there are no more
+    # one of each kind in turn, shown in the study's order
+    assert figure_terrains(names, kinds, limit=3) == ["s0", "f1", "l1"]
+    assert figure_terrains(names, kinds, limit=5) == ["s0", "s1", "f1", "l1", "l2"]
+    # the paper's terrains first
+    assert figure_terrains(names, kinds, paper=["s4", "l2"], limit=3) == ["s4", "f1", "l2"]
+
+
+def test_a_large_study_draws_figures_for_the_chosen_terrains_only(
+    real_out: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With the limit below the study's three terrains, maps, walks, Fig. 5's panels and gaits
+    are drawn for the chosen ones only, every section says so, and the tables keep them all."""
+    from reports import build
+    from reports.data import load_study_output
+
+    monkeypatch.setattr(build, "FIGURE_TERRAINS", 2)
+    data = load_study_output(real_out)
+    numbers = build.compute_numbers(data)
+    # the paper's terrains first: all three are the paper's, so the first two in the study's order
+    assert numbers["figures"]["terrains"] == ["paper-1", "paper-2"]
+    assert numbers["figures"]["not_drawn"] == ["paper-3"] and numbers["figures"]["limit"] == 2
+    html = build.render_html(data, numbers)
+    figures = re.findall(r'<figure class="fig" data-figure="(\w+)">', html)
+    for kind in ("terrain", "walks", "gait"):
+        assert figures.count(kind) == 2, (kind, figures)
+    assert html.count("(C) paper-3") == 0 and "(B) paper-2" in html  # Fig. 5's panels
+    assert html.count('class="muted figures-note"') == 5
+    assert "Figures for 2 of 3 terrains: paper-1, paper-2" in html
+    assert len(numbers["table3"]) == 3 and {g["terrain"] for g in numbers["gaits"]} == {
+        "paper-1",
+        "paper-2",
+        "paper-3",
+    }
+    assert 'id="gait-table"' in html and html.count('<td class="l">paper-3</td>') > 0
