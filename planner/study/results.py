@@ -401,21 +401,33 @@ def stored_keys(out: Path, plan: StudyPlan, warn: Callable[[str], None] | None =
     return stored
 
 
-def store_run(out: Path, task: Task, record: Mapping[str, Any], digest: str) -> None:
+def store_run(out: Path, task: Task, record: Mapping[str, Any], digest: str) -> bool:
     """Write one finished run (:func:`planner.study.run.execute_task`'s record) atomically.
 
     RFC 8259 JSON: a non-finite number an evaluator returned is written as null (and the run
-    is then refused when read back, so the study names it rather than reporting it).
+    is then refused when read back, so the study names it rather than reporting it). True when
+    the record was plain JSON data as it stood, so that reading the file back gives the record
+    itself (:func:`write_results` may then take it as it is).
     """
     document = {"config_hash": digest, **record}
-    write_atomic(out / "runs" / task.filename, _dumps(document, sort_keys=True))
+    try:
+        text, plain = json.dumps(document, allow_nan=False, sort_keys=True) + "\n", True
+    except (TypeError, ValueError):  # NumPy scalars, pandas' NA, non-finite numbers
+        text, plain = _dumps(document, sort_keys=True), False
+    write_atomic(out / "runs" / task.filename, text)
+    return plain
 
 
-def write_results(out: Path, plan: StudyPlan) -> None:
+def write_results(
+    out: Path, plan: StudyPlan, stored: Mapping[str, Mapping[str, Any]] | None = None
+) -> None:
     """Assemble ``out/results.csv`` from the stored runs, in the plan's order of tasks.
 
     Text cells a spreadsheet would run as formulas are neutralised
     (:func:`terrainkit._csv_cells.neutralise_frame`; :func:`read_results` restores them).
+    ``stored`` holds records (by key) this process has just stored and for which
+    :func:`store_run` returned True (their learning curves may be left out): each is taken as
+    it is, unless it fails the check, and the others are read back from their files.
 
     Raises
     ------
@@ -424,11 +436,14 @@ def write_results(out: Path, plan: StudyPlan) -> None:
     """
     import pandas as pd
 
+    stored = {} if stored is None else stored
     rows: list[dict[str, Any]] = []
     optimum: dict[tuple[str, int], float] = {}
     for task in plan.tasks:
         path = out / "runs" / task.filename
-        record = _json_or_none(path)
+        record = stored.get(task.key)
+        if record is None or check_run(record, {"key": task.key}) is not None:
+            record = _json_or_none(path)
         wrong = "missing or not JSON" if record is None else check_run(record, {"key": task.key})
         if wrong is not None:
             raise StudyConfigError(f"{path}: not a whole run ({wrong}); run the study again")

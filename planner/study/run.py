@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import json
 import os
+import threading
 import time
 from collections import OrderedDict
 from collections.abc import Callable, Mapping, Sequence
@@ -30,7 +31,7 @@ from typing import Any
 from planner.evaluation import call_evaluator, shared_model
 from planner.study import results as folder
 from planner.study.config import Study
-from planner.study.executors import LocalExecutor
+from planner.study.executors import DaskExecutor, LocalExecutor
 from planner.study.results import COUNT_COLUMNS, robot_from_record
 from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
@@ -175,11 +176,13 @@ def execute_batch(batch: Batch) -> list[dict[str, Any]]:
 # --------------------------------------------------------------------------------------------
 # Batches: the tasks one worker runs together
 
-#: A study aims at this many batches per worker at least, so that the last ones even out.
-BATCHES_PER_WORKER = 4
-#: The expected cost of a run that does not learn (the exact optimum), in learning steps: about
-#: that of a learner run of 2,500 cycles. Only the order and grouping of runs depend on it.
-_OTHER_COST = 2_500
+#: A study aims at this many batches per worker at least, so that the last ones even out. With
+#: few terrains, splitting costs nothing: every worker soon holds the models of all of them.
+BATCHES_PER_WORKER = 8
+#: The expected cost of a run that does not learn (the exact optimum), in learning steps per
+#: action: about four learner runs of 2,500 cycles (so the complexity study's optima at m = 12
+#: and 15 against its learner runs). Only the grouping and order of runs depend on it.
+_OTHER_COST = 10_000
 #: Learning cycles assumed for a learner whose cycles neither the study nor its spec gives.
 _DEFAULT_CYCLES = 1_000
 
@@ -204,7 +207,7 @@ class Batch:
 
 def task_cost(task: Task, spec: Any) -> float:
     """The expected cost of one run, in learning steps: m x cycles for a learner, m x
-    ``_OTHER_COST`` otherwise. A rough guide for grouping and ordering; never a result.
+    ``_OTHER_COST`` otherwise. A rough guide for grouping and ordering, never a result.
 
     Examples
     --------
@@ -387,18 +390,25 @@ def _run(
         done = total - len(pending)
         if progress is not None:
             progress(done, total, None)
+        # The terrains' complexity is this process's own work: done while the workers run (in
+        # a thread only beside workers of their own: runs in this process have it to themselves)
+        measured = _Background(
+            complexity_rows, plan, threaded=isinstance(executor, LocalExecutor | DaskExecutor)
+        )
+        stored_now: dict[str, Mapping[str, Any]] = {}
         if pending:
             # Costliest first, so that no long batch starts last and idles the other workers;
             # the grouping and order of execution change nothing in the results.
             batches = plan_batches(pending, plan.specs, _capacity(executor))
             for batch, records in executor.map_unordered(execute_batch, batches):
                 for task, record in zip(batch.tasks, records, strict=True):
-                    folder.store_run(out, task, record, plan.config_hash)
+                    if folder.store_run(out, task, record, plan.config_hash):
+                        stored_now[task.key] = _row_record(record, plan.config_hash)
                     done += 1
                     if progress is not None:
                         progress(done, total, record)
-        folder.write_results(out, plan)
-        folder.write_complexity(out, complexity_rows(plan))
+        folder.write_results(out, plan, stored_now)
+        folder.write_complexity(out, measured.result())
     return StudyOutcome(
         out=out,
         config_hash=plan.config_hash,
@@ -406,6 +416,44 @@ def _run(
         ran=len(pending),
         reused=total - len(pending),
     )
+
+
+def _row_record(record: Mapping[str, Any], digest: str) -> dict[str, Any]:
+    """A stored run as ``results.csv`` takes it: the run file's record, its learning curve left
+    out (kept in memory for :func:`~planner.study.results.write_results`)."""
+    result = {k: v for k, v in record["result"].items() if k != "learning_curve"}
+    return {"config_hash": digest, **record, "result": result}
+
+
+class _Background:
+    """``function(*args)``, computed in a daemon thread when ``threaded`` (else when asked
+    for); :meth:`result` waits for it, or raises what it raised. An interrupted study abandons
+    the thread."""
+
+    def __init__(self, function: Callable[..., Any], *args: Any, threaded: bool) -> None:
+        self._outcome: list[Any] = []
+        self._call = (function, args)
+        self._thread: threading.Thread | None = None
+        if threaded:
+            self._thread = threading.Thread(target=self._work, name="terrainkit-study", daemon=True)
+            self._thread.start()
+
+    def _work(self) -> None:
+        function, args = self._call
+        try:
+            self._outcome.append((True, function(*args)))
+        except BaseException as exc:  # handed to the caller of result()
+            self._outcome.append((False, exc))
+
+    def result(self) -> Any:
+        if self._thread is None:
+            self._work()
+        else:
+            self._thread.join()
+        ok, value = self._outcome[0]
+        if not ok:
+            raise value
+        return value
 
 
 def _capacity(executor: Any) -> int:

@@ -24,7 +24,7 @@ from planner.study.run import (
     plan_batches,
 )
 
-#: Ten generated terrains of the fake evaluators: more terrains than two workers need batches.
+#: Ten generated terrains of the fake evaluators: more terrains than one worker needs batches.
 MANY = """
 [study]
 name = "many"
@@ -92,8 +92,8 @@ def forget_models() -> None:
 
 def test_with_enough_terrains_a_batch_is_all_tasks_of_one_terrain(write_study, source) -> None:
     plan = plan_tasks(load_study(write_study(MANY)), source)
-    batches = plan_batches(plan.tasks, plan.specs, workers=2)
-    assert len(plan.terrains) == 10 > 2 * BATCHES_PER_WORKER
+    batches = plan_batches(plan.tasks, plan.specs, workers=1)
+    assert len(plan.terrains) == 10 > BATCHES_PER_WORKER
     assert len(batches) == 10
     for batch in batches:
         expected = [task for task in plan.tasks if task.terrain.name == batch.terrain]
@@ -193,11 +193,12 @@ def test_one_worker_and_two_give_the_same_results(write_study, tmp_path) -> None
         assert stored_runs(tmp_path / name) == stored_runs(tmp_path / "one")
 
 
-def _warm_state(_: object) -> tuple[bool, int]:
-    from planner import _qkernel
-    from planner.actions import action_set
-
-    return _qkernel.loaded(), action_set.cache_info().currsize
+#: Evaluated in a worker (``eval`` is importable anywhere, unlike a function of this module):
+#: whether the compiled kernel is loaded, and how many action sets are known, before any run.
+WARM_STATE = (
+    "(__import__('planner._qkernel', fromlist=['_']).loaded(),"
+    " __import__('planner.actions', fromlist=['_']).action_set.cache_info().currsize)"
+)
 
 
 def test_forked_workers_inherit_the_compiled_kernel_and_the_actions() -> None:
@@ -208,5 +209,20 @@ def test_forked_workers_inherit_the_compiled_kernel_and_the_actions() -> None:
         pytest.skip("the compiled kernel is switched off here")
     with LocalExecutor(workers=1) as pool:
         pool.warm()
-        ((_, (loaded, actions)),) = list(pool.map_unordered(_warm_state, [None]))
+        ((_, (loaded, actions)),) = list(pool.map_unordered(eval, [WARM_STATE]))
     assert loaded and actions >= 1
+
+
+def test_results_assembled_from_memory_equal_those_read_back(write_study, source, tmp_path) -> None:
+    from planner.study import results as folder
+
+    study = load_study(write_study(SMALL))
+    with LocalExecutor(workers=2) as pool:
+        run_study(study, tmp_path / "out", executor=pool, source=source)
+    assembled = (tmp_path / "out" / "results.csv").read_bytes()
+    complexity = (tmp_path / "out" / "complexity.csv").read_bytes()
+    plan = plan_tasks(study, source)
+    folder.write_results(tmp_path / "out", plan)  # every run read back from its file
+    assert (tmp_path / "out" / "results.csv").read_bytes() == assembled
+    folder.write_complexity(tmp_path / "out", study_run.complexity_rows(plan))
+    assert (tmp_path / "out" / "complexity.csv").read_bytes() == complexity

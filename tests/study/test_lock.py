@@ -48,7 +48,9 @@ def test_the_lock_names_its_holder_and_is_dropped_after(tmp_path: Path) -> None:
 
 def test_two_real_studies_on_one_folder(write_study, source, tmp_path: Path) -> None:
     """The second `terrainkit study`-like process is refused at once; the first finishes whole."""
-    path = write_study(SMALL + "[evaluators.fake-learner]\ndelay = 0.1\n")
+    # slow enough that the first still runs (~5 s of runs after its first file) while the
+    # second starts up (interpreter, imports, plan: seconds on a busy machine)
+    path = write_study(SMALL + "[evaluators.fake-learner]\ndelay = 0.6\n")
     out = tmp_path / "shared"
     first = subprocess.Popen(
         [sys.executable, str(DRIVER), str(path), str(out), "2"],
