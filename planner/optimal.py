@@ -109,8 +109,8 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         bound = farthest  # the farthest state of a layer ends a legal walk
         layers.append(list(seen))
     missing = -(10**18)  # pruned states: no optimal walk passes them
-    values: list[dict[int, int]] = [{} for _ in range(m + 1)]
-    if m:
+    values: list[dict[int, int]] = [{} for _ in range(max(m, 0) + 1)]
+    if m > 0:
         # The last action: only its advance counts.
         here = values[m - 1]
         for sid in layers[m - 1]:
@@ -143,7 +143,7 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
         )
 
     walk = model.rollout(best, m)
-    return values[0][model.start] if m else 0, list(walk.actions), list(walk.ticks)
+    return values[0][model.start] if m > 0 else 0, list(walk.actions), list(walk.ticks)
 
 
 class OptimalEvaluator(BaseEvaluator):
