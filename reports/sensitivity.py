@@ -108,14 +108,17 @@ def variant_claims(
     replay: bool = True,
     *,
     replays: Replays | None = None,
+    results: pd.DataFrame | None = None,
 ) -> list[dict[str, Any]]:
     """The report's claims decided on ``evaluator``'s runs (its best walks, cycles and
     Jarque–Bera cells), as ``key, statement, verdict, reason``; with ``replay`` claim 7 reads the
     best walks' footholds replayed from the study folder, as the report does (``replays``: the
-    walking models and walks shared with the rest of the report, :class:`reports.feet.Replays`).
+    walking models and walks shared with the rest of the report, :class:`reports.feet.Replays`;
+    ``results``: the study's runs, or any part of them that holds the evaluator's).
     """
-    runs = _runs(data.results, evaluator)
-    best = best_runs(data.results, evaluator)
+    results = data.results if results is None else results
+    runs = _runs(results, evaluator)
+    best = best_runs(runs, evaluator)
     if replay and not best.empty:
         found, _ = study_crossings(data.folder, data.meta, best, replays=replays)
         best = best.assign(crossings=[found.get(i) for i in best.index])
@@ -190,9 +193,11 @@ def sensitivity(
     config = data.meta.get("config", {}) or {}
     replays = Replays(data.folder, data.meta) if replays is None else replays
     rows = []
+    by_variant = dict(tuple(data.results.groupby("evaluator", sort=False)))  # split once
     for name in learners:
-        t3, t4 = table3_error(data.results, table3, name), table4_ratio(data.results, table4, name)
-        claims = variant_claims(data, name, kinds, replay=replay, replays=replays)
+        own = by_variant[name]
+        t3, t4 = table3_error(own, table3, name), table4_ratio(own, table4, name)
+        claims = variant_claims(data, name, kinds, replay=replay, replays=replays, results=own)
         rows.append(
             {
                 "variant": name,
@@ -200,7 +205,7 @@ def sensitivity(
                 "params": dict((config.get("params") or {}).get(name, {})),
                 "table3_error": t3["error"],
                 "table3_cells": t3["cells"],
-                "at_optimum": optimum_runs(data.results, name),
+                "at_optimum": optimum_runs(own, name),
                 "table4_ratio": t4["ratio"],
                 "table4_cells": t4["cells"],
                 "claims": claims,
