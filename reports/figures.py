@@ -54,9 +54,7 @@ def to_svg(fig: Any, label: str) -> Markup:
     Text from terrain and study files is escaped by matplotlib's SVG writer; the markup is then
     trusted by the template.
     """
-    buffer = io.StringIO()
-    fig.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None})
-    svg = buffer.getvalue()
+    svg = _tight_svg(fig)
     svg = svg[svg.index("<svg") :]
     prefix = f"f{next(_counter)}-"
     svg = re.sub(r'\bid="([^"]+)"', lambda m: f'id="{prefix}{m.group(1)}"', svg)
@@ -65,6 +63,39 @@ def to_svg(fig: Any, label: str) -> Markup:
     style = size_style(width_pt * 4 / 3)  # 1 pt = 4/3 px
     svg = svg.replace("<svg ", f'<svg role="img" aria-label="{_attr(label)}" style="{style}" ', 1)
     return Markup(svg)
+
+
+def _tight_svg(fig: Any) -> str:
+    """matplotlib's SVG of ``fig`` cropped to its tight box plus ``savefig.pad_inches``, as
+    ``savefig(bbox_inches="tight")`` gives it, but drawn once: the box is measured on the drawn
+    figure and becomes the SVG's ``viewBox``, instead of a second draw that only measures (a
+    third of the figure's time)."""
+    from matplotlib.backends.backend_mixed import MixedModeRenderer
+    from matplotlib.backends.backend_svg import FigureCanvasSVG, RendererSVG
+
+    FigureCanvasSVG(fig)
+    buffer = io.StringIO()
+    dpi = fig.dpi
+    fig.dpi = 72  # as FigureCanvasSVG.print_svg: 1 unit = 1 pt
+    try:
+        width, height = fig.get_size_inches()
+        metadata = {"Date": None}
+        vector = RendererSVG(width * 72, height * 72, buffer, image_dpi=dpi, metadata=metadata)
+        renderer = MixedModeRenderer(fig, width, height, dpi, vector)
+        fig.draw(renderer)
+        renderer.finalize()
+        box = fig.get_tightbbox(renderer).padded(matplotlib.rcParams["savefig.pad_inches"])
+    finally:
+        fig.dpi = dpi
+    x0, y0, w, h = box.x0 * 72, box.y0 * 72, box.width * 72, box.height * 72
+    top = height * 72 - (y0 + h)  # SVG's y runs down from the figure's top
+    svg = buffer.getvalue()
+    start = svg.index("<svg")
+    end = svg.index(">", start)
+    root = re.sub(r'\swidth="[^"]*"', f' width="{w:.6g}pt"', svg[start:end], count=1)
+    root = re.sub(r'\sheight="[^"]*"', f' height="{h:.6g}pt"', root, count=1)
+    root = re.sub(r'\sviewBox="[^"]*"', f' viewBox="{x0:.6g} {top:.6g} {w:.6g} {h:.6g}"', root)
+    return svg[:start] + root + svg[end:]
 
 
 def _attr(text: str) -> str:

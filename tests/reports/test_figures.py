@@ -159,3 +159,36 @@ def test_embedded_json_cannot_break_out_and_reads_back() -> None:
     text = str(embedded_json(numbers))
     assert "<" not in text and ">" not in text and "&" not in text
     assert json.loads(text) == numbers
+
+
+def test_figures_are_cropped_as_savefig_crops_them() -> None:
+    """One draw, cropped by viewBox, gives the size savefig(bbox_inches="tight") gives."""
+    import io
+
+    import matplotlib
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from reports.figures import _STYLE, _tight_svg
+
+    with matplotlib.rc_context(_STYLE):
+        fig = Figure(figsize=(4.0, 3.0))
+        ax = fig.subplots()
+        ax.plot(np.arange(5), np.arange(5) ** 2, label="a long legend label outside the axes")
+        ax.set_title("title")
+        ax.set_ylabel("cycles to reach the maximum")
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0))
+        buffer = io.StringIO()
+        fig.savefig(buffer, format="svg", bbox_inches="tight", metadata={"Date": None})
+        mine = _tight_svg(fig)
+
+    def size_of(svg: str) -> tuple[float, float]:
+        root = re.search(r"<svg[^>]*>", svg).group(0)
+        w = float(re.search(r'\swidth="([0-9.]+)pt"', root).group(1))
+        h = float(re.search(r'\sheight="([0-9.]+)pt"', root).group(1))
+        return w, h
+
+    assert size_of(mine) == pytest.approx(size_of(buffer.getvalue()), abs=0.01)
+    assert size_of(mine)[0] > 4.0 * 72  # the legend outside the axes widened it
+    view = [float(v) for v in re.search(r'viewBox="([^"]+)"', mine).group(1).split()]
+    assert view[2:] == pytest.approx(list(size_of(mine)), abs=1e-3)
