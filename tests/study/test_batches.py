@@ -15,14 +15,9 @@ from study_fakes import SMALL
 from planner import evaluation
 from planner.study import RESULT_COLUMNS, load_study, plan_tasks, read_results, run_study
 from planner.study import run as study_run
+from planner.study.batches import BATCHES_PER_WORKER, Batch, plan_batches
 from planner.study.executors import LocalExecutor
-from planner.study.run import (
-    BATCHES_PER_WORKER,
-    Batch,
-    execute_batch,
-    execute_task,
-    plan_batches,
-)
+from planner.study.run import execute_batch, execute_task
 
 #: Ten generated terrains of the fake evaluators: more terrains than one worker needs batches.
 MANY = """
@@ -226,3 +221,12 @@ def test_results_assembled_from_memory_equal_those_read_back(write_study, source
     assert (tmp_path / "out" / "results.csv").read_bytes() == assembled
     folder.write_complexity(tmp_path / "out", study_run.complexity_rows(plan))
     assert (tmp_path / "out" / "complexity.csv").read_bytes() == complexity
+
+
+def test_the_examples_of_the_batches_module_run() -> None:
+    import doctest
+
+    from planner.study import batches
+
+    result = doctest.testmod(batches)
+    assert result.attempted > 0 and result.failed == 0
