@@ -20,6 +20,7 @@ import itertools
 from collections.abc import Iterable, Sequence
 from functools import lru_cache
 
+import numpy as np
 import shapely
 
 from terrainkit.errors import ParameterError
@@ -85,16 +86,22 @@ def stability_margin(robot: Robot, swing: Iterable[str]) -> float:
     stance = [leg for leg in LEGS if leg.name not in swinging]
     if len(stance) < 3:
         return -float("inf")
+    # every posture at once: one multipoint of stance-foot corners per combination of corners
+    corners = np.array(list(itertools.product(*(_foot_box(robot, leg) for leg in stance))))
+    postures, feet = corners.shape[:2]
+    hulls = shapely.convex_hull(
+        shapely.multipoints(corners.reshape(-1, 2), indices=np.repeat(np.arange(postures), feet))
+    )
+    if (shapely.get_type_id(hulls) != _POLYGON).any():
+        return -float("inf")
     centre = shapely.Point(0.0, 0.0)
-    worst = float("inf")
-    for corners in itertools.product(*(_foot_box(robot, leg) for leg in stance)):
-        hull = shapely.MultiPoint(corners).convex_hull
-        if hull.geom_type != "Polygon":
-            return -float("inf")
-        distance = hull.exterior.distance(centre)
-        margin = distance if hull.contains(centre) else -distance
-        worst = min(worst, margin)
-    return worst
+    distance = shapely.distance(shapely.get_exterior_ring(hulls), centre)
+    margins = np.where(shapely.contains(hulls, centre), distance, -distance)
+    return float(margins.min())
+
+
+#: shapely's type id of a polygon (:func:`shapely.get_type_id`).
+_POLYGON = 3
 
 
 @lru_cache(maxsize=64)

@@ -6,6 +6,7 @@ import itertools
 import math
 
 import pytest
+import shapely
 
 from planner.actions import (
     TRIPODS,
@@ -149,3 +150,40 @@ def test_action_string_errors_name_the_actions_parameter(text):
     with pytest.raises(ParameterError) as error:
         parse_actions(text)
     assert error.value.parameter == "actions"
+
+
+def _margin_posture_by_posture(robot: Robot, swing: tuple[str, ...]) -> float:
+    """The worst-case margin as the docs define it, one support polygon at a time."""
+    stance = [leg for leg in LEGS if leg.name not in swing]
+    if len(stance) < 3:
+        return -math.inf
+    boxes = []
+    for leg in stance:
+        rear, front = robot.leg_workspace(leg)
+        sign = 1.0 if leg.side == "left" else -1.0
+        boxes.append([(u, sign * v) for u in (rear, front) for v in (robot.inner, robot.outer)])
+    centre = shapely.Point(0.0, 0.0)
+    worst = math.inf
+    for corners in itertools.product(*boxes):
+        hull = shapely.MultiPoint(corners).convex_hull
+        if hull.geom_type != "Polygon":
+            return -math.inf
+        distance = hull.exterior.distance(centre)
+        worst = min(worst, distance if hull.contains(centre) else -distance)
+    return worst
+
+
+@pytest.mark.parametrize(
+    "robot",
+    [
+        Robot(),
+        Robot(max_crossing=20),
+        Robot(inner=10, outer=14),
+        Robot(max_step=20, max_crossing=30),
+    ],
+    ids=["default", "crossing-20", "narrow", "long-step"],
+)
+def test_margin_over_all_postures_at_once_equals_one_posture_at_a_time(robot):
+    for size in range(1, len(LEG_NAMES) + 1):
+        for swing in itertools.combinations(LEG_NAMES, size):
+            assert stability_margin(robot, swing) == _margin_posture_by_posture(robot, swing)
