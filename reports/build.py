@@ -514,6 +514,20 @@ def _walk_figures(
     return figures, problems
 
 
+def _shared_params(sensitivity: Mapping[str, Any] | None) -> dict[str, Any]:
+    """The parameters every variant of the sensitivity section sets to the same value (the
+    section lists them once, and per variant only the others)."""
+    variants = (sensitivity or {}).get("variants") or []
+    if not variants:
+        return {}
+    missing = object()
+    return {
+        key: value
+        for key, value in variants[0]["params"].items()
+        if all(v["params"].get(key, missing) == value for v in variants)
+    }
+
+
 def _drawn(data: StudyData, numbers: Mapping[str, Any]) -> list[str]:
     """The terrains whose figures are drawn (``numbers["figures"]``; every terrain in numbers
     made before the limit)."""
@@ -584,6 +598,7 @@ def render_html(
         pivot.setdefault((row["outcome"], row["measure"]), {})[row["m"]] = row
     return render(
         numbers=numbers,
+        shared_params=_shared_params(numbers.get("sensitivity")),
         complexity_columns=columns,
         complexity_rows=list(pivot.items()),
         terrain_svgs=terrain_svgs,
