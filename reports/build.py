@@ -1,4 +1,11 @@
-"""Build the report of a study folder: the numbers (JSON), the figures (SVG), the page (HTML)."""
+"""Build the report of a study folder: the numbers (JSON), the figures (SVG), the page (HTML).
+
+A little over 500 lines because :func:`compute_numbers` lays out all of ``report.json`` in one
+place, where its keys can be read together; the parts it assembles live in
+:mod:`~reports.analysis`, :mod:`~reports.claims`, :mod:`~reports.sensitivity`,
+:mod:`~reports.feet`, and the page's in :mod:`~reports.figures`, :mod:`~reports.maps` and
+:mod:`~reports.render`.
+"""
 
 from __future__ import annotations
 
@@ -33,7 +40,7 @@ from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.complexity import answer as complexity_answer
 from reports.complexity import figure as complexity_study_figure
 from reports.data import StudyData, load_study_output
-from reports.feet import Replays, study_crossings, study_walks
+from reports.feet import Replays, study_crossings
 from reports.sensitivity import sensitivity
 from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
@@ -415,105 +422,6 @@ def embedded_json(numbers: Mapping[str, Any]) -> Markup:
     return Markup(text)
 
 
-#: The robot table: key of the robot file, the paper's symbol (HTML), unit and meaning.
-ROBOT_ROWS = (
-    ("name", "", "", "the robot file's name"),
-    (
-        "max_step",
-        "d<sub>kSmax</sub>",
-        "mm",
-        "maximum step length: along-track length of every leg workspace (LW); small obstacles "
-        "are at most this long",
-    ),
-    (
-        "max_crossing",
-        "l<sub>max</sub>",
-        "mm",
-        "longest obstacle one action can carry a swinging leg across; large obstacles are at "
-        "most this long",
-    ),
-    ("foot_clearance", "", "mm", "distance the feet keep from obstacles"),
-    ("inner", "", "mm", "trunk centre line to the inner edge of the LWs (both sides)"),
-    ("outer", "", "mm", "trunk centre line to the outer edge of the LWs"),
-    ("centers", "", "mm", "LW centres of legs 1 (front), 2, 3 (rear), ahead of the trunk centre"),
-)
-
-
-def _robot_rows(robot: Mapping[str, Any] | None) -> list[dict[str, Any]]:
-    if not robot:
-        return []
-    known = {key for key, *_ in ROBOT_ROWS}
-    rows = [
-        {
-            "key": key,
-            "symbol": Markup(symbol),
-            "unit": unit,
-            "meaning": meaning,
-            "value": robot[key],
-        }
-        for key, symbol, unit, meaning in ROBOT_ROWS
-        if key in robot
-    ]
-    rows += [
-        {"key": key, "symbol": "", "unit": "", "meaning": "", "value": value}
-        for key, value in robot.items()
-        if key not in known
-    ]
-    return rows
-
-
-def _walk_figures(
-    data: StudyData, numbers: Mapping[str, Any], replays: Replays | None = None
-) -> tuple[list, dict[str, str]]:
-    """Per terrain, the strips of its best walks drawn over it (:func:`reports.maps.walk_strip`),
-    and per terrain whose walks could not be replayed, why."""
-    from reports import maps
-
-    robot = numbers["study"]["robot"]
-    drawn = set(_drawn(data, numbers))
-    cells = [
-        (entry["terrain"], g["m"], g["actions"], g)
-        for entry in numbers["gaits"]
-        if entry["terrain"] in drawn
-        for g in entry["gaits"]
-    ]
-    walks, problems = study_walks(
-        data.folder,
-        data.meta,
-        [(name, m, actions) for name, m, actions, _ in cells],
-        replays=replays,
-    )
-    optimum = {
-        (row["terrain"], int(m)): cell["optimum"]
-        for row in numbers["table3"]
-        for m, cell in row["cells"].items()
-    }
-    figures = []
-    for name in data.terrain_names:
-        if name not in drawn:
-            continue
-        mine = [(m, g, walks[name, m]) for n, m, _, g in cells if n == name and (n, m) in walks]
-        if not mine or name not in data.terrains:
-            continue
-        reach = (
-            min(robot["centers"]) - robot["max_step"] / 2,
-            max(robot["centers"]) + robot["max_step"] / 2,
-        )
-        u_range = (
-            min(reach[0] + w.trunk[0] for _, _, w in mine) - 8,
-            max(max(reach[1] + w.trunk[-1], *w.feet[-1]) for _, _, w in mine) + 8,
-        )
-        strips = []
-        for m, g, walk in mine:
-            best = optimum.get((name, m))
-            title = f"m = {m}: run {g['run']} walked {g['distance']:g} mm"
-            if best is not None:
-                title += f" (exact optimum {best:g} mm)"
-            strips.append(maps.walk_strip(title, data.terrains[name], robot, walk, u_range))
-        figures.append((name, Markup("".join(strips))))
-    return figures, problems
-
-
 def _shared_params(sensitivity: Mapping[str, Any] | None) -> dict[str, Any]:
     """The parameters every variant of the sensitivity section sets to the same value (the
     section lists them once, and per variant only the others)."""
@@ -545,7 +453,7 @@ def render_html(
     """The self-contained HTML page: the numbers in tables and embedded as JSON, the figures
     inline as SVG. ``replays``: the walks already replayed for ``numbers``, to draw them."""
     from reports import figures, maps
-    from reports.render import render
+    from reports.render import render, robot_rows
 
     results = data.results
     primary = numbers["study"]["primary_evaluator"]
@@ -561,7 +469,9 @@ def render_html(
         for name in terrains
         if name in data.terrains
     ]
-    walk_svgs, walk_problems = _walk_figures(data, numbers, replays) if robot else ([], {})
+    walk_svgs, walk_problems = (
+        maps.walk_figures(data, numbers, drawn, replays) if robot else ([], {})
+    )
     curves = []
     for row in numbers["table3"]:
         if row["terrain"] not in set(drawn):
@@ -609,7 +519,7 @@ def render_html(
         gait_svgs=gait_svgs,
         walk_svgs=walk_svgs,
         walk_problems=walk_problems,
-        robot_rows=_robot_rows(robot),
+        robot_rows=robot_rows(robot),
         category_colours=maps.CATEGORY_COLOURS,
         pair_colours=maps.PAIR_COLOURS,
         data_json=embedded_json(numbers),

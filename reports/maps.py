@@ -18,7 +18,7 @@ from typing import Any
 
 from markupsafe import Markup, escape
 
-from reports.feet import Walk
+from reports.feet import Replays, Walk, study_walks
 from terrainkit.robot import LEG_NAMES
 
 __all__ = [
@@ -30,6 +30,7 @@ __all__ = [
     "obstacle_category",
     "size_style",
     "terrain_map",
+    "walk_figures",
     "walk_strip",
 ]
 
@@ -419,3 +420,58 @@ def _footholds(walk: Walk, robot: Mapping[str, Any], px: Any) -> list[str]:
             'stroke-width="1.5"/>'
         )
     return parts
+
+
+def walk_figures(
+    data: Any, numbers: Mapping[str, Any], drawn: Iterable[str], replays: Replays | None = None
+) -> tuple[list[tuple[str, Markup]], dict[str, str]]:
+    """Per terrain of ``drawn``, the strips of its best walks (``numbers["gaits"]``) replayed on
+    the walking model and drawn over it (:func:`walk_strip`), and per terrain whose walks could
+    not be replayed, why.
+
+    ``data``: the :class:`reports.data.StudyData`; ``replays``: the walks already replayed for
+    the report's numbers (:class:`reports.feet.Replays`).
+    """
+    robot = numbers["study"]["robot"]
+    drawn = set(drawn)
+    cells = [
+        (entry["terrain"], g["m"], g["actions"], g)
+        for entry in numbers["gaits"]
+        if entry["terrain"] in drawn
+        for g in entry["gaits"]
+    ]
+    walks, problems = study_walks(
+        data.folder,
+        data.meta,
+        [(name, m, actions) for name, m, actions, _ in cells],
+        replays=replays,
+    )
+    optimum = {
+        (row["terrain"], int(m)): cell["optimum"]
+        for row in numbers["table3"]
+        for m, cell in row["cells"].items()
+    }
+    figures = []
+    for name in data.terrain_names:
+        if name not in drawn:
+            continue
+        mine = [(m, g, walks[name, m]) for n, m, _, g in cells if n == name and (n, m) in walks]
+        if not mine or name not in data.terrains:
+            continue
+        reach = (
+            min(robot["centers"]) - robot["max_step"] / 2,
+            max(robot["centers"]) + robot["max_step"] / 2,
+        )
+        u_range = (
+            min(reach[0] + w.trunk[0] for _, _, w in mine) - 8,
+            max(max(reach[1] + w.trunk[-1], *w.feet[-1]) for _, _, w in mine) + 8,
+        )
+        strips = []
+        for m, g, walk in mine:
+            best = optimum.get((name, m))
+            title = f"m = {m}: run {g['run']} walked {g['distance']:g} mm"
+            if best is not None:
+                title += f" (exact optimum {best:g} mm)"
+            strips.append(walk_strip(title, data.terrains[name], robot, walk, u_range))
+        figures.append((name, Markup("".join(strips))))
+    return figures, problems
