@@ -120,7 +120,8 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
         assert section.is_visible()
         text = section.inner_text()
         assert "What predicts difficulty" in text
-        assert f"{cxs['terrains']} terrains × m = 6, 9" in text
+        actions = ", ".join(map(str, cxs["actions"]))
+        assert f"{cxs['terrains']} terrains × m = {actions}" in text
         assert f"the learner is {cxs['learner']}" in text
         assert f"{cxs['method']['resamples']} bootstrap resamples" in text
         assert f"fitted on {len(cxs['models']['train'])} terrains" in text
