@@ -758,7 +758,7 @@ def figure(numbers: Mapping[str, Any]) -> Any:
         columns = min(3, len(curves))
         rows = -(-len(curves) // columns)
         # Fixed margins in inches instead of a layout engine: constrained layout measured every
-        # text again at each of the two draws of to_svg, 40 % of the figure's time.
+        # text again when the figure was drawn, 40 % of the figure's time.
         panel, gap_x, gap_y, left, bottom, top = (2.55, 2.2), 0.85, 0.7, 0.75, 0.55, 0.45
         width = left + columns * panel[0] + (columns - 1) * gap_x + 0.15
         height = bottom + rows * panel[1] + (rows - 1) * gap_y + top

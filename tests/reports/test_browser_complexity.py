@@ -116,6 +116,7 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
     try:
         section = page.locator("#complexity-study")
         assert section.count() == 1
+        assert page.locator('nav a[href="#complexity-study"]').count() == 1  # linked from the top
         section.scroll_into_view_if_needed()
         assert section.is_visible()
         text = section.inner_text()
