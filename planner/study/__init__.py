@@ -6,8 +6,9 @@ their parameters, the runs per cell and a base seed. The package follows a study
 - :mod:`~planner.study.config`: :func:`load_study` reads and validates the file;
 - :mod:`~planner.study.tasks`: :func:`plan_tasks` expands it into one :class:`Task` per run, with
   its seed (:func:`derive_seed`) and the study's :func:`config_hash`;
-- :mod:`~planner.study.run` and :mod:`~planner.study.executors`: :func:`run_study` executes the
-  tasks locally or on Dask;
+- :mod:`~planner.study.run`, :mod:`~planner.study.batches` and :mod:`~planner.study.executors`:
+  :func:`run_study` executes the tasks in batches (one terrain's runs together), locally or on
+  Dask;
 - :mod:`~planner.study.results`: THE study folder (``study.json``, ``terrains/``, ``runs/``,
   ``results.csv``), written and read there only (:func:`read_results`);
 - :mod:`~planner.study.cli`: the ``terrainkit study`` command.
