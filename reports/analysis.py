@@ -441,7 +441,18 @@ def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
     >>> gait(f"{A},{B},{A},{B},R1+L2,L1+R3,{A},{B},{A}").verdict
     'acyclic'
     """
-    seq = parse_actions(actions) if isinstance(actions, str) else tuple(actions)
+    if isinstance(actions, str):
+        return _gait_of_text(actions)
+    return _gait_of(tuple(actions))
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _gait_of_text(actions: str) -> Gait:
+    # a study's runs repeat their walks, and a report asks for each several times
+    return _gait_of(parse_actions(actions))
+
+
+def _gait_of(seq: tuple[Any, ...]) -> Gait:
     m = len(seq)
     for period in range(1, m // MIN_PERIODS + 1):
         for start_up in range(0, MAX_START_UP + 1):

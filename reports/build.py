@@ -216,14 +216,19 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
     has_optimum = "optimal" in evaluators or results["optimal_distance"].notna().any()
 
     table2 = []
+    # the best walk's counts by (terrain, m), read in one pass (a study has hundreds of terrains)
+    best_counts = {
+        (t, int(m)): dict(zip(COUNTS, c, strict=True))
+        for t, m, *c in zip(best["terrain"], best["m"], *(best[k] for k in COUNTS), strict=True)
+    }
     for name in terrains:
-        rows = best[best["terrain"] == name].set_index("m")
         for key in COUNTS:
             cells = {}
             for m in ms:
                 paper = _reference(data, "table2", name, m)
+                found = best_counts.get((name, m))
                 cells[m] = {
-                    "ours": int(rows.at[m, key]) if m in rows.index else None,
+                    "ours": int(found[key]) if found is not None else None,
                     "paper": None if paper is None else paper.get(key),
                 }
             table2.append(
@@ -270,11 +275,15 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
     ]
     to_optimum = cycles_to_optimum(results[results["evaluator"] == primary])
     if primary in learners:
+        by_cell = dict(list(cycles.groupby(["terrain", "m"], sort=False)["cycles_to_max"]))
+        no_values = cycles["cycles_to_max"].iloc[:0]
+        optimum_cells = dict(list(to_optimum.groupby(["terrain", "m"], sort=False)))
+        no_runs = to_optimum.iloc[:0]
         for name in terrains:
             for m in ms:
-                values = cycles[(cycles["terrain"] == name) & (cycles["m"] == m)]["cycles_to_max"]
+                values = by_cell.get((name, m), no_values)
                 cell = cycle_stats(values.astype(float))
-                part = to_optimum[(to_optimum["terrain"] == name) & (to_optimum["m"] == m)]
+                part = optimum_cells.get((name, m), no_runs)
                 table4.append(
                     {
                         "terrain": name,
@@ -294,9 +303,12 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
     jb = pd.DataFrame(jb_rows, columns=["terrain", "m", "jb_h", "jb_h_small"])
 
     gaits = []
+    best_by_terrain = {name: [] for name in terrains}
+    for row in best.sort_values("m", kind="stable").itertuples():
+        best_by_terrain.setdefault(row.terrain, []).append(row)
     for name in terrains:
         entries = []
-        for row in best[best["terrain"] == name].sort_values("m").itertuples():
+        for row in best_by_terrain[name]:
             g = gait(row.actions)
             entries.append(
                 {
@@ -314,7 +326,9 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
         gaits.append({"terrain": name, "gaits": entries})
 
     runs = results[results["evaluator"] == primary]
-    claims = check_claims(best, cycles, jb, kinds, runs=runs)
+    figures_record = _figures_record(data, terrains, kinds)
+    # a study of hundreds of terrains: claims 3 and 7 list in full only what the figures draw
+    claims = check_claims(best, cycles, jb, kinds, runs=runs, listed=figures_record["terrains"])
 
     meta = data.meta
     config = meta.get("config", {})
@@ -387,7 +401,7 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
         "claims": [c.to_dict() for c in claims],
         "complexity_study": complexity_answer(data, primary if primary in learners else None),
         "sensitivity": sensitivity(data, kinds, replays=replays),
-        "figures": _figures_record(data, terrains, kinds),
+        "figures": figures_record,
     }
     return plain_json(numbers)
 

@@ -9,6 +9,12 @@ after some action of the walk; otherwise it was only **reached**.
 The footholds come from replaying a run's recorded actions on the walking model
 (:class:`planner.model.WalkingModel`); the obstacles' extents along the path from the
 classification records (``u_start``, ``u_end``) at the walked distance.
+
+A study of hundreds of terrains replays thousands of walks at thousands of distances, so
+:class:`Replays` classifies each terrain once, at the farthest distance any of its walks needs,
+and takes the records at a shorter distance D as those rows with ``u_start <= front + D`` (the
+records of every distance are the rows of the farthest one that satisfy the same test, in the
+same order: the test classify applies, see :class:`Obstacles`).
 """
 
 from __future__ import annotations
@@ -19,6 +25,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 import pandas as pd
 
 from terrainkit.classify import classify
@@ -28,6 +35,7 @@ from terrainkit.terrain import Terrain
 
 __all__ = [
     "Crossing",
+    "Obstacles",
     "Replays",
     "Walk",
     "run_crossings",
@@ -61,7 +69,9 @@ class Crossing:
         return "crossed" if self.crossed else "reached"
 
     def to_dict(self) -> dict[str, Any]:
-        return dataclasses.asdict(self) | {"ids": list(self.ids), "status": self.status}
+        # the fields in order, as dataclasses.asdict gives them (without its deep copies)
+        fields = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        return fields | {"ids": list(self.ids), "status": self.status}
 
     def describe(self) -> str:
         """E.g. ``large left obstacle at 95.5–107.7 mm: only reached, L1 ends at 95 mm``."""
@@ -79,18 +89,78 @@ def _name(leg: Any) -> str:
 _LEG_NAMES = tuple(_name(leg) for leg in LEGS)
 
 
+@dataclass(frozen=True)
+class Obstacles:
+    """The classification records of one terrain at one distance, as plain columns: what
+    :func:`walk_crossings` reads of them (``side, class, ids, u_start, u_end``), in the records'
+    order, and the front of the robot's reach (``front``, mm ahead of the trunk centre).
+
+    :meth:`upto` gives the records at a shorter distance without classifying again: classify
+    keeps an interval when ``u_end >= rear`` and ``u_start <= front + distance``; the first test
+    does not depend on the distance, so the records at D are the rows with
+    ``u_start <= front + D``, in the same order.
+    """
+
+    distance: float
+    front: float
+    side: tuple[str, ...]
+    cls: tuple[str, ...]
+    ids: tuple[tuple[str, ...], ...]
+    u_start: np.ndarray
+    u_end: np.ndarray
+
+    @classmethod
+    def of(cls, terrain: Terrain, robot: Robot, distance: float) -> Obstacles:
+        """The records of ``classify(terrain, robot, distance)``."""
+        records = classify(terrain, robot, float(distance)).records
+        return cls.from_records(records, float(distance), float(robot.reach[1]))
+
+    @classmethod
+    def from_records(cls, records: pd.DataFrame, distance: float, front: float) -> Obstacles:
+        """The columns of classification ``records`` made at ``distance``."""
+        return cls(
+            distance,
+            front,
+            tuple(str(s) for s in records["side"].tolist()),
+            tuple(str(c) for c in records["class"].tolist()),
+            tuple(tuple(str(i) for i in ids) for ids in records["ids"].tolist()),
+            records["u_start"].to_numpy(dtype=float),
+            records["u_end"].to_numpy(dtype=float),
+        )
+
+    def upto(self, distance: float) -> Obstacles:
+        """The records at ``distance`` (at most :attr:`distance`)."""
+        distance = float(distance)
+        if distance > self.distance:
+            raise ValueError(f"records made at {self.distance:g} mm, asked for {distance:g} mm")
+        keep = np.flatnonzero(self.u_start <= self.front + distance)
+        if len(keep) == len(self.u_start):
+            return self
+        pick = keep.tolist()
+        return Obstacles(
+            distance,
+            self.front,
+            tuple(self.side[k] for k in pick),
+            tuple(self.cls[k] for k in pick),
+            tuple(self.ids[k] for k in pick),
+            self.u_start[keep],
+            self.u_end[keep],
+        )
+
+
 def walk_crossings(
     model: Any,
     terrain: Terrain,
     robot: Robot,
     actions: str,
     distance: float,
-    records: pd.DataFrame | None = None,
+    records: pd.DataFrame | Obstacles | None = None,
 ) -> tuple[Crossing, ...]:
     """Replay ``actions`` (``"R1+L2+R3,L1+R2+L3"``) on ``model`` and mark each obstacle that the
     classification at ``distance`` counts as crossed or only reached.
 
-    ``records``: that classification's records, if already computed.
+    ``records``: that classification's records, if already computed (a frame, or
+    :class:`Obstacles`).
 
     Raises
     ------
@@ -107,10 +177,18 @@ def walk_crossings(
         for leg, _, landing in step.swings
     ]
     if records is None:
-        records = classify(terrain, robot, float(distance)).records
+        records = Obstacles.of(terrain, robot, distance)
+    elif not isinstance(records, Obstacles):
+        records = Obstacles.from_records(records, float(distance), float(robot.reach[1]))
     found = []
-    columns = ("side", "class", "ids", "u_start", "u_end")
-    for side, cls, ids, u_start, u_end in zip(*(records[c].tolist() for c in columns), strict=True):
+    columns = (
+        records.side,
+        records.cls,
+        records.ids,
+        records.u_start.tolist(),
+        records.u_end.tolist(),
+    )
+    for side, cls, ids, u_start, u_end in zip(*columns, strict=True):
         side, u_end = str(side), float(u_end)
         letter = "L" if side == "left" else "R"
         beyond = [(j, leg, u) for j, leg, u in landings if leg[0] == letter and u > u_end]
@@ -157,6 +235,8 @@ def run_crossings(
     out: dict[Any, tuple[Crossing, ...] | None] = {}
     columns = (runs["terrain"].astype(str), runs["distance"].astype(float), runs["actions"])
     numbers = runs["run"] if "run" in runs.columns else pd.Series(None, index=runs.index)
+    for name, farthest in columns[1].groupby(columns[0], sort=False).max().items():
+        cache.reach(str(name), float(farthest))  # each terrain classified once, at its farthest
     for label, name, distance, actions, run in zip(
         runs.index, *(c.tolist() for c in columns), numbers.tolist(), strict=True
     ):
@@ -212,7 +292,8 @@ class Replays:
         self._robot: tuple[Robot | None] | None = None
         self._terrains: dict[str, Terrain | str | None] = {}
         self._models: dict[str, Any] = {}
-        self._records: dict[tuple[str, float], pd.DataFrame] = {}
+        self._obstacles: dict[str, Obstacles] = {}
+        self._farthest: dict[str, float] = {}
         self._crossings: dict[tuple[str, str, float], Any] = {}
         self._walks: dict[tuple[str, str], Walk | str] = {}
 
@@ -274,16 +355,29 @@ class Replays:
         key = (name, actions, distance)
         if key not in self._crossings:
             try:
-                records = self._records.get((name, distance))
-                if records is None:
-                    records = classify(terrain, robot, distance).records
-                    self._records[name, distance] = records
+                records = self.obstacles(name, terrain, robot, distance)
                 self._crossings[key] = walk_crossings(
                     self._models[name], terrain, robot, actions, distance, records
                 )
             except TerrainkitError as exc:
                 self._crossings[key] = exc
         return self._crossings[key]
+
+    def reach(self, name: str, distance: float) -> None:
+        """Say that walks of up to ``distance`` mm will be asked of terrain ``name``: its one
+        classification is then made at that distance (or farther)."""
+        self._farthest[name] = max(float(distance), self._farthest.get(name, float(distance)))
+
+    def obstacles(self, name: str, terrain: Terrain, robot: Robot, distance: float) -> Obstacles:
+        """The classification records of a terrain at ``distance``, from one classification
+        per terrain at the farthest distance asked for (:meth:`reach`; :meth:`Obstacles.upto`).
+        """
+        distance = float(distance)
+        made = self._obstacles.get(name)
+        if made is None or made.distance < distance:
+            farthest = max(distance, self._farthest.get(name, distance))
+            made = self._obstacles[name] = Obstacles.of(terrain, robot, farthest)
+        return made.upto(distance)
 
     def walk(self, name: str, terrain: Terrain, robot: Robot, actions: str) -> Walk | str:
         """One walk replayed on the terrain's model, or why it could not be (a string)."""

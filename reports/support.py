@@ -27,6 +27,7 @@ __all__ = [
     "every_cell_support",
     "median_trend_support",
     "no_farther_support",
+    "no_farther_support_by_pair",
     "rejection_support",
     "resample_cells",
 ]
@@ -143,7 +144,56 @@ def no_farther_support(
     runs: pd.DataFrame, pairs: Sequence[tuple[str, str]], resamples: int, stream: int
 ) -> float | None:
     """Share of resamples in which, for every ``(near, far)`` pair of terrains, the best walk on
-    ``near`` is no shorter than on ``far`` at every shared m and longer at some m (claims 2, 3)."""
+    ``near`` is no shorter than on ``far`` at every shared m and longer at some m (claims 2, 3).
+
+    Every pair's shared cells are compared at once, in blocks of :data:`PAIR_BLOCK` pairs: the
+    gaps ``near - far`` of a block form one array (resamples × cells of the block's pairs), and
+    each pair's least and greatest gap come from one ``reduceat`` over its cells. The same
+    comparisons as one pair at a time (:func:`no_farther_support_by_pair`), in one pass.
+    """
+    if runs.empty or resamples <= 0:
+        return None
+    runs = runs.reset_index(drop=True)
+    keys, best = best_rows(runs, resamples, stream)
+    distance = runs["distance"].astype(float).to_numpy()[best]
+    column = {key: j for j, key in enumerate(keys)}
+    ms_of: dict[str, set[int]] = {}
+    for t, m in keys:
+        ms_of.setdefault(t, set()).add(m)
+    near_cols: list[int] = []
+    far_cols: list[int] = []
+    starts: list[int] = []
+    for near, far in pairs:
+        shared = sorted(ms_of.get(near, set()) & ms_of.get(far, set()))
+        if not shared:
+            return 0.0
+        starts.append(len(near_cols))
+        near_cols += [column[near, m] for m in shared]
+        far_cols += [column[far, m] for m in shared]
+    holds = np.ones(resamples, dtype=bool)
+    near_at, far_at = np.asarray(near_cols), np.asarray(far_cols)
+    bounds = np.asarray([*starts, len(near_cols)])
+    for first in range(0, len(starts), PAIR_BLOCK):
+        last = min(first + PAIR_BLOCK, len(starts))
+        lo, hi = bounds[first], bounds[last]
+        gap = distance[:, near_at[lo:hi]] - distance[:, far_at[lo:hi]]
+        offsets = bounds[first:last] - lo
+        least = np.minimum.reduceat(gap, offsets, axis=1)
+        greatest = np.maximum.reduceat(gap, offsets, axis=1)
+        holds &= ((least >= 0) & (greatest > 0)).all(axis=1)
+    return float(holds.mean())
+
+
+#: Pairs of terrains compared at once by :func:`no_farther_support` (bounds its memory: a
+#: block's gaps are resamples × its pairs' shared cells).
+PAIR_BLOCK = 256
+
+
+def no_farther_support_by_pair(
+    runs: pd.DataFrame, pairs: Sequence[tuple[str, str]], resamples: int, stream: int
+) -> float | None:
+    """:func:`no_farther_support` one pair at a time: the reference its blocks are tested
+    against (slow for thousands of pairs)."""
     if runs.empty or resamples <= 0:
         return None
     runs = runs.reset_index(drop=True)

@@ -6,7 +6,7 @@ can change its verdict, so that it is decided once per distinct combination.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from dataclasses import replace
 from typing import Any
 
@@ -47,20 +47,23 @@ def check_claims(
     kinds: Mapping[str, str],
     runs: pd.DataFrame | None = None,
     resamples: int = RESAMPLES,
+    listed: Collection[str] | None = None,
 ) -> list[Claim]:
     """Every claim, in the order of the paper's abstract and discussion.
 
     With ``runs`` (every run of the evaluator under study, the columns of ``best``) each claim
     also carries its support over ``resamples`` bootstrap resamples of the runs of each cell.
+    ``listed``: the terrains whose pairs (claim 3) and obstacles (claim 7) the numbers list in
+    full (default: all; :func:`small_reduce_more_than_large`, :func:`all_obstacles_overcome`).
     """
     claims = [
         flat_linear_and_cyclic(best, kinds),
         obstacles_reduce_distance(best, kinds),
-        small_reduce_more_than_large(best, kinds),
+        small_reduce_more_than_large(best, kinds, listed),
         large_terrain_acyclic(best, kinds),
         median_cycles_grow(cycles, kinds),
         cycles_not_normal(jb),
-        all_obstacles_overcome(best),
+        all_obstacles_overcome(best, listed),
     ]
     if runs is None or runs.empty or resamples <= 0:
         return claims

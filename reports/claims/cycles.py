@@ -28,12 +28,13 @@ def median_cycles_grow(cycles: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
         return Claim("median_cycles_grow", statement, "not testable", why)
     numbers: dict[str, Any] = {}
     failures: list[str] = []
+    rows = cycles.dropna(subset=["cycles_to_max"])
+    values = rows["cycles_to_max"].astype(float).to_numpy()
+    cells: dict[str, dict[int, np.ndarray]] = {}
+    for (name, m), at in rows.groupby(["terrain", "m"], sort=True).indices.items():
+        cells.setdefault(name, {})[int(m)] = at  # one pass: the terrains are many
     for name in others:
-        rows = cycles[cycles["terrain"] == name].dropna(subset=["cycles_to_max"])
-        medians = {
-            int(m): float(np.median(part["cycles_to_max"].astype(float)))
-            for m, part in rows.groupby("m", sort=True)
-        }
+        medians = {m: float(np.median(values[at])) for m, at in cells.get(name, {}).items()}
         trend = spearman(list(medians), list(medians.values()))
         numbers[name] = {
             "median_by_m": medians,

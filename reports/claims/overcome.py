@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from typing import Any
 
 import numpy as np
@@ -27,9 +28,15 @@ def _short_of_optimum(row: Any) -> float | None:
     return gap if gap > 1e-9 else None
 
 
-def all_obstacles_overcome(best: pd.DataFrame) -> Claim:
+def all_obstacles_overcome(best: pd.DataFrame, listed: Collection[str] | None = None) -> Claim:
     """Every obstacle counted for a best walk was crossed: a foot of its side landed beyond its
     far end (:mod:`reports.feet`); and no section holds an impassable obstacle.
+
+    ``numbers["walks"]`` has one entry per best walk. On the terrains ``listed`` (default: all)
+    it names every obstacle counted for the walk, crossed or only reached; on the others (a
+    study of hundreds of terrains lists those whose figures the page draws) it names the
+    obstacles that were only reached, with the walk's counts (``obstacles_counted``,
+    ``obstacles_crossed``) and ``"listed": "only reached"``.
 
     Without footholds (no ``crossings`` column, or a walk that could not be replayed) the claim
     falls back to the weaker reading "every best walk advanced through a section with no
@@ -110,17 +117,17 @@ def all_obstacles_overcome(best: pd.DataFrame) -> Claim:
     numbers |= {
         "obstacles_crossed": crossed,
         "obstacles_only_reached": len(reached),
-        "walks": [
-            {
-                "terrain": r.terrain,
-                "m": int(r.m),
-                "distance": float(r.distance),
-                "short_of_optimum_mm": _short_of_optimum(r),
-                "obstacles": [c.to_dict() for c in r.crossings],
-            }
-            for r in rows
-        ],
+        "walks": [_walk_entry(r, listed is None or r.terrain in listed) for r in rows],
     }
+    partly = sorted({r.terrain for r in rows if listed is not None and r.terrain not in listed})
+    if partly:
+        full = [t for t in dict.fromkeys(r.terrain for r in rows) if t in listed]
+        numbers["walks_listed_in_full"] = (
+            f"Every counted obstacle is listed for the best walks on {len(full)} terrains "
+            f"({', '.join(full)}); on the other {len(partly)} terrains each best walk gives "
+            "its counts (obstacles_counted, obstacles_crossed) and lists only the obstacles "
+            "that were only reached."
+        )
     reading = "reading: an obstacle is overcome when a foot of its side landed beyond its far end"
     counted = f"{crossed} of {len(obstacles)} obstacles counted for the {len(rows)} best walks"
     failures = []
@@ -146,3 +153,22 @@ def all_obstacles_overcome(best: pd.DataFrame) -> Claim:
         return Claim("all_overcome", statement, "does not hold", reason, numbers)
     every = f"all {len(obstacles)} obstacles counted for the {len(rows)} best walks were crossed"
     return Claim("all_overcome", statement, "holds", f"{reading}; {every}{tail}", numbers)
+
+
+def _walk_entry(r: Any, every_obstacle: bool) -> dict[str, Any]:
+    """Claim 7's entry for one best walk: every obstacle counted for it, or (not
+    ``every_obstacle``) the counts and the obstacles that were only reached."""
+    entry = {
+        "terrain": r.terrain,
+        "m": int(r.m),
+        "distance": float(r.distance),
+        "short_of_optimum_mm": _short_of_optimum(r),
+    }
+    if every_obstacle:
+        return entry | {"obstacles": [c.to_dict() for c in r.crossings]}
+    return entry | {
+        "listed": "only reached",
+        "obstacles_counted": len(r.crossings),
+        "obstacles_crossed": sum(c.crossed for c in r.crossings),
+        "obstacles": [c.to_dict() for c in r.crossings if not c.crossed],
+    }

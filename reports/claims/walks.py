@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from typing import Any
 
 import numpy as np
@@ -13,11 +13,16 @@ from reports.claims.claim import Claim, by_kind, cells_by_terrain, distances_by_
 
 __all__ = [
     "LINEARITY_R2",
+    "SHOWN_FAILURES",
     "flat_linear_and_cyclic",
     "large_terrain_acyclic",
     "obstacles_reduce_distance",
     "small_reduce_more_than_large",
 ]
+
+#: How many pairs of terrains (claim 3) or cyclic gaits (claim 4) a reason names; the numbers
+#: hold or count them all.
+SHOWN_FAILURES = 10
 
 #: A flat terrain's distance "grows linearly" with m when a least-squares line explains at least
 #: this share of its variance (R²).
@@ -124,8 +129,17 @@ def obstacles_reduce_distance(best: pd.DataFrame, kinds: Mapping[str, str]) -> C
     return Claim("obstacles_reduce", statement, "holds", "; ".join(parts), numbers)
 
 
-def small_reduce_more_than_large(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
-    """A terrain of many small obstacles walks no farther than one with fewer, large ones."""
+def small_reduce_more_than_large(
+    best: pd.DataFrame, kinds: Mapping[str, str], listed: Collection[str] | None = None
+) -> Claim:
+    """A terrain of many small obstacles walks no farther than one with fewer, large ones.
+
+    Every (small, large) pair of terrains is compared. ``numbers`` holds each pair's distances
+    and gaps when both its terrains are ``listed`` (default: all); when some pair is left out
+    (a study of hundreds of terrains has thousands of pairs), ``numbers["all_pairs"]`` counts
+    every pair by outcome and names the :data:`SHOWN_FAILURES` largest reversals. The reason
+    names at most :data:`SHOWN_FAILURES` pairs, and says how many more.
+    """
     statement = (
         "Many small obstacles reduce the distance more than a smaller number of large obstacles."
     )
@@ -139,6 +153,9 @@ def small_reduce_more_than_large(best: pd.DataFrame, kinds: Mapping[str, str]) -
         )
     numbers: dict[str, Any] = {}
     failures: list[str] = []
+    parts: list[str] = []
+    outcome = {"small_walks_farther": 0, "equal_at_every_m": 0, "no_shared_m": 0, "holds": 0}
+    reversals: list[tuple[float, str, str]] = []
     counts = ("small_left", "small_right", "large_left", "large_right")
     cells = cells_by_terrain(best, "distance", *counts)  # one pass: the pairs are many
     for s in smalls:
@@ -146,37 +163,58 @@ def small_reduce_more_than_large(best: pd.DataFrame, kinds: Mapping[str, str]) -
             a = {m: float(c[0]) for m, c in cells.get(s, {}).items()}
             b = {m: float(c[0]) for m, c in cells.get(big, {}).items()}
             shared = sorted(set(a) & set(b))
-            totals = {}
-            for name in (s, big):
-                own = [cells[name][m] for m in shared]
-                small_n = int(sum(c[1] + c[2] for c in own))
-                large_n = int(sum(c[3] + c[4] for c in own))
-                totals[name] = {"small": small_n, "large": large_n}
             gap = {m: b[m] - a[m] for m in shared}
-            numbers[f"{s} vs {big}"] = {
-                f"{s}_distance_by_m": {m: a[m] for m in shared},
-                f"{big}_distance_by_m": {m: b[m] for m in shared},
-                "gap_by_m": gap,
-                "obstacles_overcome_summed_over_m": totals,
-            }
+            if listed is None or (s in listed and big in listed):
+                totals = {}
+                for name in (s, big):
+                    own = [cells[name][m] for m in shared]
+                    small_n = int(sum(c[1] + c[2] for c in own))
+                    large_n = int(sum(c[3] + c[4] for c in own))
+                    totals[name] = {"small": small_n, "large": large_n}
+                numbers[f"{s} vs {big}"] = {
+                    f"{s}_distance_by_m": {m: a[m] for m in shared},
+                    f"{big}_distance_by_m": {m: b[m] for m in shared},
+                    "gap_by_m": gap,
+                    "obstacles_overcome_summed_over_m": totals,
+                }
             if not shared:
+                outcome["no_shared_m"] += 1
                 failures.append(f"{s} and {big} share no m")
             elif any(v < 0 for v in gap.values()):
                 worse = [m for m in gap if gap[m] < 0]
                 by = ", ".join(f"{-gap[m]:g} mm at m = {m}" for m in worse)
+                outcome["small_walks_farther"] += 1
+                reversals.append((-min(gap.values()), f"{s} vs {big}", by))
                 failures.append(f"{s} walks farther than {big}: {by}")
             elif not any(v > 0 for v in gap.values()):
+                outcome["equal_at_every_m"] += 1
                 failures.append(f"{s} and {big} walk equally far at every m")
+            else:
+                outcome["holds"] += 1
+                most = max(gap.values())
+                parts.append(f"{s} walks up to {most:g} mm less than {big}, never farther")
+    pairs = len(smalls) * len(larges)
+    if len(numbers) < pairs:
+        reversals.sort(key=lambda item: -item[0])  # stable: ties in the order of the pairs
+        numbers["all_pairs"] = {
+            "pairs": pairs,
+            "pairs_listed": len(numbers),
+            "pairs_by_outcome": outcome,
+            "largest_reversals": {pair: by for _, pair, by in reversals[:SHOWN_FAILURES]},
+            "rule": "each pair's distances and gaps are listed when both its terrains have "
+            "figures on the page; every pair is counted here",
+        }
     if failures:
-        return Claim(
-            "small_more_than_large", statement, "does not hold", "; ".join(failures), numbers
-        )
-    parts = [
-        f"{k.split(' vs ')[0]} walks up to {max(v['gap_by_m'].values()):g} mm less than "
-        f"{k.split(' vs ')[1]}, never farther"
-        for k, v in numbers.items()
-    ]
-    return Claim("small_more_than_large", statement, "holds", "; ".join(parts), numbers)
+        reason = _bounded(failures, "pairs")
+        return Claim("small_more_than_large", statement, "does not hold", reason, numbers)
+    return Claim("small_more_than_large", statement, "holds", _bounded(parts, "pairs"), numbers)
+
+
+def _bounded(items: list[str], what: str) -> str:
+    """``items`` joined with "; ", at most :data:`SHOWN_FAILURES` of them and how many more."""
+    more = len(items) - SHOWN_FAILURES
+    shown = "; ".join(items[:SHOWN_FAILURES])
+    return shown + (f"; and {more} more {what}" if more > 0 else "")
 
 
 def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
@@ -189,13 +227,14 @@ def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim
     numbers: dict[str, Any] = {}
     cyclic: list[str] = []
     tested = 0
+    cells = cells_by_terrain(best, "actions", "large_left", "large_right")  # one pass
     for name in larges:
-        rows = best[best["terrain"] == name].sort_values("m")
-        crossing = rows[(rows["large_left"] + rows["large_right"]) > 0]
-        gaits = {int(r.m): gait(r.actions) for r in crossing.itertuples()}
+        rows = cells.get(name, {})
+        crossing = [m for m, (_, left, right) in rows.items() if left + right > 0]
+        gaits = {m: gait(rows[m][0]) for m in crossing}
         numbers[name] = {
-            "gait_by_m": {int(r.m): gait(r.actions).verdict for r in rows.itertuples()},
-            "m_with_large_obstacles_overcome": [int(m) for m in crossing["m"]],
+            "gait_by_m": {m: gait(actions).verdict for m, (actions, *_) in rows.items()},
+            "m_with_large_obstacles_overcome": crossing,
         }
         tested += sum(g.judged for g in gaits.values())
         cyclic += [f"{name} at m = {m} ({g.verdict})" for m, g in gaits.items() if g.cyclic]
@@ -212,7 +251,13 @@ def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim
             "large_acyclic",
             statement,
             "does not hold",
-            f"cyclic gaits: {', '.join(cyclic)}",
+            "cyclic gaits: "
+            + ", ".join(cyclic[:SHOWN_FAILURES])
+            + (
+                f", and {len(cyclic) - SHOWN_FAILURES} more (numbers: gait_by_m)"
+                if len(cyclic) > SHOWN_FAILURES
+                else ""
+            ),
             numbers,
         )
     return Claim(
