@@ -56,11 +56,14 @@ def resample_cells(
         {(str(t), int(m)) for t, m in zip(runs["terrain"], runs["m"], strict=True)},
         key=lambda key: (order[key[0]], key[1]),
     )
-    terrain = runs["terrain"].astype(str).to_numpy()
-    m = runs["m"].astype(int).to_numpy()
+    # each cell's positions, ascending (one grouping, not one scan of the runs per cell)
+    cells = pd.DataFrame(
+        {"terrain": runs["terrain"].astype(str).to_numpy(), "m": runs["m"].astype(int).to_numpy()}
+    )
+    found = {(str(t), int(m)): at for (t, m), at in cells.groupby(["terrain", "m"]).indices.items()}
     draws = []
-    for name, actions in keys:
-        positions = np.flatnonzero((terrain == name) & (m == actions))
+    for key in keys:
+        positions = np.sort(found[key])
         draws.append(positions[rng.integers(0, len(positions), (resamples, len(positions)))])
     return keys, draws
 
@@ -78,7 +81,12 @@ def best_rows(
     rank = np.empty(len(runs), dtype=np.int64)
     rank[ranked] = np.arange(len(runs))
     keys, draws = resample_cells(runs, resamples, stream)
-    best = np.column_stack([ranked[rank[d].min(axis=1)] for d in draws])
+    best = np.empty((resamples, len(draws)), dtype=np.int64)
+    by_size: dict[int, list[int]] = {}
+    for j, d in enumerate(draws):
+        by_size.setdefault(d.shape[1], []).append(j)
+    for cells in by_size.values():  # the cells of one size at once: cells × resamples × runs
+        best[:, cells] = ranked[rank[np.stack([draws[j] for j in cells])].min(axis=2)].T
     return keys, best
 
 
@@ -171,22 +179,25 @@ def no_farther_support(
         near_cols += [column[near, m] for m in shared]
         far_cols += [column[far, m] for m in shared]
     holds = np.ones(resamples, dtype=bool)
+    by_cell = np.ascontiguousarray(distance.T)  # cells × resamples: a cell's draws in one row
     near_at, far_at = np.asarray(near_cols), np.asarray(far_cols)
     bounds = np.asarray([*starts, len(near_cols)])
     for first in range(0, len(starts), PAIR_BLOCK):
         last = min(first + PAIR_BLOCK, len(starts))
         lo, hi = bounds[first], bounds[last]
-        gap = distance[:, near_at[lo:hi]] - distance[:, far_at[lo:hi]]
+        gap = by_cell[near_at[lo:hi]] - by_cell[far_at[lo:hi]]
         offsets = bounds[first:last] - lo
-        least = np.minimum.reduceat(gap, offsets, axis=1)
-        greatest = np.maximum.reduceat(gap, offsets, axis=1)
-        holds &= ((least >= 0) & (greatest > 0)).all(axis=1)
+        least = np.minimum.reduceat(gap, offsets, axis=0)
+        greatest = np.maximum.reduceat(gap, offsets, axis=0)
+        holds &= ((least >= 0) & (greatest > 0)).all(axis=0)
+        if not holds.any():  # fails in every resample already: the rest cannot change that
+            break
     return float(holds.mean())
 
 
 #: Pairs of terrains compared at once by :func:`no_farther_support` (bounds its memory: a
 #: block's gaps are resamples × its pairs' shared cells).
-PAIR_BLOCK = 256
+PAIR_BLOCK = 128
 
 
 def no_farther_support_by_pair(
@@ -224,13 +235,14 @@ def median_trend_support(
     rows = rows.reset_index(drop=True)
     values = rows["cycles_to_max"].astype(float).to_numpy()
     keys, draws = resample_cells(rows, resamples, stream)
-    medians = {key: np.median(values[d], axis=1) for key, d in zip(keys, draws, strict=True)}
+    drawn = dict(zip(keys, draws, strict=True))
     holds = np.ones(resamples, dtype=bool)
     for name in dict.fromkeys(t for t, _ in keys):
         ms = [m for t, m in keys if t == name]
         if len(ms) < 3:
             return 0.0
-        y = rankdata(np.column_stack([medians[name, m] for m in ms]), axis=1)
+        medians = [np.median(values[drawn[name, m]], axis=1) for m in ms]
+        y = rankdata(np.column_stack(medians), axis=1)
         x = rankdata(ms)
         yc = y - y.mean(axis=1, keepdims=True)
         xc = x - x.mean()
@@ -238,6 +250,8 @@ def median_trend_support(
         with np.errstate(invalid="ignore", divide="ignore"):
             rho = (yc @ xc) / spread
         holds &= np.nan_to_num(rho, nan=-np.inf) >= threshold
+        if not holds.any():  # fails in every resample already: the rest cannot change that
+            break
     return float(holds.mean())
 
 
@@ -266,4 +280,6 @@ def rejection_support(
         p = np.exp(-jb / 2)  # chi-square(2) survival function, as scipy's test
         rejected &= ~ok | (p < alpha)
         defined |= ok
+        if not rejected.any():  # fails in every resample already: the rest cannot change that
+            break
     return float((rejected & defined).mean())

@@ -104,11 +104,13 @@ def obstacles_reduce_distance(best: pd.DataFrame, kinds: Mapping[str, str]) -> C
     if not flats or not others:
         missing = "no flat terrain" if not flats else "no terrain with obstacles"
         return Claim("obstacles_reduce", statement, "not testable", f"{missing} in the study")
-    flat = distances_by_m(best, flats[0])
+    cells = cells_by_terrain(best, "distance")  # one pass: the terrains are many
+    by_m = {name: {m: float(c[0]) for m, c in cells.get(name, {}).items()} for name in cells}
+    flat = by_m.get(flats[0], {})
     numbers: dict[str, Any] = {"baseline": flats[0]}
     failures: list[str] = []
     for name in others:
-        own = distances_by_m(best, name)
+        own = by_m.get(name, {})
         shared = sorted(set(own) & set(flat))
         deficit = {m: flat[m] - own[m] for m in shared}
         numbers[name] = {"distance_by_m": own, "deficit_by_m": deficit}
