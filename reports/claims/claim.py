@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any, Literal
 
 import pandas as pd
@@ -29,7 +29,10 @@ class Claim:
     resamples: int = 0
 
     def to_dict(self) -> dict[str, Any]:
-        return asdict(self) | {"numbers": plain_json(self.numbers), "how_sure": self.how_sure}
+        # the fields in order, as dataclasses.asdict gives them, without deep-copying the numbers
+        # (made JSON-able here anyway; a study of hundreds of terrains has many)
+        fields_ = {f.name: getattr(self, f.name) for f in fields(self)}
+        return fields_ | {"numbers": plain_json(self.numbers), "how_sure": self.how_sure}
 
     @property
     def how_sure(self) -> str:
