@@ -282,7 +282,7 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
         for name in terrains:
             for m in ms:
                 values = by_cell.get((name, m), no_values)
-                cell = cycle_stats(values.astype(float))
+                cell = cycle_stats(values.to_numpy(dtype=float))
                 part = optimum_cells.get((name, m), no_runs)
                 table4.append(
                     {

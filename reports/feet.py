@@ -20,6 +20,7 @@ same order: the test classify applies, see :class:`Obstacles`).
 from __future__ import annotations
 
 import dataclasses
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -87,6 +88,14 @@ def _name(leg: Any) -> str:
 
 
 _LEG_NAMES = tuple(_name(leg) for leg in LEGS)
+
+
+@functools.lru_cache(maxsize=1 << 16)
+def _parsed(actions: str) -> tuple[Any, ...]:
+    """``planner.actions.parse_actions``, once per text (a study's runs repeat their walks)."""
+    from planner.actions import parse_actions
+
+    return parse_actions(actions)
 
 
 @dataclass(frozen=True)
@@ -167,9 +176,7 @@ def walk_crossings(
     TerrainkitError
         An action is not available where the recorded walk took it.
     """
-    from planner.actions import parse_actions
-
-    steps = model.walk(parse_actions(actions)) if actions.strip() else []
+    steps = model.walk(_parsed(actions)) if actions.strip() else []
     feet = steps[-1].feet_after if steps else model.feet(model.start)
     landings = [
         (j, _name(leg), float(landing))
@@ -191,9 +198,10 @@ def walk_crossings(
     for side, cls, ids, u_start, u_end in zip(*columns, strict=True):
         side, u_end = str(side), float(u_end)
         letter = "L" if side == "left" else "R"
-        beyond = [(j, leg, u) for j, leg, u in landings if leg[0] == letter and u > u_end]
-        if beyond:
-            j, leg, u = beyond[0]
+        beyond = ((j, leg, u) for j, leg, u in landings if leg[0] == letter and u > u_end)
+        first = next(beyond, None)
+        if first is not None:
+            j, leg, u = first
             crossed, action = True, j
         else:
             leg, u = max(
@@ -381,15 +389,13 @@ class Replays:
 
     def walk(self, name: str, terrain: Terrain, robot: Robot, actions: str) -> Walk | str:
         """One walk replayed on the terrain's model, or why it could not be (a string)."""
-        from planner.actions import parse_actions
-
         key = (name, actions)
         if key not in self._walks:
             model = self.model(name, terrain, robot)
             try:
                 if isinstance(model, TerrainkitError):
                     raise model
-                steps = model.walk(parse_actions(actions)) if actions.strip() else []
+                steps = model.walk(_parsed(actions)) if actions.strip() else []
             except TerrainkitError as exc:
                 self._walks[key] = f"the recorded walk replays no more ({exc})"
             else:
