@@ -245,6 +245,8 @@ def run_crossings(
     numbers = runs["run"] if "run" in runs.columns else pd.Series(None, index=runs.index)
     for name, farthest in columns[1].groupby(columns[0], sort=False).max().items():
         cache.reach(str(name), float(farthest))  # each terrain classified once, at its farthest
+    walks = zip(columns[0].tolist(), columns[2].tolist(), columns[1].tolist(), strict=True)
+    cache.prefetch(terrains, robot, [(n, str(a), d) for n, a, d in walks])
     for label, name, distance, actions, run in zip(
         runs.index, *(c.tolist() for c in columns), numbers.tolist(), strict=True
     ):
@@ -371,6 +373,49 @@ class Replays:
                 self._crossings[key] = exc
         return self._crossings[key]
 
+    def prefetch(
+        self, terrains: Mapping[str, Terrain], robot: Robot, walks: list[tuple[str, str, float]]
+    ) -> int:
+        """Replay the ``(terrain, actions, distance)`` walks not yet replayed, with a second
+        process when they are many (at least :data:`PARALLEL_WALKS`) and this system can fork:
+        the terrains are split in two halves of about as many walks, the child process replays
+        one half while this one replays the other, and the child's crossings join the cache. The
+        same computation either way, so the same crossings; a walk that raised in the child is
+        replayed again here (its error is kept as this process raises it). Returns how many
+        walks the second process replayed (0: none, all are replayed when asked)."""
+        todo: dict[str, list[tuple[str, str, float]]] = {}
+        for name, actions, distance in dict.fromkeys(walks):
+            if (
+                name in terrains
+                and (name, actions, distance) not in self._crossings
+                and not isinstance(self.model(name, terrains[name], robot), TerrainkitError)
+            ):
+                todo.setdefault(name, []).append((name, actions, distance))
+        if sum(map(len, todo.values())) < PARALLEL_WALKS or not _can_fork():
+            return 0
+        halves: tuple[list[tuple[str, str, float]], list[tuple[str, str, float]]] = ([], [])
+        for name in sorted(todo, key=lambda n: -len(todo[n])):  # greedy: the larger first
+            min(halves, key=len).extend(todo[name])
+        mine, theirs = halves
+        global _FORKED
+        _FORKED = (self, terrains, robot, theirs)
+        try:
+            import multiprocessing
+            from concurrent.futures import ProcessPoolExecutor
+
+            with ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("fork")) as pool:
+                future = pool.submit(_replay_forked)
+                for name, actions, distance in mine:
+                    self.crossings(name, terrains[name], robot, actions, distance)
+                found = future.result()
+        except (OSError, RuntimeError):  # no second process after all: replayed when asked
+            return 0
+        finally:
+            _FORKED = None
+        for key, crossings in found.items():
+            self._crossings.setdefault(key, crossings)
+        return len(found)
+
     def reach(self, name: str, distance: float) -> None:
         """Say that walks of up to ``distance`` mm will be asked of terrain ``name``: its one
         classification is then made at that distance (or farther)."""
@@ -405,6 +450,32 @@ class Replays:
                     ((), *(tuple(_name(leg) for leg in s.action) for s in steps)),
                 )
         return self._walks[key]
+
+
+#: :meth:`Replays.prefetch` replays with a second process from this many walks on (fewer are
+#: not worth the fork: the paper's study has about 150).
+PARALLEL_WALKS = 1000
+
+_FORKED: tuple[Replays, Mapping[str, Terrain], Robot, list[tuple[str, str, float]]] | None = None
+
+
+def _can_fork() -> bool:
+    import multiprocessing
+    import os
+
+    return "fork" in multiprocessing.get_all_start_methods() and (os.cpu_count() or 1) > 1
+
+
+def _replay_forked() -> dict[tuple[str, str, float], tuple[Crossing, ...]]:
+    """In the forked child: the crossings of its half of the walks (those that did not raise)."""
+    assert _FORKED is not None
+    replays, terrains, robot, walks = _FORKED
+    out = {}
+    for name, actions, distance in walks:
+        found = replays.crossings(name, terrains[name], robot, actions, distance)
+        if not isinstance(found, TerrainkitError):
+            out[name, actions, distance] = found
+    return out
 
 
 def study_crossings(

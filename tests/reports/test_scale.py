@@ -257,3 +257,44 @@ def test_claim_4_names_at_most_shown_failures_cyclic_gaits() -> None:
     assert claim.reason.count("(cyclic (period 2))") == SHOWN_FAILURES
     assert claim.reason.endswith(", and 2 more (numbers: gait_by_m)")
     assert all(v["m_with_large_obstacles_overcome"] == [9] for v in claim.numbers.values())
+
+
+# --------------------------------------------------------------------------------------------
+# Replays in two processes
+
+
+def test_crossings_replayed_in_two_processes_are_those_of_one(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from reports import feet
+
+    robot = load_robot()
+    terrains = {
+        name: load_terrain(data_path("terrains", f"{name}.geojson"))
+        for name in ("paper-1", "paper-2", "paper-3")
+    }
+    replays = feet.Replays.of(terrains, robot)
+    rows = []
+    for name, terrain in terrains.items():
+        model = replays.model(name, terrain, robot)
+        for run, m in enumerate((3, 6, 9, 12, 15, 9)):  # a repeated walk too
+            walk = model.rollout(lambda k, sid, options: k % len(options[0]), m)
+            actions = ",".join("+".join(map(str, model.actions[a])) for a in walk.actions)
+            rows.append(
+                {"terrain": name, "run": run, "distance": sum(walk.advances), "actions": actions}
+            )
+    # a walk that does not replay: its terrain is reported, the others are not
+    rows.append({"terrain": "paper-3", "run": 7, "distance": 0.0, "actions": "R1+R2+R3"})
+    runs = pd.DataFrame(rows)
+    monkeypatch.setattr(feet, "PARALLEL_WALKS", 10**9)
+    serial = feet.run_crossings(runs, terrains, robot)
+    monkeypatch.setattr(feet, "PARALLEL_WALKS", 1)
+    both = feet.run_crossings(runs, terrains, robot)
+    assert both == serial
+    assert "paper-3" in serial[1] and "no more" in serial[1]["paper-3"]  # the walk that raised
+    assert set(serial[1]) == {"paper-3"}
+    assert any(c for c in serial[0].values())  # obstacles were met
+    if feet._can_fork():  # the second process replayed its half (and not the walk that raised)
+        fresh = feet.Replays.of(terrains, robot)
+        walks = [(r.terrain, r.actions, r.distance) for r in runs.itertuples()]
+        assert 0 < fresh.prefetch(terrains, robot, walks) < len(set(walks))
