@@ -210,7 +210,7 @@ def test_the_cases_are_what_they_claim() -> None:
             assert error is None, (name, problems)
 
 
-@pytest.mark.parametrize(("name", "command"), params())
+@pytest.mark.parametrize(("name", "command"), list(params()))
 def test_every_command_gives_the_same_verdict(cli, tmp_path, name: str, command: str) -> None:
     path = write_case(tmp_path, name)
     _, family, code = CASES[name]
