@@ -14,7 +14,11 @@ A study of hundreds of terrains replays thousands of walks at thousands of dista
 :class:`Replays` classifies each terrain once, at the farthest distance any of its walks needs,
 and takes the records at a shorter distance D as those rows with ``u_start <= front + D`` (the
 records of every distance are the rows of the farthest one that satisfy the same test, in the
-same order: the test classify applies, see :class:`Obstacles`).
+same order: the test classify applies, see :class:`Obstacles`). From :data:`PARALLEL_WALKS`
+walks on, a second (forked) process replays half of the terrains (:meth:`Replays.prefetch`).
+
+A little over 500 lines: the cache of models, classifications and replays (:class:`Replays`)
+stays beside the crossing rule it serves, so that both read as one.
 """
 
 from __future__ import annotations
