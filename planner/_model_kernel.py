@@ -31,7 +31,6 @@ from __future__ import annotations
 import importlib.util
 import math
 import os
-import warnings
 from collections.abc import Callable, Sequence
 from operator import itemgetter
 
@@ -422,20 +421,12 @@ def compiled_expand() -> Callable[..., int] | None:
     if importlib.util.find_spec("numba") is None:
         _failed = True
         return None
-    try:
-        import numba
+    from planner._qkernel import njit_loaded
 
-        kernel = numba.njit(cache=True, nogil=True)(expand_arrays)
-        _load(kernel)
-        _compiled = kernel
-    except Exception as error:  # a broken numba install: pure Python gives the same states
-        _failed = True
-        warnings.warn(
-            f"numba is installed but unusable ({error}); the walking model expands its states "
-            "in (slower) pure Python",
-            RuntimeWarning,
-            stacklevel=2,
-        )
+    _compiled = njit_loaded(
+        expand_arrays, _load, "the walking model expands its states in (slower) pure Python"
+    )
+    _failed = _compiled is None
     return _compiled
 
 

@@ -277,20 +277,29 @@ def compiled_kernel() -> Callable[..., int] | None:
         return None
     if _compiled is not None or _failed:
         return _compiled
+    _compiled = njit_loaded(_learning_cycles, _load, "Q-learning runs the (slower) reference")
+    _failed = _compiled is None
+    return _compiled
+
+
+def njit_loaded(
+    function: Callable[..., int], load: Callable[[Callable[..., int]], None], fallback: str
+) -> Callable[..., int] | None:
+    """``numba.njit(cache=True, nogil=True)`` of ``function``, compiled (or loaded from numba's
+    cache next to its module) by ``load(kernel)``; ``None``, with a warning ending in
+    ``fallback``, when numba is installed but unusable — the caller's pure Python gives the same
+    numbers. The one way this package's kernels are compiled."""
     try:
         import numba
 
-        kernel = numba.njit(cache=True, nogil=True)(_learning_cycles)
-        _load(kernel)
-        _compiled = kernel
-    except Exception as error:  # a broken numba install: the reference gives the same numbers
-        _failed = True
+        kernel = numba.njit(cache=True, nogil=True)(function)
+        load(kernel)
+    except Exception as error:  # a broken numba install
         warnings.warn(
-            f"numba is installed but unusable ({error}); Q-learning runs the (slower) reference",
-            RuntimeWarning,
-            stacklevel=2,
+            f"numba is installed but unusable ({error}); {fallback}", RuntimeWarning, stacklevel=3
         )
-    return _compiled
+        return None
+    return kernel
 
 
 class StateTable:

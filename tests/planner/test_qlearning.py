@@ -429,3 +429,30 @@ def test_importing_the_planner_does_not_import_numba():
     code = "import sys, planner, planner.qlearning; print('numba' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
+
+
+def test_a_broken_numba_warns_once_per_kernel_and_leaves_pure_python(monkeypatch) -> None:
+    numba = pytest.importorskip("numba")
+    from planner import _model_kernel, _qkernel
+
+    def broken(*args, **kwargs):
+        raise RuntimeError("broken install")
+
+    monkeypatch.setattr(numba, "njit", broken)
+    for module in (_qkernel, _model_kernel):
+        monkeypatch.setattr(module, "_compiled", None)
+        monkeypatch.setattr(module, "_failed", False)
+    monkeypatch.delenv("TERRAINKIT_QLEARNING_KERNEL", raising=False)
+    monkeypatch.delenv("TERRAINKIT_MODEL_KERNEL", raising=False)
+    with pytest.warns(RuntimeWarning) as caught:
+        assert _qkernel.compiled_kernel() is None
+        assert _model_kernel.compiled_expand() is None
+        assert _qkernel.compiled_kernel() is None  # decided once: no second warning
+        assert _model_kernel.compiled_expand() is None
+    messages = [str(w.message) for w in caught]
+    assert messages == [
+        "numba is installed but unusable (broken install); Q-learning runs the (slower) reference",
+        "numba is installed but unusable (broken install); the walking model expands its "
+        "states in (slower) pure Python",
+    ]
+    assert all(w.filename == __file__ for w in caught)  # points at the caller
