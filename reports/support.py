@@ -27,7 +27,6 @@ __all__ = [
     "every_cell_support",
     "median_trend_support",
     "no_farther_support",
-    "no_farther_support_by_pair",
     "rejection_support",
     "resample_cells",
 ]
@@ -157,7 +156,7 @@ def no_farther_support(
     Every pair's shared cells are compared at once, in blocks of :data:`PAIR_BLOCK` pairs: the
     gaps ``near - far`` of a block form one array (resamples × cells of the block's pairs), and
     each pair's least and greatest gap come from one ``reduceat`` over its cells. The same
-    comparisons as one pair at a time (:func:`no_farther_support_by_pair`), in one pass.
+    comparisons as one pair at a time (the tests keep that reference), in one pass.
     """
     if runs.empty or resamples <= 0:
         return None
@@ -198,29 +197,6 @@ def no_farther_support(
 #: Pairs of terrains compared at once by :func:`no_farther_support` (bounds its memory: a
 #: block's gaps are resamples × its pairs' shared cells).
 PAIR_BLOCK = 128
-
-
-def no_farther_support_by_pair(
-    runs: pd.DataFrame, pairs: Sequence[tuple[str, str]], resamples: int, stream: int
-) -> float | None:
-    """:func:`no_farther_support` one pair at a time: the reference its blocks are tested
-    against (slow for thousands of pairs)."""
-    if runs.empty or resamples <= 0:
-        return None
-    runs = runs.reset_index(drop=True)
-    keys, best = best_rows(runs, resamples, stream)
-    distance = runs["distance"].astype(float).to_numpy()[best]
-    column = {key: j for j, key in enumerate(keys)}
-    holds = np.ones(resamples, dtype=bool)
-    for near, far in pairs:
-        shared = sorted({m for t, m in keys if t == near} & {m for t, m in keys if t == far})
-        if not shared:
-            return 0.0
-        gap = np.column_stack(
-            [distance[:, column[near, m]] - distance[:, column[far, m]] for m in shared]
-        )
-        holds &= (gap >= 0).all(axis=1) & (gap > 0).any(axis=1)
-    return float(holds.mean())
 
 
 def median_trend_support(

@@ -3,6 +3,8 @@ claims bound (pairs, obstacles, reasons) follows its stated rule."""
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 import pandas as pd
 import pytest
@@ -84,6 +86,29 @@ def test_resampled_cells_and_best_draws_are_those_of_one_cell_at_a_time(seed: in
     assert keys == old_keys and np.array_equal(best, old_best)
 
 
+def no_farther_support_by_pair(
+    runs: pd.DataFrame, pairs: Sequence[tuple[str, str]], resamples: int, stream: int
+) -> float | None:
+    """:func:`reports.support.no_farther_support` one pair at a time, as it was computed before
+    the blocks: the reference they are tested against (slow for thousands of pairs)."""
+    if runs.empty or resamples <= 0:
+        return None
+    runs = runs.reset_index(drop=True)
+    keys, best = support.best_rows(runs, resamples, stream)
+    distance = runs["distance"].astype(float).to_numpy()[best]
+    column = {key: j for j, key in enumerate(keys)}
+    holds = np.ones(resamples, dtype=bool)
+    for near, far in pairs:
+        shared = sorted({m for t, m in keys if t == near} & {m for t, m in keys if t == far})
+        if not shared:
+            return 0.0
+        gap = np.column_stack(
+            [distance[:, column[near, m]] - distance[:, column[far, m]] for m in shared]
+        )
+        holds &= (gap >= 0).all(axis=1) & (gap > 0).any(axis=1)
+    return float(holds.mean())
+
+
 @pytest.mark.parametrize("block", [1, 2, 3, 128])
 @pytest.mark.parametrize("seed", [0, 1, 2, 3])
 def test_no_farther_support_in_blocks_is_that_of_one_pair_at_a_time(
@@ -96,7 +121,7 @@ def test_no_farther_support_in_blocks_is_that_of_one_pair_at_a_time(
     found = {}
     for chosen in (pairs[:1], pairs[:3], pairs[::2], pairs):
         fast = support.no_farther_support(runs, chosen, 200, seed)
-        slow = support.no_farther_support_by_pair(runs, chosen, 200, seed)
+        slow = no_farther_support_by_pair(runs, chosen, 200, seed)
         assert fast == slow
         found[len(chosen)] = fast
     assert any(0 < v < 1 for v in found.values())  # the comparison was not trivial
