@@ -49,7 +49,7 @@ def _section(out: Path) -> str:
     sys.path.insert(0, str(ROOT))
     from reports import complexity
     from reports.data import load_study_output
-    from reports.figures import to_svg  # noqa: F401 - matplotlib's import is not the section's
+    from reports.figures import complexity_study_figure  # matplotlib's import is not the section's
 
     data = load_study_output(out)
     learner = "qlearning" if "qlearning" in set(data.results["evaluator"]) else None
@@ -59,7 +59,7 @@ def _section(out: Path) -> str:
     if numbers is None:
         return "section: none (no complexity.csv, or fewer than 10 terrains)"
     wall, cpu = time.perf_counter(), time.process_time()
-    complexity.figure(numbers)
+    complexity_study_figure(numbers)
     figure = time.perf_counter() - wall, time.process_time() - cpu
     return (
         f"section: {answer[0] + figure[0]:6.1f} s  (numbers {answer[0]:.1f} s, figure "

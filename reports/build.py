@@ -38,7 +38,6 @@ from reports.analysis import (
 )
 from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.complexity import answer as complexity_answer
-from reports.complexity import figure as complexity_study_figure
 from reports.data import StudyData, load_study_output
 from reports.feet import Replays, study_crossings
 from reports.sensitivity import sensitivity
@@ -510,7 +509,7 @@ def render_html(
     runs = results[results["evaluator"] == primary]
     complexity_svg = figures.complexity_figure(runs) if len(runs) else None
     study = numbers.get("complexity_study")
-    complexity_study_svg = complexity_study_figure(study) if study else None
+    complexity_study_svg = figures.complexity_study_figure(study) if study else None
     gait_svgs = []
     for entry in numbers["gaits"]:
         if entry["gaits"] and entry["terrain"] in set(drawn):

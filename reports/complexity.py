@@ -20,14 +20,14 @@ one analysis whose steps share their seeds, intervals and frame; split, each wou
 scipy and numpy only: a ridge with a grouped cross-validated penalty is a dozen lines of linear
 algebra here, and batching the bootstraps (ranks from draw counts, sums of per-terrain normal
 equations, percentiles of all cells at once) keeps the numbers of the complexity study's 211
-terrains × 4 m at about 1 s and its figure at about 1 s (``benchmarks/complexity.py``) — a
-modelling library would not earn its place.
+terrains × 4 m at about 1 s (``benchmarks/complexity.py``) — a modelling library would not earn
+its place. The section's figure is drawn by :func:`reports.figures.complexity_study_figure`.
 """
 
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -740,55 +740,3 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
             },
         }
     )
-
-
-def figure(numbers: Mapping[str, Any]) -> Any:
-    """The outcomes against their best measures, per m (mean per bin with its interval), as SVG."""
-    import matplotlib
-    from matplotlib.figure import Figure
-
-    from reports.figures import to_svg
-
-    curves = [c for c in numbers["curves"] if c["points"]]
-    if not curves:
-        return None
-    units = {o["name"]: o["unit"] for o in numbers["outcomes"]}
-    style = {"svg.fonttype": "none", "svg.hashsalt": "terrainkit", "text.parse_math": False}
-    with matplotlib.rc_context(style | {"font.size": 10, "axes.titlesize": 10}):
-        columns = min(3, len(curves))
-        rows = -(-len(curves) // columns)
-        # Fixed margins in inches instead of a layout engine: constrained layout measured every
-        # text again when the figure was drawn, 40 % of the figure's time.
-        panel, gap_x, gap_y, left, bottom, top = (2.55, 2.2), 0.85, 0.7, 0.75, 0.55, 0.45
-        width = left + columns * panel[0] + (columns - 1) * gap_x + 0.15
-        height = bottom + rows * panel[1] + (rows - 1) * gap_y + top
-        fig = Figure(figsize=(width, height))
-        fig.subplots_adjust(
-            left=left / width,
-            right=1 - 0.15 / width,
-            bottom=bottom / height,
-            top=1 - top / height,
-            wspace=gap_x / panel[0],
-            hspace=gap_y / panel[1],
-        )
-        axes = np.atleast_1d(fig.subplots(rows, columns, squeeze=False)).ravel()
-        for ax, curve in zip(axes, curves, strict=False):
-            points = pd.DataFrame(curve["points"])
-            for m, part in points.groupby("m", sort=True):
-                ax.errorbar(
-                    part["x"],
-                    part["mean"],
-                    yerr=[part["mean"] - part["low"], part["high"] - part["mean"]],
-                    marker="o",
-                    markersize=3,
-                    capsize=2,
-                    linewidth=1,
-                    label=f"m = {m}",
-                )
-            ax.set_xlabel(curve["measure"])
-            ax.set_ylabel(f"{curve['outcome']} [{units.get(curve['outcome'], '')}]")
-        for ax in axes[len(curves) :]:
-            ax.set_visible(False)
-        axes[0].legend(fontsize=9, frameon=False)
-        fig.suptitle("Each outcome against the measure that ranks it best (mean per bin, 95 % CI)")
-        return to_svg(fig, "outcomes against their best complexity measures")

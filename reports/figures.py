@@ -7,7 +7,7 @@ import io
 import itertools
 import math
 import re
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import matplotlib
@@ -23,6 +23,7 @@ from reports.maps import CATEGORY_COLOURS, FONT_PX, obstacle_category, size_styl
 __all__ = [
     "CATEGORY_COLOURS",
     "complexity_figure",
+    "complexity_study_figure",
     "cycles_figure",
     "distance_figure",
     "gait_figure",
@@ -329,6 +330,53 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
         )
         fig.suptitle("Terrain complexity and outcomes (each point one run)")
         return to_svg(fig, "walked distance and cycles against obstacles overcome")
+
+
+def complexity_study_figure(numbers: Mapping[str, Any]) -> Markup | None:
+    """The complexity study's outcomes against their best measures, per m (mean per bin with its
+    interval; ``numbers``: :func:`reports.complexity.answer`), as SVG; None without curves."""
+    curves = [c for c in numbers["curves"] if c["points"]]
+    if not curves:
+        return None
+    units = {o["name"]: o["unit"] for o in numbers["outcomes"]}
+    with matplotlib.rc_context(_STYLE | {"font.size": 10, "axes.titlesize": 10}):
+        columns = min(3, len(curves))
+        rows = -(-len(curves) // columns)
+        # Fixed margins in inches instead of a layout engine: constrained layout measured every
+        # text again when the figure was drawn, 40 % of the figure's time.
+        panel, gap_x, gap_y, left, bottom, top = (2.55, 2.2), 0.85, 0.7, 0.75, 0.55, 0.45
+        width = left + columns * panel[0] + (columns - 1) * gap_x + 0.15
+        height = bottom + rows * panel[1] + (rows - 1) * gap_y + top
+        fig = Figure(figsize=(width, height))
+        fig.subplots_adjust(
+            left=left / width,
+            right=1 - 0.15 / width,
+            bottom=bottom / height,
+            top=1 - top / height,
+            wspace=gap_x / panel[0],
+            hspace=gap_y / panel[1],
+        )
+        axes = np.atleast_1d(fig.subplots(rows, columns, squeeze=False)).ravel()
+        for ax, curve in zip(axes, curves, strict=False):
+            points = pd.DataFrame(curve["points"])
+            for m, part in points.groupby("m", sort=True):
+                ax.errorbar(
+                    part["x"],
+                    part["mean"],
+                    yerr=[part["mean"] - part["low"], part["high"] - part["mean"]],
+                    marker="o",
+                    markersize=3,
+                    capsize=2,
+                    linewidth=1,
+                    label=f"m = {m}",
+                )
+            ax.set_xlabel(curve["measure"])
+            ax.set_ylabel(f"{curve['outcome']} [{units.get(curve['outcome'], '')}]")
+        for ax in axes[len(curves) :]:
+            ax.set_visible(False)
+        axes[0].legend(fontsize=9, frameon=False)
+        fig.suptitle("Each outcome against the measure that ranks it best (mean per bin, 95 % CI)")
+        return to_svg(fig, "outcomes against their best complexity measures")
 
 
 def gait_figure(name: str, gaits: Sequence[tuple[int, Gait, float]]) -> Markup:

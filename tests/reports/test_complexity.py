@@ -12,6 +12,7 @@ import pytest
 from scipy import stats
 
 from reports import complexity as cx
+from reports.figures import complexity_study_figure
 from terrainkit.complexity import MEASURES
 
 RESAMPLES = 300  # enough for the intervals' signs, quick in tests
@@ -346,7 +347,7 @@ def test_the_answer_is_json_and_deterministic() -> None:
     )
     assert first["terrains"] == 30 and first["actions"] == [6, 9, 12]
     assert first["best_measure"]["deficit"] in {"small", "small_left", "small_right", "obstacles"}
-    svg = cx.figure(first)
+    svg = complexity_study_figure(first)
     assert str(svg).startswith("<svg") and "deficit" in str(svg)
 
 
