@@ -7,38 +7,18 @@ import csv
 import io
 import json
 import os
-import subprocess
-import sys
 import threading
 from pathlib import Path
 
 import pytest
 
 from terrainkit._csv_cells import restore
+from tests.core.cli_checks import one_error_line, run
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER_2 = ROOT / "data" / "terrains" / "paper-2.geojson"
 #: An id that is a formula to Excel, LibreOffice and Google Sheets.
 FORMULA = '=HYPERLINK("http://x")'
-
-
-def one_error_line(result) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.output, result.stderr)
-    assert "Traceback" not in result.output + result.stderr
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1, lines
-    assert lines[0].startswith("terrainkit: error: ")
-    return lines[0]
-
-
-def run(*args: str | Path, env: dict[str, str] | None = None):
-    return subprocess.run(
-        [sys.executable, "-m", "terrainkit", *map(os.fsencode, args)],
-        capture_output=True,
-        env={**os.environ, **(env or {})},
-        timeout=120,
-        check=False,
-    )
 
 
 def paper_2_with(tmp_path: Path, name: str = "map.geojson", **edits) -> Path:

@@ -20,41 +20,11 @@ from terrainkit.generate import generate_terrains
 from terrainkit.limits import LIMITS, _show, check_at_most
 from terrainkit.robot import Robot, load_robot
 from tests.core.builders import collection, start
+from tests.core.cli_checks import one_error_line, one_process_error_line, run
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCS = ROOT / "docs" / "cli.md"
 PAPER_2 = ROOT / "data" / "terrains" / "paper-2.geojson"
-
-
-def one_error_line(result) -> str:
-    """The one stderr line of a refused command (exit 2, no traceback)."""
-    assert result.exit_code == 2, (result.exit_code, result.output, result.stderr)
-    assert "Traceback" not in result.output + result.stderr
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1, lines
-    assert lines[0].startswith("terrainkit: error: ")
-    return lines[0]
-
-
-def run(*args: str | Path, env: dict[str, str] | None = None, stdin: bytes | None = None):
-    """``python -m terrainkit ARGS`` as a real process."""
-    return subprocess.run(
-        [sys.executable, "-m", "terrainkit", *map(str, args)],
-        capture_output=True,
-        input=stdin,
-        env={**os.environ, **(env or {})},
-        timeout=120,
-        check=False,
-    )
-
-
-def one_process_error_line(proc) -> str:
-    stderr = proc.stderr.decode("utf-8")
-    assert proc.returncode == 2, (proc.returncode, stderr)
-    assert "Traceback" not in stderr
-    lines = stderr.splitlines()
-    assert len(lines) == 1, lines
-    return lines[0]
 
 
 def obstacle(ring, fid="rock-1"):
