@@ -66,13 +66,15 @@ _DESCRIPTIONS: OrderedDict[Any, tuple[dict[str, int], int]] = OrderedDict()
 _DESCRIPTIONS_SIZE = 4096
 
 
-def _cached(cache: OrderedDict[Any, Any], key: Any, make: Callable[[], Any]) -> Any:
+def _cached(
+    cache: OrderedDict[Any, Any], key: Any, make: Callable[[], Any], size: int = _CACHE_SIZE
+) -> Any:
+    """``cache[key]``, made by ``make()`` if missing; the cache keeps its ``size`` most recent."""
     if key in cache:
         cache.move_to_end(key)
         return cache[key]
     value = cache[key] = make()
-    limit = _DESCRIPTIONS_SIZE if cache is _DESCRIPTIONS else _CACHE_SIZE
-    while len(cache) > limit:
+    while len(cache) > size:
         cache.popitem(last=False)
     return value
 
@@ -129,6 +131,7 @@ def _execute(task: Task) -> dict[str, Any]:
         _DESCRIPTIONS,
         (terrain_key, robot, distance),
         lambda: _described(survey(terrain, robot).classify(distance)),
+        _DESCRIPTIONS_SIZE,
     )
     curve = evaluation.learning_curve
     result = {
