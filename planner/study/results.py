@@ -266,13 +266,20 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
 
 def _dumps(value: Any, **options: Any) -> str:
     """RFC 8259 JSON (a non-finite number is null, never NaN or Infinity), one line ending."""
+    return _dumps_plain(value, **options)[0]
+
+
+def _dumps_plain(value: Any, **options: Any) -> tuple[str, bool]:
+    """:func:`_dumps` of ``value``, and whether ``value`` was plain JSON data as it stood.
+
+    A run's record is plain JSON data already (the worker builds it of Python numbers and
+    strings): json's C encoder writes it as it stands, the same text that walking it through
+    plain_json first gives, at a fraction of the cost.
+    """
     try:
-        # A run's record is plain JSON data already (the worker builds it of Python numbers
-        # and strings): json's C encoder writes it as it stands, the same text that walking it
-        # through plain_json first gives, at a fraction of the cost.
-        return json.dumps(value, allow_nan=False, **options) + "\n"
+        return json.dumps(value, allow_nan=False, **options) + "\n", True
     except (TypeError, ValueError):  # NumPy scalars, pandas' NA, non-finite numbers
-        return json.dumps(plain_json(value), allow_nan=False, **options) + "\n"
+        return json.dumps(plain_json(value), allow_nan=False, **options) + "\n", False
 
 
 def _regular_or_missing(path: Path) -> None:
@@ -409,11 +416,7 @@ def store_run(out: Path, task: Task, record: Mapping[str, Any], digest: str) -> 
     the record was plain JSON data as it stood, so that reading the file back gives the record
     itself (:func:`write_results` may then take it as it is).
     """
-    document = {"config_hash": digest, **record}
-    try:
-        text, plain = json.dumps(document, allow_nan=False, sort_keys=True) + "\n", True
-    except (TypeError, ValueError):  # NumPy scalars, pandas' NA, non-finite numbers
-        text, plain = _dumps(document, sort_keys=True), False
+    text, plain = _dumps_plain({"config_hash": digest, **record}, sort_keys=True)
     write_atomic(out / "runs" / task.filename, text)
     return plain
 
