@@ -102,7 +102,7 @@ def plan(
     opposite-workspace violation) is not walked: one error line, exit 1 (docs/verdicts.md).
     """
     from planner import evaluator_spec, get_evaluator, parse_actions
-    from planner.evaluation import call_evaluator, shared_model
+    from planner.evaluation import call_evaluator, shared_model, stop_of
     from terrainkit.classify import survey
     from terrainkit.validate import path_problems  # the one judge of a path (docs/verdicts.md)
 
@@ -140,18 +140,35 @@ def plan(
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)
     if seed is None and not spec.deterministic:
         seed = secrets.randbelow(2**31)
+    model = shared_model(terrain, robot)
     with ExitStack() as stack:
         progress = _progress_bar(stack, spec.learner) if _on_terminal() else None
         result = call_evaluator(
-            evaluator, terrain, robot, m, seed=seed, model=shared_model(terrain, robot),
-            progress=progress,
-        )  # fmt: skip
+            evaluator, terrain, robot, m, seed=seed, model=model, progress=progress
+        )
+    stopped = stop_of(result, model)
     if fmt == "json":
         data = {"terrain": terrain.source, "robot": robot.name} | result.to_dict()
+        data |= _stop_members(stopped)
         # RFC 8259: a plugin's NaN/inf (say in its learning curve) is written as null
         click.echo(json.dumps(plain_json(data, nonfinite="null"), indent=2, allow_nan=False))
     else:
-        click.echo(_table(terrain.source, robot.name, result), nl=False)
+        click.echo(_table(terrain.source, robot.name, result, stopped), nl=False)
+
+
+def _stop_members(stopped: tuple[int, Any] | None) -> dict[str, Any]:
+    """``stopped_at``, ``stop_reason`` and ``blockage`` of ``plan --format json`` (nulls for a
+    walk of m actions)."""
+    if stopped is None:
+        return {"stopped_at": None, "stop_reason": None, "blockage": None}
+    at, blockage = stopped
+    if blockage is None:
+        return {"stopped_at": at, "stop_reason": _STOPPED_ITSELF, "blockage": None}
+    return {"stopped_at": at, "stop_reason": str(blockage), "blockage": blockage.to_dict()}
+
+
+#: The reason of a walk that an evaluator ended while an action was still available.
+_STOPPED_ITSELF = "the evaluator stopped with actions available"
 
 
 def _refuse_unwalkable(findings: list[Any], source: str) -> None:
@@ -182,13 +199,14 @@ def _progress_bar(stack: ExitStack, learner: bool) -> Any:
     return progress
 
 
-def _table(source: str, robot: str, result: Any) -> str:
+def _table(source: str, robot: str, result: Any, stopped: tuple[int, Any] | None) -> str:
     seed = "" if result.seed is None else f", seed {result.seed}"
     n = len(result.actions)
+    reason = "" if stopped is None else _stop_members(stopped)["stop_reason"]
     lines = [
         f"{source}: {result.evaluator}{seed}, m = {result.m}, robot {robot!r}",
         f"walked {result.distance:g} mm in {n} actions"
-        + ("" if n == result.m else f" (stuck after {n} of {result.m}: no action available)"),
+        + ("" if stopped is None else f" (stuck after {n} of {result.m}: {reason})"),
         "",
     ]
     width = max(3, *(len(f"{a:g}") + 1 for a in result.advances)) if n else 3

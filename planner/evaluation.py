@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from planner.actions import Action
-from planner.model import WalkingModel
+from planner.model import Blockage, WalkingModel
 from terrainkit import _validation
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
@@ -44,6 +44,7 @@ __all__ = [
     "call_evaluator",
     "protocol_problem",
     "shared_model",
+    "stop_of",
 ]
 
 #: What an evaluator that does not say is taken to be: its result may depend on the seed. The
@@ -322,6 +323,20 @@ class BaseEvaluator:
             params=self.params,
             **learning,
         )
+
+
+def stop_of(evaluation: Evaluation, model: WalkingModel) -> tuple[int, Blockage | None] | None:
+    """Where and why a walk of fewer than ``m`` actions stopped, or ``None`` for a whole walk.
+
+    ``(stopped_at, blockage)``: the 0-based index of the first action the walk could not take
+    (the number of actions done) and :meth:`WalkingModel.blockage` of the state it ended in
+    (replayed on ``model``); ``None`` as the blockage when an action was available there (an
+    evaluator that stopped by itself, which the conformance checker refuses).
+    """
+    done = len(evaluation.actions)
+    if done >= evaluation.m:
+        return None
+    return done, model.blockage(model.replay(evaluation.actions).end)
 
 
 _shared = threading.local()
