@@ -10,6 +10,7 @@ distance, the start checks, the walking model and study workers. See ``docs/meth
 from __future__ import annotations
 
 import json
+import math
 import threading
 import warnings
 from collections import OrderedDict
@@ -25,7 +26,8 @@ from terrainkit import _validation
 from terrainkit._util import gc_paused
 from terrainkit.lanes import SIDES, Intervals, IntervalSet, lane_bounds
 from terrainkit.lanes import measure as _measure
-from terrainkit.robot import LEGS, Robot
+from terrainkit.problems import Problem
+from terrainkit.robot import LEGS, Robot, leg_named
 from terrainkit.terrain import Terrain
 
 __all__ = [
@@ -130,11 +132,27 @@ class Classification:
         counts |= {p: placements.count(p) for p in ("on_path", "off_path", "outside_section")}
         return counts
 
+    @cached_property
+    def findings(self) -> tuple[Problem, ...]:
+        """Every finding about the path, the one verdict from which :attr:`passable` and every
+        command's exit status derive: a start foot on an obstacle, impassable obstacles,
+        opposite-workspace violations, and a path section that misses the map (codes and
+        severities from :data:`terrainkit.problems.CATALOGUE`, stage ``path``)."""
+        return _findings(self)
+
     @property
-    def passable(self) -> bool:
-        """No impassable obstacle and no opposite-workspace violation on the path."""
-        counts = self.counts
-        return not (counts["impassable_left"] or counts["impassable_right"] or self.violations)
+    def passable(self) -> bool | None:
+        """``True`` when the paper's conditions hold on the path (no finding of severity
+        error: the start pose is free, no impassable obstacle, no opposite-workspace
+        violation); ``False`` when one does not; ``None`` when the path section does not even
+        overlap the obstacles' extent (a wrong start, units or CRS: nothing was judged).
+
+        Whether the walker gets through is the walking model's to say (``terrainkit plan``,
+        ``terrainkit validate --walk``)."""
+        codes = {p.code for p in self.findings if p.severity == "error"}
+        if "path-misses-map" in codes:
+            return None
+        return not codes
 
     def to_dict(self) -> dict[str, Any]:
         """The result as plain data: the shape of ``terrainkit classify --format json``."""
@@ -448,6 +466,93 @@ def _objects(values: list[Any]) -> np.ndarray:
     cells = np.empty(len(values), dtype=object)
     cells[:] = values
     return cells
+
+
+def _findings(result: Classification) -> tuple[Problem, ...]:
+    """:attr:`Classification.findings`, in the order start, misses-the-map, impassable,
+    violations."""
+    terrain, robot = result.terrain, result.robot
+    index_of: dict[Any, int] = {}
+    for fid, index in zip(terrain.ids, terrain.indices, strict=True):
+        index_of.setdefault(fid, index)
+    problems = []
+    for leg, ids in result.survey.start_conflicts:
+        rear, _ = robot.leg_workspace(leg_named(leg))
+        problems.append(
+            Problem.of(
+                "start-on-obstacle",
+                f"the start pose puts the foot of leg {leg} (u = {rear:g}, the rear of its "
+                f"workspace) on obstacle {_names(ids)}",
+                index_of.get(ids[0]),
+                ids[0],
+            )
+        )
+    missed = _misses_map(result)
+    if missed is not None:
+        problems.append(Problem.of("path-misses-map", missed))
+    records = result.records
+    impassable = records["class"].to_numpy() == "impassable"
+    for row in records[impassable].to_dict("records") if impassable.any() else ():
+        ids = tuple(row["ids"])
+        problems.append(
+            Problem.of(
+                "impassable-on-path",
+                f"impassable obstacle {_names(ids)} on the {row['side']} side within distance "
+                f"{result.distance:g}: {row['length']:g} mm along the path (u {row['u_start']:g} "
+                f"to {row['u_end']:g}), longer than max_crossing ({robot.max_crossing:g})",
+                row["features"][0],
+                ids[0],
+            )
+        )
+    for violation in result.violations:
+        problems.append(
+            Problem.of(
+                "opposite-workspace",
+                f"large obstacles {_names(violation.left)} (left) and "
+                f"{_names(violation.right)} (right) are in the workspaces of both legs of pair "
+                f"{violation.pair} at trunk position u = {violation.at:g}, within distance "
+                f"{result.distance:g}",
+                index_of.get(violation.left[0]),
+                violation.left[0],
+            )
+        )
+    return tuple(problems)
+
+
+def _misses_map(result: Classification) -> str | None:
+    """The message of ``path-misses-map``, or ``None``: the map has obstacles, and the path
+    section (every leg workspace along the walk, across both lanes) does not even overlap the
+    box around them — the start is far from every feature (a wrong ``--start``, units or
+    CRS). A map without obstacles (flat ground) is a path like any other. Without a
+    ``distance`` in its start the map names no section, so everything ahead of the start
+    counts as ahead of the walk."""
+    terrain = result.terrain
+    if not len(terrain.geometries):
+        return None
+    x0, y0, x1, y1 = shapely.total_bounds(terrain.to_local(terrain.geometries)).tolist()
+    rear, front = result.robot.reach
+    u0 = rear
+    u1 = front + result.distance if terrain.start.distance is not None else math.inf
+    v = result.robot.outer
+    if x1 >= u0 and x0 <= u1 and y1 >= -v and y0 <= v:
+        return None
+    frame = terrain.frame
+    if frame.declared and frame.needs_start:
+        x, y = frame.origin
+        where = f"({x:.10g}, {y:.10g}) in {frame.crs or 'the map frame'} ({frame.units})"
+    else:
+        where = f"({terrain.start.x:.10g}, {terrain.start.y:.10g})"
+    return (
+        f"the path section from the start at {where} (u {u0:g} to {u1:g} mm, within "
+        f"{v:g} mm of the walking line) does not overlap the {len(terrain.geometries)} "
+        f"obstacles, which lie at u {x0:.6g} to {x1:.6g}, v {y0:.6g} to {y1:.6g} mm: "
+        "nothing on the map was judged; check the start (--start X,Y,HEADING in the map's "
+        "units), the units and the CRS"
+    )
+
+
+def _names(ids: Any) -> str:
+    return " + ".join(json.dumps(i) for i in ids)
 
 
 def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:

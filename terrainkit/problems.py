@@ -106,6 +106,7 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("start-on-obstacle", "error", "path", "a foot of the start pose stands on an obstacle"),
     ("impassable-on-path", "error", "path", "an obstacle on the path over max_crossing long"),
     ("opposite-workspace", "error", "path", "large obstacles in both LWs of a pair at once"),
+    ("path-misses-map", "error", "path", "the path section misses every obstacle's extent"),
     # terrainkit itself
     ("internal-error", "error", "internal", "terrainkit itself failed on this file (a bug)"),
 )

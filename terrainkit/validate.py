@@ -44,7 +44,7 @@ from terrainkit.classify import Classification, survey
 from terrainkit.frame import is_local_marker
 from terrainkit.io import Reading, Source, internal_error, read_source
 from terrainkit.problems import Problem
-from terrainkit.robot import Robot, default_robot, leg_named
+from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain, feature_id, features_of, id_key, is_obstacle
 
 if TYPE_CHECKING:
@@ -432,8 +432,10 @@ def _unit_problems(terrain: Terrain, robot: Robot) -> list[Problem]:
 
 
 def path_problems(result: Classification) -> list[Problem]:
-    """The path findings of a classification: a start foot on an obstacle, impassable obstacles
-    and opposite-workspace violations (all errors: the robot cannot walk this path).
+    """The path findings of a classification (:attr:`Classification.findings
+    <terrainkit.classify.Classification.findings>`, the one verdict): a start foot on an
+    obstacle, a path section that misses the map, impassable obstacles and opposite-workspace
+    violations (all errors).
 
     ``classify``, ``validate``, ``plan`` and ``study`` judge a terrain's path with this function.
 
@@ -445,50 +447,4 @@ def path_problems(result: Classification) -> list[Problem]:
     >>> path_problems(survey(terrain, load_robot()).classify())
     []
     """
-    terrain, robot = result.terrain, result.robot
-    index_of: dict[Any, int] = {}
-    for fid, index in zip(terrain.ids, terrain.indices, strict=True):
-        index_of.setdefault(fid, index)
-    problems = []
-    for leg, ids in result.survey.start_conflicts:
-        rear, _ = robot.leg_workspace(leg_named(leg))
-        problems.append(
-            Problem.of(
-                "start-on-obstacle",
-                f"the start pose puts the foot of leg {leg} (u = {rear:g}, the rear of its "
-                f"workspace) on obstacle {_names(ids)}",
-                index_of.get(ids[0]),
-                ids[0],
-            )
-        )
-    records = result.records
-    impassable = records["class"].to_numpy() == "impassable"
-    for row in records[impassable].to_dict("records") if impassable.any() else ():
-        ids = tuple(row["ids"])
-        problems.append(
-            Problem.of(
-                "impassable-on-path",
-                f"impassable obstacle {_names(ids)} on the {row['side']} side within distance "
-                f"{result.distance:g}: {row['length']:g} mm along the path (u {row['u_start']:g} "
-                f"to {row['u_end']:g}), longer than max_crossing ({robot.max_crossing:g})",
-                row["features"][0],
-                ids[0],
-            )
-        )
-    for violation in result.violations:
-        problems.append(
-            Problem.of(
-                "opposite-workspace",
-                f"large obstacles {_names(violation.left)} (left) and "
-                f"{_names(violation.right)} (right) are in the workspaces of both legs of pair "
-                f"{violation.pair} at trunk position u = {violation.at:g}, within distance "
-                f"{result.distance:g}",
-                index_of.get(violation.left[0]),
-                violation.left[0],
-            )
-        )
-    return problems
-
-
-def _names(ids: Sequence[Any]) -> str:
-    return " + ".join(json.dumps(i) for i in ids)
+    return list(result.findings)

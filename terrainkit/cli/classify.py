@@ -23,8 +23,8 @@ from terrainkit.cli._common import (
     start_option,
 )
 from terrainkit.errors import ParameterError
+from terrainkit.io import describe
 from terrainkit.robot import load_robot
-from terrainkit.validate import path_problems
 
 __all__ = ["classify"]
 
@@ -77,8 +77,7 @@ def classify(
         from terrainkit.gis import write_gpkg
 
         write_gpkg(result.to_geojson(), output, terrain.frame.wkt)
-        findings = path_problems(result)
-        raise SystemExit(1 if any(p.severity == "error" for p in findings) else 0)
+        raise SystemExit(_status(result))
     if fmt == "json":
         text = dumps_json(result.to_dict(), indent=2) + "\n"
     elif fmt == "geojson":
@@ -88,8 +87,17 @@ def classify(
     else:
         text = _table(result)
     emit(text, output, inputs=(map_path,) + ((robot_path,) if robot_path else ()))
-    findings = path_problems(result)
-    raise SystemExit(1 if any(p.severity == "error" for p in findings) else 0)
+    raise SystemExit(_status(result))
+
+
+def _status(result: Classification) -> int:
+    """The exit status from the one verdict (:attr:`Classification.findings`): 1 when a
+    finding is an error, else 0. A path that misses the map is also said on stderr: the
+    outputs describe an empty path, which is no answer."""
+    for problem in result.findings:
+        if problem.code == "path-misses-map":
+            click.echo(f"terrainkit: error: {describe(problem, result.terrain.source)}", err=True)
+    return 0 if result.passable else 1
 
 
 def _csv(result: Classification) -> str:
@@ -185,11 +193,17 @@ def _table(result: Classification) -> str:
 def _verdict(result: Classification, start_blocked: bool) -> str:
     """The table's last line: what the classification says of the path, and only that.
 
-    Whether the walker gets across is the planner's statement (``terrainkit plan``); the paper's
-    own rule is that counts with two large obstacles in opposite workspaces at once do not
-    describe the path.
+    The classification checks the paper's conditions; whether the walker gets across is the
+    walking model's statement (``terrainkit plan``, ``terrainkit validate --walk``): a "large"
+    obstacle the model cannot cross, or a small one beside a large one, can still stop it
+    (docs/method.md, "What the classes do not tell").
     """
     counts = result.counts
+    if result.passable is None:
+        return (
+            "nothing judged: the path section misses every obstacle of the map (wrong start, "
+            "units or CRS?)"
+        )
     findings = []
     if start_blocked:
         findings.append("the start pose is not free (see above)")
@@ -203,6 +217,8 @@ def _verdict(result: Classification, start_blocked: bool) -> str:
         )
     if not findings:
         return (
-            "the counts describe the path: no impassable obstacle, no opposite-workspace violation"
+            "the paper's conditions hold: no impassable obstacle, no opposite-workspace "
+            "violation\n(whether the walker gets through is for `terrainkit plan` or "
+            "`terrainkit validate --walk` to say)"
         )
     return "\n".join(findings)

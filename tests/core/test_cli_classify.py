@@ -21,9 +21,11 @@ def test_table_shows_the_counts_and_each_record(cli, paper_terrain_path):
     assert lines[3].split() == ["left", "2", "0", "0"]
     assert lines[4].split() == ["right", "0", "0", "0"]
     assert sum(1 for line in lines if line.split()[:2] == ["left", "small"]) == 2
-    assert lines[-1] == (
-        "the counts describe the path: no impassable obstacle, no opposite-workspace violation"
-    )
+    assert lines[-2:] == [
+        "the paper's conditions hold: no impassable obstacle, no opposite-workspace violation",
+        "(whether the walker gets through is for `terrainkit plan` or `terrainkit validate "
+        "--walk` to say)",
+    ]
 
 
 EXACT = Path(__file__).resolve().parent.parent / "data" / "paper-3-table2.geojson"

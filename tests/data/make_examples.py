@@ -273,6 +273,13 @@ CASES: dict[str, tuple[str | bytes, str | bytes, str]] = {
         dumps(doc(large("rock-3", 50, 64, "left"), large("rock-4", 78, 92, "right"))),
         "geojson",
     ),
+    "path-misses-map": (
+        # the start 100 m past every obstacle (a start in the wrong place, or a map in other
+        # units): the walk sees flat ground; the start put back passes
+        edit(_set(["features", 0, "geometry", "coordinates"], [100000.0, 0.0])),
+        dumps(doc()),
+        "geojson",
+    ),
 }
 
 #: Codes that need something other than a file's content.
