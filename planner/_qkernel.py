@@ -2,7 +2,7 @@
 
 :meth:`planner.qlearning.QLearningEvaluator._learn` has two implementations of the same
 arithmetic: the reference, in plain Python over the model's tuples, and this kernel, compiled by
-numba over dense arrays when the ``fast`` extra is installed. They perform the same floating-point
+numba over dense arrays (numba is a dependency; where it cannot run, the reference). They perform the same floating-point
 operations in the same order (``math.exp``, ``pow`` with a float exponent, sequential cumulative
 sums), so they give the same numbers bit for bit; ``tests/planner/test_qlearning.py`` pins that.
 

@@ -27,8 +27,8 @@ what each gives):
     ``"cycle"``: learning cycles, one temperature for a whole cycle.
 
 The learning cycles have two implementations with the same numbers bit for bit: the reference
-below, in plain Python, and a compiled kernel (:mod:`planner._qkernel`, with the ``fast`` extra:
-numba), about 10x faster, which a process loads once it has enough learning to do.
+below, in plain Python, and a compiled kernel (:mod:`planner._qkernel`, numba, a
+dependency), about 10x faster, which a process loads once it has enough learning to do.
 """
 
 from __future__ import annotations
@@ -219,8 +219,8 @@ class QLearningEvaluator(BaseEvaluator):
         """Run the learning cycles; return the Q-table (observation -> row; observations never
         updated may be missing, and read as all zeros), the curve and the number of Q-updates.
 
-        ``compiled``: ``None`` (default) runs the compiled kernel when numba is installed (the
-        ``fast`` extra) and worth loading (:func:`planner._qkernel.worth_loading`), else the
+        ``compiled``: ``None`` (default) runs the compiled kernel when numba runs here and it
+        is worth loading (:func:`planner._qkernel.worth_loading`), else the
         reference; ``True``/``False`` force one. Both give the same numbers bit for bit.
         ``trace`` (for tests) receives one ``(state, action, next state, c, max Q', alpha,
         Q before, Q after)`` per update; it runs the reference.
