@@ -2,9 +2,10 @@
 
 :meth:`planner.qlearning.QLearningEvaluator._learn` has two implementations of the same
 arithmetic: the reference, in plain Python over the model's tuples, and this kernel, compiled by
-numba over dense arrays (numba is a dependency; where it cannot run, the reference). They perform the same floating-point
-operations in the same order (``math.exp``, ``pow`` with a float exponent, sequential cumulative
-sums), so they give the same numbers bit for bit; ``tests/planner/test_qlearning.py`` pins that.
+numba over dense arrays (numba is a dependency; where it cannot run, the reference serves). They
+perform the same floating-point operations in the same order (``math.exp``, ``pow`` with a float
+exponent, sequential cumulative sums), so they give the same numbers bit for bit;
+``tests/planner/test_qlearning.py`` pins that.
 
 The walking model discovers its states lazily, in Python, so the kernel cannot run to the end on
 its own: it stops and returns a request whenever it needs a state that has not been expanded yet
