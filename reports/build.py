@@ -41,6 +41,7 @@ from reports.complexity import answer as complexity_answer
 from reports.data import StudyData, load_study_output
 from reports.feet import Replays, study_crossings
 from reports.sensitivity import sensitivity
+from reports.summary import paper_terrains, study_summary
 from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError
@@ -401,14 +402,20 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
         "complexity_study": complexity_answer(data, primary if primary in learners else None),
         "sensitivity": sensitivity(data, kinds, replays=replays),
         "figures": figures_record,
+        # a study of the user's own terrains opens with its results on them (None: the paper's)
+        "summary": study_summary(
+            results,
+            terrains,
+            evaluators,
+            paper_terrains(data.reference),
+            listed=figures_record["terrains"],
+        ),
     }
     return plain_json(numbers)
 
 
 def _figures_record(data: StudyData, terrains: list[str], kinds: Mapping[str, str]) -> dict:
-    table3 = data.reference.get("table3")
-    paper = [] if table3 is None or table3.empty else list(dict.fromkeys(table3["terrain"]))
-    drawn = figure_terrains(terrains, kinds, paper, limit=FIGURE_TERRAINS)
+    drawn = figure_terrains(terrains, kinds, paper_terrains(data.reference), limit=FIGURE_TERRAINS)
     return {
         "limit": FIGURE_TERRAINS,
         "terrains": drawn,
@@ -519,8 +526,12 @@ def render_html(
     pivot: dict[tuple[str, str], dict[str, Any]] = {}
     for row in numbers["complexity"]:
         pivot.setdefault((row["outcome"], row["measure"]), {})[row["m"]] = row
+    paper = paper_terrains(data.reference)
     return render(
         numbers=numbers,
+        mine=numbers.get("summary") is not None,
+        paper_terrains=paper,
+        paper_in_study=[n for n in data.terrain_names if n in set(paper)],
         shared_params=_shared_params(numbers.get("sensitivity")),
         complexity_columns=columns,
         complexity_rows=list(pivot.items()),

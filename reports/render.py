@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+import re
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -11,9 +12,67 @@ from typing import Any
 import jinja2
 from markupsafe import Markup
 
-__all__ = ["ROBOT_ROWS", "environment", "render", "robot_rows"]
+__all__ = ["DASH_NOTES", "ROBOT_ROWS", "environment", "explain_dashes", "render", "robot_rows"]
 
 TEMPLATES = Path(__file__).with_name("templates")
+
+#: What "–" means in each table that can show one (the note is put under the table when it does).
+DASH_NOTES = {
+    "summary-table": "no value: the study has no exact optimum for that terrain and m.",
+    "claims-table": "no support: a claim that is not testable is not resampled.",
+    "terrain-table": "not known: the study folder holds no classified copy of the terrain.",
+    "version-table": "not recorded: the study records the versions it ran with and the report "
+    "those it is made with, each for its own list of packages; a package that one side does not "
+    "list, or that was not installed then, has no version on that side.",
+    "table2-table": "no best run of that terrain and m in the study.",
+    "crossing-table": "none: every obstacle counted for that walk was crossed.",
+    "table3-table": "no value: that evaluator did not run on that terrain and m, the study has no "
+    "exact optimum there, or the paper gives no value for that m.",
+    "table4-table": "no value: the paper gives none for that terrain and m, no run has a cycle "
+    "count there, or the statistic needs runs that do not exist.",
+    "complexity-table": "no runs at that m.",
+    "sensitivity-table": "no value: the variant ran on no terrain and m the paper has.",
+    "complexity-model-table": "not defined: too few test rows, or a constant outcome, at that m.",
+}
+#: An en dash standing for a missing value: not between two parts of a range ("1–3",
+#: "Jarque–Bera", "101.5–115.5 mm").
+_PLACEHOLDER = re.compile(r"(?<![\w.])–(?![\w.])")
+_MARKER = re.compile(r"<!--dash-note:([\w-]+)-->\n?")
+
+
+def _dash_note(table_id: str) -> Markup:
+    """Where the note explaining "–" goes under a table (see :func:`explain_dashes`)."""
+    if table_id not in DASH_NOTES:
+        raise KeyError(f"no note for the dashes of table {table_id!r} (reports.render.DASH_NOTES)")
+    return Markup(f"<!--dash-note:{table_id}-->")
+
+
+def explain_dashes(html: str) -> str:
+    """Put each table's note on "–" (:data:`DASH_NOTES`) under it when the table shows one, and
+    drop the notes of tables that show none.
+
+    Examples
+    --------
+    >>> page = '<table id="table2-table"><tr><td>–</td></tr></table><!--dash-note:table2-table-->'
+    >>> explain_dashes(page).endswith('</table><p class="muted dash-note" data-for="table2-table">'
+    ...     '–: no best run of that terrain and m in the study.</p>\\n')
+    True
+    >>> explain_dashes('<table id="table2-table"><tr><td>1–3</td></tr></table>'
+    ...     '<!--dash-note:table2-table-->')
+    '<table id="table2-table"><tr><td>1–3</td></tr></table>'
+    """
+
+    def note(match: re.Match[str]) -> str:
+        table_id = match[1]
+        table = re.search(
+            rf'<table[^>]*\bid="{re.escape(table_id)}"[^>]*>(.*?)</table>', html, re.S
+        )
+        text = re.sub(r"<[^>]*>", " ", table[1]) if table else ""
+        if not _PLACEHOLDER.search(text):
+            return ""
+        return f'<p class="muted dash-note" data-for="{table_id}">–: {DASH_NOTES[table_id]}</p>\n'
+
+    return _MARKER.sub(note, html)
 
 
 def _number(value: Any, digits: int = 1) -> str:
@@ -51,12 +110,13 @@ def environment() -> jinja2.Environment:
     env.filters["num"] = _number
     env.filters["pval"] = _p_value
     env.filters["pretty"] = lambda value: json.dumps(value, indent=1, ensure_ascii=False)
+    env.globals["dash_note"] = _dash_note
     return env
 
 
 def render(**context: Any) -> str:
-    """Render ``report.html.j2`` with ``context``."""
-    return environment().get_template("report.html.j2").render(**context)
+    """Render ``report.html.j2`` with ``context``; every "–" in a table explained under it."""
+    return explain_dashes(environment().get_template("report.html.j2").render(**context))
 
 
 #: The robot table: key of the robot file, the paper's symbol (HTML), unit and meaning.
