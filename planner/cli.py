@@ -159,16 +159,16 @@ def plan(
 def _stop_members(stopped: tuple[int, Any] | None) -> dict[str, Any]:
     """``stopped_at``, ``stop_reason`` and ``blockage`` of ``plan --format json`` (nulls for a
     walk of m actions)."""
+    from planner.evaluation import stop_reason
+
     if stopped is None:
         return {"stopped_at": None, "stop_reason": None, "blockage": None}
     at, blockage = stopped
-    if blockage is None:
-        return {"stopped_at": at, "stop_reason": _STOPPED_ITSELF, "blockage": None}
-    return {"stopped_at": at, "stop_reason": str(blockage), "blockage": blockage.to_dict()}
-
-
-#: The reason of a walk that an evaluator ended while an action was still available.
-_STOPPED_ITSELF = "the evaluator stopped with actions available"
+    return {
+        "stopped_at": at,
+        "stop_reason": stop_reason(blockage),
+        "blockage": None if blockage is None else blockage.to_dict(),
+    }
 
 
 def _refuse_unwalkable(findings: list[Any], source: str) -> None:

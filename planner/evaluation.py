@@ -45,6 +45,7 @@ __all__ = [
     "protocol_problem",
     "shared_model",
     "stop_of",
+    "stop_reason",
 ]
 
 #: What an evaluator that does not say is taken to be: its result may depend on the seed. The
@@ -337,6 +338,15 @@ def stop_of(evaluation: Evaluation, model: WalkingModel) -> tuple[int, Blockage 
     if done >= evaluation.m:
         return None
     return done, model.blockage(model.replay(evaluation.actions).end)
+
+
+#: The reason of a walk that an evaluator ended while an action was still available.
+STOPPED_ITSELF = "the evaluator stopped with actions available"
+
+
+def stop_reason(blockage: Blockage | None) -> str:
+    """The sentence of why a short walk stopped (:func:`stop_of`'s blockage)."""
+    return STOPPED_ITSELF if blockage is None else str(blockage)
 
 
 _shared = threading.local()

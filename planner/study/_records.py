@@ -21,6 +21,7 @@ __all__ = [
     "COMPLEXITY_COLUMNS",
     "COUNT_COLUMNS",
     "RESULT_COLUMNS",
+    "STOP_COLUMNS",
     "TIMING_COLUMNS",
     "check_copy",
     "check_meta",
@@ -62,7 +63,12 @@ RESULT_COLUMNS: tuple[str, ...] = (
     "violations",
     "actions",
     "advances",
+    "stopped_at",
+    "stop_reason",
 )
+#: The columns a study folder of format 1 lacks (its walks all had m actions: a stuck one
+#: could not be stored).
+STOP_COLUMNS: tuple[str, ...] = ("stopped_at", "stop_reason")
 #: Columns of ``results.csv`` that measure the machine, not the study; they differ between runs.
 TIMING_COLUMNS: tuple[str, ...] = ("wall_s",)
 #: The obstacle counts of a run's classification at its distance (columns of ``results.csv``).
@@ -77,11 +83,11 @@ COUNT_COLUMNS: tuple[str, ...] = (
 #: The columns of ``complexity.csv`` before the measures (``terrainkit.complexity.MEASURES``).
 COMPLEXITY_COLUMNS: tuple[str, ...] = ("terrain", "m", "section", "flat_distance")
 _INT_COLUMNS = ("m", "run", "seed", *COUNT_COLUMNS, "violations")
-_OPTIONAL_INT_COLUMNS = ("cycles", "cycles_to_max")
+_OPTIONAL_INT_COLUMNS = ("cycles", "cycles_to_max", "stopped_at")
 #: What a results table needs to be read at all; the other result columns are checked after
 #: these columns' cells, so that a message names the first thing wrong.
 _REQUIRED_COLUMNS = ("terrain", "evaluator", "m", "run", "distance", "cycles_to_max", "actions")
-_TEXT_COLUMNS = ("terrain", "evaluator", "actions", "advances")
+_TEXT_COLUMNS = ("terrain", "evaluator", "actions", "advances", "stop_reason")
 
 
 def parse_count(text: str, *, low: int = 0) -> int:
@@ -187,8 +193,25 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     if to_max is not None and not (_whole(to_max) and (cycles is None or to_max <= cycles)):
         return "result.cycles_to_max: not a whole number in [0, cycles] (or null)"
     actions, advances = result.get("actions"), result.get("advances")
-    if not isinstance(actions, list) or len(actions) != result["m"]:
-        return "result.actions: missing or not a list of m actions"
+    stopped_at, reason = result.get("stopped_at"), result.get("stop_reason")
+    if stopped_at is None:
+        if not isinstance(actions, list) or len(actions) != result["m"]:
+            return (
+                "result.actions: missing or not a list of m actions (and no stopped_at: "
+                "not a stuck walk)"
+            )
+        if reason is not None:
+            return "result.stop_reason: a reason where the walk has all m actions"
+    else:
+        if not _whole(stopped_at) or stopped_at >= result["m"]:
+            return "result.stopped_at: not a whole number in [0, m) (or null)"
+        if not isinstance(actions, list) or len(actions) != stopped_at:
+            return f"result.actions: missing or not a list of stopped_at = {stopped_at} actions"
+        if not isinstance(reason, str) or not reason:
+            return "result.stop_reason: missing or not a sentence where the walk stopped early"
+        blockage = result.get("blockage")
+        if blockage is not None and not isinstance(blockage, Mapping):
+            return "result.blockage: not an object (or null)"
     for position, action in enumerate(actions, start=1):
         if not isinstance(action, list) or not all(isinstance(leg, str) for leg in action):
             return f"result.actions[{position}]: not a list of leg names"
@@ -384,7 +407,8 @@ def refuse_cells(path: Path, column: str, values: Any, ok: Callable, what: str) 
 
 
 def check_rows(path: Path, frame: Any) -> None:
-    """What holds between the cells of a row: actions and advances per m, cycles, unique runs."""
+    """What holds between the cells of a row: actions and advances per m (per ``stopped_at``
+    for a stuck walk, with its reason), cycles, unique runs."""
     from planner.actions import parse_actions
 
     seen: dict[tuple[Any, ...], int] = {}
@@ -396,9 +420,27 @@ def check_rows(path: Path, frame: Any) -> None:
             actions = parse_actions(cell["actions"])
         except ValueError as exc:
             raise StudyConfigError(f"{where}, column 'actions': {exc}") from None
-        if len(actions) != cell["m"]:
+        stopped_at = cell.get("stopped_at")
+        stopped = stopped_at is not None and not _missing(stopped_at)
+        reason = cell.get("stop_reason")
+        if stopped:
+            if stopped_at >= cell["m"]:
+                raise StudyConfigError(
+                    f"{where}, column 'stopped_at': {stopped_at} is not below m ({cell['m']})"
+                )
+            if not reason:
+                raise StudyConfigError(
+                    f"{where}, column 'stop_reason': empty where the walk stopped at action "
+                    f"{stopped_at}"
+                )
+        elif reason:
             raise StudyConfigError(
-                f"{where}, column 'actions': {len(actions)} actions where m is {cell['m']}"
+                f"{where}, column 'stop_reason': a reason where stopped_at is empty"
+            )
+        wanted, what = (stopped_at, "stopped_at") if stopped else (cell["m"], "m")
+        if len(actions) != wanted:
+            raise StudyConfigError(
+                f"{where}, column 'actions': {len(actions)} actions where {what} is {wanted}"
             )
         if "advances" in cell:
             parts = cell["advances"].split(",") if cell["advances"] else []
@@ -406,9 +448,9 @@ def check_rows(path: Path, frame: Any) -> None:
                 [parse_float(p) for p in parts]
             except ValueError as exc:
                 raise StudyConfigError(f"{where}, column 'advances': {exc}") from None
-            if len(parts) != cell["m"]:
+            if len(parts) != wanted:
                 raise StudyConfigError(
-                    f"{where}, column 'advances': {len(parts)} advances where m is {cell['m']}"
+                    f"{where}, column 'advances': {len(parts)} advances where {what} is {wanted}"
                 )
         cycles, to_max = cell.get("cycles"), cell["cycles_to_max"]
         if cycles is not None and not _missing(cycles) and not _missing(to_max) and to_max > cycles:

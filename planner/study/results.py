@@ -53,6 +53,7 @@ from planner.study._records import (
     COMPLEXITY_COLUMNS,
     COUNT_COLUMNS,
     RESULT_COLUMNS,
+    STOP_COLUMNS,
     TIMING_COLUMNS,
     check_copy,
     check_meta,
@@ -65,7 +66,7 @@ from planner.study._records import (
     refuse_cells,
 )
 from planner.study.config import OPTIMUM
-from planner.study.tasks import SEED_DERIVATION, StudyPlan, Task
+from planner.study.tasks import FORMAT_VERSION, SEED_DERIVATION, StudyPlan, Task
 from terrainkit._csv_cells import neutralise_frame, restore
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError, StudyConfigError, TerrainkitError
@@ -215,6 +216,13 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
         meta = _json_or_none(meta_path)
         old_hash = meta.get("config_hash") if isinstance(meta, dict) else None
         resume = old_hash == plan.config_hash
+        old_format = _format_of(meta)
+        if not resume and not force and old_format is not None and old_format < FORMAT_VERSION:
+            raise StudyConfigError(
+                f"{out}: a study folder of format {old_format}, from an older terrainkit "
+                f"(this one writes format {FORMAT_VERSION}: stuck walks are stored as results); "
+                "use --force to run the study again there, or write to a new folder with -o"
+            )
         if not resume:
             if not force:
                 what = (
@@ -262,6 +270,13 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
         if not target.is_file():
             document = classified_geojson(plan.parsed[terrain.name], plan.robot)
             write_atomic(target, _dumps(document, separators=(",", ":")))
+
+
+def _format_of(meta: Any) -> int | None:
+    """The folder format a ``study.json`` records (``config.format``), or ``None``."""
+    config = meta.get("config") if isinstance(meta, dict) else None
+    found = config.get("format") if isinstance(config, dict) else None
+    return found if isinstance(found, int) and not isinstance(found, bool) else None
 
 
 def _dumps(value: Any, **options: Any) -> str:
@@ -454,6 +469,7 @@ def write_results(
         row = {column: result.get(column) for column in RESULT_COLUMNS}
         row["actions"] = format_actions(result["actions"])
         row["advances"] = ",".join(repr(float(a)) for a in result["advances"])
+        row["stop_reason"] = result.get("stop_reason") or ""
         row["wall_s"] = record["timing"]["wall_s"]
         rows.append(row)
         if task.evaluator == OPTIMUM:
@@ -587,6 +603,15 @@ def read_results(out: str | Path) -> Any:
     missing = [c for c in _REQUIRED_COLUMNS if c not in cells.columns]
     if missing:
         raise StudyConfigError(f"{path}: missing columns {', '.join(missing)}")
+    if all(c not in cells.columns for c in STOP_COLUMNS) and all(
+        c in cells.columns for c in RESULT_COLUMNS if c not in STOP_COLUMNS
+    ):
+        raise StudyConfigError(
+            f"{path}: a results table of study folder format 1 (no columns "
+            f"{', '.join(STOP_COLUMNS)}); run the study again with --force, or into a new "
+            "folder with -o, to bring it to format "
+            f"{FORMAT_VERSION}"
+        )
     if cells.empty:
         raise StudyConfigError(f"{path}: holds no runs (a header without rows)")
     frame = pd.DataFrame(index=cells.index)

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from planner.evaluation import call_evaluator, shared_model
+from planner.evaluation import call_evaluator, shared_model, stop_of, stop_reason
 from planner.study import results as folder
 from planner.study.batches import Batch, plan_batches
 from planner.study.config import Study
@@ -124,6 +124,7 @@ def _execute(task: Task) -> dict[str, Any]:
     # the one way every host calls an evaluator (planner.evaluation.call_evaluator)
     model = shared_model(terrain, robot)
     evaluation = call_evaluator(evaluator, terrain, robot, task.m, seed=task.seed, model=model)
+    stopped = stop_of(evaluation, model)  # a stuck walk is a result: where and why it stopped
     # the survey lives on the cached terrain: measured once per worker, shared with the evaluator;
     # runs that walk the same distance share its classification (most do: a batch's runs of one m)
     distance = float(evaluation.distance)
@@ -149,6 +150,9 @@ def _execute(task: Task) -> dict[str, Any]:
         "violations": violations,
         "actions": [list(action) for action in evaluation.actions],
         "advances": [float(a) for a in evaluation.advances],
+        "stopped_at": None if stopped is None else stopped[0],
+        "stop_reason": None if stopped is None else stop_reason(stopped[1]),
+        "blockage": None if stopped is None or stopped[1] is None else stopped[1].to_dict(),
         "learning_curve": None if curve is None else [float(c) for c in curve],
         "params": params,
     }

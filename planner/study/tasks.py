@@ -53,8 +53,9 @@ __all__ = [
 
 #: How :func:`derive_seed` makes a run's seed (written into ``study.json``).
 SEED_DERIVATION = "SeedSequence([seed, crc32(terrain name), m, run]).generate_state(1, uint32)[0]"
-#: Bumped whenever the layout of the output folder or the seed derivation changes.
-FORMAT_VERSION = 1
+#: Bumped whenever the layout of the output folder or the seed derivation changes. 2: a walk
+#: that gets stuck is a result (``stopped_at``, ``stop_reason`` in run records and results.csv).
+FORMAT_VERSION = 2
 
 
 class UnwalkableTerrain(StudyConfigError):

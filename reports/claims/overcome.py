@@ -20,6 +20,16 @@ def _where(row: Any) -> str:
     return f"{row.terrain} at m = {int(row.m)}"
 
 
+def _stuck(row: Any) -> str:
+    """`` (stuck after k of m: <why>)`` for a walk that stopped early, else ``""`` (a results
+    table from before stuck walks were results has no ``stopped_at``)."""
+    at = getattr(row, "stopped_at", None)
+    if at is None or pd.isna(at):
+        return ""
+    reason = getattr(row, "stop_reason", "") or "no action available"
+    return f" (stuck after {int(at)} of {int(row.m)}: {reason})"
+
+
 def _short_of_optimum(row: Any) -> float | None:
     optimum = getattr(row, "optimal_distance", None)
     if optimum is None or pd.isna(optimum):
@@ -53,12 +63,16 @@ def all_obstacles_overcome(best: pd.DataFrame, listed: Collection[str] | None = 
 
     def section_note(r: Any) -> str:
         gap = _short_of_optimum(r)
-        return _where(r) + (
-            f" (the walk stopped {gap:g} mm short of the optimum)"
-            if gap
-            else " (the walk reached the optimum)"
-            if gap is None and not pd.isna(getattr(r, "optimal_distance", np.nan))
-            else ""
+        return (
+            _where(r)
+            + _stuck(r)
+            + (
+                f" (the walk stopped {gap:g} mm short of the optimum)"
+                if gap
+                else " (the walk reached the optimum)"
+                if gap is None and not pd.isna(getattr(r, "optimal_distance", np.nan))
+                else ""
+            )
         )
 
     numbers: dict[str, Any] = {
@@ -138,7 +152,7 @@ def all_obstacles_overcome(best: pd.DataFrame, listed: Collection[str] | None = 
         def shown_one(r: Any, c: Any) -> str:
             gap = _short_of_optimum(r)
             short = f" (the walk stopped {gap:g} mm short of the optimum)" if gap else ""
-            return f"{_where(r)}{short}: {c.describe()}"
+            return f"{_where(r)}{_stuck(r)}{short}: {c.describe()}"
 
         shown = "; ".join(shown_one(r, c) for r, c in reached[:SHOWN_REACHED])
         more = len(reached) - SHOWN_REACHED
@@ -164,6 +178,9 @@ def _walk_entry(r: Any, every_obstacle: bool) -> dict[str, Any]:
         "distance": float(r.distance),
         "short_of_optimum_mm": _short_of_optimum(r),
     }
+    at = getattr(r, "stopped_at", None)
+    if at is not None and not pd.isna(at):
+        entry |= {"stopped_at": int(at), "stop_reason": getattr(r, "stop_reason", "") or None}
     if every_obstacle:
         return entry | {"obstacles": [c.to_dict() for c in r.crossings]}
     return entry | {
