@@ -36,6 +36,8 @@ from operator import itemgetter
 
 import numpy as np
 
+from terrainkit.lanes import TOLERANCE
+
 __all__ = [
     "COMPILED_AFTER",
     "ENVIRONMENT",
@@ -66,8 +68,11 @@ _CHUNK = 512
 
 
 class Ground:
-    """Largest free grid tick at or below a tick, on one side (closed obstacle intervals).
+    """Largest free grid tick at or below a tick, on one side.
 
+    A tick is blocked when its position ``u`` lies in an obstacle interval or within
+    :data:`~terrainkit.lanes.TOLERANCE` of one (``start - TOLERANCE <= u <= end +
+    TOLERANCE``), so that a foot never stands on an obstacle's edge or within GIS noise of it.
     ``prev[t - origin]`` is computed lazily in chunks up to the first tick ``top`` beyond every
     obstacle; at and beyond ``top`` every tick is free.
     """
@@ -75,13 +80,16 @@ class Ground:
     def __init__(self, starts: np.ndarray, ends: np.ndarray, resolution: float, origin: int):
         self.starts = np.asarray(starts, dtype=float)
         self.ends = np.asarray(ends, dtype=float)
+        # Each interval grown by the tolerance: what blocks a tick.
+        self._lows = self.starts - TOLERANCE
+        self._highs = self.ends + TOLERANCE
         self.resolution = resolution
         self.origin = origin  # tick of prev[0]; nothing is asked below it
         self.top = origin
         if len(self.ends):
             # The first tick whose position (tick * resolution, as blocked() computes it) is
-            # beyond every obstacle's end.
-            last = float(self.ends.max())
+            # beyond every grown interval.
+            last = float(self._highs.max())
             top = max(origin, math.floor(last / resolution) - 1)
             while top * resolution <= last:
                 top += 1
@@ -90,11 +98,12 @@ class Ground:
         self._extend(min(origin + _CHUNK, self.top))
 
     def blocked(self, ticks: np.ndarray) -> np.ndarray:
+        """Whether each tick lies within the tolerance of an obstacle interval."""
         u = ticks * self.resolution
-        k = np.searchsorted(self.starts, u, side="right") - 1
+        k = np.searchsorted(self._lows, u, side="right") - 1
         inside = np.zeros(len(u), dtype=bool)
         ok = k >= 0
-        inside[ok] = u[ok] <= self.ends[k[ok]]
+        inside[ok] = u[ok] <= self._highs[k[ok]]
         return inside
 
     def _extend(self, upto: int) -> None:

@@ -24,7 +24,7 @@ import shapely
 
 from terrainkit import _validation
 from terrainkit._util import gc_paused
-from terrainkit.lanes import SIDES, Intervals, IntervalSet, lane_bounds
+from terrainkit.lanes import SIDES, TOLERANCE, Intervals, IntervalSet, lane_bounds
 from terrainkit.lanes import measure as _measure
 from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot, leg_named
@@ -33,6 +33,7 @@ from terrainkit.terrain import Terrain
 __all__ = [
     "CLASSES",
     "SIDES",
+    "TOLERANCE",
     "Classification",
     "IntervalSet",
     "Intervals",
@@ -115,7 +116,9 @@ class Classification:
             return ()
         rear, front = self.robot.reach
         bounds = shapely.bounds(self.terrain.to_local(self.terrain.geometries))
-        within = (bounds[:, 2] >= rear) & (bounds[:, 0] <= front + self.distance)
+        within = (bounds[:, 2] >= rear - TOLERANCE) & (
+            bounds[:, 0] <= front + self.distance + TOLERANCE
+        )
         return tuple(
             "on_path" if index in on_path else "off_path" if inside else "outside_section"
             for index, inside in zip(self.terrain.indices, within.tolist(), strict=True)
@@ -239,23 +242,25 @@ class Classification:
 
 
 def obstacle_class(length: float, robot: Robot) -> str:
-    """``small`` (<= max_step), ``large`` (<= max_crossing) or ``impassable``.
+    """``small`` (<= max_step), ``large`` (<= max_crossing) or ``impassable``, each limit
+    within ``2 * TOLERANCE`` (a length is two positions, each within :data:`TOLERANCE`).
 
     Examples
     --------
     >>> obstacle_class(12.0, Robot()), obstacle_class(12.5, Robot()), obstacle_class(25, Robot())
     ('small', 'large', 'impassable')
     """
-    if length <= robot.max_step:
-        return "small"
-    if length <= robot.max_crossing:
-        return "large"
-    return "impassable"
+    return str(_classes(np.array([float(length)]), robot)[0])
+
+
+def _class_index(lengths: np.ndarray, robot: Robot) -> np.ndarray:
+    """0 (small), 1 (large) or 2 (impassable) per length: see :func:`obstacle_class`."""
+    slack = 2 * TOLERANCE  # a length is two positions
+    return (lengths > robot.max_step + slack).astype(int) + (lengths > robot.max_crossing + slack)
 
 
 def _classes(lengths: np.ndarray, robot: Robot) -> np.ndarray:
-    index = (lengths > robot.max_step).astype(int) + (lengths > robot.max_crossing)
-    return np.asarray(CLASSES, dtype=object)[index]
+    return np.asarray(CLASSES, dtype=object)[_class_index(lengths, robot)]
 
 
 # --------------------------------------------------------------------------------------------
@@ -430,7 +435,9 @@ def _records(terrain: Terrain, robot: Robot, intervals: Intervals, distance: flo
     indices = terrain.indices
     for side in SIDES:
         s = intervals.side(side)
-        on_path = np.flatnonzero((s.ends >= rear) & (s.starts <= front + distance)).tolist()
+        on_path = np.flatnonzero(
+            (s.ends >= rear - TOLERANCE) & (s.starts <= front + distance + TOLERANCE)
+        ).tolist()
         ids.extend(s.ids[k] for k in on_path)
         features.extend(tuple(indices[o] for o in s.members[k]) for k in on_path)
         sides.extend([side] * len(on_path))
@@ -449,13 +456,19 @@ def _records(terrain: Terrain, robot: Robot, intervals: Intervals, distance: flo
             "class": _classes(length[order], robot),
             "u_start": u_start[order],
             "u_end": u_end[order],
-            "enters_at": np.maximum(0.0, u_start[order] - front),
+            "enters_at": _enters_at(u_start[order] - front),
             "features": _objects([features[k] for k in pick]),
         }
     )
     records["side"] = records["side"].astype(object)  # plain text cells, not pandas' str dtype
     records["class"] = records["class"].astype(object)
     return records
+
+
+def _enters_at(beyond: np.ndarray) -> np.ndarray:
+    """The distance at which an interval starting ``beyond`` mm past the front reach comes on
+    the path: 0 when it is in reach (within :data:`TOLERANCE`) at the start."""
+    return np.where(beyond > TOLERANCE, beyond, 0.0)
 
 
 def _objects(values: list[Any]) -> np.ndarray:
@@ -557,10 +570,12 @@ def _names(ids: Any) -> str:
 
 def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:
     """Every (pair, left interval, right interval) of large-or-impassable obstacles that are in
-    the workspaces of both legs of the pair at one trunk position u in [0, distance]."""
+    the workspaces of both legs of the pair at one trunk position u in [0, distance], each of
+    these within the tolerance (the gap between the two intervals is two positions)."""
     left, right = intervals.left, intervals.right
-    big_left = np.flatnonzero(left.lengths > robot.max_step)
-    big_right = np.flatnonzero(right.lengths > robot.max_step)
+    big_left = np.flatnonzero(_class_index(left.lengths, robot) > 0)
+    big_right = np.flatnonzero(_class_index(right.lengths, robot) > 0)
+    slack = 2 * TOLERANCE
     found: list[Violation] = []
     if not len(big_left) or not len(big_right):
         return ()
@@ -570,8 +585,8 @@ def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Vi
         l_lo, l_hi = left.starts[big_left] - center - half, left.ends[big_left] - center + half
         r_lo, r_hi = right.starts[big_right] - center - half, right.ends[big_right] - center + half
         # Intervals of one side are disjoint and sorted, so both ends of their ranges are sorted.
-        first = np.searchsorted(r_hi, l_lo, side="left")
-        last = np.searchsorted(r_lo, l_hi, side="right")
+        first = np.searchsorted(r_hi, l_lo - slack, side="left")
+        last = np.searchsorted(r_lo, l_hi + slack, side="right")
         counts = np.maximum(last - first, 0)
         j = np.repeat(np.arange(len(big_left)), counts)
         k = (
@@ -579,8 +594,10 @@ def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Vi
             + np.arange(len(j))
             - np.repeat(np.cumsum(counts) - counts, counts)
         )
-        at = np.maximum(np.maximum(l_lo[j], r_lo[k]), 0.0)
-        hit = at <= np.minimum(np.minimum(l_hi[j], r_hi[k]), distance)
+        lo = np.maximum(l_lo[j], r_lo[k])
+        hi = np.minimum(l_hi[j], r_hi[k])
+        hit = (lo <= hi + slack) & (lo <= distance + TOLERANCE) & (hi >= -TOLERANCE)
+        at = np.minimum(np.maximum(lo, 0.0), distance)
         left_ids, right_ids = left.ids, right.ids
         found.extend(
             Violation(pair, left_ids[big_left[jj]], right_ids[big_right[kk]], x)

@@ -5,6 +5,9 @@ Each side's legs move their feet along that side's *lane* (``v`` in ``[inner, ou
 left, ``[-outer, -inner]`` on the right), so a side sees the terrain as the projection onto the
 walking direction ``u`` of every obstacle's part inside its lane. :func:`measure` makes that
 projection; :func:`terrainkit.classify.survey` keeps it, once per terrain and robot.
+
+Every on-edge case is decided with one tolerance, :data:`TOLERANCE` (``docs/method.md``,
+"Tolerance"): two positions closer than it are the same position.
 """
 
 from __future__ import annotations
@@ -22,10 +25,16 @@ from terrainkit._util import gc_paused
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["SIDES", "IntervalSet", "Intervals", "Side", "lane_bounds", "measure"]
+__all__ = ["SIDES", "TOLERANCE", "IntervalSet", "Intervals", "Side", "lane_bounds", "measure"]
 
 Side = Literal["left", "right"]
 SIDES: tuple[Side, Side] = ("left", "right")
+#: The one tolerance (mm) of every geometric decision of the method and the walking model: a
+#: position within it of a decision point (a lane edge, the path section's ends, an obstacle's
+#: edge for a foot) is on that point, and a length or gap (two positions, each within it) within
+#: twice it of a threshold (a class limit, touching) is on that threshold. GIS round trips carry
+#: noise of ~1e-8 mm; the bundled terrains' edges lie on 0.5 mm.
+TOLERANCE = 1e-3
 #: Segments per quarter circle when obstacles are grown by the foot clearance: the grown outline
 #: lies within 3e-4 x clearance of the exact round one.
 _CLEARANCE_QUAD_SEGS = 64
@@ -36,7 +45,8 @@ _THREADED_FROM = 5_000
 
 @dataclass(frozen=True, eq=False)
 class IntervalSet:
-    """One side's obstacle intervals along ``u``: sorted, disjoint, closed ``[start, end]``.
+    """One side's obstacle intervals along ``u``: sorted, closed ``[start, end]``, and more than
+    ``2 * TOLERANCE`` apart (closer ones are one interval).
 
     ``owners[offsets[k]:offsets[k + 1]]`` are the positions (into ``terrain.ids``) of the
     obstacles that make up interval ``k``.
@@ -70,9 +80,10 @@ class IntervalSet:
         return tuple(tuple(names[o] for o in group) for group in self.members)
 
     def at(self, u: float) -> int | None:
-        """Index of the interval containing ``u`` (closed), or ``None`` where ``u`` is free."""
-        k = int(np.searchsorted(self.starts, u, side="right")) - 1
-        if k >= 0 and u <= self.ends[k]:
+        """Index of the interval ``u`` lies in or within :data:`TOLERANCE` of, or ``None``
+        where ``u`` is free."""
+        k = int(np.searchsorted(self.starts - TOLERANCE, u, side="right")) - 1
+        if k >= 0 and u <= self.ends[k] + TOLERANCE:
             return k
         return None
 
@@ -89,7 +100,8 @@ class Intervals:
         return self.left if name == "left" else self.right
 
     def foot_conflicts(self, side: Side, u: float) -> tuple[str | int, ...]:
-        """Ids of the obstacles a foot at ``u`` on ``side`` would stand on (empty when free)."""
+        """Ids of the obstacles a foot at ``u`` on ``side`` would stand on, or stand within
+        :data:`TOLERANCE` of (empty when free)."""
         intervals = self.side(side)
         k = intervals.at(u)
         return () if k is None else intervals.ids[k]
@@ -102,9 +114,12 @@ def lane_bounds(robot: Robot, side: Side) -> tuple[float, float]:
 
 def measure(terrain: Terrain, robot: Robot) -> Intervals:
     """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
-    inside that side's lane, grown by the foot clearance, overlapping (or touching) ones merged.
+    inside that side's lane, grown by the foot clearance, overlapping or touching ones (less
+    than ``2 * TOLERANCE`` apart) merged.
 
-    Only parts with area count: an obstacle that merely touches a lane's edge is not in it.
+    Only parts that reach more than :data:`TOLERANCE` into the lane count: an obstacle that
+    touches a lane's edge, or crosses it by GIS noise, is not in that lane. A part that counts is
+    measured exactly: the u-extent of the obstacle's part inside the lane.
     """
     with gc_paused(), np.errstate(all="ignore"):
         local = terrain.to_local(terrain.geometries)
@@ -141,7 +156,7 @@ def _side_intervals(
     starts, ends, owners = starts[order], ends[order], owners[order]
     reach_so_far = np.maximum.accumulate(ends)
     opens = np.ones(len(starts), dtype=bool)
-    opens[1:] = starts[1:] > reach_so_far[:-1]
+    opens[1:] = starts[1:] > reach_so_far[:-1] + 2 * TOLERANCE  # a gap, two positions
     first = np.flatnonzero(opens)
     return IntervalSet(
         side,
@@ -156,7 +171,8 @@ def _side_intervals(
 def _lane_projections(
     local: np.ndarray, bounds: np.ndarray, v_lo: float, v_hi: float
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """u-extent of every areal part of every obstacle inside ``v_lo <= v <= v_hi``."""
+    """u-extent of every areal part of every obstacle inside ``v_lo <= v <= v_hi`` that
+    reaches more than :data:`TOLERANCE` into that band."""
     if not len(local):
         empty = np.empty(0)
         return empty, empty, np.empty(0, dtype=int)
@@ -174,7 +190,10 @@ def _lane_projections(
         owners = np.concatenate([owners, cut])
     parts, owners = _polygon_parts(pieces, owners)
     extent = shapely.bounds(parts)
-    return extent[:, 0], extent[:, 2], owners
+    # A connected part's interior spans (v_min, v_max): it reaches into the band deeper than the
+    # tolerance exactly when both of these hold.
+    deep = (extent[:, 3] > v_lo + TOLERANCE) & (extent[:, 1] < v_hi - TOLERANCE)
+    return extent[deep, 0], extent[deep, 2], owners[deep]
 
 
 def _polygon_parts(geometries: np.ndarray, owners: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -17,6 +17,7 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon, box
 
 from terrainkit import ParameterError, Robot, Survey, classify, obstacle_class, survey
+from terrainkit.classify import TOLERANCE
 from tests.core.builders import start, terrain_of
 
 ROBOT = Robot()
@@ -130,13 +131,13 @@ def test_clearance_grows_obstacles_and_merges_close_ones():
 
 def test_section_start_and_end_are_inclusive():
     behind = box(-60, 25, -46, 30)  # ends exactly at the rear of the rear workspace
-    too_far_behind = box(-60, -30, -46.001, -25)
+    too_far_behind = box(-60, -30, -46 - 2 * TOLERANCE, -25)  # beyond the tolerance
     ahead = box(146, 25, 150, 30)  # starts exactly where a walk of 100 reaches
     result = classify(terrain_of(behind, too_far_behind, ahead), ROBOT, distance=100)
     records = result.records.to_dict("records")
     assert [r["ids"] for r in records] == [("o0",), ("o2",)]
     assert [r["enters_at"] for r in records] == [0.0, 100.0]
-    just_short = classify(terrain_of(ahead), ROBOT, distance=99.999)
+    just_short = classify(terrain_of(ahead), ROBOT, distance=100 - 2 * TOLERANCE)
     assert len(just_short.records) == 0
 
 
@@ -148,9 +149,10 @@ def test_distance_cut_keeps_the_whole_length_of_an_obstacle_reaching_past_the_en
 
 def test_classes_at_their_boundaries():
     assert obstacle_class(12.0, ROBOT) == "small"
-    assert obstacle_class(12.000001, ROBOT) == "large"
+    # A length is two positions, each within the tolerance: the limits are within 2 TOLERANCE.
+    assert obstacle_class(12 + 3 * TOLERANCE, ROBOT) == "large"
     assert obstacle_class(24.0, ROBOT) == "large"
-    assert obstacle_class(24.000001, ROBOT) == "impassable"
+    assert obstacle_class(24 + 3 * TOLERANCE, ROBOT) == "impassable"
     result = classify(terrain_of(box(60, 25, 90, 30)), ROBOT, distance=100)
     assert result.counts["impassable_left"] == 1
     assert not result.passable
@@ -181,7 +183,7 @@ def test_opposite_workspace_violation_and_near_miss():
     ]
     assert not result.passable
     # Pair 3 would meet them at trunk u = 161, beyond the walk of 140.
-    right_apart = box(127.001, -30, 140, -25)
+    right_apart = box(127 + 3 * TOLERANCE, -30, 140, -25)  # beyond 2 TOLERANCE
     assert classify(terrain_of(left, right_apart), ROBOT, distance=140).violations == ()
     # A small obstacle opposite a large one is no violation.
     right_small = box(100, -30, 110, -25)
