@@ -6,6 +6,10 @@ guarantee. It calls the evaluator exactly as the hosts do
 and on as on a terminal), so what it
 approves runs under ``terrainkit plan`` and ``terrainkit study``. The test suite runs it over
 every registered evaluator.
+
+:func:`walk_problems` is the planner's check of a map for ``terrainkit validate --walk``
+(registered under the entry-point group ``terrainkit.walk_checks``): where the exact optimum
+gets stuck before the end of the map's path, and why.
 """
 
 from __future__ import annotations
@@ -21,13 +25,14 @@ from planner.evaluation import (
     protocol_problem,
     shared_model,
 )
-from planner.model import WalkingModel
+from planner.model import Blockage, WalkingModel
 from planner.optimal import optimal_values
 from planner.registry import _create, evaluator_spec
+from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["ConformanceError", "check_evaluator", "check_walk"]
+__all__ = ["ConformanceError", "check_evaluator", "check_walk", "flat_actions", "walk_problems"]
 
 
 class ConformanceError(AssertionError):
@@ -259,3 +264,105 @@ def _check_progress(name: str, reports: list[tuple[Any, Any]]) -> None:
             f"progress({done}, {total}) after {last}: done must rise to at most total",
         )
         last = done
+
+
+# --------------------------------------------------------------------------------------------
+# terrainkit validate --walk
+
+#: States of a dead end (the trunk fixed, feet only moving forward) explored before giving up.
+_DEAD_END_STATES = 200_000
+
+
+def flat_actions(robot: Robot, distance: float) -> int:
+    """The number of actions the exact optimum needs on flat ground to walk ``distance`` mm
+    with ``robot``: the ``m`` of ``terrainkit validate --walk``, so that the optimum over a
+    map's path could cover it were nothing in the way.
+
+    The flat optimum is computed (:func:`planner.optimal.optimal_values` on a map without
+    obstacles), for m = 1, 2, ... until it reaches ``distance``.
+
+    Examples
+    --------
+    >>> flat_actions(Robot(), 140.0)  # 0 mm, then 12 mm per action
+    13
+    """
+    from terrainkit.io import load_terrain
+
+    flat = load_terrain({"type": "FeatureCollection", "features": []}, name="flat")
+    model = WalkingModel(flat, robot)
+    m = 1
+    while optimal_values(model, m)[0] * model.resolution < distance:
+        m += 1
+    return m
+
+
+def _dead_end(model: WalkingModel, sid: int) -> int | None:
+    """A state without actions that ``sid`` leads to, if no walk from ``sid`` ever advances
+    the trunk (a dead end); ``None`` when one does (or the search gives up)."""
+    seen = {sid}
+    queue = [sid]
+    stuck = None
+    for state in queue:
+        acts, nexts, ticks = model._moves(state)
+        if any(ticks):
+            return None
+        if not acts and stuck is None:
+            stuck = state
+        for nxt in nexts:
+            if nxt not in seen:
+                seen.add(nxt)
+                queue.append(nxt)
+        if len(seen) > _DEAD_END_STATES:
+            return None
+    return stuck
+
+
+def blocked_walk(model: WalkingModel, distance: float) -> tuple[int, float, Blockage] | None:
+    """Where the exact optimum over a path of ``distance`` mm is blocked: ``(m, u, blockage)``
+    for the least ``m`` whose optimal walk ends, short of ``distance``, in a dead end (no
+    walk from its last state ever advances the trunk), or ``None``.
+
+    The optimum is computed for m = 1, 2, ... up to :func:`flat_actions` (the actions the
+    path takes on flat ground); each is cheap while the walk advances, and the search stops at
+    the first dead end, before the optimum would shuffle its feet there for the remaining
+    actions (which costs it more than all the rest).
+    """
+    q = model.resolution
+    for m in range(1, flat_actions(model.robot, distance) + 1):
+        ticks, actions, _ = optimal_values(model, m)
+        if ticks * q >= distance:
+            return None
+        end = model.replay(actions).end
+        stuck = _dead_end(model, end)
+        if stuck is not None:
+            blockage = model.blockage(stuck)
+            assert blockage is not None
+            return m, ticks * q, blockage
+    return None
+
+
+def walk_problems(terrain: Terrain, robot: Robot, distance: float | None = None) -> list[Problem]:
+    """The ``walk-blocked`` finding of ``terrainkit validate --walk``: where the exact optimum
+    gets stuck before the end of the map's path (``distance``, default the classification's),
+    with the legs and obstacles that block it (:meth:`WalkingModel.blockage`); empty when it
+    is not blocked. A map whose path has errors (a start foot on an obstacle, ...) is not
+    walked (the path checks report it)."""
+    from terrainkit.classify import survey
+
+    measured = survey(terrain, robot)
+    if any(p.severity == "error" for p in measured.classify(distance).findings):
+        return []
+    path = float(measured.default_distance if distance is None else distance)
+    found = blocked_walk(shared_model(terrain, robot), path)
+    if found is None:
+        return []
+    m, u, blockage = found
+    first = blockage.obstacles[0].ids[0] if blockage.obstacles else None
+    message = (
+        f"the exact optimum of {m} actions stops at u = {u:g} mm of the {path:g} mm path "
+        f"(no walk from there advances the trunk): {blockage}"
+    )
+    index = None
+    if first is not None and first in terrain.ids:
+        index = terrain.indices[terrain.ids.index(first)]
+    return [Problem.of("walk-blocked", message, index, first)]

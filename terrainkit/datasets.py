@@ -70,10 +70,11 @@ def _validate_one(
     robot: Robot,
     distance: float | None,
     start: tuple[float, float, float] | None = None,
+    walk: bool = False,
 ) -> FileReport:
     path, fix_target = item
     try:
-        report = validate_file(path, robot, distance, start=start)
+        report = validate_file(path, robot, distance, start=start, walk=walk)
         if fix_target is not None:
             fix = fix_file(path, fix_target, robot, distance)
             report = FileReport(report.path, report.problems, fix)
@@ -90,6 +91,7 @@ def validate_paths(
     jobs: int | None = None,
     fix_to: dict[Path, Path] | None = None,
     start: tuple[float, float, float] | None = None,
+    walk: bool = False,
 ) -> Iterator[FileReport]:
     """Validate files, in the order given, in parallel when there are many.
 
@@ -107,6 +109,8 @@ def validate_paths(
         :func:`fix_targets`); each report then carries its :class:`FixResult`.
     start
         ``(x, y, heading)`` in each map's units, replacing its start feature (``--start``).
+    walk
+        Also run the walk checks (``--walk``, :func:`terrainkit.validate.walk_problems`).
     """
     robot = default_robot() if robot is None else robot
     files = [Path(p) for p in paths]
@@ -115,7 +119,7 @@ def validate_paths(
     workers = jobs or ((os.cpu_count() or 1) if len(files) >= 64 else 1)
     workers = min(workers, max(1, len(files)))
     items = [(f, None if fix_to is None else fix_to[f]) for f in files]
-    one = partial(_validate_one, robot=robot, distance=distance, start=start)
+    one = partial(_validate_one, robot=robot, distance=distance, start=start, walk=walk)
     if workers == 1:
         yield from map(one, items)
         return

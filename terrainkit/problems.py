@@ -102,6 +102,8 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("units-tiny", "warning", "dataset", "obstacles far smaller than a step: metres, not mm?"),
     ("units-far", "warning", "dataset", "obstacles over 1 km from the start: a projected CRS?"),
     ("crs-member", "warning", "dataset", 'a "crs" member: RFC 7946 removed it, not all read it'),
+    # terrainkit validate --walk only (a check the planner registers)
+    ("walk-blocked", "warning", "dataset", "the exact optimum gets stuck before the path's end"),
     # the path, for a robot and a distance
     ("start-on-obstacle", "error", "path", "a foot of the start pose stands on an obstacle"),
     ("impassable-on-path", "error", "path", "an obstacle on the path over max_crossing long"),

@@ -104,6 +104,7 @@ def validate_file(
     *,
     name: str | None = None,
     start: tuple[float, float, float] | None = None,
+    walk: bool = False,
 ) -> FileReport:
     """Validate one terrain source; never raises for anything it contains.
 
@@ -120,13 +121,15 @@ def validate_file(
         The name of the source in the report (default: as the reader names it).
     start
         ``(x, y, heading)`` in the map's units, replacing its start feature (``--start``).
+    walk
+        Also run the walk checks (:func:`walk_problems`, ``--walk``).
     """
     try:
         reading = read_source(source, name=name, start=start)
     except RecursionError:
         problem = Problem.of("json-invalid", "nested too deeply to be read")
         return FileReport(str(source) if name is None else name, (problem,))
-    return FileReport(reading.source, tuple(validate_reading(reading, robot, distance)))
+    return FileReport(reading.source, tuple(validate_reading(reading, robot, distance, walk=walk)))
 
 
 def validate_document(
@@ -137,7 +140,11 @@ def validate_document(
 
 
 def validate_reading(
-    reading: Reading, robot: Robot | None = None, distance: float | None = None
+    reading: Reading,
+    robot: Robot | None = None,
+    distance: float | None = None,
+    *,
+    walk: bool = False,
 ) -> list[Problem]:
     """The reader's problems of ``reading`` and those of every check beyond reading.
 
@@ -171,7 +178,35 @@ def validate_reading(
             ]
         for name, stage in stages:
             problems += _run(name, stage)
+        if walk and terrain is not None and not any(p.severity == "error" for p in problems):
+            problems += _run("the walk check", lambda: walk_problems(built, robot, distance))
     return problems
+
+
+#: The entry-point group of the walk checks (``validate --walk``); the planner registers its
+#: own (the core imports nothing of it).
+WALK_CHECKS = "terrainkit.walk_checks"
+
+
+def walk_checks() -> dict[str, Callable[..., list[Problem]]]:
+    """The registered walk checks by name (entry points of :data:`WALK_CHECKS`), loaded."""
+    from importlib.metadata import entry_points
+
+    return {ep.name: ep.load() for ep in sorted(entry_points(group=WALK_CHECKS), key=_by_name)}
+
+
+def _by_name(ep: Any) -> str:
+    return str(ep.name)
+
+
+def walk_problems(terrain: Terrain, robot: Robot, distance: float | None = None) -> list[Problem]:
+    """The findings of every registered walk check (``check(terrain, robot, distance)``):
+    whether the walker gets through the map's path. ``[]`` when no check is registered
+    (:func:`walk_checks`; ``terrainkit validate --walk`` refuses to run then)."""
+    found: list[Problem] = []
+    for check in walk_checks().values():
+        found += check(terrain, robot, distance)
+    return found
 
 
 def _run(name: str, stage: Callable[[], list[Problem]]) -> list[Problem]:

@@ -15,7 +15,7 @@ from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem
 from terrainkit.repair import fix_targets
 from terrainkit.robot import load_robot
-from terrainkit.validate import FileReport
+from terrainkit.validate import WALK_CHECKS, FileReport, walk_checks
 
 __all__ = ["validate"]
 
@@ -44,6 +44,12 @@ __all__ = ["validate"]
 )
 @click.option("--strict", is_flag=True, help="Warnings make a file invalid too.")
 @click.option(
+    "--walk",
+    is_flag=True,
+    help="Also walk each map: where the exact optimum gets stuck before the path's end, and "
+    "why (walk-blocked; a check the planner registers).",
+)
+@click.option(
     "-j",
     "--jobs",
     type=click.IntRange(min=0),
@@ -59,6 +65,7 @@ def validate(
     fmt: str,
     fix_dir: str | None,
     strict: bool,
+    walk: bool,
     jobs: int,
 ) -> None:
     """Check terrain files: every problem of every file, each with a stable code.
@@ -71,6 +78,11 @@ def validate(
     # click's FloatRange lets NaN through, and each file would then fail on it
     allowed = _validation.NoneOr(_validation.SHARED["distance"])
     _validation.check("validate", "distance", distance, allowed)
+    if walk and not walk_checks():
+        raise ParameterError(
+            f"--walk: no walk check is registered (entry-point group {WALK_CHECKS!r}); "
+            "install the planner (pip install terrainkit)"
+        )
     robot = load_robot(robot_path)
     files = find_terrain_files(paths)
     if not files:
@@ -79,7 +91,9 @@ def validate(
         )
     # checked before anything is written: no copy may replace an input (the robot file too)
     targets = None if fix_dir is None else fix_targets(files, fix_dir, other_inputs=(robot_path,))
-    reports = validate_paths(files, robot, distance, jobs=jobs, fix_to=targets, start=start)
+    reports = validate_paths(
+        files, robot, distance, jobs=jobs, fix_to=targets, start=start, walk=walk
+    )
     collected = list(_with_progress(reports, len(files)))
     if fmt == "json":
         _print_json(collected, strict)
