@@ -13,7 +13,6 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any
 
-import numpy as np
 import pandas as pd
 
 __all__ = ["OPTIMUM", "SHOWN_STOPS", "paper_terrains", "study_summary"]
@@ -82,22 +81,46 @@ def _stops(rows: pd.DataFrame) -> list[dict[str, Any]]:
     return groups
 
 
-def _entry(rows: pd.DataFrame, has_reference: bool) -> dict[str, Any]:
-    distances = rows["distance"].to_numpy(float)
-    entry: dict[str, Any] = {
-        "runs": len(rows),
-        "best": float(distances.max()),
-        "median": float(np.median(distances)),
+def _entries(rows: pd.DataFrame, has_reference: bool) -> dict[tuple[str, int, str], dict]:
+    """Per (terrain, m, evaluator): runs, best, median, at the optimum, stuck (one grouping)."""
+    distance = rows["distance"].astype(float)
+    frame = pd.DataFrame(
+        {
+            "terrain": rows["terrain"],
+            "m": rows["m"].astype(int),
+            "evaluator": rows["evaluator"],
+            "distance": distance,
+            "at": distance >= rows["optimal_distance"].astype(float) - _EPS,
+            "stuck": _stuck_mask(rows),
+        }
+    )
+    table = frame.groupby(["terrain", "m", "evaluator"], sort=False).agg(
+        runs=("distance", "size"),
+        best=("distance", "max"),
+        median=("distance", "median"),
+        at=("at", "sum"),
+        stuck=("stuck", "sum"),
+    )
+    stuck = rows[_stuck_mask(rows)]
+    stops = {
+        (t, int(m), e): _stops(part)
+        for (t, m, e), part in stuck.groupby(["terrain", "m", "evaluator"], sort=False)
     }
-    if has_reference:
-        optimum = rows["optimal_distance"].to_numpy(float)
-        known = ~np.isnan(optimum)
-        at = int((distances[known] >= optimum[known] - _EPS).sum())
-        entry["runs_at_optimum"] = at
-        entry["share_at_optimum"] = at / len(rows) if len(rows) else None
-    entry["stuck"] = int(_stuck_mask(rows).sum())
-    entry["stops"] = _stops(rows)
-    return entry
+    entries = {}
+    for (terrain, m, evaluator), row in zip(table.index, table.itertuples(), strict=True):
+        key = (terrain, int(m), evaluator)
+        entry: dict[str, Any] = {
+            "runs": int(row.runs),
+            "best": float(row.best),
+            "median": float(row.median),
+        }
+        if has_reference:
+            entry["runs_at_optimum"] = int(row.at)
+            entry["share_at_optimum"] = int(row.at) / int(row.runs)
+        entry["stuck"] = int(row.stuck)
+        entry["stops"] = stops.get(key, [])
+        entries[key] = entry
+    return entries
 
 
 def _mm(value: float) -> str:
@@ -175,13 +198,15 @@ def _m_finding(m: int, cells: Sequence[Mapping[str, Any]], compared: Sequence[st
             ", ".join(f"{e} walked farthest on {n}" for e, n in wins.items()) + f", {ties} tied"
         )
     if any(c["optimum"] is not None for c in cells):
-        parts.append(f"the best run reached the exact optimum on {at_optimum}")
+        who = f"{compared[0]}'s best run" if len(compared) == 1 else "the farthest best run"
+        parts.append(f"{who} reached the exact optimum on {at_optimum}")
     return f"At m = {m}, of {counted} terrains: " + "; ".join(parts) + "." if parts else None
 
 
 def _stop_sentence(cell: Mapping[str, Any], group: Mapping[str, Any], who: str) -> str:
-    done = "/".join(str(a) for a in group["actions_done"])
-    at = "/".join(_mm(d) for d in group["distance"])
+    done, at = group["actions_done"], group["distance"]
+    done = f"{done[0]}" if len(done) == 1 else f"{done[0]} to {done[-1]}"
+    at = _mm(at[0]) if len(at) == 1 else f"{_mm(at[0])} to {_mm(at[-1])}"
     reason = f": {group['reason']}" if group["reason"] else " (no reason recorded)"
     return (
         f"On {cell['terrain']} at m = {cell['m']}, {who} stopped after {done} of {cell['m']} "
@@ -267,26 +292,30 @@ def study_summary(
     has_reference = bool(rows["optimal_distance"].notna().any())
     compared = [e for e in evaluators if e != OPTIMUM]
     order = [*compared, *([OPTIMUM] if OPTIMUM in evaluators else [])]
+    entries = _entries(rows, has_reference)
+    optima = (
+        rows[rows["optimal_distance"].notna()]
+        .groupby(["terrain", "m"], sort=False)["optimal_distance"]
+        .first()
+        .to_dict()
+    )
+    ms = sorted(int(v) for v in rows["m"].unique())
     cells = []
-    by_cell = dict(list(rows.groupby(["terrain", "m"], sort=False)))
     for name in mine:
-        for m in sorted(int(v) for v in rows.loc[rows["terrain"] == name, "m"].unique()):
-            part = by_cell[name, m]
-            optima = part["optimal_distance"].dropna()
-            by_evaluator = dict(list(part.groupby("evaluator", sort=False)))
-            entries = [
-                {"evaluator": e, **_entry(by_evaluator[e], has_reference)}
-                for e in order
-                if e in by_evaluator
+        for m in ms:
+            found = [
+                {"evaluator": e, **entries[name, m, e]} for e in order if (name, m, e) in entries
             ]
-            cells.append(
-                {
-                    "terrain": name,
-                    "m": m,
-                    "optimum": float(optima.iloc[0]) if len(optima) else None,
-                    "evaluators": entries,
-                }
-            )
+            if found:
+                optimum = optima.get((name, m))
+                cells.append(
+                    {
+                        "terrain": name,
+                        "m": m,
+                        "optimum": None if optimum is None else float(optimum),
+                        "evaluators": found,
+                    }
+                )
     listed_names = mine if listed is None else [t for t in mine if t in set(listed)]
     shown = [c for c in cells if c["terrain"] in set(listed_names)]
     if len(listed_names) == len(mine):
