@@ -92,6 +92,19 @@ def mixed_report(tmp_path_factory: pytest.TempPathFactory):
     return out, report.html.read_text(encoding="utf-8"), json.loads(report.json.read_text())
 
 
+@pytest.fixture(scope="module")
+def bare_report(strip_report, tmp_path_factory: pytest.TempPathFactory):
+    """The strip study's results.csv alone: no study.json, no classified terrains."""
+    import shutil
+
+    folder = tmp_path_factory.mktemp("bare") / "out"
+    shutil.copytree(strip_report[0], folder)
+    (folder / "study.json").unlink()
+    shutil.rmtree(folder / "terrains")
+    report = build_report(folder)
+    return folder, report.html.read_text(encoding="utf-8"), json.loads(report.json.read_text())
+
+
 class _Page(HTMLParser):
     """The page's sections in order, and every text with the table (by id) it is in."""
 
@@ -293,9 +306,10 @@ def test_mixed_study_summarises_the_users_terrain_and_keeps_the_papers(mixed_rep
             assert "not one of the paper's terrains" not in row
 
 
-@pytest.mark.parametrize("which", ["strip_report", "mixed_report"])
+@pytest.mark.parametrize("which", ["strip_report", "mixed_report", "bare_report"])
 def test_every_dash_on_the_page_is_explained(which: str, request) -> None:
-    _, html, _ = request.getfixturevalue(which)
+    _, html, numbers = request.getfixturevalue(which)
+    assert numbers["summary"]["terrains"] == ["strip"]
     page = _page(html)
     dashes = [(table, text) for table, text in page.texts if PLACEHOLDER.search(text)]
     outside = [text for table, text in dashes if table is None and not text.startswith("–:")]
