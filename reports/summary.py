@@ -344,9 +344,10 @@ def study_summary(
         notes.append("No run got stuck: every walk took all its m actions.")
     in_study_paper = [t for t in terrains if t in paper]
     if in_study_paper:
+        verb = "is the paper's terrain" if len(in_study_paper) == 1 else "are the paper's terrains"
         notes.append(
-            f"{_names(in_study_paper)}: the paper's terrain(s), compared with the paper's "
-            "published values in the sections below, not here."
+            f"{_names(in_study_paper)} {verb}, compared with the paper's published values in "
+            "the sections below, not here."
         )
     return {
         "terrains": mine,
