@@ -446,3 +446,42 @@ evaluators = ["qlearning", "optimal"]
     assert page.sections[0] == "claims" and "summary" not in page.sections
     assert 'id="claims-summary"' in html  # the paper's page keeps its headline badges
     assert sum(row[0] == "paper" for row in _rows(html, "table3-table")[1:]) == 1
+
+
+def test_a_large_study_lists_the_drawn_terrains_and_counts_every_one(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """With more user terrains than the figures draw, the table lists the drawn ones and the
+    sentences count per m, over every terrain, who walked farthest and who reached the optimum."""
+    from reports import build
+
+    study = STRIP_STUDY.replace('["strip.geojson"]', '["strip.geojson", "my-map.geojson"]')
+    files = {"strip.geojson": STRIP, "my-map.geojson": data_path("terrains", "paper-2.geojson")}
+    out = _study(tmp_path, study, files)
+    monkeypatch.setattr(build, "FIGURE_TERRAINS", 1)
+    report = build_report(out)
+    numbers = json.loads(report.json.read_text())
+    html = report.html.read_text()
+    summary = numbers["summary"]
+    drawn = numbers["figures"]["terrains"]
+    assert summary["terrains"] == ["strip", "my-map"] and summary["listed"] == drawn
+    assert len(drawn) == 1
+    assert {c["terrain"] for c in summary["cells"]} == {"strip", "my-map"}  # every terrain
+    rows = re.findall(r'<tr data-terrain="([^"]+)"', html)
+    assert set(rows) == set(drawn)  # the table lists the drawn terrain
+    assert f"The table lists the 1 of these terrains that have figures ({drawn[0]})" in html
+    results = pd.read_csv(out / "results.csv")
+    for m, sentence in zip((6, 9), summary["findings"], strict=True):
+        part = results[(results.m == m) & (results.evaluator != "optimal")]
+        best = part.groupby(["terrain", "evaluator"])["distance"].max().unstack()
+        optimum = results[(results.m == m) & (results.evaluator == "optimal")].set_index("terrain")[
+            "distance"
+        ]
+        wins = {e: int((best[e] > best.drop(columns=e).max(axis=1)).sum()) for e in best.columns}
+        ties = int((best.eq(best.max(axis=1), axis=0).sum(axis=1) > 1).sum())
+        reached = int((best.max(axis=1) >= optimum[best.index]).sum())
+        assert sentence.startswith(f"At m = {m}, of 2 terrains: ")
+        for e in ("qlearning", "tripod"):
+            assert f"{e} walked farthest on {wins[e]}" in sentence
+        assert f"{ties} tied" in sentence
+        assert f"the farthest best run reached the exact optimum on {reached}." in sentence
