@@ -396,22 +396,26 @@ def test_a_study_without_the_optimum_says_so_and_leaves_out_the_share(
     assert "The study has no exact optimum" in html
 
 
-def test_stuck_runs_are_summarised_with_their_reason(tmp_path: Path) -> None:
-    """Enabled once results.csv records stuck runs (stopped_at, stop_reason; issue 16 item 1)."""
-    from terrainkit.errors import TerrainkitError
-
-    try:
-        out = _study(tmp_path / "stuck", STUCK_STUDY, {"strip.geojson": STRIP})
-    except TerrainkitError as exc:  # a study with a stuck walk cannot finish yet
-        pytest.skip(f"stuck walks are not stored as results yet: {exc}")
+def test_stuck_runs_are_summarised_with_their_reason(cli, tmp_path: Path) -> None:
+    """A new user's map with stuck walks, through `terrainkit study` and `terrainkit report`
+    with exit 0. Enabled once results.csv records stuck runs (stopped_at, stop_reason; issue
+    16 item 1): until then a study with a stuck walk cannot finish, and this test skips."""
+    (tmp_path / "strip.geojson").write_bytes(STRIP.read_bytes())
+    (tmp_path / "study.toml").write_text(STUCK_STUDY, encoding="utf-8")
+    out = tmp_path / "out"
+    done = cli("study", tmp_path / "study.toml", "-o", out, "--workers", "2")
+    if done.exit_code != 0 and "not a whole run" in done.stderr:
+        pytest.skip(f"stuck walks are not stored as results yet: {done.stderr.strip()}")
+    assert done.exit_code == 0, done.stderr
     results = pd.read_csv(out / "results.csv")
     if "stopped_at" not in results.columns:
         pytest.skip("results.csv has no stopped_at column yet")
     stuck = results[results["stopped_at"].notna()]
-    assert len(stuck), "tripod and qlearning get stuck on the strip at m = 15"
-    report = build_report(out)
-    numbers = json.loads(report.json.read_text())
-    html = report.html.read_text()
+    assert len(stuck), "tripod gets stuck on the strip at m = 15"
+    done = cli("report", out)
+    assert done.exit_code == 0, done.stderr
+    numbers = json.loads((out / "report.json").read_text())
+    html = (out / "report.html").read_text()
     summary = numbers["summary"]
     assert summary["stops_recorded"] is True
     assert summary["stuck_runs"] == len(stuck)
@@ -422,6 +426,11 @@ def test_stuck_runs_are_summarised_with_their_reason(tmp_path: Path) -> None:
             assert {k: entry[k] for k in expected[key]} == pytest.approx(expected[key])
     for reason in stuck["stop_reason"].dropna().unique():
         assert any(reason in line for line in summary["stops"]), reason
+    for (evaluator, m), part in stuck.groupby(["evaluator", "m"]):
+        done_actions = {len(a.split(",")) for a in part["actions"]}
+        line = next(x for x in summary["stops"] if f"at m = {m}," in x)
+        assert f"{evaluator}" in line
+        assert any(f"after {n} " in line or f" to {n} of" in line for n in done_actions)
     for line in summary["stops"]:
         assert str(escape(line)) in html
     assert _page(html).sections[0] == "summary"
