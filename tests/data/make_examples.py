@@ -280,6 +280,14 @@ CASES: dict[str, tuple[str | bytes, str | bytes, str]] = {
         dumps(doc()),
         "geojson",
     ),
+    "walk-blocked": (
+        # a 24 mm log on the left, u 62..86: "large" (<= max_crossing), yet L1, stopped at
+        # u <= 61, finds no free ground within 24 mm (87 is 26 mm away): the walker is stuck at
+        # u = 27; at 22 mm (62..84) L1 crosses (61 -> 85). Found by validate --walk only.
+        dumps(doc(large("log", 62, 86, "left"))),
+        dumps(doc(large("log", 62, 84, "left"))),
+        "geojson",
+    ),
 }
 
 #: Codes that need something other than a file's content.

@@ -25,6 +25,8 @@ CHECKS_DIR = Path(__file__).resolve().parent.parent / "data" / "checks"
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "validation.md"
 #: internal-error is not a property of a file but of a bug; it has no example file.
 CODES = sorted(code for code in CATALOGUE if code != "internal-error")
+#: Found only by ``validate --walk`` (a check the planner registers): its examples are walked.
+WALK_CODES = ("walk-blocked",)
 
 
 def example(code: str, which: str) -> Path:
@@ -34,7 +36,7 @@ def example(code: str, which: str) -> Path:
 
 @pytest.mark.parametrize("code", CODES)
 def test_failing_example_reports_the_check_with_its_severity(code: str) -> None:
-    report = validate_file(example(code, "fail"))
+    report = validate_file(example(code, "fail"), walk=code in WALK_CODES)
     found = [p for p in report.problems if p.code == code]
     assert found, [p.code for p in report.problems]
     assert {p.severity for p in found} == {CATALOGUE[code].severity}
@@ -44,7 +46,7 @@ def test_failing_example_reports_the_check_with_its_severity(code: str) -> None:
 
 @pytest.mark.parametrize("code", CODES)
 def test_passing_example_has_no_problem_at_all(code: str) -> None:
-    report = validate_file(example(code, "pass"))
+    report = validate_file(example(code, "pass"), walk=code in WALK_CODES)
     assert report.problems == ()
     assert report.valid(strict=True)
 
