@@ -76,12 +76,3 @@ __all__ = [
     "start_conflicts",
     "survey",
 ]
-
-
-def __getattr__(name: str) -> object:
-    # parse_terrain(data, source) was the reader of parsed GeoJSON; load_terrain reads any source.
-    if name == "parse_terrain":
-        from terrainkit import terrain
-
-        return terrain.__getattr__("parse_terrain")
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

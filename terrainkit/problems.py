@@ -70,7 +70,7 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("json-nonstandard", "error", "read", "NaN or Infinity tokens, which are not JSON"),
     ("json-duplicate-key", "warning", "read", "an object repeats a key (the last one wins)"),
     ("json-lone-surrogate", "error", "read", "a string with a lone surrogate: not Unicode text"),
-    # the reader: the terrain format (terrainkit.terrain)
+    # the reader: the terrain format (terrainkit._reader, by the rules of terrainkit._format)
     ("not-feature-collection", "error", "read", "the top level is not a FeatureCollection"),
     ("features-invalid", "error", "read", '"features" is not a list'),
     ("feature-invalid", "error", "read", "a member of features is not a Feature"),

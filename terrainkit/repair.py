@@ -18,12 +18,7 @@ from typing import Any
 
 import shapely
 
-from terrainkit._io import encode_text, write_atomic
-from terrainkit.errors import OutputError, ParameterError
-from terrainkit.io import guess_encoding, read_source
-from terrainkit.problems import Problem
-from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import (
+from terrainkit._format import (
     explain_invalid,
     feature_id,
     features_of,
@@ -31,6 +26,12 @@ from terrainkit.terrain import (
     is_obstacle,
     ring_name,
 )
+from terrainkit._io import encode_text, write_atomic
+from terrainkit._json import guess_encoding
+from terrainkit.errors import OutputError, ParameterError
+from terrainkit.io import read_source
+from terrainkit.problems import Problem
+from terrainkit.robot import Robot, default_robot
 from terrainkit.validate import validate_file
 
 __all__ = ["FixResult", "fix_file", "fix_targets", "repair_document"]

@@ -40,12 +40,13 @@ import numpy as np
 import shapely
 
 from terrainkit._data import data_path
+from terrainkit._format import feature_id, features_of, id_key, is_obstacle
 from terrainkit.classify import Classification, survey
 from terrainkit.frame import is_local_marker
 from terrainkit.io import Reading, Source, internal_error, read_source
 from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import Terrain, feature_id, features_of, id_key, is_obstacle
+from terrainkit.terrain import Terrain
 
 if TYPE_CHECKING:
     from terrainkit.repair import FixResult

@@ -9,7 +9,7 @@ import pytest
 
 MODULES = [
     "terrainkit",
-    "terrainkit.terrain",
+    "terrainkit._format",
     "terrainkit.robot",
     "terrainkit.classify",
     "terrainkit.io",

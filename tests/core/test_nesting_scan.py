@@ -7,7 +7,7 @@ import json
 from hypothesis import given
 from hypothesis import strategies as st
 
-from terrainkit.io import _shallow
+from terrainkit._json import within_nesting as _shallow
 from terrainkit.limits import LIMITS
 
 LIMIT = int(LIMITS["nesting"].value())
@@ -50,7 +50,7 @@ def test_closing_brackets_inside_strings_do_not_hide_depth() -> None:
 def test_repeated_keys_are_found_without_the_hook(members: list[tuple[str, object]]) -> None:
     # A repeated key anywhere (nested values hold their own objects) sends the text to the
     # parse that names the repeats; a text without one never pays for it.
-    from terrainkit.io import _may_repeat_keys
+    from terrainkit._json import _may_repeat_keys
 
     text = "{" + ",".join(f"{json.dumps(k)}: {json.dumps(v)}" for k, v in members) + "}"
     data = json.loads(text)

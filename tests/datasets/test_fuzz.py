@@ -156,7 +156,7 @@ FUZZ = settings(
     deadline=None,
     suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
 )
-CORE_STAGES = ("terrainkit.terrain.read_document", "terrainkit.classify")
+CORE_STAGES = ("terrainkit._reader.read_document", "terrainkit.classify")
 
 
 @FUZZ
@@ -236,7 +236,7 @@ def test_fuzz_schema_fast_path_reports_what_the_full_schema_reports(raw: bytes) 
     assert outside(list(_schema_errors(data, covered, vetted))) == outside(full)
 
 
-# The smallest inputs the fuzzer found crashing the core (terrainkit.terrain), kept as
+# The smallest inputs the fuzzer found crashing the core (terrainkit._reader), kept as
 # regression tests (the core handles them since e4876e4); validate reported them all along.
 
 BASE = json.loads(BASES[0])
