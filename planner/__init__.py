@@ -29,7 +29,7 @@ from planner.checker import ConformanceError, check_evaluator, check_walk
 from planner.evaluation import BaseEvaluator, Evaluation, Evaluator
 from planner.model import DEFAULT_RESOLUTION, Step, WalkingModel
 from planner.optimal import OptimalEvaluator, optimal_values
-from planner.qlearning import QLearningEvaluator, boltzmann, learning_rate, temperature
+from planner.qlearning import QLearningEvaluator
 from planner.registry import (
     ENTRY_POINT_GROUP,
     EvaluatorSpec,
@@ -39,6 +39,7 @@ from planner.registry import (
     get_evaluator,
     register,
 )
+from planner.schedules import boltzmann, learning_rate, temperature
 
 __all__ = [
     "DEFAULT_RESOLUTION",

@@ -36,6 +36,7 @@ from operator import itemgetter
 
 import numpy as np
 
+from planner import _numba
 from terrainkit.lanes import TOLERANCE
 
 __all__ = [
@@ -412,9 +413,7 @@ def worth_loading(model_states: int) -> bool:
         return False
     if loaded() or _python_states > PROCESS_AFTER:
         return True
-    from planner import _qkernel  # numba runs here already: loading one more kernel is cheap
-
-    return _qkernel.loaded()
+    return _numba.ran()  # numba runs here already: loading one more kernel is cheap
 
 
 def compiled_expand() -> Callable[..., int] | None:
@@ -430,9 +429,7 @@ def compiled_expand() -> Callable[..., int] | None:
     if importlib.util.find_spec("numba") is None:
         _failed = True
         return None
-    from planner._qkernel import njit_loaded
-
-    _compiled = njit_loaded(
+    _compiled = _numba.njit_loaded(
         expand_arrays, _load, "the walking model expands its states in (slower) pure Python"
     )
     _failed = _compiled is None

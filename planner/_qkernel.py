@@ -20,17 +20,18 @@ from __future__ import annotations
 import importlib.util
 import math
 import os
-import warnings
 import weakref
 from collections.abc import Callable
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
+
+from planner._numba import njit_loaded
+from planner.schedules import learning_rate, temperature
 
 if TYPE_CHECKING:
     from planner.evaluation import Progress
     from planner.model import WalkingModel
-    from planner.qlearning import QLearningEvaluator
 
 __all__ = [
     "DONE",
@@ -45,6 +46,23 @@ __all__ = [
     "state_table",
     "worth_loading",
 ]
+
+
+class Settings(Protocol):
+    """What the kernel reads of the learner (:class:`planner.qlearning.QLearningEvaluator`):
+    its hyperparameters."""
+
+    cycles: int
+    repetitions: int
+    alpha0: float
+    n0: float
+    gamma: float
+    e0: float
+    e_min: float
+    beta: float
+    reward_unit: str
+    temperature_schedule: str
+
 
 #: Set to ``python`` to run the reference even where numba is installed (``auto``: the kernel).
 ENVIRONMENT = "TERRAINKIT_QLEARNING_KERNEL"
@@ -283,26 +301,6 @@ def compiled_kernel() -> Callable[..., int] | None:
     return _compiled
 
 
-def njit_loaded(
-    function: Callable[..., int], load: Callable[[Callable[..., int]], None], fallback: str
-) -> Callable[..., int] | None:
-    """``numba.njit(cache=True, nogil=True)`` of ``function``, compiled (or loaded from numba's
-    cache next to its module) by ``load(kernel)``; ``None``, with a warning ending in
-    ``fallback``, when numba is installed but unusable — the caller's pure Python gives the same
-    numbers. The one way this package's kernels are compiled."""
-    try:
-        import numba
-
-        kernel = numba.njit(cache=True, nogil=True)(function)
-        load(kernel)
-    except Exception as error:  # a broken numba install
-        warnings.warn(
-            f"numba is installed but unusable ({error}); {fallback}", RuntimeWarning, stacklevel=3
-        )
-        return None
-    return kernel
-
-
 class StateTable:
     """The expanded states of one walking model as dense arrays (grown on demand).
 
@@ -399,7 +397,7 @@ def _grow(array: np.ndarray, rows: int) -> np.ndarray:
 
 
 def learn(
-    learner: QLearningEvaluator,
+    learner: Settings,
     model: WalkingModel,
     m: int,
     l_required: float,
@@ -408,11 +406,12 @@ def learn(
 ) -> tuple[dict[int, list[float]], list[float], int]:
     """:meth:`~planner.qlearning.QLearningEvaluator._learn` by the compiled kernel: the same
     result as the reference, bit for bit. Raises RuntimeError where it cannot run."""
-    from planner.qlearning import learning_rate, temperature
-
     kernel = compiled_kernel()
     if kernel is None:
-        raise RuntimeError("the compiled Q-learning kernel needs numba (the 'fast' extra)")
+        raise RuntimeError(
+            "the compiled Q-learning kernel cannot run here (numba unusable, or "
+            f"{ENVIRONMENT}=python)"
+        )
     table = state_table(model)
     width = table.width
     rng = np.random.default_rng(seed)

@@ -45,62 +45,11 @@ import numpy as np
 from planner import _qkernel
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
 from planner.model import Transitions, WalkingModel
+from planner.schedules import learning_rate, temperature, weights
 from terrainkit import _validation
 from terrainkit.errors import ParameterError
 
-__all__ = ["QLearningEvaluator", "boltzmann", "learning_rate", "temperature"]
-
-
-def learning_rate(alpha0: float, n0: float, n: int) -> float:
-    """Eq. (1): ``alpha0 n0 / (n0 + n)`` after ``n`` earlier updates of the pair.
-
-    Examples
-    --------
-    >>> learning_rate(1.0, 1.0, 0), learning_rate(1.0, 1.0, 3)
-    (1.0, 0.25)
-    """
-    return alpha0 * n0 / (n0 + n)
-
-
-def temperature(e0: float, e_min: float, beta: float, n: int) -> float:
-    """Eq. (3) unrolled: ``E_n = E_min + beta^n (E0 - E_min)``.
-
-    Examples
-    --------
-    >>> round(temperature(0.9, 0.0, 0.9, 2), 6)
-    0.729
-    """
-    return e_min + beta**n * (e0 - e_min)
-
-
-def boltzmann(values: list[float], e: float) -> list[float]:
-    """Eq. (2): selection probabilities ``exp(Q/E) / sum exp(Q/E)``, computed as
-    ``exp((Q - max Q)/E)`` so that nothing overflows; at ``E = 0`` (or when the differences
-    underflow) it is greedy with ties shared equally.
-
-    The learner draws from the same weights before the division (``_weights``): it picks the
-    first action whose cumulative weight exceeds ``u`` times their sum, ``u`` uniform in [0, 1).
-
-    Examples
-    --------
-    >>> [round(p, 4) for p in boltzmann([0.0, 0.012], 0.9)]
-    [0.4967, 0.5033]
-    >>> boltzmann([1.0, 3.0, 3.0], 0.0)
-    [0.0, 0.5, 0.5]
-    >>> boltzmann([1e308, -1e308], 1e-300)
-    [1.0, 0.0]
-    """
-    weights = _weights(values, e)
-    total = sum(weights)
-    return [w / total for w in weights]
-
-
-def _weights(values: list[float], e: float) -> list[float]:
-    top = max(values)
-    if e <= 0.0:
-        return [1.0 if v == top else 0.0 for v in values]
-    exp = math.exp
-    return [exp((v - top) / e) for v in values]
+__all__ = ["QLearningEvaluator"]
 
 
 class QLearningEvaluator(BaseEvaluator):
@@ -332,7 +281,7 @@ class QLearningEvaluator(BaseEvaluator):
                             r_next = 0
                         u = randoms[r_next]
                         r_next += 1
-                        cumulative = list(accumulate(_weights(getter(row), e)))
+                        cumulative = list(accumulate(weights(getter(row), e)))
                         # The first action whose cumulative weight exceeds u * total.
                         j = bisect_right(cumulative, u * cumulative[-1])
                         if j == k:

@@ -106,7 +106,7 @@ def validate_paths(
         The reports always come back in the order of ``paths``.
     fix_to
         Also write a repaired copy of each file to ``fix_to[path]`` (see :func:`fix_file` and
-        :func:`fix_targets`); each report then carries its :class:`FixResult`.
+        :func:`fix_targets`); each report then carries its :class:`~terrainkit.validate.FixResult`.
     start
         ``(x, y, heading)`` in each map's units, replacing its start feature (``--start``).
     walk

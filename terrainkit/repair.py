@@ -12,7 +12,6 @@ import json
 import math
 import os
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -32,25 +31,9 @@ from terrainkit.errors import OutputError, ParameterError
 from terrainkit.io import read_source
 from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot
-from terrainkit.validate import validate_file
+from terrainkit.validate import FixResult, validate_file
 
-__all__ = ["FixResult", "fix_file", "fix_targets", "repair_document"]
-
-
-@dataclass(frozen=True)
-class FixResult:
-    """What ``--fix`` did to one file: where the copy went, what changed, what is left.
-
-    ``written`` is False when the file could not be read as JSON at all, or the copy could not
-    be written (``reason`` says why); ``remaining`` are the problems of the repaired copy.
-    """
-
-    source: str
-    target: str
-    written: bool
-    changes: tuple[str, ...] = ()
-    remaining: tuple[Problem, ...] = ()
-    reason: str | None = None
+__all__ = ["fix_file", "fix_targets", "repair_document"]
 
 
 def fix_targets(

@@ -34,7 +34,7 @@ import warnings
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 import shapely
@@ -48,11 +48,9 @@ from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
-if TYPE_CHECKING:
-    from terrainkit.repair import FixResult
-
 __all__ = [
     "FileReport",
+    "FixResult",
     "path_problems",
     "validate_document",
     "validate_file",
@@ -65,6 +63,22 @@ _FAR_MM = 1.0e6
 _TINY_FRACTION = 0.01
 #: Overlaps smaller than this fraction of the smaller obstacle's area are numerical noise.
 _OVERLAP_FRACTION = 1e-9
+
+
+@dataclass(frozen=True)
+class FixResult:
+    """What ``--fix`` did to one file: where the copy went, what changed, what is left.
+
+    ``written`` is False when the file could not be read as JSON at all, or the copy could not
+    be written (``reason`` says why); ``remaining`` are the problems of the repaired copy.
+    """
+
+    source: str
+    target: str
+    written: bool
+    changes: tuple[str, ...] = ()
+    remaining: tuple[Problem, ...] = ()
+    reason: str | None = None
 
 
 @dataclass(frozen=True)

@@ -12,7 +12,7 @@ MODULES = [
     "planner.actions",
     "planner.model",
     "planner.evaluation",
-    "planner.qlearning",
+    "planner.schedules",
     "planner.registry",
     "planner.env",
 ]

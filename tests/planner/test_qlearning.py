@@ -9,13 +9,8 @@ import pytest
 
 from planner.model import WalkingModel
 from planner.optimal import optimal_values
-from planner.qlearning import (
-    QLearningEvaluator,
-    _greedy,
-    boltzmann,
-    learning_rate,
-    temperature,
-)
+from planner.qlearning import QLearningEvaluator, _greedy
+from planner.schedules import boltzmann, learning_rate, temperature
 from terrainkit.errors import ParameterError
 
 
@@ -391,7 +386,7 @@ def test_environment_variable_selects_the_reference(monkeypatch, flat, robot):
 
     monkeypatch.setenv("TERRAINKIT_QLEARNING_KERNEL", "python")
     assert _qkernel.compiled_kernel() is None
-    with pytest.raises(RuntimeError, match="needs numba"):
+    with pytest.raises(RuntimeError, match="cannot run here"):
         QLearningEvaluator(cycles=1)._learn(
             WalkingModel(flat, robot), 3, 140.0, 0, None, compiled=True
         )
