@@ -124,7 +124,9 @@ def _entries(rows: pd.DataFrame, has_reference: bool) -> dict[tuple[str, int, st
 
 
 def _mm(value: float) -> str:
-    return f"{value:g} mm"
+    """A distance as the page's tables show it: whole mm as integers, others to 0.1 mm."""
+    value = round(float(value), 1)
+    return f"{int(value)} mm" if value.is_integer() else f"{value:.1f} mm"
 
 
 def _names(items: Sequence[str]) -> str:
