@@ -416,12 +416,14 @@ def check_rows(path: Path, frame: Any) -> None:
     for row, values in enumerate(frame.itertuples(index=False, name=None), start=1):
         cell = dict(zip(columns, values, strict=True))
         where = f"{path}: row {row}"
-        try:
-            actions = parse_actions(cell["actions"])
-        except ValueError as exc:
-            raise StudyConfigError(f"{where}, column 'actions': {exc}") from None
         stopped_at = cell.get("stopped_at")
         stopped = stopped_at is not None and not _missing(stopped_at)
+        try:
+            # a walk stuck where it started has no actions: an empty cell
+            empty = stopped and stopped_at == 0 and cell["actions"] == ""
+            actions = [] if empty else parse_actions(cell["actions"])
+        except ValueError as exc:
+            raise StudyConfigError(f"{where}, column 'actions': {exc}") from None
         reason = cell.get("stop_reason")
         if stopped:
             if stopped_at >= cell["m"]:

@@ -199,3 +199,54 @@ def test_the_strip_study_stores_the_walks_stuck_at_94_mm(cli, tmp_path) -> None:
     assert pd.isna(optimal["stopped_at"]) and optimal["distance"] == 94.0
     report = cli("report", out, "-o", tmp_path / "page")
     assert report.exit_code == 0, report.stderr
+
+
+def _walled_start(folder: Path) -> Path:
+    """Every foot of the start pose faces a 12 mm (small) wall [f + 0.5, f + 12.5] that covers
+    its whole workspace ahead of it (f, f + 12]; every foot is at the rear of its workspace, so
+    the trunk cannot move: no action is available at the start."""
+    features = [
+        {
+            "type": "Feature",
+            "id": "start",
+            "properties": {"kind": "start", "heading": 0.0, "distance": 60.0},
+            "geometry": {"type": "Point", "coordinates": [0.0, 0.0]},
+        }
+    ]
+    for side, (v0, v1) in {"left": (25, 45), "right": (-45, -25)}.items():
+        for foot in (34, -6, -46):
+            u0, u1 = foot + 0.5, foot + 12.5
+            ring = [[u0, v0], [u1, v0], [u1, v1], [u0, v1], [u0, v0]]
+            features.append(
+                {
+                    "type": "Feature",
+                    "id": f"wall-{side}{foot}",
+                    "properties": {"kind": "obstacle"},
+                    "geometry": {"type": "Polygon", "coordinates": [ring]},
+                }
+            )
+    path = folder / "walled.geojson"
+    path.write_text(json.dumps({"type": "FeatureCollection", "features": features}))
+    study = folder / "walled.toml"
+    study.write_text(
+        '[study]\nname = "walled"\nterrains = ["walled.geojson"]\nactions = [3]\nruns = 1\n'
+        f"cycles = 10\nevaluators = {json.dumps(list(EVALUATORS))}\n"
+    )
+    return study
+
+
+def test_a_walk_stuck_at_the_start_has_no_actions(cli, tmp_path) -> None:
+    study = _walled_start(tmp_path)
+    out = tmp_path / "out"
+    assert cli("study", study, "-o", out).exit_code == 0
+    results = read_results(out)
+    assert len(results) == len(EVALUATORS)
+    assert (results["stopped_at"] == 0).all() and (results["actions"] == "").all()
+    assert (results["distance"] == 0.0).all()
+    reason = results["stop_reason"].iloc[0]
+    assert reason.startswith("blocked at u = 0 mm: R1 has no foothold (wall-right34, 12 mm small)")
+    for side in ("left", "right"):
+        for foot in (34, -6, -46):
+            assert f"wall-{side}{foot}, 12 mm small" in reason
+    assert "wait" not in reason  # no leg is held: each has a window, all wall
+    assert cli("report", out, "-o", tmp_path / "page").exit_code == 0
