@@ -96,9 +96,14 @@ def study(
             signal.signal(signal.SIGTERM, previous)
     reporter.finish()
     elapsed = time.perf_counter() - started
+    stuck = (
+        f"; {outcome.stuck} of them stuck before m actions (stopped_at, stop_reason)"
+        if outcome.stuck
+        else ""
+    )
     click.echo(
         f"study {spec.name}: {outcome.total} runs ({outcome.ran} run now, {outcome.reused} "
-        f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}"
+        f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}{stuck}"
     )
 
 

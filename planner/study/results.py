@@ -438,7 +438,7 @@ def store_run(out: Path, task: Task, record: Mapping[str, Any], digest: str) -> 
 
 def write_results(
     out: Path, plan: StudyPlan, stored: Mapping[str, Mapping[str, Any]] | None = None
-) -> None:
+) -> int:
     """Assemble ``out/results.csv`` from the stored runs, in the plan's order of tasks.
 
     Text cells a spreadsheet would run as formulas are neutralised
@@ -446,6 +446,8 @@ def write_results(
     ``stored`` holds records (by key) this process has just stored and for which
     :func:`store_run` returned True (their learning curves may be left out): each is taken as
     it is, unless it fails the check, and the others are read back from their files.
+
+    Returns the number of stuck runs (those with a ``stopped_at``).
 
     Raises
     ------
@@ -481,6 +483,7 @@ def write_results(
         frame[column] = frame[column].astype("Int64")
     frame = neutralise_frame(frame)
     write_atomic(out / "results.csv", frame.to_csv(index=False, lineterminator="\n"))
+    return sum(row["stopped_at"] is not None for row in rows)
 
 
 def write_complexity(out: Path, rows: Iterable[Mapping[str, Any]]) -> None:

@@ -184,13 +184,15 @@ def execute_batch(batch: Batch) -> list[dict[str, Any]]:
 
 @dataclass(frozen=True)
 class StudyOutcome:
-    """What :func:`run_study` did: where, how many runs in all, how many it ran now."""
+    """What :func:`run_study` did: where, how many runs in all, how many it ran now, and how
+    many of all got stuck before m actions (their rows have ``stopped_at``)."""
 
     out: Path
     config_hash: str
     total: int
     ran: int
     reused: int
+    stuck: int = 0
 
 
 #: ``progress(done, total, record)``: called after each stored run, and with None at the start.
@@ -291,7 +293,7 @@ def _run(
                     done += 1
                     if progress is not None:
                         progress(done, total, record)
-        folder.write_results(out, plan, stored_now)
+        stuck = folder.write_results(out, plan, stored_now)
         folder.write_complexity(out, measured.result())
     return StudyOutcome(
         out=out,
@@ -299,6 +301,7 @@ def _run(
         total=total,
         ran=len(pending),
         reused=total - len(pending),
+        stuck=stuck,
     )
 
 

@@ -112,6 +112,9 @@ def test_resume_reuses_the_stuck_runs_and_the_report_is_written(cli, barrier, tm
     again = cli("study", path, "-o", out)
     assert again.exit_code == 0
     assert f"0 run now, {len(before)} already stored" in again.stdout
+    stuck = int(before["stopped_at"].notna().sum())
+    assert stuck >= 6  # every evaluator's runs at m = 15
+    assert f"; {stuck} of them stuck before m actions (stopped_at, stop_reason)" in again.stdout
     pd.testing.assert_frame_equal(read_results(out).drop(columns="wall_s"), before)
     page = tmp_path / "report"
     report = cli("report", out, "-o", page)
