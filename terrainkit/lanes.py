@@ -114,8 +114,8 @@ def lane_bounds(robot: Robot, side: Side) -> tuple[float, float]:
 
 def measure(terrain: Terrain, robot: Robot) -> Intervals:
     """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
-    inside that side's lane, grown by the foot clearance, overlapping or touching ones (less
-    than ``2 * TOLERANCE`` apart) merged.
+    inside that side's lane, grown by the foot clearance, overlapping or touching ones (at
+    most ``2 * TOLERANCE`` apart) merged.
 
     Only parts that reach more than :data:`TOLERANCE` into the lane count: an obstacle that
     touches a lane's edge, or crosses it by GIS noise, is not in that lane. A part that counts is
