@@ -8,6 +8,8 @@ import math
 from pathlib import Path
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 import planner
 from planner.checker import blocked_walk, flat_actions, walk_problems
@@ -117,3 +119,50 @@ def test_the_flat_count_by_hand_and_the_paper_terrains_in_process(paper_terrain_
     assert flat_actions(robot, 140.0) == math.ceil(140 / robot.max_step) + 1 == 13
     for n in (1, 2, 3):
         assert walk_problems(load_terrain(paper_terrain_path(n)), robot) == []
+
+
+_SIDES = {"left": (25.0, 45.0), "right": (-45.0, -25.0)}
+
+
+@st.composite
+def _rocky_maps(draw):
+    """A 120 mm path with 3 to 7 rectangular rocks, 4 to 16 mm long, in either lane."""
+    features = [
+        {
+            "type": "Feature",
+            "id": "start",
+            "properties": {"kind": "start", "heading": 0.0, "distance": 120.0},
+            "geometry": {"type": "Point", "coordinates": [0.0, 0.0]},
+        }
+    ]
+    for j in range(draw(st.integers(3, 7))):
+        v0, v1 = _SIDES[draw(st.sampled_from(sorted(_SIDES)))]
+        u0 = draw(st.floats(40, 150, allow_nan=False))
+        u1 = u0 + draw(st.floats(4, 16, allow_nan=False))
+        ring = [[u0, v0], [u1, v0], [u1, v1], [u0, v1], [u0, v0]]
+        features.append(
+            {
+                "type": "Feature",
+                "id": f"rock-{j}",
+                "properties": {"kind": "obstacle"},
+                "geometry": {"type": "Polygon", "coordinates": [ring]},
+            }
+        )
+    return load_terrain({"type": "FeatureCollection", "features": features}, name="rocky")
+
+
+@settings(max_examples=25, suppress_health_check=[HealthCheck.too_slow])
+@given(_rocky_maps())
+def test_a_blocked_point_is_not_passed_by_a_longer_optimum(terrain) -> None:
+    from terrainkit.classify import survey
+
+    robot = load_robot()
+    if any(p.severity == "error" for p in survey(terrain, robot).classify().findings):
+        return  # the path checks refuse it; the walk check does not walk it
+    found = blocked_walk(WalkingModel(terrain, robot), 120.0)
+    if found is None:
+        return
+    m, u, blockage = found
+    assert blockage.u == u and blockage.no_foothold
+    longer = planner.get_evaluator("optimal").evaluate(terrain, robot, m + 3)
+    assert longer.distance == u
