@@ -186,6 +186,10 @@ def test_an_old_folder_gets_one_line(cli, barrier, tmp_path) -> None:
     frame.drop(columns=["stopped_at", "stop_reason"]).to_csv(copy / "results.csv", index=False)
     line = _one_error_line(cli("report", copy, "-o", tmp_path / "page"))
     assert "format 1" in line and "stopped_at, stop_reason" in line
+    # --force runs the study again there, in format 2
+    assert cli("study", path, "-o", copy, "--force").exit_code == 0
+    assert json.loads((copy / "study.json").read_text())["config"]["format"] == 2
+    assert read_results(copy)["stopped_at"].notna().any()
 
 
 def test_the_strip_study_stores_the_walks_stuck_at_94_mm(cli, tmp_path) -> None:
