@@ -307,9 +307,10 @@ class Survey:
     @cached_property
     def intervals(self) -> Intervals:
         """Each side's obstacle intervals: the projections onto ``u`` of every obstacle's part
-        inside that side's lane, grown by the foot clearance, overlapping (or touching) ones
-        merged. Only parts with area count: an obstacle that merely touches a lane's edge is not
-        in it."""
+        inside that side's lane, grown by the foot clearance, overlapping or touching ones (at
+        most ``2 * TOLERANCE`` apart) merged. Only parts that reach more than
+        :data:`TOLERANCE` into a lane count: an obstacle that touches a lane's edge, or crosses
+        it by GIS noise, is not in it (:func:`terrainkit.lanes.measure`)."""
         return _measure(self.terrain, self.robot)
 
     @cached_property
