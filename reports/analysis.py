@@ -1,5 +1,6 @@
 """The numbers of a report: the paper's tables, statistics and gait verdicts, from results.
 
+The statistics they use (quartiles, Jarque–Bera, Spearman) are in :mod:`reports._stats`.
 Everything here is a pure function of DataFrames, so that each can be checked on constructed data.
 """
 
@@ -7,13 +8,20 @@ from __future__ import annotations
 
 import functools
 import math
-import warnings
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
+
+from reports._stats import (
+    ALPHA,
+    QUANTILE_METHOD,
+    jarque_bera,
+    jb_small_sample_p,
+    spearman,
+)
 
 __all__ = [
     "COUNTS",
@@ -25,26 +33,14 @@ __all__ = [
     "cycle_stats",
     "cycles_to_optimum",
     "gait",
-    "jb_small_sample_p",
     "optimum_cycle_stats",
     "parse_actions",
     "primary_evaluator",
-    "rankdata",
-    "spearman",
     "terrain_kind",
 ]
 
 #: The four numbers of the paper's terrain description (Table 2).
 COUNTS: tuple[str, ...] = ("small_left", "large_left", "small_right", "large_right")
-#: Significance level of the Jarque-Bera test (the paper's h at 5 %).
-ALPHA = 0.05
-#: Quartiles as MATLAB's ``quantile``/``prctile`` compute them (the paper used MATLAB): the
-#: piecewise-linear interpolation with p_i = (i - 0.5) / n, numpy's "hazen" method.
-QUANTILE_METHOD = "hazen"
-#: The small-sample Jarque-Bera p-value: Monte-Carlo draws of the statistic under normality (as
-#: MATLAB's ``jbtest`` tabulates it, which the paper used), for samples of at most MC_MAX_N values.
-MC_DRAWS = 20_000
-MC_MAX_N = 200
 
 
 def primary_evaluator(evaluators: Sequence[str], learners: Iterable[str]) -> str:
@@ -99,7 +95,8 @@ class CycleStats:
     ``jb_statistic``, ``jb_p`` and ``jb_h`` (scipy's asymptotic chi-square(2) test) are None
     when the test is undefined for the sample (fewer than 3 values, or all values equal: skewness
     and kurtosis are 0/0); ``jb_note`` says why. ``jb_p_small`` and ``jb_h_small`` are the same
-    test with the small-sample distribution of the statistic (:func:`jb_small_sample_p`).
+    test with the small-sample distribution of the statistic
+    (:func:`reports._stats.jb_small_sample_p`).
     """
 
     n: int
@@ -140,7 +137,7 @@ def cycle_stats(values: Iterable[float], alpha: float = ALPHA) -> CycleStats:
         return CycleStats(*summary, None, None, None, f"undefined: only {n} value(s)")
     if np.all(x == x[0]):
         return CycleStats(*summary, None, None, None, f"undefined: all {n} values are equal")
-    statistic, p = (float(v) for v in _jarque_bera(x))
+    statistic, p = jarque_bera(x)
     if not (math.isfinite(statistic) and math.isfinite(p)):
         return CycleStats(*summary, None, None, None, "undefined: degenerate sample")
     p_small = jb_small_sample_p(statistic, n)
@@ -252,109 +249,6 @@ def optimum_cycle_stats(
     )
 
 
-def _jb_statistics(x: np.ndarray) -> np.ndarray:
-    """The Jarque-Bera statistic of each row of ``x`` (the formula scipy uses)."""
-    d = x - x.mean(axis=1, keepdims=True)
-    m2, m3, m4 = (d**2).mean(axis=1), (d**3).mean(axis=1), (d**4).mean(axis=1)
-    n = x.shape[1]
-    return n / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
-
-
-@functools.lru_cache(maxsize=32)
-def _jb_null(n: int) -> np.ndarray:
-    rng = np.random.default_rng(np.random.SeedSequence([0x4A42, n]))  # fixed: same report, same p
-    return np.sort(_jb_statistics(rng.standard_normal((MC_DRAWS, n))))
-
-
-def jb_small_sample_p(statistic: float, n: int) -> float | None:
-    """P(JB >= statistic) for n normal values, by Monte Carlo (MC_DRAWS draws, fixed seed).
-
-    The asymptotic chi-square(2) p-value is far too large for small samples (at n = 10 the 5 %
-    critical value is about 2.5, not 5.99), so scipy's test rarely rejects there; MATLAB's
-    ``jbtest`` uses a Monte-Carlo table instead. None for n < 3 or n > MC_MAX_N.
-
-    Examples
-    --------
-    >>> 0.04 < jb_small_sample_p(2.46, 10) < 0.06
-    True
-    """
-    if n < 3 or n > MC_MAX_N or not math.isfinite(statistic):
-        return None
-    null = _jb_null(n)
-    exceed = len(null) - np.searchsorted(null, statistic, side="left")
-    return float((exceed + 1) / (len(null) + 1))
-
-
-# --------------------------------------------------------------------------------------------
-# scipy.stats' tests, computed as scipy 1.17 computes them (same operations in the same order,
-# p-values from scipy.special), so that a report need not import scipy.stats (over a second);
-# tests/reports/test_analysis.py pins them bit for bit against scipy.stats.
-
-
-def rankdata(values: Any, axis: int | None = None) -> np.ndarray:
-    """Average ranks from 1 (tied values share the mean of their ranks) along ``axis`` (None:
-    of the flattened values), as ``scipy.stats.rankdata``'s default method; no NaN expected.
-
-    Examples
-    --------
-    >>> rankdata([10, 30, 20, 20]).tolist()
-    [1.0, 4.0, 2.5, 2.5]
-    """
-    x = np.asarray(values, dtype=float)
-    if axis is None:
-        x, axis = x.ravel(), -1
-    x = np.moveaxis(x, axis, -1)
-    n = x.shape[-1]
-    order = np.argsort(x, axis=-1, kind="stable")
-    ordered = np.take_along_axis(x, order, axis=-1)
-    index = np.broadcast_to(np.arange(n), x.shape)
-    starts = np.ones(x.shape, dtype=bool)
-    starts[..., 1:] = ordered[..., 1:] != ordered[..., :-1]
-    ends = np.ones(x.shape, dtype=bool)
-    ends[..., :-1] = starts[..., 1:]
-    first = np.maximum.accumulate(np.where(starts, index, 0), axis=-1)
-    last = np.flip(
-        np.minimum.accumulate(np.flip(np.where(ends, index, n), axis=-1), axis=-1), axis=-1
-    )
-    ranks = np.empty(x.shape)
-    np.put_along_axis(ranks, order, (first + last + 2) / 2, axis=-1)  # mean of first+1..last+1
-    return np.moveaxis(ranks, -1, axis)
-
-
-def _jarque_bera(x: np.ndarray) -> tuple[Any, Any]:
-    """``scipy.stats.jarque_bera(x)``'s statistic and p-value for 1-d ``x``."""
-    from scipy import special
-
-    mu = np.mean(x, keepdims=True)
-    diffx = x - mu
-    mean = np.mean(diffx, keepdims=True)  # skew and kurtosis centre diffx again
-    centred = diffx - mean
-    m2 = np.mean(centred**2)
-    m3 = np.mean(centred**2 * centred)
-    m4 = np.mean((centred**2) ** 2)
-    with np.errstate(all="ignore"):
-        zero = m2 <= (np.finfo(float).eps * mean[0]) ** 2
-        skew = np.nan if zero else m3 / m2**1.5
-        kurtosis = (np.nan if zero else m4 / m2**2.0) - 3
-    n = np.asarray(len(x), dtype=float)
-    statistic = n / 6 * (skew**2 + kurtosis**2 / 4)
-    return statistic, special.chdtrc(np.asarray(2.0), statistic)
-
-
-def _spearmanr(a: np.ndarray, b: np.ndarray) -> tuple[Any, Any]:
-    """``scipy.stats.spearmanr(a, b)``'s rho and two-sided p-value (at least 3 finite pairs,
-    neither variable constant: :func:`spearman` checks)."""
-    from scipy import special
-
-    ranked = np.column_stack((rankdata(a), rankdata(b)))
-    rs = np.corrcoef(ranked, rowvar=False)
-    dof = len(a) - 2
-    with np.errstate(divide="ignore"):
-        t = rs * np.sqrt((dof / ((rs + 1.0) * (1.0 - rs))).clip(0))
-    p = 2 * special.stdtr(dof, -np.abs(t))
-    return rs[1, 0], p[1, 0]
-
-
 # --------------------------------------------------------------------------------------------
 # Gaits
 
@@ -464,24 +358,7 @@ def _gait_of(seq: tuple[Any, ...]) -> Gait:
 
 
 # --------------------------------------------------------------------------------------------
-# Correlations
-
-
-def spearman(x: Sequence[float], y: Sequence[float]) -> dict[str, Any]:
-    """Spearman's rank correlation, or an honest "undefined" (n < 3 or a constant variable)."""
-    a = np.asarray(x, dtype=float)
-    b = np.asarray(y, dtype=float)
-    keep = np.isfinite(a) & np.isfinite(b)
-    a, b = a[keep], b[keep]
-    n = len(a)
-    if n < 3:
-        return {"rho": None, "p": None, "n": n, "note": f"undefined: only {n} pair(s)"}
-    if np.all(a == a[0]) or np.all(b == b[0]):
-        return {"rho": None, "p": None, "n": n, "note": "undefined: a variable is constant"}
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        rho, p = _spearmanr(a, b)
-    return {"rho": float(rho), "p": float(p), "n": n, "note": ""}
+# Correlations with the obstacles overcome
 
 
 def complexity(runs: pd.DataFrame) -> list[dict[str, Any]]:

@@ -21,12 +21,9 @@ import pandas as pd
 from markupsafe import Markup
 
 from planner.study.results import is_study_file, versions
+from reports._stats import ALPHA, CLAIMS_SEED, MC_DRAWS, MC_MAX_N, QUANTILE_METHOD, RESAMPLES
 from reports.analysis import (
-    ALPHA,
     COUNTS,
-    MC_DRAWS,
-    MC_MAX_N,
-    QUANTILE_METHOD,
     best_runs,
     complexity,
     cycle_stats,
@@ -42,7 +39,6 @@ from reports.data import StudyData, load_study_output
 from reports.feet import Replays, study_crossings
 from reports.sensitivity import sensitivity
 from reports.summary import paper_terrains, study_summary
-from reports.support import RESAMPLES, SEED
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError
 
@@ -388,8 +384,8 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
             "cycles_to_optimum": "a run that walked the exact optimum reached it at its "
             "cycles_to_max; a run that never did is censored (> the cycles it ran); statistics "
             "that depend on a censored run are lower bounds",
-            "bootstrap": f"{RESAMPLES} resamples (seed {SEED}) of the runs of each cell, with "
-            "replacement; a claim's support is the share of resamples in which it holds",
+            "bootstrap": f"{RESAMPLES} resamples (seed {CLAIMS_SEED}) of the runs of each cell, "
+            "with replacement; a claim's support is the share of resamples in which it holds",
             "linearity_r2": LINEARITY_R2,
             "median_trend_rho": MEDIAN_TREND_RHO,
         },

@@ -17,6 +17,7 @@ from markupsafe import Markup, escape
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
+from reports._stats import JITTER_CENSORED, JITTER_OBSTACLES, generator
 from reports.analysis import Gait, cycles_to_optimum
 from reports.maps import CATEGORY_COLOURS, FONT_PX, obstacle_category, size_style
 
@@ -236,7 +237,7 @@ def _mark_censored(ax: Any, part: pd.DataFrame, ms: Sequence[int]) -> None:
     if "optimal_distance" not in part.columns or part["optimal_distance"].isna().all():
         return
     runs = cycles_to_optimum(part)
-    jitter = np.random.default_rng(1).uniform(-0.18, 0.18, len(runs))  # fixed: stable SVG
+    jitter = generator(JITTER_CENSORED).uniform(-0.18, 0.18, len(runs))  # a stable SVG
     x = np.array([ms.index(m) for m in runs["m"]], dtype=float) + jitter
     y = runs["cycles_to_max"].astype(float).to_numpy()
     censored = runs["censored_at"].notna().to_numpy(dtype=bool)
@@ -283,7 +284,7 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
     with matplotlib.rc_context(_STYLE):
         fig = Figure(figsize=(4.2 * len(panels) + 1.2, 3.4))
         axes = fig.subplots(1, len(panels), squeeze=False)
-        jitter = np.random.default_rng(0).uniform(-0.15, 0.15, len(runs))  # fixed: stable SVG
+        jitter = generator(JITTER_OBSTACLES).uniform(-0.15, 0.15, len(runs))  # a stable SVG
         x = runs["obstacles"].to_numpy(float) + jitter
         terrains = list(dict.fromkeys(runs["terrain"]))
         ms = sorted(runs["m"].unique())

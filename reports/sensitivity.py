@@ -26,7 +26,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from reports.analysis import best_runs, cycle_stats, rankdata
+from reports._stats import rankdata
+from reports.analysis import best_runs, cycle_stats
 from reports.claims import check_claims
 from reports.feet import Replays, study_crossings
 from terrainkit._io import plain_json

@@ -6,7 +6,8 @@ about distances, gaits and obstacles; every drawn run's cycles for the claims ab
 *support* is the share of resamples in which the claim holds. A verdict resting on one lucky run
 shows it: the resamples that miss that run decide otherwise.
 
-Seeded (:data:`SEED` and the claim's position) and deterministic; fast because a claim is decided
+Seeded (:data:`reports._stats.SUPPORT` and the claim's position, the reports' one policy for
+random numbers) and deterministic; fast because a claim is decided
 once per distinct combination of what it reads, not once per resample.
 """
 
@@ -17,11 +18,9 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pandas as pd
 
-from reports.analysis import rankdata
+from reports._stats import SUPPORT, draws, generator, jb_statistics, rankdata
 
 __all__ = [
-    "RESAMPLES",
-    "SEED",
     "best_rows",
     "best_support",
     "every_cell_support",
@@ -30,15 +29,6 @@ __all__ = [
     "rejection_support",
     "resample_cells",
 ]
-
-#: Resamples per claim.
-RESAMPLES = 1000
-#: Base seed of the resampling; the claim's position is mixed in.
-SEED = 20240
-
-
-def _rng(stream: int) -> np.random.Generator:
-    return np.random.default_rng(np.random.SeedSequence([SEED, stream]))
 
 
 def resample_cells(
@@ -49,7 +39,7 @@ def resample_cells(
     Returns the cells (in order of first appearance of the terrain, then m) and per cell an array
     ``(resamples, n)`` of row positions, each row a draw with replacement of the cell's n runs.
     """
-    rng = _rng(stream)
+    rng = generator(SUPPORT, stream)
     order = {name: i for i, name in enumerate(dict.fromkeys(runs["terrain"]))}
     keys = sorted(
         {(str(t), int(m)) for t, m in zip(runs["terrain"], runs["m"], strict=True)},
@@ -60,11 +50,11 @@ def resample_cells(
         {"terrain": runs["terrain"].astype(str).to_numpy(), "m": runs["m"].astype(int).to_numpy()}
     )
     found = {(str(t), int(m)): at for (t, m), at in cells.groupby(["terrain", "m"]).indices.items()}
-    draws = []
+    drawn = []
     for key in keys:
         positions = np.sort(found[key])
-        draws.append(positions[rng.integers(0, len(positions), (resamples, len(positions)))])
-    return keys, draws
+        drawn.append(positions[draws(rng, len(positions), resamples)])
+    return keys, drawn
 
 
 def best_rows(
@@ -79,13 +69,13 @@ def best_rows(
     ranked = np.lexsort((runs["run"].to_numpy(), -runs["distance"].astype(float).to_numpy()))
     rank = np.empty(len(runs), dtype=np.int64)
     rank[ranked] = np.arange(len(runs))
-    keys, draws = resample_cells(runs, resamples, stream)
-    best = np.empty((resamples, len(draws)), dtype=np.int64)
+    keys, picked = resample_cells(runs, resamples, stream)
+    best = np.empty((resamples, len(picked)), dtype=np.int64)
     by_size: dict[int, list[int]] = {}
-    for j, d in enumerate(draws):
+    for j, d in enumerate(picked):
         by_size.setdefault(d.shape[1], []).append(j)
     for cells in by_size.values():  # the cells of one size at once: cells × resamples × runs
-        best[:, cells] = ranked[rank[np.stack([draws[j] for j in cells])].min(axis=2)].T
+        best[:, cells] = ranked[rank[np.stack([picked[j] for j in cells])].min(axis=2)].T
     return keys, best
 
 
@@ -210,8 +200,8 @@ def median_trend_support(
         return None
     rows = rows.reset_index(drop=True)
     values = rows["cycles_to_max"].astype(float).to_numpy()
-    keys, draws = resample_cells(rows, resamples, stream)
-    drawn = dict(zip(keys, draws, strict=True))
+    keys, picked = resample_cells(rows, resamples, stream)
+    drawn = dict(zip(keys, picked, strict=True))
     holds = np.ones(resamples, dtype=bool)
     for name in dict.fromkeys(t for t, _ in keys):
         ms = [m for t, m in keys if t == name]
@@ -241,18 +231,15 @@ def rejection_support(
     if rows.empty:
         return None
     values = rows["cycles_to_max"].astype(float).to_numpy()
-    _, draws = resample_cells(rows, resamples, stream)
+    _, picked = resample_cells(rows, resamples, stream)
     rejected = np.ones(resamples, dtype=bool)
     defined = np.zeros(resamples, dtype=bool)
-    for d in draws:
+    for d in picked:
         if d.shape[1] < 3:
             continue
         x = values[d]
-        dev = x - x.mean(axis=1, keepdims=True)
-        m2, m3, m4 = (dev**2).mean(axis=1), (dev**3).mean(axis=1), (dev**4).mean(axis=1)
-        ok = m2 > 0
-        with np.errstate(invalid="ignore", divide="ignore"):
-            jb = d.shape[1] / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
+        ok = ((x - x.mean(axis=1, keepdims=True)) ** 2).mean(axis=1) > 0
+        jb = jb_statistics(x)
         p = np.exp(-jb / 2)  # chi-square(2) survival function, as scipy's test
         rejected &= ~ok | (p < alpha)
         defined |= ok

@@ -12,6 +12,7 @@ from typing import Any
 
 import pandas as pd
 
+from reports._stats import RESAMPLES
 from reports.analysis import ALPHA, gait
 from reports.claims.claim import Claim, by_kind
 from reports.claims.cycles import MEDIAN_TREND_RHO, cycles_not_normal, median_cycles_grow
@@ -23,7 +24,6 @@ from reports.claims.walks import (
     small_reduce_more_than_large,
 )
 from reports.support import (
-    RESAMPLES,
     best_support,
     every_cell_support,
     median_trend_support,

@@ -8,7 +8,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from reports.analysis import best_runs, cycle_stats, gait, parse_actions, spearman, terrain_kind
+from reports._stats import spearman
+from reports.analysis import best_runs, cycle_stats, gait, parse_actions, terrain_kind
 
 
 def _jarque_bera_by_hand(x: np.ndarray) -> tuple[float, float]:
@@ -198,7 +199,7 @@ def test_obstacle_colour_category_by_class_and_side(records, category) -> None:
 def test_small_sample_jarque_bera_against_an_independent_simulation() -> None:
     from scipy import stats as sps
 
-    from reports.analysis import jb_small_sample_p
+    from reports._stats import jb_small_sample_p
 
     # 4000 samples of 10 normal values, tested by scipy itself with another generator
     rng = np.random.default_rng(12345)
@@ -221,15 +222,15 @@ def test_cycle_stats_carry_both_jarque_bera_decisions() -> None:
     assert stats.jb_h_small == 1 and stats.jb_p_small < 0.05
 
 
-def test_the_report_computes_scipys_tests_bit_for_bit() -> None:
-    """The Jarque-Bera test, Spearman's rho and average ranks are computed as scipy.stats does
-    (so that a report need not import it): the same numbers to the last bit, on cycle counts
-    with ties, on skewed samples and on few distinct values."""
+def test_the_reports_tests_are_scipys_bit_for_bit() -> None:
+    """The Jarque-Bera test, Spearman's rho and average ranks of the report (reports._stats)
+    are scipy.stats': the same numbers to the last bit, on cycle counts with ties, on skewed
+    samples and on few distinct values."""
     import warnings
 
     from scipy import stats
 
-    from reports.analysis import _jarque_bera, _spearmanr, rankdata
+    from reports._stats import jarque_bera, rankdata
 
     rng = np.random.default_rng(20240)
     checked = 0
@@ -244,11 +245,12 @@ def test_the_report_computes_scipys_tests_bit_for_bit() -> None:
         if np.all(x == x[0]) or np.all(y == y[0]):
             continue
         expected = stats.jarque_bera(x)
-        assert tuple(map(float, _jarque_bera(x))) == (expected.statistic, expected.pvalue)
+        assert jarque_bera(x) == (expected.statistic, expected.pvalue)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
             rho = stats.spearmanr(x, y)
-        assert tuple(map(float, _spearmanr(x, y))) == (rho.statistic, rho.pvalue)
+        got = spearman(x, y)
+        assert (got["rho"], got["p"]) == (rho.statistic, rho.pvalue)
         assert np.array_equal(rankdata(x), stats.rankdata(x))
         table = rng.integers(0, 5, (6, n)).astype(float)
         assert np.array_equal(rankdata(table, axis=1), stats.rankdata(table, axis=1))

@@ -11,7 +11,9 @@ import pandas as pd
 import pytest
 from scipy import stats
 
+from reports import _stats as st
 from reports import complexity as cx
+from reports import expectations as ex
 from reports.figures import complexity_study_figure
 from terrainkit.complexity import MEASURES
 
@@ -75,12 +77,12 @@ def _study(**kwargs) -> types.SimpleNamespace:
 
 def test_kaplan_meier_median_by_hand() -> None:
     # 3 of 5 reach at 10, 20, 40; S = 4/5, then 4/5 * 3/4 = 0.6, then 0.6 * 2/3 = 0.4 -> 40
-    assert cx.kaplan_meier_median([10, 40, 20, 100, 100], [0, 0, 0, 1, 1]) == 40.0
+    assert st.kaplan_meier_median([10, 40, 20, 100, 100], [0, 0, 0, 1, 1]) == 40.0
     # one censored early (at 5): S(10) = 1 - 1/3, S(20) = 2/3 * 1/2 = 1/3 -> 20
-    assert cx.kaplan_meier_median([5, 10, 20, 30], [1, 0, 0, 0]) == 20.0
+    assert st.kaplan_meier_median([5, 10, 20, 30], [1, 0, 0, 0]) == 20.0
     # 2 of 5 reached: the survival never falls to one half
-    assert cx.kaplan_meier_median([10, 20, 100, 100, 100], [0, 0, 1, 1, 1]) is None
-    assert cx.kaplan_meier_median([100, 100], [1, 1]) is None
+    assert st.kaplan_meier_median([10, 20, 100, 100, 100], [0, 0, 1, 1, 1]) is None
+    assert st.kaplan_meier_median([100, 100], [1, 1]) is None
 
 
 def test_outcomes_of_hand_made_runs() -> None:
@@ -125,7 +127,7 @@ def test_resampled_ranks_are_the_ranks_of_the_drawn_sample() -> None:
     column = rng.integers(0, 5, 12).astype(float)  # many ties
     draws = rng.integers(0, 12, (20, 12))
     weights = np.stack([np.bincount(d, minlength=12) for d in draws]).astype(float)
-    ranks = cx._resampled_ranks(column, weights)
+    ranks = st.resampled_ranks(column, weights)
     for d, r in zip(draws, ranks, strict=True):
         expected = stats.rankdata(column[d])
         np.testing.assert_allclose(r[d], expected)
@@ -136,7 +138,7 @@ def test_bootstrap_correlations_match_one_by_one() -> None:
     x, y = rng.normal(size=(15, 2)), rng.normal(size=(15, 1))
     draws = rng.integers(0, 15, (10, 15))
     weights = np.stack([np.bincount(d, minlength=15) for d in draws]).astype(float)
-    boot = cx._bootstrap_corr(x, y, weights)
+    boot = st.bootstrap_spearman(x, y, weights)
     for b, d in enumerate(draws):
         for i in range(2):
             expected = stats.spearmanr(x[d, i], y[d, 0]).statistic
@@ -152,14 +154,14 @@ def test_batched_percentiles_equal_nanpercentile_bit_for_bit() -> None:
         with warnings.catch_warnings():  # all-NaN columns warn
             warnings.simplefilter("ignore", RuntimeWarning)
             expected = np.nanpercentile(values, [2.5, 97.5], axis=0)
-        for want, got in zip(expected, cx._nan_percentiles(values, (2.5, 97.5)), strict=True):
+        for want, got in zip(expected, st.nan_percentiles(values, (2.5, 97.5)), strict=True):
             assert np.array_equal(want, got, equal_nan=True)
 
 
 def test_draw_counts_are_the_bincount_of_each_resample() -> None:
     draws = np.random.default_rng(6).integers(0, 9, (40, 9))
     expected = np.stack([np.bincount(d, minlength=9) for d in draws]).astype(float)
-    np.testing.assert_array_equal(cx._draw_counts(draws, 9), expected)
+    np.testing.assert_array_equal(st.draw_counts(draws, 9), expected)
 
 
 def test_correlations_have_the_known_sign_and_are_deterministic() -> None:
@@ -193,12 +195,12 @@ def test_a_constant_measure_is_undefined() -> None:
 
 def test_split_by_terrain_is_disjoint_and_deterministic() -> None:
     names = [f"t{i}" for i in range(50)]
-    train, test = cx.split_terrains(names)
+    train, test = st.split_terrains(names)
     assert set(train).isdisjoint(test) and set(train) | set(test) == set(names)
     assert len(test) == 15
-    assert cx.split_terrains(list(reversed(names))) == (train, test)  # order does not matter
-    assert cx.split_terrains(names, seed=cx.SEED + 1) != (train, test)
-    assert cx.split_terrains(["a", "b"]) in ((["a"], ["b"]), (["b"], ["a"]))
+    assert st.split_terrains(list(reversed(names))) == (train, test)  # order does not matter
+    assert st.split_terrains(names, seed=st.COMPLEXITY_SEED + 1) != (train, test)
+    assert st.split_terrains(["a", "b"]) in ((["a"], ["b"]), (["b"], ["a"]))
 
 
 def test_held_out_models_score_on_unseen_terrains() -> None:
@@ -227,14 +229,17 @@ def test_no_test_terrain_reaches_a_fit(monkeypatch) -> None:
     study = _study(n_terrains=30)
     frame = cx.outcomes(study.results, study.complexity, "qlearning")
     frame["deficit"] = np.arange(len(frame), dtype=float) + frame["deficit"]
-    train, test = cx.split_terrains(frame["terrain"])
+    train, test = st.split_terrains(frame["terrain"])
     values_of = {name: set(part["deficit"]) for name, part in frame.groupby("terrain", sort=False)}
     train_values = set().union(*(values_of[t] for t in train))
     test_values = set().union(*(values_of[t] for t in test))
     fitted, scored = [], []
-    ridge, r2 = cx._ridge, cx._r2
-    monkeypatch.setattr(cx, "_ridge", lambda x, y, p: fitted.append(set(y)) or ridge(x, y, p))
-    monkeypatch.setattr(cx, "_r2", lambda y, f: scored.append(set(y)) or r2(y, f))
+    ridge, r2 = st.ridge, st.r2
+    for module in (cx, st):  # the models of complexity and the folds of st.fit_ridge
+        monkeypatch.setattr(
+            module, "ridge", lambda x, y, p: fitted.append(set(y)) or ridge(x, y, p)
+        )
+    monkeypatch.setattr(cx, "r2", lambda y, f: scored.append(set(y)) or r2(y, f))
     result = cx.held_out_models(frame, ["small", "large"], ["deficit"])
     assert (result["train"], result["test"]) == (train, test)
     assert fitted and all(values <= train_values for values in fitted)
@@ -267,7 +272,7 @@ def _table(rows: dict[str, list[tuple[float, float, float]]]) -> pd.DataFrame:
     ],
 )
 def test_decrease_verdict_on_constructed_intervals(cells, expected) -> None:
-    verdict = cx._decrease_verdict(_table({"best_distance": cells}), "best_distance", "distance")
+    verdict = ex._decrease_verdict(_table({"best_distance": cells}), "best_distance", "distance")
     assert verdict["verdict"] == expected
     assert sorted(verdict["cells"]) == [6, 9]
 
@@ -289,7 +294,7 @@ def test_the_first_expectation_needs_both_distance_and_actions(distance, actions
     }
     table = _table({"best_distance": cells[distance], "advancing_actions": cells[actions]})
     frame = cx.outcomes(*synthetic(n_terrains=12), "qlearning")
-    first = cx.verdicts(frame, table, resamples=50)[0]
+    first = ex.verdicts(frame, table, resamples=50)[0]
     assert first["key"] == "complexity_decreases" and first["verdict"] == expected
 
 
@@ -335,7 +340,7 @@ def test_distance_that_grows_with_complexity_does_not_hold() -> None:
         ["best_distance", "advancing_actions"],
         RESAMPLES,
     )
-    verdict = cx._decrease_verdict(table, "best_distance", "distance")
+    verdict = ex._decrease_verdict(table, "best_distance", "distance")
     assert verdict["verdict"] == "does not hold"
 
 

@@ -10,6 +10,7 @@ import pandas as pd
 import pytest
 
 from reports import support
+from reports._stats import SUPPORT, generator
 from reports.claims import (
     all_obstacles_overcome,
     large_terrain_acyclic,
@@ -46,7 +47,7 @@ def random_runs(seed: int, terrains: int = 6, ms=(3, 6, 9), runs: int = 4) -> pd
 
 def old_resample_cells(runs: pd.DataFrame, resamples: int, stream: int):
     """resample_cells as it was: one scan of the runs per cell."""
-    rng = support._rng(stream)
+    rng = generator(SUPPORT, stream)
     order = {name: i for i, name in enumerate(dict.fromkeys(runs["terrain"]))}
     keys = sorted(
         {(str(t), int(m)) for t, m in zip(runs["terrain"], runs["m"], strict=True)},
