@@ -24,6 +24,7 @@ from planner._model_kernel import CompiledExpander
 from planner.model import WalkingModel
 from planner.optimal import optimal_values
 from terrainkit import load_terrain
+from terrainkit.classify import TOLERANCE
 from terrainkit.errors import TerrainFileError
 from terrainkit.generate import generate_terrain
 from terrainkit.robot import LEG_NAMES, LEGS, Robot
@@ -48,8 +49,10 @@ class Reference:
         ]
 
     def free(self, leg: int, tick: int) -> bool:
-        u = tick * self.q
-        return not any(start <= u <= end for start, end in self.obstacles[leg])
+        u = tick * self.q  # blocked on an interval or within the tolerance of one
+        return not any(
+            start - TOLERANCE <= u <= end + TOLERANCE for start, end in self.obstacles[leg]
+        )
 
     def execute(self, state: tuple[int, ...], a: int) -> tuple[tuple[int, ...], int] | None:
         trunk, feet = state[0], state[1:]

@@ -20,6 +20,7 @@ from terrainkit import Robot, classify, load_terrain
 from terrainkit.classify import TOLERANCE
 from terrainkit.errors import TerrainFileError
 from tests.core.test_tolerance import DOCUMENTS, MAPS, jittered, jitters
+from tests.planner.test_model_equivalence import KERNELS, assert_same_dynamics, use_kernel
 
 TOL = TOLERANCE
 ROBOT = Robot()
@@ -65,6 +66,24 @@ def test_the_grid_ground_at_half_a_millimetre_uses_the_same_tolerance():
     ground = Ground(np.array([27 + 0.9 * TOL]), np.array([30 - 0.9 * TOL]), 0.5, origin=0)
     # Ticks 54..60 are u = 27.0 .. 30.0; both ends are within the tolerance of a tick.
     assert np.flatnonzero(ground.blocked(np.arange(80))).tolist() == list(range(54, 61))
+
+
+#: Obstacle ends within (0.9) and just beyond (1.1) the tolerance of grid ticks.
+NEAR_EDGES = [
+    ("left", 44 + 0.9 * TOL, 58 - 0.9 * TOL),
+    ("right", 50 - 0.9 * TOL, 55 + 1.1 * TOL),
+    ("left", 70 + 1.1 * TOL, 71.5 + 0.9 * TOL),
+    ("right", 9 + 0.9 * TOL, 13 - 1.1 * TOL),
+]
+
+
+@pytest.mark.parametrize("kernel", KERNELS)
+@pytest.mark.parametrize("resolution", [1.0, 0.5])
+def test_every_kernel_blocks_the_same_near_edge_ticks(make_terrain, kernel, resolution):
+    # The three expansions (pure Python, the array kernel, compiled) against the plain
+    # transcription of the dynamics, on ground whose edges lie within the tolerance of ticks.
+    model = WalkingModel(make_terrain(NEAR_EDGES), ROBOT, resolution=resolution)
+    assert_same_dynamics(use_kernel(model, kernel), 100)
 
 
 # ------------------------------------------------------------------ hand-computed walks
