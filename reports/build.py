@@ -1,9 +1,10 @@
 """Build the report of a study folder: the numbers (JSON), the figures (SVG), the page (HTML).
 
-A little over 500 lines because :func:`compute_numbers` lays out all of ``report.json`` in one
-place, where its keys can be read together; the parts it assembles live in
-:mod:`~reports.analysis`, :mod:`~reports.claims`, :mod:`~reports.sensitivity`,
-:mod:`~reports.feet`, and the page's in :mod:`~reports.figures`, :mod:`~reports.maps` and
+:func:`compute_numbers` lays out all of ``report.json`` in one place, where its keys can be read
+together; the parts it assembles live in :mod:`~reports.analysis`, :mod:`~reports.claims`,
+:mod:`~reports.complexity`, :mod:`~reports.sensitivity`, :mod:`~reports.summary` and
+:mod:`~reports.feet`, their statistics in :mod:`~reports._stats`. The page is put together by
+:func:`reports.page.render_html` from :mod:`~reports.figures`, :mod:`~reports.maps` and
 :mod:`~reports.render`.
 """
 
@@ -18,7 +19,6 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
-from markupsafe import Markup
 
 from planner.study.results import is_study_file, versions
 from reports._stats import ALPHA, CLAIMS_SEED, MC_DRAWS, MC_MAX_N, QUANTILE_METHOD, RESAMPLES
@@ -37,6 +37,7 @@ from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.complexity import answer as complexity_answer
 from reports.data import StudyData, load_study_output
 from reports.feet import Replays, study_crossings
+from reports.page import render_html
 from reports.sensitivity import sensitivity
 from reports.summary import paper_terrains, study_summary
 from terrainkit._io import plain_json, write_atomic
@@ -47,7 +48,6 @@ __all__ = [
     "Report",
     "build_report",
     "compute_numbers",
-    "embedded_json",
     "figure_terrains",
     "render_html",
 ]
@@ -422,126 +422,3 @@ def _figures_record(data: StudyData, terrains: list[str], kinds: Mapping[str, st
         "large, impassable) in the study's order. Every terrain's numbers are in the tables and "
         "in report.json (table2, table3, table4, gaits, claims)",
     }
-
-
-# --------------------------------------------------------------------------------------------
-# The page
-
-
-def embedded_json(numbers: Mapping[str, Any]) -> Markup:
-    """``numbers`` as JSON safe to put inside ``<script type="application/json">``: every ``<``,
-    ``>`` and ``&`` is written as a ``\\u`` escape, so no string from a file can close the
-    element (``</script>``) or open a comment (``<!--``); ``JSON.parse`` reads the same values."""
-    text = json.dumps(numbers, ensure_ascii=False, allow_nan=False, separators=(",", ":"))
-    text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
-    text = text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
-    return Markup(text)
-
-
-def _shared_params(sensitivity: Mapping[str, Any] | None) -> dict[str, Any]:
-    """The parameters every variant of the sensitivity section sets to the same value (the
-    section lists them once, and per variant only the others)."""
-    variants = (sensitivity or {}).get("variants") or []
-    if not variants:
-        return {}
-    missing = object()
-    return {
-        key: value
-        for key, value in variants[0]["params"].items()
-        if all(v["params"].get(key, missing) == value for v in variants)
-    }
-
-
-def _drawn(data: StudyData, numbers: Mapping[str, Any]) -> list[str]:
-    """The terrains whose figures are drawn (``numbers["figures"]``; every terrain in numbers
-    made before the limit)."""
-    record = numbers.get("figures")
-    return list(record["terrains"]) if record else list(data.terrain_names)
-
-
-def render_html(
-    data: StudyData,
-    numbers: Mapping[str, Any],
-    json_name: str = "report.json",
-    *,
-    replays: Replays | None = None,
-) -> str:
-    """The self-contained HTML page: the numbers in tables and embedded as JSON, the figures
-    inline as SVG. ``replays``: the walks already replayed for ``numbers``, to draw them."""
-    from reports import figures, maps
-    from reports.render import render, robot_rows
-
-    results = data.results
-    primary = numbers["study"]["primary_evaluator"]
-    drawn = _drawn(data, numbers)
-    terrains = [n for n in data.terrain_names if n in set(drawn)]
-    robot = numbers["study"]["robot"]
-    terrain_svgs = [
-        (
-            name,
-            maps.terrain_map(name, data.terrains[name], robot),
-            maps.categories(data.terrains[name]),
-        )
-        for name in terrains
-        if name in data.terrains
-    ]
-    walk_svgs, walk_problems = (
-        maps.walk_figures(data, numbers, drawn, replays) if robot else ([], {})
-    )
-    curves = []
-    for row in numbers["table3"]:
-        if row["terrain"] not in set(drawn):
-            continue
-        for m, cell in row["cells"].items():
-            for evaluator, distance in cell["max"].items():
-                if evaluator != "optimal":
-                    curves.append((row["terrain"], int(m), distance, f"{evaluator} (best run)"))
-            if cell["optimum"] is not None:
-                curves.append((row["terrain"], int(m), cell["optimum"], "exact optimum"))
-            if cell["paper"] is not None:
-                curves.append((row["terrain"], int(m), float(cell["paper"]), "paper (Table 3)"))
-    curve_frame = pd.DataFrame(curves, columns=["terrain", "m", "distance", "source"])
-    fig4 = figures.distance_figure(curve_frame) if len(curve_frame) else None
-    cycles = results[
-        (results["evaluator"] == primary)
-        & results["cycles_to_max"].notna()
-        & results["terrain"].isin(set(terrains))
-    ]
-    paper4 = data.reference.get("table4")
-    fig5 = figures.cycles_figure(cycles, terrains, paper4) if len(cycles) else None
-    runs = results[results["evaluator"] == primary]
-    complexity_svg = figures.complexity_figure(runs) if len(runs) else None
-    study = numbers.get("complexity_study")
-    complexity_study_svg = figures.complexity_study_figure(study) if study else None
-    gait_svgs = []
-    for entry in numbers["gaits"]:
-        if entry["gaits"] and entry["terrain"] in set(drawn):
-            items = [(g["m"], gait(g["actions"]), g["distance"]) for g in entry["gaits"]]
-            gait_svgs.append((entry["terrain"], figures.gait_figure(entry["terrain"], items)))
-    columns = ["all", *(str(m) for m in numbers["study"]["actions"])]
-    pivot: dict[tuple[str, str], dict[str, Any]] = {}
-    for row in numbers["complexity"]:
-        pivot.setdefault((row["outcome"], row["measure"]), {})[row["m"]] = row
-    paper = paper_terrains(data.reference)
-    return render(
-        numbers=numbers,
-        mine=numbers.get("summary") is not None,
-        paper_terrains=paper,
-        paper_in_study=[n for n in data.terrain_names if n in set(paper)],
-        shared_params=_shared_params(numbers.get("sensitivity")),
-        complexity_columns=columns,
-        complexity_rows=list(pivot.items()),
-        terrain_svgs=terrain_svgs,
-        fig4=fig4,
-        fig5=fig5,
-        complexity_svg=complexity_svg,
-        complexity_study_svg=complexity_study_svg,
-        gait_svgs=gait_svgs,
-        walk_svgs=walk_svgs,
-        walk_problems=walk_problems,
-        robot_rows=robot_rows(robot),
-        category_colours=maps.CATEGORY_COLOURS,
-        pair_colours=maps.PAIR_COLOURS,
-        data_json=embedded_json(numbers),
-        json_name=json_name,
-    )

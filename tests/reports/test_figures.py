@@ -11,10 +11,10 @@ import pandas as pd
 import pytest
 
 from reports.analysis import gait
-from reports.build import embedded_json
 from reports.feet import Walk, study_walks
 from reports.figures import gait_figure
 from reports.maps import MIN_SCALE, size_style, terrain_map, walk_strip
+from reports.page import embedded_json
 
 ROBOT = {"max_step": 12.0, "max_crossing": 24.0, "inner": 20.0, "outer": 50.0}
 ROBOT["centers"] = [40.0, 0.0, -40.0]
