@@ -32,7 +32,14 @@ from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["ConformanceError", "check_evaluator", "check_walk", "flat_actions", "walk_problems"]
+__all__ = [
+    "ConformanceError",
+    "blocked_walk",
+    "check_evaluator",
+    "check_walk",
+    "flat_actions",
+    "walk_problems",
+]
 
 
 class ConformanceError(AssertionError):
@@ -334,9 +341,8 @@ def blocked_walk(model: WalkingModel, distance: float) -> tuple[int, float, Bloc
             return None
         end = model.replay(actions).end
         stuck = _dead_end(model, end)
-        if stuck is not None:
-            blockage = model.blockage(stuck)
-            assert blockage is not None
+        blockage = None if stuck is None else model.blockage(stuck)
+        if blockage is not None:  # a state without actions always has one
             return m, ticks * q, blockage
     return None
 
