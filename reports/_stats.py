@@ -204,7 +204,7 @@ def spearman(x: Sequence[float], y: Sequence[float]) -> dict[str, Any]:
 
     Examples
     --------
-    >>> spearman([1, 2, 3, 4], [1, 3, 2, 4])["rho"]
+    >>> round(spearman([1, 2, 3, 4], [1, 3, 2, 4])["rho"], 12)
     0.8
     >>> spearman([1, 2, 3], [5, 5, 5])["note"]
     'undefined: a variable is constant'
