@@ -1,0 +1,213 @@
+"""Heightmaps to obstacle polygons: an elevation grid becomes a terrain the method can classify.
+
+An obstacle is a connected region (4-neighbourhood, raster order) of cells that stand more than
+``step_height`` above, or lie more than it below, the *local ground*; NoData cells are obstacles
+too (unknown ground). The local ground is the median of the heights over a window wider than the
+largest obstacle the method passes (default :data:`GROUND_WINDOW_FACTOR` times ``max_crossing``),
+so that a sloping ground with sensor noise well under ``step_height`` yields no obstacle, while a
+rock, a box or a pit narrower than half the window stands out of it. For speed the median is taken
+on a grid a few cells coarse (about :data:`GROUND_CELLS` cells a window) and interpolated back
+bilinearly: a planar slope is reproduced exactly, a curved one to within its curvature over a
+window.
+
+Each region becomes one polygon with exact cell edges (the union of its cells, holes kept), with
+the properties ``height_max`` and ``height_min`` (of the cells' heights, NoData left out; ``null``
+for a region of NoData only) and ``area`` (mm²). Row 0 of the array is the north edge (largest
+y), as in GDAL rasters; ``origin`` is the outer corner of cell (0, 0), the north-west corner.
+
+Examples
+--------
+>>> import numpy as np
+>>> ground = np.zeros((40, 120))
+>>> ground[5:15, 50:60] = 5.0  # a 10 x 10 mm box, 5 mm high, 1 mm cells
+>>> doc = heightmap_features(ground, 1.0, origin=(0.0, 40.0), step_height=2.0)
+>>> [(f["id"], f["properties"]["height_max"], f["properties"]["area"]) for f in doc["features"]]
+[('cell-obstacle-1', 5.0, 100.0)]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+import shapely
+from scipy import ndimage
+
+from terrainkit import _validation
+from terrainkit.errors import ParameterError
+from terrainkit.robot import Robot, default_robot
+
+__all__ = ["GROUND_CELLS", "GROUND_WINDOW_FACTOR", "ground_height", "heightmap_features"]
+
+#: The default ground window is this many times the robot's ``max_crossing`` (l_max) wide: an
+#: obstacle the method can pass covers at most a quarter of it along the walk.
+GROUND_WINDOW_FACTOR = 4.0
+#: Cells across a ground window on the coarse grid the median is taken on.
+GROUND_CELLS = 9
+#: The id prefix of the polygons, numbered in raster order from 1.
+ID_PREFIX = "cell-obstacle-"
+
+_POSITIVE = _validation.Real(0.0, math.inf, "neither")
+
+
+def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.ndarray:
+    """The local ground under every cell: the median of the finite heights over a ``window``
+    mm wide (on a coarse grid of about :data:`GROUND_CELLS` cells a window, interpolated back
+    bilinearly). NaN cells do not count; a window of NaN only takes the overall median."""
+    heights = np.asarray(heights, dtype=float)
+    finite = np.isfinite(heights)
+    overall = float(np.median(heights[finite])) if finite.any() else 0.0
+    step = max(1, round(window / cell_size / GROUND_CELLS))
+    rows, cols = heights.shape
+    pad_r, pad_c = (-rows) % step, (-cols) % step
+    padded = np.pad(heights, ((0, pad_r), (0, pad_c)), constant_values=np.nan)
+    blocks = padded.reshape(padded.shape[0] // step, step, padded.shape[1] // step, step)
+    blocks = blocks.transpose(0, 2, 1, 3).reshape(blocks.shape[0], blocks.shape[2], step * step)
+    if finite.all() and not (pad_r or pad_c):
+        coarse = np.median(blocks, axis=2)
+    else:
+        with np.errstate(all="ignore"), _quiet_nan_median():
+            coarse = np.nanmedian(blocks, axis=2)
+    coarse = np.where(np.isfinite(coarse), coarse, overall)
+    size = max(3, round(window / (cell_size * step)) | 1)
+    coarse = ndimage.median_filter(coarse, size=size, mode="nearest")
+    # block centres sit at (i + 0.5) * step - 0.5 cells: map every cell onto that grid
+    r = (np.arange(rows) + 0.5) / step - 0.5
+    c = (np.arange(cols) + 0.5) / step - 0.5
+    rr, cc = np.meshgrid(r, c, indexing="ij")
+    return ndimage.map_coordinates(coarse, [rr, cc], order=1, mode="nearest")
+
+
+def heightmap_features(
+    heights: np.ndarray | Sequence[Sequence[float]],
+    cell_size: float,
+    *,
+    step_height: float,
+    origin: tuple[float, float] = (0.0, 0.0),
+    ground_window: float | None = None,
+    nodata: float | None = None,
+    robot: Robot | None = None,
+) -> dict[str, Any]:
+    """The obstacles of a heightmap as a GeoJSON FeatureCollection (mm), ready for
+    :func:`terrainkit.load_terrain` (which adds the start).
+
+    Parameters
+    ----------
+    heights
+        Heights (mm), row 0 the north edge. NaN, and cells equal to ``nodata``, are NoData.
+    cell_size
+        Side of a cell (mm).
+    step_height
+        A cell more than this above or below the local ground is an obstacle (mm).
+    origin
+        ``(x, y)`` of the north-west corner of cell (0, 0) (mm).
+    ground_window
+        Width of the window the local ground is the median over (mm); default
+        :data:`GROUND_WINDOW_FACTOR` × the robot's ``max_crossing``.
+    nodata
+        The raster's NoData value, if it has one.
+    robot
+        For the default ground window; default: the default robot.
+    """
+    owner = "heightmap_features"
+    for name, value in (("cell_size", cell_size), ("step_height", step_height)):
+        _validation.check(owner, name, value, _POSITIVE)
+    if ground_window is not None:
+        _validation.check(owner, "ground_window", ground_window, _POSITIVE)
+    grid = np.asarray(heights, dtype=float)
+    if grid.ndim != 2 or 0 in grid.shape:
+        raise ParameterError(
+            _validation.message(owner, "heights", "a 2-D array of at least one cell", grid.shape),
+            parameter="heights",
+        )
+    missing = ~np.isfinite(grid)
+    if nodata is not None:
+        missing |= grid == nodata
+    grid = np.where(missing, np.nan, grid)
+    robot = default_robot() if robot is None else robot
+    window = GROUND_WINDOW_FACTOR * robot.max_crossing if ground_window is None else ground_window
+    window = max(float(window), 3.0 * cell_size)
+    ground = ground_height(grid, cell_size, window)
+    with np.errstate(invalid="ignore"):
+        mask = missing | (np.abs(grid - ground) > step_height)
+    labels, count = ndimage.label(mask)  # 4-neighbourhood, numbered in raster order
+    return {
+        "type": "FeatureCollection",
+        "features": _polygons(labels, count, grid, cell_size, origin),
+    }
+
+
+def _polygons(
+    labels: np.ndarray, count: int, grid: np.ndarray, cell_size: float, origin: tuple[float, float]
+) -> list[dict[str, Any]]:
+    """One Feature per label: the union of its cells' rows of runs, exact cell edges."""
+    if count == 0:
+        return []
+    x0, y0 = float(origin[0]), float(origin[1])
+    # runs of one label along each row: [start, end) columns
+    padded = np.pad(labels, ((0, 0), (1, 1)))
+    change = np.flatnonzero(np.diff(padded, axis=1).ravel() != 0)
+    width = labels.shape[1] + 1
+    row, col = np.divmod(change, width)
+    starts_label = padded[row, col + 1]
+    keep = starts_label > 0
+    run_row, run_start, run_label = row[keep], col[keep], starts_label[keep]
+    ends = np.empty(len(change), dtype=np.int64)
+    ends[:-1] = col[1:]
+    ends[-1] = col[-1]
+    same_row = np.append(row[1:] == row[:-1], False)
+    ends = np.where(same_row, ends, labels.shape[1])
+    run_end = ends[keep]
+    boxes = shapely.box(
+        x0 + run_start * cell_size,
+        y0 - (run_row + 1) * cell_size,
+        x0 + run_end * cell_size,
+        y0 - run_row * cell_size,
+    )
+    order = np.argsort(run_label, kind="stable")
+    bounds = np.searchsorted(run_label[order], np.arange(1, count + 2))
+    inside = labels > 0  # the statistics over the obstacles' cells only
+    flat = labels[inside]
+    values = grid[inside]
+    finite = np.isfinite(values)
+    high = np.full(count + 1, -np.inf)
+    low = np.full(count + 1, np.inf)
+    np.maximum.at(high, flat[finite], values[finite])
+    np.minimum.at(low, flat[finite], values[finite])
+    high, low = high[1:], low[1:]
+    cells = np.bincount(flat, minlength=count + 1)[1:]
+    features = []
+    for k in range(count):
+        parts = boxes[order[bounds[k] : bounds[k + 1]]]
+        polygon = shapely.union_all(parts, grid_size=None)
+        polygon = shapely.normalize(polygon)
+        features.append(
+            {
+                "type": "Feature",
+                "id": f"{ID_PREFIX}{k + 1}",
+                "properties": {
+                    "kind": "obstacle",
+                    "height_max": float(high[k]) if math.isfinite(high[k]) else None,
+                    "height_min": float(low[k]) if math.isfinite(low[k]) else None,
+                    "area": float(cells[k]) * cell_size * cell_size,
+                },
+                "geometry": shapely.geometry.mapping(polygon),
+            }
+        )
+    return features
+
+
+class _quiet_nan_median:
+    """Silence numpy's "All-NaN slice" warning for blocks of NoData only (handled after)."""
+
+    def __enter__(self) -> None:
+        import warnings
+
+        self._catch = warnings.catch_warnings()
+        self._catch.__enter__()
+        warnings.simplefilter("ignore", RuntimeWarning)
+
+    def __exit__(self, *exc: object) -> None:
+        self._catch.__exit__(*exc)
