@@ -22,6 +22,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from terrainkit._io import write_atomic
+from terrainkit.context import MapContext
 from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.generate import dumps_terrain, generate_terrains
 from terrainkit.robot import default_robot
@@ -56,7 +57,7 @@ def main() -> None:
         results = {}
         for label, jobs in (("serial", 1), (f"parallel ({args.jobs} jobs)", args.jobs)):
             started = time.perf_counter()
-            reports = list(validate_paths(files, robot, jobs=jobs))
+            reports = list(validate_paths(files, MapContext(robot), jobs=jobs))
             seconds = time.perf_counter() - started
             invalid = sum(not r.valid() for r in reports)
             results[label] = reports

@@ -12,11 +12,17 @@ from typing import Any
 import click
 
 from terrainkit._io import plain_json
-from terrainkit.cli._common import layer_option, load_map, robot_option, start_option
+from terrainkit.cli._common import (
+    layer_option,
+    load_map,
+    map_context,
+    robot_option,
+    start_option,
+)
 from terrainkit.errors import ParameterError
 from terrainkit.io import describe
 from terrainkit.limits import check_at_most
-from terrainkit.robot import LEG_NAMES, load_robot
+from terrainkit.robot import LEG_NAMES
 
 __all__ = ["evaluators", "plan"]
 
@@ -135,8 +141,9 @@ def plan(
         given = f"--cycles {learnt}" if cycles is not None else f"--param cycles={learnt}"
         check_at_most("cycles", learnt, given)
     evaluator = get_evaluator(name, **params)
-    terrain = load_map(map_path, start=start, layer=layer)
-    robot = load_robot(robot_path)
+    context = map_context(robot_path, start, layer)
+    terrain = load_map(map_path, context)
+    robot = context.robot
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)
     if seed is None and not spec.deterministic:
         seed = secrets.randbelow(2**31)

@@ -8,6 +8,12 @@ on its own::
     >>> terrain = terrainkit.load_terrain(data_path("terrains", "paper-2.geojson"))
     >>> terrainkit.classify(terrain, terrainkit.load_robot(), distance=24).counts["small_left"]
     2
+
+What is exported here is what a user needs: reading a map (:func:`load_terrain`, which raises,
+and :func:`read_terrain`, which reports; :class:`MapContext` carries the robot, start and layer
+a command reads a map with), the robot, the method (:func:`classify`, :func:`survey`, their
+results, :data:`TOLERANCE`) and the errors. The rest (lanes and intervals, the leg table, the
+planner's errors) lives in its module.
 """
 
 from __future__ import annotations
@@ -15,29 +21,26 @@ from __future__ import annotations
 from importlib.metadata import PackageNotFoundError, version
 
 from terrainkit.classify import (
+    CLASSES,
     Classification,
-    Intervals,
-    IntervalSet,
     Survey,
     Violation,
     classify,
-    default_distance,
     obstacle_class,
-    obstacle_intervals,
-    start_conflicts,
     survey,
 )
+from terrainkit.context import MapContext
 from terrainkit.errors import (
-    EvaluatorNotFound,
+    OutputError,
     ParameterError,
     RobotConfigError,
-    StudyConfigError,
     TerrainFileError,
     TerrainkitError,
 )
-from terrainkit.io import load_terrain, read_terrain
+from terrainkit.io import Reading, load_terrain, read_terrain
+from terrainkit.lanes import TOLERANCE
 from terrainkit.problems import Problem
-from terrainkit.robot import LEG_NAMES, LEGS, Leg, Robot, default_robot, leg_named, load_robot
+from terrainkit.robot import Robot, default_robot, load_robot
 from terrainkit.terrain import Start, Terrain
 
 try:
@@ -46,33 +49,27 @@ except PackageNotFoundError:  # a source checkout that is not installed
     __version__ = "0.0.0+unknown"
 
 __all__ = [
-    "LEGS",
-    "LEG_NAMES",
+    "CLASSES",
+    "TOLERANCE",
     "Classification",
-    "EvaluatorNotFound",
-    "IntervalSet",
-    "Intervals",
-    "Leg",
+    "MapContext",
+    "OutputError",
     "ParameterError",
     "Problem",
+    "Reading",
     "Robot",
     "RobotConfigError",
     "Start",
-    "StudyConfigError",
     "Survey",
     "Terrain",
     "TerrainFileError",
     "TerrainkitError",
     "Violation",
     "classify",
-    "default_distance",
     "default_robot",
-    "leg_named",
     "load_robot",
     "load_terrain",
     "obstacle_class",
-    "obstacle_intervals",
     "read_terrain",
-    "start_conflicts",
     "survey",
 ]

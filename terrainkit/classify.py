@@ -1,18 +1,20 @@
-"""The paper's method: obstacles on the path, measured along the walking direction, classified
-against the leg workspaces, counted per body side, and checked for large obstacles in the
-workspaces of two opposite legs at once (Socha, Kutilek et al. 2016, section 2.2).
+"""The paper's method applied to a terrain: the :class:`Survey` of a terrain for a robot and its
+:class:`Classification` of the path section at a walked distance (Socha, Kutilek et al. 2016,
+section 2.2).
 
-It starts from the :class:`Survey` of a terrain for a robot: the obstacle intervals of each
-side's lane (:mod:`terrainkit.lanes`), measured once and shared by the classification at any
-distance, the start checks, the walking model and study workers. See ``docs/method.md``.
+The survey holds the obstacle intervals of each side's lane (:mod:`terrainkit.lanes`), measured
+once and shared by the classification at any distance, the start checks, the walking model and
+study workers. The rules it applies (classes, records, violations) are
+:mod:`terrainkit._method`; the verdict on a path (:attr:`Classification.findings`) is
+:mod:`terrainkit._findings`. Everything users import from here stays here: ``classify``,
+``survey``, ``Classification``, ``Survey``, ``Violation``, ``obstacle_class``, ``CLASSES``,
+``TOLERANCE``. See ``docs/method.md``.
 """
 
 from __future__ import annotations
 
 import json
-import math
 import threading
-import warnings
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -23,11 +25,19 @@ import pandas as pd
 import shapely
 
 from terrainkit import _validation
+from terrainkit._findings import path_findings
+from terrainkit._method import (
+    CLASSES,
+    Violation,
+    obstacle_class,
+    path_records,
+    violations,
+)
 from terrainkit._util import gc_paused
 from terrainkit.lanes import SIDES, TOLERANCE, Intervals, IntervalSet, lane_bounds
 from terrainkit.lanes import measure as _measure
 from terrainkit.problems import Problem
-from terrainkit.robot import LEGS, Robot, leg_named
+from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
 
 __all__ = [
@@ -40,39 +50,16 @@ __all__ = [
     "Survey",
     "Violation",
     "classify",
-    "default_distance",
     "obstacle_class",
-    "obstacle_intervals",
-    "start_conflicts",
     "survey",
 ]
 
-CLASSES: tuple[str, ...] = ("small", "large", "impassable")
 #: Surveys one terrain keeps, for its most recently used robots.
 _SURVEYS_PER_TERRAIN = 8
 _DISTANCE = _validation.NoneOr(_validation.SHARED["distance"])
 _SURVEYS_LOCK = threading.Lock()
 #: The attribute of a terrain's ``__dict__`` that holds its surveys (see :func:`survey`).
 _CACHE_ATTRIBUTE = "_terrainkit_surveys"
-
-
-@dataclass(frozen=True)
-class Violation:
-    """Large-or-impassable obstacles in the workspaces of both legs of pair ``pair`` (1 = front)
-    at once; ``at`` is the first trunk position where that happens."""
-
-    pair: int
-    left: tuple[str | int, ...]
-    right: tuple[str | int, ...]
-    at: float
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "pair": self.pair,
-            "left": list(self.left),
-            "right": list(self.right),
-            "at": self.at,
-        }
 
 
 @dataclass(frozen=True, eq=False)
@@ -141,7 +128,14 @@ class Classification:
         command's exit status derive: a start foot on an obstacle, impassable obstacles,
         opposite-workspace violations, and a path section that misses the map (codes and
         severities from :data:`terrainkit.problems.CATALOGUE`, stage ``path``)."""
-        return _findings(self)
+        return path_findings(
+            self.terrain,
+            self.robot,
+            self.distance,
+            self.records,
+            self.violations,
+            self.survey.start_conflicts,
+        )
 
     @property
     def passable(self) -> bool | None:
@@ -241,31 +235,6 @@ class Classification:
 # --------------------------------------------------------------------------------------------
 
 
-def obstacle_class(length: float, robot: Robot) -> str:
-    """``small`` (<= max_step), ``large`` (<= max_crossing) or ``impassable``, each limit
-    within ``2 * TOLERANCE`` (a length is two positions, each within :data:`TOLERANCE`).
-
-    Examples
-    --------
-    >>> obstacle_class(12.0, Robot()), obstacle_class(12.5, Robot()), obstacle_class(25, Robot())
-    ('small', 'large', 'impassable')
-    """
-    return str(_classes(np.array([float(length)]), robot)[0])
-
-
-def _class_index(lengths: np.ndarray, robot: Robot) -> np.ndarray:
-    """0 (small), 1 (large) or 2 (impassable) per length: see :func:`obstacle_class`."""
-    slack = 2 * TOLERANCE  # a length is two positions
-    return (lengths > robot.max_step + slack).astype(int) + (lengths > robot.max_crossing + slack)
-
-
-def _classes(lengths: np.ndarray, robot: Robot) -> np.ndarray:
-    return np.asarray(CLASSES, dtype=object)[_class_index(lengths, robot)]
-
-
-# --------------------------------------------------------------------------------------------
-
-
 @dataclass(frozen=True, eq=False)
 class Survey:
     """The measurement of one terrain for one robot, made once and shared by every user of it:
@@ -340,10 +309,10 @@ class Survey:
         distance = self.default_distance if distance is None else float(distance)
         intervals = self.intervals
         with gc_paused(), np.errstate(all="ignore"):
-            records = _records(self.terrain, self.robot, intervals, distance)
+            records = path_records(self.terrain, self.robot, intervals, distance)
         with np.errstate(all="ignore"):
-            violations = _violations(self.robot, intervals, distance)
-        return Classification(self.terrain, self.robot, distance, records, violations, self)
+            found = violations(self.robot, intervals, distance)
+        return Classification(self.terrain, self.robot, distance, records, found, self)
 
 
 class _Surveys(OrderedDict):  # type: ignore[type-arg]
@@ -425,213 +394,3 @@ def classify(terrain: Terrain, robot: Robot, distance: float | None = None) -> C
     [3, 1, 1, 1]
     """
     return survey(terrain, robot).classify(distance)
-
-
-def _records(terrain: Terrain, robot: Robot, intervals: Intervals, distance: float) -> pd.DataFrame:
-    rear, front = robot.reach
-    ids: list[Any] = []
-    features: list[tuple[int, ...]] = []
-    sides: list[str] = []
-    lengths, starts, ends = [], [], []
-    indices = terrain.indices
-    for side in SIDES:
-        s = intervals.side(side)
-        on_path = np.flatnonzero(
-            (s.ends >= rear - TOLERANCE) & (s.starts <= front + distance + TOLERANCE)
-        ).tolist()
-        ids.extend(s.ids[k] for k in on_path)
-        features.extend(tuple(indices[o] for o in s.members[k]) for k in on_path)
-        sides.extend([side] * len(on_path))
-        lengths.append(s.lengths[on_path])
-        starts.append(s.starts[on_path])
-        ends.append(s.ends[on_path])
-    length, u_start, u_end = (np.concatenate(a).astype(float) for a in (lengths, starts, ends))
-    # by position along the path, left before right at one position (both sorts are stable)
-    order = np.lexsort((np.array([side == "right" for side in sides], dtype=bool), u_start))
-    pick = order.tolist()
-    records = pd.DataFrame(
-        {
-            "ids": _objects([ids[k] for k in pick]),
-            "side": _objects([sides[k] for k in pick]),
-            "length": length[order],
-            "class": _classes(length[order], robot),
-            "u_start": u_start[order],
-            "u_end": u_end[order],
-            "enters_at": _enters_at(u_start[order] - front),
-            "features": _objects([features[k] for k in pick]),
-        }
-    )
-    records["side"] = records["side"].astype(object)  # plain text cells, not pandas' str dtype
-    records["class"] = records["class"].astype(object)
-    return records
-
-
-def _enters_at(beyond: np.ndarray) -> np.ndarray:
-    """The distance at which an interval starting ``beyond`` mm past the front reach comes on
-    the path: 0 when it is in reach (within :data:`TOLERANCE`) at the start."""
-    return np.where(beyond > TOLERANCE, beyond, 0.0)
-
-
-def _objects(values: list[Any]) -> np.ndarray:
-    """A 1-d object array of ``values`` (tuples stay whole cells); empty: a float array, the
-    dtype pandas has always given an empty column of these records."""
-    if not values:
-        return np.empty(0)
-    cells = np.empty(len(values), dtype=object)
-    cells[:] = values
-    return cells
-
-
-def _findings(result: Classification) -> tuple[Problem, ...]:
-    """:attr:`Classification.findings`, in the order start, misses-the-map, impassable,
-    violations."""
-    terrain, robot = result.terrain, result.robot
-    index_of: dict[Any, int] = {}
-    for fid, index in zip(terrain.ids, terrain.indices, strict=True):
-        index_of.setdefault(fid, index)
-    problems = []
-    for leg, ids in result.survey.start_conflicts:
-        rear, _ = robot.leg_workspace(leg_named(leg))
-        problems.append(
-            Problem.of(
-                "start-on-obstacle",
-                f"the start pose puts the foot of leg {leg} (u = {rear:g}, the rear of its "
-                f"workspace) on obstacle {_names(ids)}",
-                index_of.get(ids[0]),
-                ids[0],
-            )
-        )
-    missed = _misses_map(result)
-    if missed is not None:
-        problems.append(Problem.of("path-misses-map", missed))
-    records = result.records
-    impassable = records["class"].to_numpy() == "impassable"
-    for row in records[impassable].to_dict("records") if impassable.any() else ():
-        ids = tuple(row["ids"])
-        problems.append(
-            Problem.of(
-                "impassable-on-path",
-                f"impassable obstacle {_names(ids)} on the {row['side']} side within distance "
-                f"{result.distance:g}: {row['length']:g} mm along the path (u {row['u_start']:g} "
-                f"to {row['u_end']:g}), longer than max_crossing ({robot.max_crossing:g})",
-                row["features"][0],
-                ids[0],
-            )
-        )
-    for violation in result.violations:
-        problems.append(
-            Problem.of(
-                "opposite-workspace",
-                f"large obstacles {_names(violation.left)} (left) and "
-                f"{_names(violation.right)} (right) are in the workspaces of both legs of pair "
-                f"{violation.pair} at trunk position u = {violation.at:g}, within distance "
-                f"{result.distance:g}",
-                index_of.get(violation.left[0]),
-                violation.left[0],
-            )
-        )
-    return tuple(problems)
-
-
-def _misses_map(result: Classification) -> str | None:
-    """The message of ``path-misses-map``, or ``None``: the map has obstacles, and the path
-    section (every leg workspace along the walk, across both lanes) does not even overlap the
-    box around them — the start is far from every feature (a wrong ``--start``, units or
-    CRS). A map without obstacles (flat ground) is a path like any other. Without a
-    ``distance`` in its start the map names no section, so everything ahead of the start
-    counts as ahead of the walk."""
-    terrain = result.terrain
-    if not len(terrain.geometries):
-        return None
-    x0, y0, x1, y1 = shapely.total_bounds(terrain.to_local(terrain.geometries)).tolist()
-    rear, front = result.robot.reach
-    u0 = rear
-    u1 = front + result.distance if terrain.start.distance is not None else math.inf
-    v = result.robot.outer
-    if x1 >= u0 and x0 <= u1 and y1 >= -v and y0 <= v:
-        return None
-    frame = terrain.frame
-    if frame.declared and frame.needs_start:
-        x, y = frame.origin
-        where = f"({x:.10g}, {y:.10g}) in {frame.crs or 'the map frame'} ({frame.units})"
-    else:
-        where = f"({terrain.start.x:.10g}, {terrain.start.y:.10g})"
-    return (
-        f"the path section from the start at {where} (u {u0:g} to {u1:g} mm, within "
-        f"{v:g} mm of the walking line) does not overlap the {len(terrain.geometries)} "
-        f"obstacles, which lie at u {x0:.6g} to {x1:.6g}, v {y0:.6g} to {y1:.6g} mm: "
-        "nothing on the map was judged; check the start (--start X,Y,HEADING in the map's "
-        "units), the units and the CRS"
-    )
-
-
-def _names(ids: Any) -> str:
-    return " + ".join(json.dumps(i) for i in ids)
-
-
-def _violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:
-    """Every (pair, left interval, right interval) of large-or-impassable obstacles that are in
-    the workspaces of both legs of the pair at one trunk position u in [0, distance], each of
-    these within the tolerance (the gap between the two intervals is two positions)."""
-    left, right = intervals.left, intervals.right
-    big_left = np.flatnonzero(_class_index(left.lengths, robot) > 0)
-    big_right = np.flatnonzero(_class_index(right.lengths, robot) > 0)
-    slack = 2 * TOLERANCE
-    found: list[Violation] = []
-    if not len(big_left) or not len(big_right):
-        return ()
-    half = robot.max_step / 2
-    for pair, center in enumerate(robot.centers, start=1):
-        # LW [x + c - h, x + c + h] meets [a, b] for trunk positions x in [a - c - h, b - c + h].
-        l_lo, l_hi = left.starts[big_left] - center - half, left.ends[big_left] - center + half
-        r_lo, r_hi = right.starts[big_right] - center - half, right.ends[big_right] - center + half
-        # Intervals of one side are disjoint and sorted, so both ends of their ranges are sorted.
-        first = np.searchsorted(r_hi, l_lo - slack, side="left")
-        last = np.searchsorted(r_lo, l_hi + slack, side="right")
-        counts = np.maximum(last - first, 0)
-        j = np.repeat(np.arange(len(big_left)), counts)
-        k = (
-            np.repeat(first, counts)
-            + np.arange(len(j))
-            - np.repeat(np.cumsum(counts) - counts, counts)
-        )
-        lo = np.maximum(l_lo[j], r_lo[k])
-        hi = np.minimum(l_hi[j], r_hi[k])
-        hit = (lo <= hi + slack) & (lo <= distance + TOLERANCE) & (hi >= -TOLERANCE)
-        at = np.minimum(np.maximum(lo, 0.0), distance)
-        left_ids, right_ids = left.ids, right.ids
-        found.extend(
-            Violation(pair, left_ids[big_left[jj]], right_ids[big_right[kk]], x)
-            for jj, kk, x in zip(j[hit].tolist(), k[hit].tolist(), at[hit].tolist(), strict=True)
-        )
-    return tuple(sorted(found, key=lambda v: (v.at, v.pair)))
-
-
-# --------------------------------------------------------------------------------------------
-# The functions the survey replaces: they forward to it for one release.
-
-
-def _deprecated(old: str, new: str) -> None:
-    warnings.warn(
-        f"terrainkit.classify.{old} is deprecated; use {new}", DeprecationWarning, stacklevel=3
-    )
-
-
-def obstacle_intervals(terrain: Terrain, robot: Robot) -> Intervals:
-    """Deprecated: ``survey(terrain, robot).intervals``."""
-    _deprecated("obstacle_intervals", "survey(terrain, robot).intervals")
-    return survey(terrain, robot).intervals
-
-
-def default_distance(terrain: Terrain, intervals: Intervals) -> float:
-    """Deprecated: ``survey(terrain, robot).default_distance``."""
-    _deprecated("default_distance", "survey(terrain, robot).default_distance")
-    return _default_distance(terrain, intervals)
-
-
-def start_conflicts(
-    terrain: Terrain, robot: Robot, intervals: Intervals | None = None
-) -> list[tuple[str, tuple[str | int, ...]]]:
-    """Deprecated: ``survey(terrain, robot).start_conflicts`` (``intervals`` is not needed)."""
-    _deprecated("start_conflicts", "survey(terrain, robot).start_conflicts")
-    return list(survey(terrain, robot).start_conflicts)

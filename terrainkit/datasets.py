@@ -21,10 +21,10 @@ from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
 
+from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError
 from terrainkit.io import internal_error
 from terrainkit.repair import fix_file
-from terrainkit.robot import Robot, default_robot
 from terrainkit.validate import FileReport, validate_file
 
 __all__ = ["PATTERNS", "find_terrain_files", "validate_paths"]
@@ -67,16 +67,15 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
 
 def _validate_one(
     item: tuple[Path, Path | None],
-    robot: Robot,
+    context: MapContext,
     distance: float | None,
-    start: tuple[float, float, float] | None = None,
     walk: bool = False,
 ) -> FileReport:
     path, fix_target = item
     try:
-        report = validate_file(path, robot, distance, start=start, walk=walk)
+        report = validate_file(path, context, distance, walk=walk)
         if fix_target is not None:
-            fix = fix_file(path, fix_target, robot, distance)
+            fix = fix_file(path, fix_target, context, distance)
             report = FileReport(report.path, report.problems, fix)
         return report
     except Exception as exc:  # one broken file never stops the others
@@ -85,12 +84,11 @@ def _validate_one(
 
 def validate_paths(
     paths: Sequence[str | os.PathLike[str]],
-    robot: Robot | None = None,
+    context: MapContext | None = None,
     distance: float | None = None,
     *,
     jobs: int | None = None,
     fix_to: dict[Path, Path] | None = None,
-    start: tuple[float, float, float] | None = None,
     walk: bool = False,
 ) -> Iterator[FileReport]:
     """Validate files, in the order given, in parallel when there are many.
@@ -99,27 +97,36 @@ def validate_paths(
     ----------
     paths
         Files (see :func:`find_terrain_files` to expand folders).
-    robot, distance
-        As for :func:`validate_file`.
+    context
+        The robot, the start pose in each map's units (``--start``, replacing its start
+        feature) and the layer, as one value (:class:`~terrainkit.context.MapContext`), for
+        the checks of each file and of each repaired copy alike.
+    distance
+        As for :func:`~terrainkit.validate.validate_file`.
     jobs
         Worker processes; ``None`` or 0: one per CPU when there are at least 64 files, else 1.
         The reports always come back in the order of ``paths``.
     fix_to
-        Also write a repaired copy of each file to ``fix_to[path]`` (see :func:`fix_file` and
-        :func:`fix_targets`); each report then carries its :class:`~terrainkit.validate.FixResult`.
-    start
-        ``(x, y, heading)`` in each map's units, replacing its start feature (``--start``).
+        Also write a repaired copy of each file to ``fix_to[path]`` (see
+        :func:`~terrainkit.repair.fix_file` and :func:`~terrainkit.repair.fix_targets`); each
+        report then carries its :class:`~terrainkit.validate.FixResult`.
     walk
         Also run the walk checks (``--walk``, :func:`terrainkit.validate.walk_problems`).
     """
-    robot = default_robot() if robot is None else robot
+    context = MapContext() if context is None else context
+    if not isinstance(context, MapContext):
+        raise ParameterError(
+            "The 'context' parameter of validate_paths must be None or a MapContext; got "
+            f"{type(context).__name__} instead.",
+            parameter="context",
+        )
     files = [Path(p) for p in paths]
     if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 0):
         raise ParameterError(f"The 'jobs' parameter must be an int >= 0. Got {jobs!r} instead.")
     workers = jobs or ((os.cpu_count() or 1) if len(files) >= 64 else 1)
     workers = min(workers, max(1, len(files)))
     items = [(f, None if fix_to is None else fix_to[f]) for f in files]
-    one = partial(_validate_one, robot=robot, distance=distance, start=start, walk=walk)
+    one = partial(_validate_one, context=context, distance=distance, walk=walk)
     if workers == 1:
         yield from map(one, items)
         return

@@ -24,17 +24,25 @@ Then the terrain format's rules (:func:`terrainkit._reader.read_document`) apply
 severities and summaries are those of :data:`terrainkit.problems.CATALOGUE`.
 
 This module dispatches a source to the layer that reads it (OGR sources are
-:mod:`terrainkit.gis`'s) and collects what each layer found.
+:mod:`terrainkit.gis`'s) and collects what each layer found. It has two entry points, one per
+need: :func:`read_terrain` tells everything and never raises for a source's content (for tools
+that report on files), :func:`load_terrain` gives the terrain or raises its first error (for
+programs that need a terrain). A command reads through :class:`terrainkit.context.MapContext`,
+which carries the start and layer with the robot.
 
 Examples
 --------
 >>> from terrainkit._data import data_path
->>> terrain, problems = read_terrain(data_path("terrains", "paper-2.geojson"))
->>> len(terrain), problems
-(17, [])
->>> terrain, problems = read_terrain(b'{"type": "Feature"}', name="inline")
->>> terrain, [p.code for p in problems]
+>>> reading = read_terrain(data_path("terrains", "paper-2.geojson"))
+>>> len(reading.terrain), reading.problems
+(17, ())
+>>> reading = read_terrain(b'{"type": "Feature"}', name="inline")
+>>> reading.terrain, [p.code for p in reading.problems]
 (None, ['not-feature-collection'])
+>>> load_terrain(b'{"type": "Feature"}', name="inline")
+Traceback (most recent call last):
+...
+terrainkit.errors.TerrainFileError: inline: ...
 """
 
 from __future__ import annotations
@@ -59,14 +67,7 @@ from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem, first_error
 from terrainkit.terrain import Terrain
 
-__all__ = [
-    "Reading",
-    "describe",
-    "load_terrain",
-    "load_terrain_and_warnings",
-    "read_source",
-    "read_terrain",
-]
+__all__ = ["Reading", "describe", "internal_error", "load_terrain", "read_terrain"]
 
 #: What a source may be (or any object with ``__geo_interface__``).
 Source = str | os.PathLike[str] | bytes | bytearray | memoryview | Mapping[str, Any] | Any
@@ -91,6 +92,20 @@ class Reading:
     terrain: Terrain | None
     problems: tuple[Problem, ...]
 
+    def checked_terrain(self) -> Terrain:
+        """The terrain; raises the first error instead when there is one.
+
+        Raises
+        ------
+        TerrainFileError
+            The first error of the source, naming it, the feature and what is wrong.
+        """
+        error = first_error(self.problems)
+        if error is not None:
+            raise error.to_error(self.source)
+        assert self.terrain is not None  # no error: the reader built the terrain
+        return self.terrain
+
 
 def read_terrain(
     source: Source,
@@ -98,13 +113,17 @@ def read_terrain(
     name: str | None = None,
     start: StartPose | None = None,
     layer: str | None = None,
-) -> tuple[Terrain | None, list[Problem]]:
-    """Read a terrain from any source, collecting every problem; never raises for its content.
+) -> Reading:
+    """Read a terrain from any source and tell everything learnt on the way; never raises for
+    its content. For tools that report on files (``validate``, ``--fix``): the terrain, or
+    ``None`` when a problem is an error, every problem, and the bytes and JSON that were read.
 
     Parameters
     ----------
     source
-        A path, ``"-"`` (standard input), ``bytes`` or a parsed GeoJSON mapping.
+        A path (GeoJSON, or with the ``gis`` extra any OGR vector format), ``"-"`` (standard
+        input), ``bytes``, a GeoJSON-like mapping (lists or tuples) or any object with
+        ``__geo_interface__`` (a GeoDataFrame, GeoSeries, shapely geometry).
     name
         The name messages and :attr:`Terrain.source <terrainkit.terrain.Terrain.source>` use;
         default: the path, ``<stdin>``, ``<bytes>`` or ``<terrain>``.
@@ -114,13 +133,10 @@ def read_terrain(
     layer
         The layer of an OGR source with several (``--layer``; docs/gis.md).
 
-    Returns
-    -------
-    terrain, problems
-        The terrain (``None`` if any problem is an error) and every problem found.
+    A command passes ``start`` and ``layer`` with the robot as one value,
+    :class:`terrainkit.context.MapContext`, whose ``read`` calls this.
     """
-    reading = read_source(source, name=name, start=start, layer=layer)
-    return reading.terrain, list(reading.problems)
+    return _read_source(source, name=name, start=start, layer=layer)
 
 
 def load_terrain(
@@ -130,12 +146,8 @@ def load_terrain(
     start: StartPose | None = None,
     layer: str | None = None,
 ) -> Terrain:
-    """Read a terrain from any source; raise its first error.
-
-    ``source`` is a path (GeoJSON, or with the ``gis`` extra any OGR vector format), ``"-"``,
-    ``bytes``, a GeoJSON-like mapping (lists or tuples) or any object with
-    ``__geo_interface__`` (a GeoDataFrame, GeoSeries, shapely geometry). ``start`` and
-    ``layer`` are as for :func:`read_terrain`.
+    """Read a terrain from any source; raise its first error. For programs that need a
+    terrain: ``source``, ``name``, ``start`` and ``layer`` are as for :func:`read_terrain`.
 
     Raises
     ------
@@ -149,29 +161,7 @@ def load_terrain(
     >>> terrain.start.distance
     140.0
     """
-    reading = read_source(source, name=name, start=start, layer=layer)
-    error = first_error(reading.problems)
-    if error is not None:
-        raise error.to_error(reading.source)
-    assert reading.terrain is not None
-    return reading.terrain
-
-
-def load_terrain_and_warnings(
-    source: Source,
-    *,
-    name: str | None = None,
-    start: StartPose | None = None,
-    layer: str | None = None,
-) -> tuple[Terrain, list[Problem]]:
-    """As :func:`load_terrain`, also returning the source's warnings (say ``encoding-bom``),
-    which a command shows on stderr (:func:`describe`) before its result."""
-    reading = read_source(source, name=name, start=start, layer=layer)
-    error = first_error(reading.problems)
-    if error is not None:
-        raise error.to_error(reading.source)
-    assert reading.terrain is not None
-    return reading.terrain, list(reading.problems)
+    return read_terrain(source, name=name, start=start, layer=layer).checked_terrain()
 
 
 def describe(problem: Problem, source: str) -> str:
@@ -181,6 +171,32 @@ def describe(problem: Problem, source: str) -> str:
 
 
 def read_source(
+    source: Source,
+    *,
+    name: str | None = None,
+    start: StartPose | None = None,
+    layer: str | None = None,
+) -> Reading:
+    """:func:`read_terrain` under the name ``planner.study.tasks`` still calls; not part of
+    the API (not in ``__all__``), it goes when that call site moves to :func:`read_terrain`."""
+    return read_terrain(source, name=name, start=start, layer=layer)
+
+
+def load_terrain_and_warnings(
+    source: Source,
+    *,
+    name: str | None = None,
+    start: StartPose | None = None,
+    layer: str | None = None,
+) -> tuple[Terrain, list[Problem]]:
+    """``(terrain, warnings)`` of :func:`read_terrain`, raising its first error, for the call
+    site of ``planner.study.tasks`` that still uses it; not part of the API (not in
+    ``__all__``), it goes when that call site moves to :func:`read_terrain`."""
+    reading = read_terrain(source, name=name, start=start, layer=layer)
+    return reading.checked_terrain(), list(reading.problems)
+
+
+def _read_source(
     source: Source,
     *,
     name: str | None = None,

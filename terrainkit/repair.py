@@ -27,10 +27,9 @@ from terrainkit._format import (
 )
 from terrainkit._io import encode_text, write_atomic
 from terrainkit._json import guess_encoding
+from terrainkit.context import MapContext
 from terrainkit.errors import OutputError, ParameterError
-from terrainkit.io import read_source
 from terrainkit.problems import Problem
-from terrainkit.robot import Robot, default_robot
 from terrainkit.validate import FixResult, validate_file
 
 __all__ = ["fix_file", "fix_targets", "repair_document"]
@@ -124,7 +123,7 @@ def _refuse_landing(
 def fix_file(
     path: str | os.PathLike[str],
     target: str | os.PathLike[str],
-    robot: Robot | None = None,
+    context: MapContext | None = None,
     distance: float | None = None,
 ) -> FixResult:
     """Write a repaired copy of ``path`` to ``target`` (never touching ``path``).
@@ -132,16 +131,20 @@ def fix_file(
     Repairs: re-encoded as UTF-8 without byte-order mark; unclosed rings closed; invalid polygons
     made valid (:func:`shapely.make_valid`, polygonal parts only); degenerate rings dropped;
     obstacles sharing an id merged into one; exact duplicate features removed. A file that needs
-    none of these is copied byte for byte.
+    none of these is copied byte for byte. The copy is then validated in the same ``context``
+    (robot, ``--start``, layer; :class:`~terrainkit.context.MapContext`) and at the same
+    ``distance`` as the file, so that what is left is judged as the file was.
     """
     source = str(path)
-    robot = default_robot() if robot is None else robot
-    reading = read_source(Path(path), name=source)
+    context = MapContext() if context is None else context
+    reading = context.read(Path(path), name=source)
     if not reading.parsed:
         reason = reading.problems[0].message if reading.problems else "not JSON"
         return FixResult(source, str(target), False, reason=reason)
     raw = reading.raw
-    assert raw is not None
+    if raw is None:  # an OGR source (GeoPackage, Shapefile): no GeoJSON text to repair
+        reason = "--fix repairs GeoJSON files; this is an OGR source"
+        return FixResult(source, str(target), False, reason=reason)
     changes = _decode_changes(raw, reading.problems)
     repaired, repairs = repair_document(reading.data)
     changes += repairs
@@ -152,7 +155,7 @@ def fix_file(
         write_atomic(target, copy)
     except OutputError as exc:  # a full disk, a read-only folder: this copy only, said so
         return FixResult(source, str(target), False, tuple(changes), reason=str(exc))
-    remaining = validate_file(copy, robot, distance, name=str(target)).problems
+    remaining = validate_file(copy, context, distance, name=str(target)).problems
     return FixResult(source, str(target), True, tuple(changes), tuple(remaining))
 
 

@@ -42,8 +42,9 @@ import shapely
 from terrainkit._data import data_path
 from terrainkit._format import feature_id, features_of, id_key, is_obstacle
 from terrainkit.classify import Classification, survey
+from terrainkit.context import MapContext
 from terrainkit.frame import is_local_marker
-from terrainkit.io import Reading, Source, internal_error, read_source
+from terrainkit.io import Reading, Source, internal_error
 from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
@@ -114,11 +115,10 @@ class FileReport:
 
 def validate_file(
     source: Source,
-    robot: Robot | None = None,
+    context: MapContext | None = None,
     distance: float | None = None,
     *,
     name: str | None = None,
-    start: tuple[float, float, float] | None = None,
     walk: bool = False,
 ) -> FileReport:
     """Validate one terrain source; never raises for anything it contains.
@@ -127,31 +127,33 @@ def validate_file(
     ----------
     source
         A path, ``"-"``, bytes or a parsed mapping, as for :func:`terrainkit.io.read_terrain`.
-    robot
-        The robot the path checks are for (default: the bundled default robot).
+    context
+        The robot the path checks are for, the start pose replacing the map's start feature
+        (``--start``) and the layer (:class:`~terrainkit.context.MapContext`; default: the
+        bundled default robot and the map's own start).
     distance
         The walked distance D of the path checks; ``None``: the start feature's distance, else the
         classification's default (:attr:`terrainkit.classify.Survey.default_distance`).
     name
         The name of the source in the report (default: as the reader names it).
-    start
-        ``(x, y, heading)`` in the map's units, replacing its start feature (``--start``).
     walk
         Also run the walk checks (:func:`walk_problems`, ``--walk``).
     """
+    context = MapContext() if context is None else context
     try:
-        reading = read_source(source, name=name, start=start)
+        reading = context.read(source, name=name)
     except RecursionError:
         problem = Problem.of("json-invalid", "nested too deeply to be read")
         return FileReport(str(source) if name is None else name, (problem,))
-    return FileReport(reading.source, tuple(validate_reading(reading, robot, distance, walk=walk)))
+    problems = validate_reading(reading, context.robot, distance, walk=walk)
+    return FileReport(reading.source, tuple(problems))
 
 
 def validate_document(
-    data: Any, source: str, robot: Robot | None = None, distance: float | None = None
+    data: Any, source: str, context: MapContext | None = None, distance: float | None = None
 ) -> list[Problem]:
     """Every problem of a parsed terrain document (see :func:`validate_file`)."""
-    return list(validate_file(data, robot, distance, name=source).problems)
+    return list(validate_file(data, context, distance, name=source).problems)
 
 
 def validate_reading(
@@ -207,11 +209,8 @@ def walk_checks() -> dict[str, Callable[..., list[Problem]]]:
     """The registered walk checks by name (entry points of :data:`WALK_CHECKS`), loaded."""
     from importlib.metadata import entry_points
 
-    return {ep.name: ep.load() for ep in sorted(entry_points(group=WALK_CHECKS), key=_by_name)}
-
-
-def _by_name(ep: Any) -> str:
-    return str(ep.name)
+    found = sorted(entry_points(group=WALK_CHECKS), key=lambda ep: str(ep.name))
+    return {ep.name: ep.load() for ep in found}
 
 
 def walk_problems(terrain: Terrain, robot: Robot, distance: float | None = None) -> list[Problem]:

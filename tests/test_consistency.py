@@ -161,7 +161,7 @@ def write_case(tmp_path: Path, name: str) -> Path:
 
 def expected_line(path: Path) -> str:
     """The one line of an unreadable file, as the reader words it."""
-    _, problems = read_terrain(path)
+    problems = list(read_terrain(path).problems)
     error = first_error(problems)
     assert error is not None
     return f"terrainkit: error: {describe(error, str(path))}"
@@ -202,7 +202,7 @@ def params():
 
 def test_the_cases_are_what_they_claim() -> None:
     for name, (raw, family, code) in CASES.items():
-        _, problems = read_terrain(raw, name=name)
+        problems = list(read_terrain(raw, name=name).problems)
         error = first_error(problems)
         if family == "unreadable":
             assert error is not None and error.code == code, (name, problems)
@@ -221,7 +221,7 @@ def test_every_command_gives_the_same_verdict(cli, tmp_path, name: str, command:
         errors = [p for p in report["problems"] if p["severity"] == "error"]
         assert result.exit_code == (0 if family == "ok" else 1), report
         if family == "unreadable":
-            _, problems = read_terrain(path)
+            problems = list(read_terrain(path).problems)
             first = first_error(problems)
             assert first is not None
             assert errors[0]["code"] == code

@@ -17,8 +17,10 @@ from typing import Any
 import click
 
 from terrainkit._io import encode_text, plain_json, write_atomic
+from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError, TerrainkitError
-from terrainkit.io import describe, load_terrain_and_warnings
+from terrainkit.io import describe
+from terrainkit.robot import load_robot
 from terrainkit.terrain import Terrain
 
 __all__ = [
@@ -30,6 +32,7 @@ __all__ = [
     "error_line",
     "layer_option",
     "load_map",
+    "map_context",
     "one_line",
     "option_flag",
     "robot_option",
@@ -93,20 +96,27 @@ def emit(
     write_atomic(output, text)
 
 
-def load_map(
-    path: str,
-    *,
+def map_context(
+    robot_path: str | None,
     start: tuple[float, float, float] | None = None,
     layer: str | None = None,
-) -> Terrain:
-    """The terrain file a command was given, read by the one reader (:mod:`terrainkit.io`);
-    ``start`` and ``layer`` are the ``--start`` and ``--layer`` options (docs/gis.md).
+) -> MapContext:
+    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``
+    and ``--layer`` options, built once and passed whole to whatever reads a map."""
+    return MapContext(load_robot(robot_path), start, layer)
+
+
+def load_map(path: str, context: MapContext | None = None) -> Terrain:
+    """The terrain file a command was given, read by the one reader (:mod:`terrainkit.io`) in
+    the command's ``context`` (:func:`map_context`: its ``--start`` and ``--layer``, docs/gis.md).
 
     Its warnings (say a UTF-8 byte-order mark) go to stderr, one line each, before the result;
     its first error is raised as :class:`~terrainkit.errors.TerrainFileError`.
     """
-    terrain, warnings = load_terrain_and_warnings(path, start=start, layer=layer)
-    for problem in warnings:
+    context = MapContext() if context is None else context
+    reading = context.read(path)
+    terrain = reading.checked_terrain()
+    for problem in reading.problems:  # no error: these are warnings
         echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
     return terrain
 

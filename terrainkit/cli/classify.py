@@ -19,12 +19,12 @@ from terrainkit.cli._common import (
     emit,
     layer_option,
     load_map,
+    map_context,
     robot_option,
     start_option,
 )
 from terrainkit.errors import ParameterError
 from terrainkit.io import describe
-from terrainkit.robot import load_robot
 
 __all__ = ["classify"]
 
@@ -68,9 +68,9 @@ def classify(
     """
     if fmt == "gpkg" and (output is None or output == "-"):
         raise ParameterError("--format gpkg writes a file: give it with -o FILE.gpkg")
-    terrain = load_map(map_path, start=start, layer=layer)
-    robot = load_robot(robot_path)
-    result = classify_terrain(terrain, robot, distance)
+    context = map_context(robot_path, start, layer)
+    terrain = load_map(map_path, context)
+    result = classify_terrain(terrain, context.robot, distance)
     if fmt == "gpkg":
         assert output is not None
         check_not_input(output, (map_path, robot_path))

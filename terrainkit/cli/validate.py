@@ -9,12 +9,18 @@ from collections.abc import Iterator
 import click
 
 from terrainkit import _validation
-from terrainkit.cli._common import dumps_json, echo, robot_option, start_option
+from terrainkit.cli._common import (
+    dumps_json,
+    echo,
+    layer_option,
+    map_context,
+    robot_option,
+    start_option,
+)
 from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem
 from terrainkit.repair import fix_targets
-from terrainkit.robot import load_robot
 from terrainkit.validate import WALK_CHECKS, FileReport, walk_checks
 
 __all__ = ["validate"]
@@ -24,6 +30,7 @@ __all__ = ["validate"]
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
 @robot_option
 @start_option
+@layer_option
 @click.option(
     "--distance",
     type=float,
@@ -61,6 +68,7 @@ def validate(
     paths: tuple[str, ...],
     robot_path: str | None,
     start: tuple[float, float, float] | None,
+    layer: str | None,
     distance: float | None,
     fmt: str,
     fix_dir: str | None,
@@ -83,7 +91,7 @@ def validate(
             f"--walk: no walk check is registered (entry-point group {WALK_CHECKS!r}); "
             "install the planner (pip install terrainkit)"
         )
-    robot = load_robot(robot_path)
+    context = map_context(robot_path, start, layer)
     files = find_terrain_files(paths)
     if not files:
         raise ParameterError(
@@ -91,9 +99,7 @@ def validate(
         )
     # checked before anything is written: no copy may replace an input (the robot file too)
     targets = None if fix_dir is None else fix_targets(files, fix_dir, other_inputs=(robot_path,))
-    reports = validate_paths(
-        files, robot, distance, jobs=jobs, fix_to=targets, start=start, walk=walk
-    )
+    reports = validate_paths(files, context, distance, jobs=jobs, fix_to=targets, walk=walk)
     collected = list(_with_progress(reports, len(files)))
     if fmt == "json":
         _print_json(collected, strict)

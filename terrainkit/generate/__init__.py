@@ -32,6 +32,7 @@ import numpy as np
 
 from terrainkit import _validation
 from terrainkit.classify import survey
+from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError
 from terrainkit.generate.layout import (
     COUNT_KEYS,
@@ -42,7 +43,6 @@ from terrainkit.generate.layout import (
     refuse_impossible,
 )
 from terrainkit.generate.shapes import SHAPES, Shape, draw_terrain, dumps_terrain
-from terrainkit.io import load_terrain
 from terrainkit.robot import Robot, default_robot
 
 __all__ = [
@@ -183,18 +183,16 @@ def generate_terrain(
 
 
 def _verify(data: dict[str, Any], robot: Robot, counts: Mapping[str, int], distance: float) -> bool:
-    """Classify the candidate with the real method; True when it is exactly what was asked for."""
-    terrain = load_terrain(data, name="<generated>")
-    measured = survey(terrain, robot)
-    result = measured.classify(distance)
+    """Classify the candidate with the real method, in the context of the robot it is drawn
+    for (its own start); True when it is exactly what was asked for and the one verdict
+    (:attr:`~terrainkit.classify.Classification.findings`) finds nothing wrong with its path:
+    a free start pose, no impassable obstacle, no opposite-workspace violation."""
+    context = MapContext(robot)
+    result = survey(context.load(data, name="<generated>"), context.robot).classify(distance)
     got = result.counts
     if any(got[key] != counts[key] for key in COUNT_KEYS):
         return False
-    if got["impassable_left"] or got["impassable_right"] or not result.passable:
-        return False
-    if result.violations:
-        return False
-    return not measured.start_conflicts
+    return result.passable is True
 
 
 def generate_terrains(

@@ -216,7 +216,8 @@ def test_a_number_of_5000_digits_outside_the_terrain_is_read(tmp_path):
     # Valid JSON, past Python's 4300-digit limit: read as infinite, and nothing of the terrain
     # depends on it.
     text = '{"type": "FeatureCollection", "features": [], "note": ' + "1" * 5000 + "}"
-    terrain, problems = read_terrain(text.encode())
+    reading = read_terrain(text.encode())
+    terrain, problems = reading.terrain, list(reading.problems)
     assert problems == []
     assert terrain is not None and terrain.document["note"] == float("inf")
 
@@ -228,7 +229,8 @@ def test_every_problem_is_collected_not_only_the_first(tmp_path):
         start(heading=None),
         GOOD,
     )
-    terrain, problems = read_terrain(write_json(tmp_path, data))
+    reading = read_terrain(write_json(tmp_path, data))
+    terrain, problems = reading.terrain, list(reading.problems)
     assert terrain is None
     assert [(p.feature, p.code) for p in problems] == [
         (0, "geometry-invalid"),

@@ -348,18 +348,6 @@ def test_survey_refuses_what_is_not_a_terrain_or_a_robot():
         survey("map.geojson", ROBOT)  # type: ignore[arg-type]
 
 
-def test_the_old_functions_forward_to_the_survey_with_a_warning():
-    from terrainkit.classify import default_distance, obstacle_intervals, start_conflicts
-
-    terrain = terrain_of(box(30, 25, 35, 30))
-    with pytest.warns(DeprecationWarning, match="survey"):
-        assert obstacle_intervals(terrain, ROBOT) is survey(terrain, ROBOT).intervals
-    with pytest.warns(DeprecationWarning, match="survey"):
-        assert start_conflicts(terrain, ROBOT) == [("L1", ("o0",))]
-    with pytest.warns(DeprecationWarning, match="survey"):
-        assert default_distance(terrain, survey(terrain, ROBOT).intervals) == 0
-
-
 def test_geometry_array_is_not_modified_by_classification():
     terrain = terrain_of(box(60, 25, 70, 30), start_feature=start(5, 5, heading=33))
     before = shapely.to_wkb(terrain.geometries).tolist()

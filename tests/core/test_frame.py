@@ -109,7 +109,8 @@ def test_a_map_in_a_crs_without_start_names_start(paper) -> None:
 
 def test_a_far_map_without_crs_or_start_is_refused(paper) -> None:
     # a UTM export whose GeoJSON lost its crs: every obstacle over 1 km (of mm) from the origin
-    terrain, problems = read_terrain(in_metres(paper, crs=None, start=False))
+    reading = read_terrain(in_metres(paper, crs=None, start=False))
+    terrain, problems = reading.terrain, list(reading.problems)
     assert terrain is None
     assert [p.code for p in problems] == ["start-missing"]
     assert "projected coordinates" in problems[0].message

@@ -99,9 +99,9 @@ def test_a_file_one_byte_over_the_limit_is_refused_and_at_the_limit_read(
     path = tmp_path / "map.geojson"
     path.write_bytes(raw)
     monkeypatch.setenv("TERRAINKIT_MAX_INPUT_BYTES", str(len(raw)))
-    assert read_terrain(path)[1] == []
+    assert read_terrain(path).problems == ()
     monkeypatch.setenv("TERRAINKIT_MAX_INPUT_BYTES", str(len(raw) - 1))
-    _, problems = read_terrain(path)
+    problems = list(read_terrain(path).problems)
     assert [p.code for p in problems] == ["file-too-large"]
 
 
@@ -138,8 +138,8 @@ def test_json_nested_past_the_limit_names_the_feature(tmp_path, cli) -> None:
 
     # collection 1, features 2, the feature 3, its properties 4: the note's arrays from 5 on
     ok, deep = with_note(64 - 4), with_note(64 - 3)
-    assert read_terrain(ok)[1] == []
-    _, problems = read_terrain(deep)
+    assert read_terrain(ok).problems == ()
+    problems = list(read_terrain(deep).problems)
     assert [(p.code, p.feature) for p in problems] == [("json-too-deep", 1)]
     line = one_error_line(cli("classify", deep))
     assert "feature 1" in line and "nested more than 64 levels deep" in line
@@ -173,7 +173,7 @@ def test_coordinates_at_1_7e308_are_refused_naming_the_feature(tmp_path, cli, wh
     first = start(x=huge) if where == "start" else start()
     path = tmp_path / "huge.geojson"
     path.write_text(json.dumps(collection(first, obstacle(ring))))
-    _, problems = read_terrain(path)
+    problems = list(read_terrain(path).problems)
     assert [(p.code, p.feature) for p in problems] == [
         ("coordinates-range", 0 if where == "start" else 1)
     ]
@@ -189,7 +189,7 @@ def test_coordinates_at_the_limit_are_read(tmp_path) -> None:
     ring = [[1e9, 25], [1e9 - 9, 25], [1e9 - 9, 35], [1e9, 25]]
     path = tmp_path / "far.geojson"
     path.write_text(json.dumps(collection(start(), obstacle(ring))))
-    assert read_terrain(path)[1] == []
+    assert read_terrain(path).problems == ()
 
 
 def test_heading_1e20_is_heading_280(tmp_path) -> None:

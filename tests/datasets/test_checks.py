@@ -11,6 +11,7 @@ import pytest
 
 from terrainkit._data import data_path
 from terrainkit.classify import classify
+from terrainkit.context import MapContext
 from terrainkit.io import load_terrain
 from terrainkit.problems import CATALOGUE, STAGES, Problem
 from terrainkit.robot import Robot, default_robot
@@ -193,7 +194,7 @@ def test_path_checks_follow_the_robot_and_the_distance() -> None:
     assert [p.code for p in validate_file(path, distance=14).problems] == ["impassable-on-path"]
     # A robot that crosses 30 mm in one action finds it large, not impassable.
     long_legs = Robot(max_step=16, max_crossing=32, centers=(40, 0, -40))
-    assert validate_file(path, long_legs).problems == ()
+    assert validate_file(path, MapContext(long_legs)).problems == ()
 
 
 # The schema itself

@@ -20,8 +20,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from terrainkit.classify import classify
+from terrainkit.context import MapContext
 from terrainkit.errors import TerrainFileError, TerrainkitError
-from terrainkit.io import load_terrain, read_source, read_terrain
+from terrainkit.io import load_terrain, read_terrain
 from terrainkit.robot import Robot
 from terrainkit.validate import validate_file
 
@@ -162,7 +163,7 @@ CORE_STAGES = ("terrainkit._reader.read_document", "terrainkit.classify")
 @FUZZ
 @given(raw=mutated())
 def test_fuzz_validate_api_reports_problems_never_raises(folder: Path, raw: bytes) -> None:
-    report = validate_file(write(folder, raw), ROBOT)
+    report = validate_file(write(folder, raw), MapContext(ROBOT))
     for problem in report.problems:
         assert problem.severity in ("error", "warning")
         if problem.code == "internal-error":
@@ -210,12 +211,12 @@ def test_fuzz_schema_fast_path_reports_what_the_full_schema_reports(raw: bytes) 
     # must report exactly the schema errors a plain walk of the whole document reports.
     from terrainkit.validate import _schema_errors, _schema_validator
 
-    reading = read_source(raw, name="x")
+    reading = read_terrain(raw, name="x")
     data = reading.data
     if not isinstance(data, dict | list):
         return
     try:
-        _, core = read_terrain(data, name="x")
+        core = list(read_terrain(data, name="x").problems)
         full = [
             (list(e.absolute_path), e.message, str(e.validator))
             for e in _schema_validator().iter_errors(data)
@@ -263,7 +264,8 @@ CORE_CRASHES = {
 
 @pytest.mark.parametrize("case", sorted(CORE_CRASHES))
 def test_core_read_terrain_reports_instead_of_crashing(case: str) -> None:
-    terrain, problems = read_terrain(CORE_CRASHES[case], name="crash.geojson")
+    reading = read_terrain(CORE_CRASHES[case], name="crash.geojson")
+    terrain, problems = reading.terrain, list(reading.problems)
     assert terrain is None
     assert [p.severity for p in problems] == ["error"]
     with pytest.raises(TerrainFileError):
@@ -283,7 +285,8 @@ def test_core_load_terrain_survives_a_number_of_5000_digits(tmp_path: Path) -> N
 def test_core_rejects_booleans_among_coordinates() -> None:
     # [true, 25] is read as (1, 25) when the other positions are numbers: numpy turns True to 1.
     data = _with((*RING, 0, 1), [True, 25])
-    terrain, problems = read_terrain(data, name="bool.geojson")
+    reading = read_terrain(data, name="bool.geojson")
+    terrain, problems = reading.terrain, list(reading.problems)
     assert terrain is None
     assert [p.code for p in problems] == ["coordinates-invalid"]
 
@@ -292,7 +295,7 @@ def test_core_rejects_booleans_among_coordinates() -> None:
 def test_validate_reports_the_core_crash_inputs_without_crashing(case: str) -> None:
     from terrainkit.validate import validate_document
 
-    problems = validate_document(CORE_CRASHES[case], "crash.geojson", ROBOT)
+    problems = validate_document(CORE_CRASHES[case], "crash.geojson", MapContext(ROBOT))
     assert any(p.severity == "error" for p in problems)
 
 

@@ -11,6 +11,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from terrainkit.classify import survey
+from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError
 from terrainkit.generate import COUNT_KEYS, dumps_terrain, generate_terrain, generate_terrains
 from terrainkit.io import load_terrain
@@ -70,7 +71,7 @@ def test_generated_terrains_classify_to_exactly_the_requested_counts(
     counts = dict(zip(COUNT_KEYS, (small_left, large_left, small_right, large_right), strict=True))
     data = generate_terrain(DEFAULT, **counts, distance=distance, seed=seed, shapes=shapes)
     check_walkable(data, DEFAULT, counts, distance)
-    assert validate_document(data, "generated", DEFAULT) == []
+    assert validate_document(data, "generated", MapContext(DEFAULT)) == []
 
 
 @settings(max_examples=15, deadline=None)
@@ -82,7 +83,7 @@ def test_other_robots_with_foot_clearance_get_exact_counts(counts, seed) -> None
     wanted = dict(zip(COUNT_KEYS, counts, strict=True))
     data = generate_terrain(OTHER, **wanted, distance=150, seed=seed)
     check_walkable(data, OTHER, wanted, 150)
-    assert validate_document(data, "generated", OTHER) == []
+    assert validate_document(data, "generated", MapContext(OTHER)) == []
 
 
 def walking_model_reaches(terrain, robot: Robot, distance: float, cap: int = 100_000) -> bool:

@@ -1,0 +1,92 @@
+"""A map's context: what a command knows of a map apart from its file, as one value.
+
+A map is read and judged for a robot, from a start pose in the map's own units (``--start``,
+which replaces the map's start feature: what a map in a CRS or in metres needs, docs/gis.md),
+and, for an OGR source with several layers, from one layer (``--layer``). A command builds one
+:class:`MapContext` from its options and passes it whole to every function that reads a map:
+:func:`terrainkit.validate.validate_file`, :func:`terrainkit.repair.fix_file` (so the repaired
+copy is judged from the same start), :func:`terrainkit.datasets.validate_paths` and the CLI's
+``load_map``. Nothing of it is passed again by hand, so no reader can miss a part.
+
+Examples
+--------
+>>> from terrainkit._data import data_path
+>>> paper = data_path("terrains", "paper-3.geojson")
+>>> start = MapContext().load(paper).start
+>>> start.x, start.y, start.heading
+(0.0, 0.0, 0.0)
+>>> context = MapContext(start=(10, -5, 90))
+>>> start = context.load(paper).start
+>>> start.x, start.y, start.heading, context.robot.name
+(10.0, -5.0, 90.0, 'default')
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+from terrainkit.errors import ParameterError
+from terrainkit.io import Reading, Source, StartPose, read_terrain
+from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import Terrain
+
+__all__ = ["MapContext"]
+
+
+@dataclass(frozen=True)
+class MapContext:
+    """How to read a map and for whom: the robot, the start pose and the layer.
+
+    Attributes
+    ----------
+    robot
+        The robot the map is judged for (default: the bundled default robot).
+    start
+        ``(x, y, heading)`` in the map's units, heading in degrees: replaces the map's start
+        feature (``--start``); ``None`` reads the map's own. The map's units and CRS are the
+        map's: the start is given in them and every output goes back to them.
+    layer
+        The layer of an OGR source with several (``--layer``); ``None`` for GeoJSON.
+    """
+
+    robot: Robot = field(default_factory=default_robot)
+    start: StartPose | None = None
+    layer: str | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.robot, Robot):
+            raise ParameterError(
+                "The 'robot' parameter of MapContext must be a Robot; got "
+                f"{type(self.robot).__name__} instead.",
+                parameter="robot",
+            )
+        if self.start is not None:
+            start = tuple(self.start)
+            numbers = all(
+                isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c)
+                for c in start
+            )
+            if len(start) != 3 or not numbers:
+                raise ParameterError(
+                    "The 'start' parameter of MapContext must be None or (x, y, heading), "
+                    f"three finite numbers; got {self.start!r} instead.",
+                    parameter="start",
+                )
+            object.__setattr__(self, "start", tuple(float(c) for c in start))
+        if self.layer is not None and not isinstance(self.layer, str):
+            raise ParameterError(
+                "The 'layer' parameter of MapContext must be None or a str; got "
+                f"{type(self.layer).__name__} instead.",
+                parameter="layer",
+            )
+
+    def read(self, source: Source, *, name: str | None = None) -> Reading:
+        """Everything the reader learns of ``source`` read in this context (never raises for
+        its content): :func:`terrainkit.io.read_terrain` with this start and layer."""
+        return read_terrain(source, name=name, start=self.start, layer=self.layer)
+
+    def load(self, source: Source, *, name: str | None = None) -> Terrain:
+        """The terrain of ``source`` read in this context; raises its first error
+        (:class:`~terrainkit.errors.TerrainFileError`), as :func:`terrainkit.io.load_terrain`."""
+        return self.read(source, name=name).checked_terrain()
