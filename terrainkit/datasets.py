@@ -22,7 +22,7 @@ from functools import partial
 from pathlib import Path
 
 from terrainkit.context import MapContext
-from terrainkit.errors import ParameterError
+from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.io import internal_error
 from terrainkit.repair import fix_file
 from terrainkit.validate import FileReport, validate_file
@@ -41,8 +41,8 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
 
     Raises
     ------
-    ParameterError
-        A path that does not exist.
+    TerrainFileError
+        A path that does not exist (code ``file-missing``).
     """
     found: dict[Path, None] = {}
     for raw in paths:
@@ -61,7 +61,7 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
         elif path.exists() or path.is_symlink():
             found.setdefault(path)
         else:
-            raise ParameterError(f"{path}: no such file or folder")
+            raise TerrainFileError(str(path), "no such file or folder", code="file-missing")
     return list(found)
 
 

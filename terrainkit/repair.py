@@ -28,7 +28,7 @@ from terrainkit._format import (
 from terrainkit._io import encode_text, write_atomic
 from terrainkit._json import guess_encoding
 from terrainkit.context import MapContext
-from terrainkit.errors import OutputError, ParameterError
+from terrainkit.errors import OutputError
 from terrainkit.problems import Problem
 from terrainkit.validate import FixResult, validate_file
 
@@ -57,7 +57,7 @@ def fix_targets(
 
     Raises
     ------
-    ParameterError
+    OutputError
         When a copy would land on an input file (inputs are never modified), on a folder or
         under a file, or its path cannot be resolved (a symlink loop, say).
     """
@@ -74,7 +74,7 @@ def fix_targets(
         for source, target in targets.items():
             _refuse_landing(source, target, out, outdir, inputs, paths)
     except (OSError, RuntimeError) as exc:  # RuntimeError: a symlink loop (Python < 3.13)
-        raise ParameterError(
+        raise OutputError(
             f"--fix {outdir}: cannot use it for the repaired copies: "
             f"{getattr(exc, 'strerror', None) or exc}"
         ) from None
@@ -100,12 +100,12 @@ def _refuse_landing(
 ) -> None:
     """Refuse a copy that would replace an input, or that cannot be written as a file."""
     if target.resolve() in paths or _identity(target) in inputs:
-        raise ParameterError(
+        raise OutputError(
             f"--fix {outdir}: the repaired copy of {source} would overwrite an input file; "
             "choose an output folder outside the inputs' folder"
         )
     if target.is_dir():
-        raise ParameterError(
+        raise OutputError(
             f"--fix {outdir}: the repaired copy of {source} would land on the folder {target}"
         )
     # the nearest existing folder on the way to the copy must be a folder, not a file
@@ -113,7 +113,7 @@ def _refuse_landing(
         if parent.exists():
             if not parent.is_dir():
                 what = "" if parent == out else f"{parent} "
-                raise ParameterError(
+                raise OutputError(
                     f"--fix {outdir}: {what}is a file, not a folder; give a folder for the "
                     "repaired copies"
                 )

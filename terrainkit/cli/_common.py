@@ -18,7 +18,7 @@ import click
 
 from terrainkit._io import encode_text, plain_json, write_atomic
 from terrainkit.context import MapContext
-from terrainkit.errors import ParameterError, TerrainkitError
+from terrainkit.errors import OutputError, ParameterError, TerrainkitError
 from terrainkit.io import describe
 from terrainkit.robot import load_robot
 from terrainkit.terrain import Terrain
@@ -71,7 +71,7 @@ def check_not_input(
 
     Raises
     ------
-    ParameterError
+    OutputError
         ``output`` names an existing file that is one of the inputs.
     """
     target = Path(output)
@@ -80,7 +80,7 @@ def check_not_input(
             return
         for given in inputs:
             if given is not None and Path(given).exists() and target.samefile(given):
-                raise ParameterError(f"-o {output}: is an input file; refusing to overwrite it")
+                raise OutputError(f"-o {output}: is an input file; refusing to overwrite it")
     except OSError:
         return  # an unreadable path is the writer's error to report
 

@@ -11,7 +11,7 @@ import numpy as np
 from terrainkit import _validation
 from terrainkit._io import write_atomic
 from terrainkit.cli._common import check_not_input, echo, robot_option
-from terrainkit.errors import ParameterError
+from terrainkit.errors import OutputError
 from terrainkit.generate import COUNT_KEYS, SHAPES, dumps_terrain, generate_terrains
 from terrainkit.limits import check_at_most
 from terrainkit.robot import load_robot
@@ -121,9 +121,9 @@ def generate(
     if count is None:
         check_not_input(target, (robot_path,))
     if count is None and target.is_dir():
-        raise ParameterError(f"-o {output}: is a folder; give a file name, or --count K")
+        raise OutputError(f"-o {output}: is a folder; give a file name, or --count K")
     if count is not None and target.exists() and not target.is_dir():
-        raise ParameterError(f"-o {output}: is a file; with --count, -o names a folder")
+        raise OutputError(f"-o {output}: is a file; with --count, -o names a folder")
     # checked here, by the library's rule, because SeedSequence has its own wording for -1;
     # --distance and the counts are checked by generate_terrains itself
     _validation.check("generate", "seed", seed, _validation.SHARED["seed"])

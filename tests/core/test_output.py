@@ -90,3 +90,50 @@ def test_existing_file_keeps_ordinary_permissions(tmp_path: Path) -> None:
     os.umask(umask)
     assert stat.S_IMODE(target.stat().st_mode) == 0o666 & ~umask
     assert target.read_text() == "b"
+
+
+# Each error its own class (issue 17 item 6): an output that cannot be written where asked is an
+# OutputError, a file that is not there a TerrainFileError; neither is a ParameterError (a value
+# outside its range). The command line prints the same one line and exits 2 for each.
+
+
+def test_an_output_that_cannot_land_is_an_output_error(tmp_path: Path, cli) -> None:  # type: ignore[no-untyped-def]
+    from terrainkit.cli._common import check_not_input
+    from terrainkit.errors import ParameterError
+    from terrainkit.repair import fix_targets
+
+    source = tmp_path / "map.geojson"
+    source.write_text('{"type": "FeatureCollection", "features": []}')
+    with pytest.raises(OutputError, match="is an input file") as raised:
+        check_not_input(source, (source,))
+    assert not isinstance(raised.value, ParameterError)
+    with pytest.raises(OutputError, match="would overwrite an input file") as raised:
+        fix_targets([source], tmp_path)
+    assert not isinstance(raised.value, ParameterError)
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    result = cli("generate", "--small-left", "1", "-o", folder)
+    assert result.exit_code == 2
+    assert (
+        result.stderr
+        == f"terrainkit: error: -o {folder}: is a folder; give a file name, or --count K\n"
+    )
+
+
+def test_a_missing_file_is_a_terrain_file_error(tmp_path: Path, cli) -> None:  # type: ignore[no-untyped-def]
+    from terrainkit.datasets import find_terrain_files
+    from terrainkit.errors import ParameterError, TerrainFileError
+
+    missing = tmp_path / "nowhere.geojson"
+    with pytest.raises(TerrainFileError) as raised:
+        find_terrain_files([missing])
+    assert not isinstance(raised.value, ParameterError)
+    assert (str(raised.value), raised.value.code) == (
+        f"{missing}: no such file or folder",
+        "file-missing",
+    )
+    result = cli("validate", missing)
+    assert (result.exit_code, result.stderr) == (
+        2,
+        f"terrainkit: error: {missing}: no such file or folder\n",
+    )

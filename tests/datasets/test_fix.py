@@ -13,7 +13,7 @@ import shapely
 
 from terrainkit._data import data_path
 from terrainkit.datasets import find_terrain_files, validate_paths
-from terrainkit.errors import ParameterError
+from terrainkit.errors import OutputError
 from terrainkit.io import load_terrain
 from terrainkit.repair import fix_file, fix_targets, repair_document
 from terrainkit.validate import validate_document, validate_file
@@ -197,7 +197,7 @@ def test_fix_targets_refuse_every_way_onto_an_input(tmp_path: Path, case: str) -
     make, message = LANDINGS[case]
     outdir = make(tmp_path, inputs)
     files = find_terrain_files([inputs])
-    with pytest.raises(ParameterError, match=f"^--fix {re.escape(str(outdir))}: .*{message}"):
+    with pytest.raises(OutputError, match=f"^--fix {re.escape(str(outdir))}: .*{message}"):
         fix_targets(files, outdir)
 
 
@@ -220,14 +220,14 @@ def test_validate_fix_refuses_in_one_line_and_leaves_inputs_alone(
 def test_fix_targets_refuse_a_copy_onto_a_folder(tmp_path: Path) -> None:
     inputs = _inputs(tmp_path)
     (tmp_path / "out" / "a.geojson").mkdir(parents=True)
-    with pytest.raises(ParameterError, match=r"would land on the folder .*a\.geojson$"):
+    with pytest.raises(OutputError, match=r"would land on the folder .*a\.geojson$"):
         fix_targets(find_terrain_files([inputs]), tmp_path / "out")
 
 
 def test_fix_targets_refuse_a_symlink_loop_in_one_line(cli, tmp_path: Path) -> None:
     inputs = _inputs(tmp_path)
     (tmp_path / "loop").symlink_to(tmp_path / "loop")
-    with pytest.raises(ParameterError, match="cannot use it for the repaired copies"):
+    with pytest.raises(OutputError, match="cannot use it for the repaired copies"):
         fix_targets(find_terrain_files([inputs]), tmp_path / "loop")
     result = cli("validate", inputs, "--fix", tmp_path / "loop")
     assert result.exit_code == 2 and len(result.stderr.splitlines()) == 1
@@ -243,7 +243,7 @@ def test_no_copy_replaces_the_robot_file(cli, tmp_path: Path) -> None:
     shutil.copy(data_path("robots", "default.toml"), robot)
     before = robot.read_bytes()
     files = find_terrain_files([inputs])
-    with pytest.raises(ParameterError, match="would overwrite an input file"):
+    with pytest.raises(OutputError, match="would overwrite an input file"):
         fix_targets(files, out, other_inputs=(robot,))
     assert set(fix_targets(files, out).values()) == {out / "a.geojson", out / "b.geojson"}
     result = cli("validate", inputs, "--robot", robot, "--fix", out)
