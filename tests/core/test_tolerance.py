@@ -273,3 +273,36 @@ def test_barrier_classifies_the_same_under_sub_tolerance_jitter(amounts):
 @given(amounts=jitters(DOCUMENTS["paper-3"]))
 def test_paper_3_classifies_the_same_under_sub_tolerance_jitter(amounts):
     _check_jitter("paper-3", amounts)
+
+
+# ------------------------------------------------------------------ the path meets the map
+
+
+@pytest.mark.parametrize(("beyond", "misses"), [(0.9, False), (1.1, True)])
+def test_an_obstacle_beside_the_section_within_the_tolerance_is_not_a_missed_map(beyond, misses):
+    """Just outside the outer edge of the left lane (v = outer = 50): within the tolerance the
+    section meets the map's box (no path-misses-map, the path is free); beyond it, nothing is
+    judged (passable None)."""
+    rock = box(60, ROBOT.outer + beyond * TOL, 70, 60)
+    result = classify(terrain_of(rock), ROBOT)
+    codes = [p.code for p in result.findings]
+    assert codes == (["path-misses-map"] if misses else [])
+    assert result.passable is (None if misses else True)
+    assert result.obstacle_counts["on_path"] == 0
+
+
+@pytest.mark.parametrize(("beyond", "on_path"), [(0.9, True), (1.1, False)])
+def test_the_front_of_the_section_decides_records_and_misses_alike(beyond, on_path):
+    """A rock starting just past the section's front (u = front + D = 46 + 10): within the
+    tolerance it is a record on the path, and then the map is not missed; beyond it, it is
+    neither on the path nor met (path-misses-map). Before the tolerance, the first case gave a
+    record and path-misses-map at once."""
+    from tests.core.builders import lane_terrain
+
+    front = ROBOT.reach[1]
+    terrain = lane_terrain([("left", front + 10 + beyond * TOL, 80.0)], distance=10.0)
+    result = classify(terrain, ROBOT)
+    assert len(result.records) == (1 if on_path else 0)
+    codes = [p.code for p in result.findings]
+    assert codes == ([] if on_path else ["path-misses-map"])
+    assert result.passable is (True if on_path else None)
