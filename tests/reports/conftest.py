@@ -76,3 +76,17 @@ def copy_out(tmp_path: Path):
         return target
 
     return copy
+
+
+@pytest.fixture(scope="session")
+def browser():
+    """One headless Chromium for every browser test (tests/reports/browser_checks.py)."""
+    from browser_checks import ARGS, chromium
+
+    sync_playwright, executable = chromium()
+    with sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=executable, args=ARGS)
+        try:
+            yield launched
+        finally:
+            launched.close()

@@ -9,64 +9,15 @@ import shutil
 from pathlib import Path
 
 import pytest
+from browser_checks import FIGURE_TEXT, MIN_TEXT_PX, OVERFLOW, open_page
 
 from reports import build_report
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-    "--disable-quic",
-]
-#: Smallest figure text (rendered px): on a desktop, and on a phone (where a figure shrinks to at
-#: most reports.maps.MIN_SCALE of its natural size and then scrolls in its own box).
-MIN_TEXT_PX = {1400: 10.0, 390: 8.0}
-
 pytestmark = pytest.mark.browser
 
-# The rendered size of every text in the figures: its font size times the scale of its
-# coordinate system on the screen (viewBox, transforms and CSS all included).
-FIGURE_TEXT = """() => [...document.querySelectorAll('figure.fig svg text')]
-  .filter(t => t.textContent.trim())
-  .map(t => {
-    const m = t.getScreenCTM();
-    const size = parseFloat(getComputedStyle(t).fontSize);
-    return {text: t.textContent, px: size * Math.hypot(m.a, m.b),
-            figure: t.closest('figure').dataset.figure};
-  })"""
 # Every action of the gaits table inside one line box: no action is split across lines.
 SPLIT_ACTIONS = """() => [...document.querySelectorAll('#gait-table .act')]
   .filter(a => a.getClientRects().length !== 1).map(a => a.textContent)"""
-OVERFLOW = """() => ({scroll: document.scrollingElement.scrollWidth, inner: window.innerWidth})"""
-
-
-def _sync_playwright():
-    """playwright's sync API, or a skip when there is no browser and this is not CI."""
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        sync_playwright = None
-    if sync_playwright is None or not (Path(CHROMIUM).exists() or shutil.which("chromium")):
-        if os.environ.get("CI"):
-            pytest.fail("CI must run the browser test: playwright and /usr/bin/chromium are needed")
-        pytest.skip("no headless Chromium here (install the Debian package chromium)")
-    return sync_playwright
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_playwright = _sync_playwright()
-    executable = CHROMIUM if Path(CHROMIUM).exists() else shutil.which("chromium")
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=executable, args=ARGS)
-        try:
-            yield browser
-        finally:
-            browser.close()
 
 
 @pytest.fixture(scope="module")
@@ -75,22 +26,7 @@ def report(real_out: Path, tmp_path_factory: pytest.TempPathFactory):
 
 
 def _open(browser, report, width: int):
-    problems: list[str] = []
-    requests: list[str] = []
-    page = browser.new_page(viewport={"width": width, "height": 900})
-    page.on(
-        "console",
-        lambda m: (
-            problems.append(f"console {m.type}: {m.text}")
-            if m.type in ("error", "warning")
-            else None
-        ),
-    )
-    page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
-    page.on("dialog", lambda d: problems.append(f"dialog: {d.message}"))
-    page.on("request", lambda r: requests.append(r.url))
-    page.goto(report.html.as_uri(), wait_until="load")
-    return page, problems, requests
+    return open_page(browser, report.html.as_uri(), width)
 
 
 @pytest.mark.parametrize("width", [1400, 390])

@@ -7,7 +7,8 @@ from __future__ import annotations
 import json
 
 import pytest
-from test_browser import ARGS, CHROMIUM, FIGURE_TEXT, MIN_TEXT_PX, OVERFLOW, _open, _sync_playwright
+from browser_checks import FIGURE_TEXT, MIN_TEXT_PX, OVERFLOW
+from test_browser import _open
 
 from reports import build_report
 from reports import complexity as cx
@@ -80,17 +81,6 @@ def complexity_report(tmp_path_factory: pytest.TempPathFactory):
     with LocalExecutor(workers=2) as pool:
         run_study(load_study(study_file), out, executor=pool)
     return build_report(out, folder / "report" / "report.html"), out
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_playwright = _sync_playwright()
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=CHROMIUM, args=ARGS)
-        try:
-            yield browser
-        finally:
-            browser.close()
 
 
 def test_report_json_is_the_answer_recomputed_from_the_study(complexity_report) -> None:

@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 
 import pytest
-from test_browser import ARGS, OVERFLOW, _sync_playwright
+from browser_checks import OVERFLOW
 
 from reports import build_report
 from terrainkit._data import data_path
@@ -77,17 +77,6 @@ def sensitivity_report(tmp_path_factory: pytest.TempPathFactory):
     with LocalExecutor(workers=2) as pool:
         run_study(load_study(study_file), folder / "out", executor=pool)
     return build_report(folder / "out", folder / "report" / "report.html")
-
-
-@pytest.fixture(scope="module")
-def browser():
-    sync_playwright = _sync_playwright()
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path="/usr/bin/chromium", args=ARGS)
-        try:
-            yield browser
-        finally:
-            browser.close()
 
 
 def _number(text: str) -> float | None:

@@ -4,16 +4,13 @@ summary of the user's terrains is the first thing on the screen, and nothing err
 from __future__ import annotations
 
 import json
-import os
-import shutil
 from pathlib import Path
 
 import pytest
+from browser_checks import open_page
 
 from reports import build_report
 
-CHROMIUM = "/usr/bin/chromium"
-ARGS = ["--no-sandbox", "--disable-gpu"]
 STRIP = Path(__file__).resolve().parents[1] / "data" / "strip.geojson"
 STUDY = """
 [study]
@@ -46,25 +43,6 @@ LAYOUT = """() => {
 
 
 @pytest.fixture(scope="module")
-def browser():
-    try:
-        from playwright.sync_api import sync_playwright
-    except ImportError:
-        sync_playwright = None
-    executable = CHROMIUM if Path(CHROMIUM).exists() else shutil.which("chromium")
-    if sync_playwright is None or executable is None:
-        if os.environ.get("CI"):
-            pytest.fail("CI must run the browser test: playwright and /usr/bin/chromium are needed")
-        pytest.skip("no headless Chromium here (install the Debian package chromium)")
-    with sync_playwright() as playwright:
-        browser = playwright.chromium.launch(executable_path=executable, args=ARGS)
-        try:
-            yield browser
-        finally:
-            browser.close()
-
-
-@pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory):
     from planner.study import load_study, run_study
     from planner.study.executors import LocalExecutor
@@ -80,19 +58,8 @@ def report(tmp_path_factory: pytest.TempPathFactory):
 @pytest.mark.parametrize("width", [1400, 390])
 def test_the_users_summary_is_first_on_screen(browser, report, tmp_path: Path, width: int) -> None:
     numbers = json.loads(report.json.read_text())
-    problems: list[str] = []
-    page = browser.new_page(viewport={"width": width, "height": 900})
-    page.on(
-        "console",
-        lambda m: (
-            problems.append(f"console {m.type}: {m.text}")
-            if m.type in ("error", "warning")
-            else None
-        ),
-    )
-    page.on("pageerror", lambda e: problems.append(f"page error: {e}"))
+    page, problems, _ = open_page(browser, report.html.as_uri(), width)
     try:
-        page.goto(report.html.as_uri(), wait_until="load")
         layout = page.evaluate(LAYOUT)
         ids = [s["id"] for s in sorted(layout["sections"], key=lambda s: s["top"])]
         assert ids[0] == "summary" and ids[1] == "claims", ids
