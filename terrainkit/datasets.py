@@ -6,11 +6,15 @@ This is the batch side of ``terrainkit validate``; the checks of one file are
 Examples
 --------
 >>> from terrainkit._data import data_path
->>> files = find_terrain_files([data_path("terrains")])
->>> [f.name for f in files]
-['paper-1.geojson', 'paper-2.geojson', 'paper-3.geojson']
+>>> paper = [data_path("terrains", f"paper-{n}.geojson") for n in (3, 1, 3)]
+>>> files = find_terrain_files(paper)
+>>> [f.name for f in files]  # as given, without duplicates
+['paper-3.geojson', 'paper-1.geojson']
 >>> [report.errors for report in validate_paths(files)]
-[0, 0, 0]
+[0, 0]
+>>> folder = find_terrain_files([data_path("terrains")])  # searched recursively, sorted
+>>> [f.name for f in folder if f.parent == data_path("terrains")]
+['paper-1.geojson', 'paper-2.geojson', 'paper-3.geojson']
 """
 
 from __future__ import annotations

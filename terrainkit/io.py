@@ -177,23 +177,10 @@ def read_source(
     start: StartPose | None = None,
     layer: str | None = None,
 ) -> Reading:
-    """:func:`read_terrain` under the name ``planner.study.tasks`` still calls; not part of
-    the API (not in ``__all__``), it goes when that call site moves to :func:`read_terrain`."""
+    """:func:`read_terrain` under the name ``planner.study`` (``tasks``, ``meta``) still calls,
+    written while the reader's entry points were merged; not part of the API (not in
+    ``__all__``, not documented): it goes when those call sites say :func:`read_terrain`."""
     return read_terrain(source, name=name, start=start, layer=layer)
-
-
-def load_terrain_and_warnings(
-    source: Source,
-    *,
-    name: str | None = None,
-    start: StartPose | None = None,
-    layer: str | None = None,
-) -> tuple[Terrain, list[Problem]]:
-    """``(terrain, warnings)`` of :func:`read_terrain`, raising its first error, for the call
-    site of ``planner.study.tasks`` that still uses it; not part of the API (not in
-    ``__all__``), it goes when that call site moves to :func:`read_terrain`."""
-    reading = read_terrain(source, name=name, start=start, layer=layer)
-    return reading.checked_terrain(), list(reading.problems)
 
 
 def _read_source(
