@@ -320,14 +320,16 @@ def placement_problem(spec: Spec, placement: Placement) -> str | None:
     return None
 
 
-def document(spec: Spec, placement: Placement) -> dict:
-    """The terrain document of a placement, drawn by ``tools/paper_terrains.py``."""
+def document(spec: Spec, placement: Placement, description: str | None = None) -> dict:
+    """The terrain document of a placement, drawn by ``tools/paper_terrains.py``; its
+    description is ``description``, by default the bundled terrain's."""
     placed = []
     for slot, (first, last) in zip(spec.slots, placement, strict=True):
         ends = endpoints(slot, first, last)
         assert ends is not None
         placed.append((SIDES[slot.side], ends[0] / TENTH, ends[1] / TENTH))
-    return _drawing().terrain(spec.name, DESCRIPTIONS[spec.name], placed, True)
+    text = DESCRIPTIONS[spec.name] if description is None else description
+    return _drawing().terrain(spec.name, text, placed, True)
 
 
 # ------------------------------------------------------------------------------ evaluation
