@@ -4,6 +4,9 @@ by hand below (linear interpolation: the q-th percentile of n sorted values sits
 
 from __future__ import annotations
 
+import json
+from pathlib import Path
+
 import pandas as pd
 import pytest
 
@@ -160,3 +163,44 @@ def test_two_optima_on_one_terrain_are_refused():
     data = pd.DataFrame(rows("paper-2-01", "optimal", 6, [40, 41]))
     with pytest.raises(ValueError, match="more than one run"):
         reproduction(data, TABLE3)
+
+
+def test_on_a_study_folder_the_optimum_is_the_walking_models(tmp_path):
+    """A small study of two held-out terrains, read back by the study's reader: each cell's
+    optimum median is the mean of the two exact optima (computed here by the walking model), the
+    learner's n counts the terrains, and its best is at most the optimum's high end."""
+    import subprocess
+
+    from planner.model import WalkingModel
+    from planner.optimal import optimal_values
+    from planner.study.results import read_results
+    from reports.data import load_reference
+    from terrainkit import load_robot, load_terrain
+
+    root = Path(__file__).resolve().parents[2]
+    files = [root / "data" / "terrains" / "reproduction" / f"paper-3-0{k}.geojson" for k in (1, 2)]
+    study = tmp_path / "study.toml"
+    study.write_text(
+        "[study]\n"
+        'name = "tiny"\n'
+        f"terrains = {json.dumps([str(p) for p in files])}\n"
+        f'robot = "{root / "data" / "robots" / "default.toml"}"\n'
+        "actions = [3, 6]\nruns = 2\ncycles = 50\nseed = 0\n"
+        'evaluators = ["qlearning", "optimal"]\n'
+    )
+    out = tmp_path / "out"
+    command = ["terrainkit", "study", str(study), "-o", str(out), "--workers", "1"]
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr
+    cells = reproduction(read_results(out), load_reference()["table3"])["cells"]
+    assert [(c["terrain"], c["m"]) for c in cells] == [("paper-3", 3), ("paper-3", 6)]
+    robot = load_robot()
+    for cell in cells:
+        optima = []
+        for path in files:
+            model = WalkingModel(load_terrain(path), robot)
+            optima.append(optimal_values(model, cell["m"])[0] * model.resolution)
+        assert cell["optimum"]["median"] == pytest.approx(sum(optima) / 2)
+        assert cell["optimum"]["n"] == cell["learner"]["n"] == 2
+        assert cell["learner"]["high"] <= cell["optimum"]["high"] + 1e-9
+        assert cell["paper"] == {3: 24, 6: 49}[cell["m"]]
