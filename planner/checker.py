@@ -28,6 +28,7 @@ from planner.evaluation import (
 from planner.model import Blockage, WalkingModel
 from planner.optimal import optimal_values
 from planner.registry import _create, evaluator_spec
+from terrainkit.errors import EvaluatorError
 from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
@@ -250,6 +251,8 @@ def _call(
         return call_evaluator(
             evaluator, terrain, robot, m, seed=seed, model=model, progress=progress
         )
+    except EvaluatorError as exc:  # the hosts' own check of the result (result_problem)
+        raise ConformanceError(f"{name}: {getattr(exc, 'reason', exc)}") from exc
     except TypeError as exc:  # most likely a keyword the protocol has and evaluate() lacks
         raise ConformanceError(
             f"{name}: called as the hosts call it (seed={seed}, model=..., "

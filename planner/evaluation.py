@@ -9,9 +9,10 @@ evaluator one way, :func:`call_evaluator`::
 
     evaluator.evaluate(terrain, robot, m, seed=seed, model=model, progress=progress)
 
-so the protocol below is the whole truth: an evaluator that accepts these keywords (each with a
-default) runs everywhere, and :func:`protocol_problem` says what is missing from one that does
-not.
+passing only the keywords ``evaluate`` accepts (a minimal ``evaluate(terrain, robot, m,
+seed=None)`` gets the seed alone), and checks what comes back (:func:`result_problem`): a bad
+result is refused with :class:`~terrainkit.errors.EvaluatorError`, one line naming the plugin.
+:func:`protocol_problem` says why an evaluator cannot be called at all.
 
 Walks have exactly ``m`` actions, with one exception: a walk that reaches a state where the
 evaluator has no action it may take (the robot is stuck, e.g. in front of an impassable
@@ -22,6 +23,8 @@ cycles, never an evaluation's walk.
 from __future__ import annotations
 
 import inspect
+import math
+import numbers
 import threading
 from collections import OrderedDict
 from collections.abc import Callable, Mapping
@@ -31,6 +34,7 @@ from typing import Any, ClassVar, Protocol, runtime_checkable
 from planner.actions import Action
 from planner.model import Blockage, WalkingModel
 from terrainkit import _validation
+from terrainkit.errors import EvaluatorError
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
@@ -41,8 +45,10 @@ __all__ = [
     "Evaluation",
     "Evaluator",
     "Progress",
+    "accepted_keywords",
     "call_evaluator",
     "protocol_problem",
+    "result_problem",
     "shared_model",
     "stop_of",
     "stop_reason",
@@ -56,7 +62,8 @@ DEFAULT_DETERMINISTIC = False
 #: learning cycles) with ``0 <= done <= total``, or ignore it.
 Progress = Callable[[int, int], None]
 
-#: The keywords every host passes to ``evaluate`` (:func:`call_evaluator`), and nothing else.
+#: The keywords a host passes to ``evaluate`` (:func:`call_evaluator`), those of them that it
+#: accepts, and nothing else.
 HOST_KEYWORDS = ("seed", "model", "progress")
 
 
@@ -128,8 +135,9 @@ class Evaluator(Protocol):
     Notes
     -----
     ``evaluate(terrain, robot, m, seed=None, *, model=None, progress=None)`` walks ``m``
-    actions and returns an :class:`Evaluation`. Hosts always pass all three keywords
-    (:data:`HOST_KEYWORDS`, through :func:`call_evaluator`), so each must be accepted:
+    actions and returns an :class:`Evaluation`. Hosts pass those of the three keywords
+    (:data:`HOST_KEYWORDS`) that it accepts, through :func:`call_evaluator`, which checks the
+    result (:func:`result_problem`):
 
     ``seed``
         ``int`` or ``None``; the same seed must give the same result.
@@ -161,21 +169,49 @@ class Evaluator(Protocol):
     ) -> Evaluation: ...
 
 
-def protocol_problem(evaluator: Any) -> str | None:
-    """What keeps ``evaluator`` from being called the way hosts call it, or ``None``.
-
-    Checks that it has a ``name`` and a callable ``evaluate`` that accepts ``terrain, robot, m``
-    positionally and each of :data:`HOST_KEYWORDS` by keyword with a default.
+def accepted_keywords(evaluator: Any) -> tuple[str, ...]:
+    """Which of :data:`HOST_KEYWORDS` ``evaluator.evaluate`` accepts by keyword (all of them
+    when it takes ``**kwargs`` or has no signature to inspect).
 
     Examples
     --------
-    >>> class Old:
-    ...     name = "old"
-    ...     params = {}
+    >>> class Minimal:
+    ...     name = "minimal"
     ...     def evaluate(self, terrain, robot, m, seed=None): ...
-    >>> protocol_problem(Old())
-    "evaluate() takes no keyword 'model' (hosts call evaluate(terrain, robot, m, seed=..., \
-model=..., progress=...); add model=None, progress=None)"
+    >>> accepted_keywords(Minimal())
+    ('seed',)
+    """
+    try:
+        signature = inspect.signature(evaluator.evaluate)
+    except (TypeError, ValueError):  # a builtin without a signature: pass everything
+        return HOST_KEYWORDS
+    parameters = signature.parameters.values()
+    if any(p.kind is p.VAR_KEYWORD for p in parameters):
+        return HOST_KEYWORDS
+    taken = {p.name for p in parameters if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
+    return tuple(k for k in HOST_KEYWORDS if k in taken)
+
+
+def protocol_problem(evaluator: Any) -> str | None:
+    """What keeps ``evaluator`` from being called the way hosts call it, or ``None``.
+
+    Checks that it has a ``name`` and a callable ``evaluate`` that can be called as
+    ``evaluate(terrain, robot, m)``; of :data:`HOST_KEYWORDS` it gets those it accepts
+    (:func:`accepted_keywords`), each of which needs a default.
+
+    Examples
+    --------
+    >>> class Minimal:
+    ...     name = "minimal"
+    ...     def evaluate(self, terrain, robot, m, seed=None): ...
+    >>> protocol_problem(Minimal()) is None
+    True
+    >>> class TwoArguments:
+    ...     name = "two"
+    ...     def evaluate(self, terrain, robot): ...
+    >>> protocol_problem(TwoArguments())
+    'evaluate(terrain, robot, m) must work with every keyword left out (too many positional \
+arguments)'
     """
     if not isinstance(getattr(evaluator, "name", None), str):
         return "it has no str attribute 'name'"
@@ -186,18 +222,6 @@ model=..., progress=...); add model=None, progress=None)"
         signature = inspect.signature(evaluate)
     except (TypeError, ValueError):  # a builtin without a signature: trust it
         return None
-    parameters = signature.parameters.values()
-    if any(p.kind is p.VAR_KEYWORD for p in parameters):
-        taken = set(HOST_KEYWORDS)
-    else:
-        taken = {p.name for p in parameters if p.kind in (p.POSITIONAL_OR_KEYWORD, p.KEYWORD_ONLY)}
-    missing = [k for k in HOST_KEYWORDS if k not in taken]
-    if missing:
-        needed = ", ".join(f"{k}=None" for k in missing)
-        return (
-            f"evaluate() takes no keyword {missing[0]!r} (hosts call evaluate(terrain, robot, m, "
-            f"seed=..., model=..., progress=...); add {needed})"
-        )
     try:
         signature.bind(None, None, 0)
     except TypeError as exc:
@@ -215,13 +239,95 @@ def call_evaluator(
     model: WalkingModel | None = None,
     progress: Progress | None = None,
 ) -> Evaluation:
-    """Run ``evaluator`` the one way every host does: ``terrain, robot, m`` positionally and
-    every keyword of :data:`HOST_KEYWORDS`, given or not.
+    """Run ``evaluator`` the one way every host does and check its result.
 
-    ``terrainkit plan``, the study workers and :func:`~planner.checker.check_evaluator` all call
-    through here, so what the checker approves is what the hosts run.
+    ``terrain, robot, m`` go positionally, and those of :data:`HOST_KEYWORDS` that ``evaluate``
+    accepts (:func:`accepted_keywords`) by keyword. ``terrainkit plan``, the study workers and
+    :func:`~planner.checker.check_evaluator` all call through here, so what the checker approves
+    is what the hosts run.
+
+    Raises
+    ------
+    EvaluatorError
+        ``evaluate`` cannot be called (:func:`protocol_problem`), or what it returned is not a
+        walk of the model (:func:`result_problem`); one line naming the evaluator.
     """
-    return evaluator.evaluate(terrain, robot, m, seed=seed, model=model, progress=progress)
+    problem = protocol_problem(evaluator)
+    if problem is not None:
+        raise _refusal(evaluator, "cannot be used", problem)
+    given = {"seed": seed, "model": model, "progress": progress}
+    keywords = {k: given[k] for k in accepted_keywords(evaluator)}
+    result = evaluator.evaluate(terrain, robot, m, **keywords)
+    if model is None or model.terrain is not terrain or model.robot != robot:
+        model = shared_model(terrain, robot)
+    problem = result_problem(result, model, m)
+    if problem is not None:
+        raise _refusal(evaluator, "returned a bad result", problem)
+    return result
+
+
+def _refusal(evaluator: Any, what: str, problem: str) -> EvaluatorError:
+    """``evaluator 'name' (module:Class) WHAT: PROBLEM``, with ``reason`` = ``problem``."""
+    kind = type(evaluator)
+    who = f"{getattr(evaluator, 'name', '?')!r} ({kind.__module__}:{kind.__qualname__})"
+    error = EvaluatorError(f"evaluator {who} {what}: {problem}")
+    error.reason = problem  # type: ignore[attr-defined]
+    return error
+
+
+#: How far (mm) a reported advance or distance may be from the model's replay of the walk.
+TOLERANCE_MM = 1e-9
+
+
+def result_problem(result: Any, model: WalkingModel, m: int) -> str | None:
+    """What is wrong with ``result`` as an evaluation of ``m`` actions on ``model``, or ``None``.
+
+    It must be an :class:`Evaluation` for ``m``; its actions tuples of leg names from the
+    model's action set (:attr:`~planner.model.WalkingModel.actions`), each available where it
+    was taken; its advances those of the model's replay of the actions (within
+    :data:`TOLERANCE_MM`); its distance finite and their sum; fewer than ``m`` actions only
+    when the walk ends where no action is available (stuck).
+    """
+    if not isinstance(result, Evaluation):
+        return f"{type(result).__name__}, not a planner.Evaluation"
+    if result.m != m:
+        return f"the result is for m = {result.m}, asked for m = {m}"
+    actions, advances = tuple(result.actions), tuple(result.advances)
+    if len(actions) > m:
+        return f"{len(actions)} actions for m = {m}"
+    if len(actions) != len(advances):
+        return f"{len(actions)} actions but {len(advances)} advances"
+    for k, action in enumerate(actions, 1):
+        if not isinstance(action, tuple) or not all(isinstance(leg, str) for leg in action):
+            return (
+                f"action {k} is {action!r}, not a tuple of leg names such as ('R1', 'L2', "
+                "'R3'); an index i into the model's action set is model.actions[i]"
+            )
+        if action not in model.action_index:
+            return f"action {k} {action} is not static-stable (not in model.actions)"
+    for k, advance in enumerate(advances, 1):
+        if not _finite(advance):
+            return f"advance {k} is {advance!r}, not a finite number of mm"
+    if not _finite(result.distance):
+        return f"distance is {result.distance!r}, not a finite number of mm"
+    sid = model.start
+    for k, (action, advance) in enumerate(zip(actions, advances, strict=True), 1):
+        step = model.step(sid, action)
+        if step is None:
+            return f"action {k} {action} is unavailable where it was taken"
+        sid, model_advance = step
+        if abs(model_advance - advance) > TOLERANCE_MM:
+            return f"action {k} advanced {advance}, the model says {model_advance}"
+    total = math.fsum(advances)
+    if abs(total - result.distance) > TOLERANCE_MM:
+        return f"advances sum to {total}, distance is {result.distance}"
+    if len(actions) < m and model.available(sid):
+        return f"walk ended after {len(actions)} of {m} actions with actions still available"
+    return None
+
+
+def _finite(value: Any) -> bool:
+    return isinstance(value, numbers.Real) and not isinstance(value, bool) and math.isfinite(value)
 
 
 class BaseEvaluator:

@@ -7,6 +7,7 @@ Every error a user can cause by what they give (a file, a parameter, a name) is 
 from __future__ import annotations
 
 __all__ = [
+    "EvaluatorError",
     "EvaluatorNotFound",
     "OutputError",
     "ParameterError",
@@ -81,6 +82,11 @@ class OutputError(TerrainkitError):
 
 class EvaluatorNotFound(TerrainkitError, LookupError):
     """An evaluator name that is not registered."""
+
+
+class EvaluatorError(TerrainkitError):
+    """An evaluator (a plugin) that cannot be called as hosts call it, or whose result is not a
+    walk of the model; the message names the evaluator and what is wrong."""
 
 
 def _rebuild_terrain_file_error(

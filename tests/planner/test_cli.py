@@ -307,7 +307,7 @@ def test_plan_refuses_an_evaluator_without_the_protocol_keywords(
     class Old(_Recorder):
         name = "old"
 
-        def evaluate(self, terrain, robot, m, seed=None):  # the protocol before `progress`
+        def evaluate(self, terrain, robot):  # no m: it cannot be called as hosts call it
             raise AssertionError("never called")
 
     evaluator_names()
@@ -317,8 +317,8 @@ def test_plan_refuses_an_evaluator_without_the_protocol_keywords(
     assert line == (
         "terrainkit: error: evaluator 'old' (tests.planner.test_cli:"
         "test_plan_refuses_an_evaluator_without_the_protocol_keywords.<locals>.Old) cannot be "
-        "used: evaluate() takes no keyword 'model' (hosts call evaluate(terrain, robot, m, "
-        "seed=..., model=..., progress=...); add model=None, progress=None)"
+        "used: evaluate(terrain, robot, m) must work with every keyword left out (too many "
+        "positional arguments)"
     )
 
 

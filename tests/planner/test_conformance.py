@@ -95,13 +95,13 @@ class _Wobbly(TripodEvaluator):
         return replace(honest, actions=(("R1", "L1"), *honest.actions[1:]))
 
 
-class _Watched(TripodEvaluator):
-    """Walks one action less when someone watches its progress."""
+class _Watched(RandomEvaluator):
+    """Walks another (legal) walk when someone watches its progress."""
 
     name = "watched"
 
     def _evaluate(self, model, m, seed, progress):
-        return super()._evaluate(model, m - 1 if progress is not None else m, seed, progress)
+        return super()._evaluate(model, m, seed + 1 if progress is not None else seed, progress)
 
 
 class _Backwards(TripodEvaluator):
@@ -117,13 +117,14 @@ class _Backwards(TripodEvaluator):
 
 
 class _Old:
-    """The protocol before ``model`` and ``progress``: the third-party learner that crashed."""
+    """The minimal protocol, without ``model`` and ``progress``: hosts pass only the seed."""
 
     name = "old"
+    deterministic = True
     params: dict = {}  # noqa: RUF012
 
     def evaluate(self, terrain, robot, m, seed=None):
-        raise AssertionError("never called: the checker refuses it first")
+        return replace(TripodEvaluator().evaluate(terrain, robot, m, seed), evaluator="old")
 
 
 class _Rigid:
@@ -139,7 +140,6 @@ class _Rigid:
 @pytest.mark.parametrize(
     ("factory", "message"),
     [
-        (_Old, "does not follow the evaluator protocol: evaluate\\(\\) takes no keyword 'model'"),
         (_Rigid, "must work with every keyword left out"),
         (_Watched, "seed 0 gave two different results"),
         (_Backwards, r"progress\(1, 2\) after 2: done must rise"),
@@ -156,6 +156,13 @@ def test_checker_catches_broken_evaluators(factory, message, flat, robot, monkey
     register(factory.name, factory)
     with pytest.raises(ConformanceError, match=message):
         check_evaluator(factory.name, flat, robot, 5)
+
+
+def test_a_minimal_plugin_conforms(flat, robot, monkeypatch):
+    evaluator_names()
+    monkeypatch.setattr(registry, "_registry", dict(registry._registry))
+    register("old", _Old)
+    assert check_evaluator("old", flat, robot, 4).distance == 36.0  # 0 + 12 + 12 + 12 mm
 
 
 def test_checker_compares_with_the_optimum(make_terrain, robot):

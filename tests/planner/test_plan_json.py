@@ -30,13 +30,16 @@ class _NonFinite:
         return {"scale": math.inf, "bounds": (0.0, -math.inf), "label": "x"}
 
     def evaluate(self, terrain, robot, m, seed=None, *, model=None, progress=None):
+        from planner import get_evaluator
+
+        walk = get_evaluator("tripod").evaluate(terrain, robot, m)  # hosts check the walk
         return Evaluation(
             evaluator=self.name,
             m=m,
             seed=seed,
-            distance=0.0,
-            actions=(),
-            advances=(),
+            distance=walk.distance,
+            actions=walk.actions,
+            advances=walk.advances,
             cycles=4,
             cycles_to_max=1,
             learning_curve=(1.5, math.nan, math.inf, -math.inf),

@@ -1,10 +1,10 @@
 """The example third-party evaluator package (examples/terrainkit-greedy), installed and run.
 
 It is pip-installed (no dependencies) into a temporary target directory that only the
-subprocesses of these tests see (``PYTHONPATH``), together with a deliberately wrong plugin
-whose ``evaluate`` lacks the protocol's ``progress`` keyword. ``terrainkit plan`` runs under a
-pseudo-terminal (``script``), where it offers evaluators a progress callback: the crash that
-third-party learners met on a terminal.
+subprocesses of these tests see (``PYTHONPATH``), together with a plugin written to the minimal
+protocol, ``evaluate(terrain, robot, m, seed=None)`` (once refused as "wrong"; hosts now pass it
+the keywords it takes). ``terrainkit plan`` runs under a pseudo-terminal (``script``), where it
+offers evaluators a progress callback: the crash that third-party learners met on a terminal.
 """
 
 from __future__ import annotations
@@ -21,6 +21,7 @@ from pathlib import Path
 
 import pytest
 
+from planner import get_evaluator
 from planner.model import WalkingModel
 from terrainkit import load_robot, load_terrain
 
@@ -44,7 +45,7 @@ wrong = "terrainkit_wrong:WrongEvaluator"
 """
 
 WRONG_MODULE = '''\
-"""An evaluator written against the old protocol: evaluate() has no model or progress."""
+"""An evaluator written to the minimal protocol: evaluate() has no model or progress."""
 
 from planner import get_evaluator
 
@@ -156,7 +157,11 @@ def test_the_example_plugin_gives_the_greedy_walk(plugins):
     assert data["params"] == {"lookahead": 1}
 
 
-def test_the_conformance_checker_passes_the_example_and_refuses_the_wrong_plugin(plugins):
+def tripod_distance(m: int) -> float:
+    return get_evaluator("tripod").evaluate(load_terrain(PAPER_3), load_robot(), m).distance
+
+
+def test_the_conformance_checker_passes_the_example_and_the_minimal_plugin(plugins):
     done = python(
         plugins,
         """
@@ -169,7 +174,7 @@ def test_the_conformance_checker_passes_the_example_and_refuses_the_wrong_plugin
             result = check_evaluator("greedy", terrain, robot, 6, params={"lookahead": lookahead})
             print("greedy", lookahead, result.distance)
         try:
-            check_evaluator("wrong", terrain, robot, 6)
+            print("wrong", check_evaluator("wrong", terrain, robot, 6).distance)
         except ConformanceError as exc:
             print("wrong", exc)
         """,
@@ -179,23 +184,15 @@ def test_the_conformance_checker_passes_the_example_and_refuses_the_wrong_plugin
     assert lines[0] == "spec entry point True"
     assert lines[1] == f"greedy 1 {farthest_first(6)[0]}"
     assert lines[2].startswith("greedy 3 ")
-    assert lines[3] == (
-        "wrong wrong: does not follow the evaluator protocol: evaluate() takes no keyword "
-        "'model' (hosts call evaluate(terrain, robot, m, seed=..., model=..., progress=...); "
-        "add model=None, progress=None)"
-    )
+    assert lines[3] == f"wrong {tripod_distance(6)}"
 
 
 @needs_script
-def test_the_wrong_plugin_is_one_line_on_a_terminal(plugins):
+def test_the_minimal_plugin_plans_on_a_terminal(plugins):
     done = on_terminal(plugins, "plan", str(PAPER_3), "-m", "6", "--evaluator", "wrong")
-    assert done.returncode == 2
-    lines = done.stdout.splitlines()  # the pseudo-terminal joins stdout and stderr
-    assert len(lines) == 1 and "Traceback" not in done.stdout
-    assert lines[0].startswith(
-        "terrainkit: error: evaluator 'wrong' (terrainkit_wrong:WrongEvaluator) cannot be used: "
-        "evaluate() takes no keyword 'model'"
-    )
+    assert done.returncode == 0, done.stdout  # the pseudo-terminal joins stdout and stderr
+    assert "Traceback" not in done.stdout
+    assert f"walked {tripod_distance(6):g} mm in 6 actions" in done.stdout
 
 
 def test_the_example_plugin_lists_and_its_command_runs(plugins):
