@@ -16,7 +16,9 @@ with n, the number of terrains. Where the paper's value falls: ``"below"`` the i
 end, ``"above"`` its high end, else ``"inside"``; and its percentile rank in the ensemble,
 :func:`scipy.stats.percentileofscore` with ``kind="mean"`` (the share of terrains below it plus
 half the share equal to it, in %). ``stuck`` counts the terrains whose walk stopped before m
-actions (``stopped_at`` set): the sampler does not exclude them.
+actions (``stopped_at`` set): the sampler does not exclude them. When the study also ran the
+fitted terrain itself (``paper-2``, ``paper-3``), its optimum is placed in the ensemble the same
+way (``fitted``): whether the fit chose a typical terrain or an outlier.
 
 Pure functions over the results table of :func:`planner.study.results.read_results`; the page
 that shows them is elsewhere.
@@ -92,6 +94,22 @@ def _per_terrain(rows: pd.DataFrame, best: bool) -> tuple[np.ndarray, int]:
     return chosen["distance"].to_numpy(dtype=float), stuck
 
 
+def _fitted(
+    results: pd.DataFrame, name: str, m: int, optimum: str, ensemble: pd.DataFrame
+) -> dict[str, Any] | None:
+    """The fitted terrain ``name``'s optimum at ``m`` if the results hold it, with where it
+    falls among the ensemble's optima (``position``, ``rank`` as for the paper's value)."""
+    rows = results[
+        (results["terrain"] == name) & (results["m"] == m) & (results["evaluator"] == optimum)
+    ]
+    if rows.empty:
+        return None
+    distance = float(rows["distance"].iloc[0])
+    distances, _ = _per_terrain(ensemble[ensemble["evaluator"] == optimum], False)
+    position, rank = paper_position(distances, distance)
+    return {"optimum": distance, "position": position, "rank": rank}
+
+
 def reproduction(
     results: pd.DataFrame,
     table3: pd.DataFrame,
@@ -119,7 +137,10 @@ def reproduction(
         ``{"interval": ..., "rank": ..., "cells": [...]}``, one cell per paper terrain and m the
         results hold, in that order: ``terrain``, ``m``, ``paper`` (Table 3, ``None`` if it has
         no such cell), ``optimum`` and ``learner`` (``median``, ``low``, ``high``, ``n``,
-        ``stuck``, ``position``, ``paper_rank``), and ``paper_rank`` (the optimum's).
+        ``stuck``, ``position``, ``paper_rank``), ``paper_rank`` (the optimum's), and
+        ``fitted``: the bundled fitted terrain's own optimum (a terrain named as the paper's,
+        ``paper-2``) and where it falls among the ensemble's optima, ``None`` if the results
+        do not hold it.
     """
     paper = {
         (t, int(m)): float(d)
@@ -137,6 +158,7 @@ def reproduction(
             position, rank = (None, None) if value is None else paper_position(distances, value)
             cell[key] = entry | {"position": position, "paper_rank": rank}
         cell["paper_rank"] = cell["optimum"]["paper_rank"]
+        cell["fitted"] = _fitted(results, name, int(m), optimum, rows)
         cells.append(cell)
     return {
         "interval": {

@@ -86,6 +86,14 @@ def test_optimum_median_interval_and_rank_by_hand(cells):
     assert cell["paper_rank"] == 40
 
 
+def test_the_fitted_terrain_is_placed_in_its_ensemble(cells):
+    """The bundled paper-2 walks 999 at m = 6: above 40 ... 60, rank 100; it is not in the
+    ensemble (n = 5 above). No fitted paper-3 ran: ``None``."""
+    assert cells["paper-2", 6]["fitted"] == {"optimum": 999, "position": "above", "rank": 100}
+    assert cells["paper-2", 9]["fitted"] is None
+    assert cells["paper-3", 6]["fitted"] is None
+
+
 def test_learner_is_the_best_of_its_runs_per_terrain(cells):
     """Bests 30 45 50 52 60: median 50; 5th 30 + 0.2 x 15 = 33; 95th 52 + 0.8 x 8 = 58.4. Paper 49:
     2 below, 2 at or below: rank 40, inside."""
