@@ -124,3 +124,21 @@ def test_count_must_be_positive():
     with pytest.raises(SystemExit) as raised:
         sampler.main(["--count", "0"])
     assert raised.value.code == 2
+
+
+def test_the_reproduction_study_runs_every_held_out_terrain_with_the_paper_studys_settings():
+    """data/studies/reproduction.toml: the fitted two and every bundled held-out file, the exact
+    optimum and the learner with data/studies/paper.toml's parameters, cycles and seed."""
+    from planner.study.config import load_study
+
+    studies = ROOT / "data" / "studies"
+    study = load_study(studies / "reproduction.toml")
+    paper = load_study(studies / "paper.toml")
+    terrains = ROOT / "data" / "terrains"
+    expected = [terrains / "paper-2.geojson", terrains / "paper-3.geojson", *FILES]
+    assert list(study.terrains) == [p.resolve() for p in expected]
+    assert study.actions == (3, 6, 9, 12, 15)
+    assert set(study.evaluators) == {"optimal", "qlearning"}
+    assert (study.cycles, study.seed, study.robot) == (paper.cycles, paper.seed, paper.robot)
+    assert study.params["qlearning"] == paper.params["qlearning"]
+    assert study.runs >= 1
