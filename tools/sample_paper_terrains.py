@@ -51,6 +51,7 @@ import sys
 import time
 from pathlib import Path
 from types import ModuleType
+from typing import Any
 
 import numpy as np
 
@@ -84,8 +85,9 @@ def _fit() -> ModuleType:
 fit = _fit()
 
 
-def draw_slot(slot, rng: np.random.Generator) -> tuple[int, int]:
-    """First and last blocked tick of one slot, drawn until its endpoints meet the slot."""
+def draw_slot(slot: Any, rng: np.random.Generator) -> tuple[int, int]:
+    """First and last blocked tick of one slot (the fit's ``Slot``), drawn until its endpoints
+    meet the slot."""
     ticks = range(slot.lo // fit.TENTH - 1, slot.hi // fit.TENTH + 2)
     for _ in range(MAX_DRAWS):
         first = int(rng.integers(ticks.start, ticks.stop))
@@ -95,7 +97,7 @@ def draw_slot(slot, rng: np.random.Generator) -> tuple[int, int]:
     raise RuntimeError(f"no endpoints for slot {slot}")
 
 
-def passes(spec, placement, robot: terrainkit.Robot) -> bool:
+def passes(spec: Any, placement: tuple[tuple[int, int], ...], robot: terrainkit.Robot) -> bool:
     """Whether a placement meets every kept constraint: the fit's filter, then the library's
     counts at Table 3's distances and no violation."""
     if fit.placement_problem(spec, placement) is not None:
