@@ -39,7 +39,10 @@ from planner.registry import (
     get_evaluator,
     register,
 )
+from planner.registry import register_env_with_gymnasium as _register_env
 from planner.schedules import boltzmann, learning_rate, temperature
+
+_register_env()  # registers terrainkit/HexapodWalk-v0 once Gymnasium is imported, if installed
 
 __all__ = [
     "DEFAULT_RESOLUTION",

@@ -9,20 +9,28 @@ A third-party package adds an evaluator without touching terrainkit by declaring
 
 The target is called with the evaluator's keyword hyperparameters and must return an object
 with ``name``, ``params`` and ``evaluate(terrain, robot, m, seed=None, *, model=None,
-progress=None)`` (the protocol :class:`planner.evaluation.Evaluator`; hosts pass every one of
-those keywords, and :func:`get_evaluator` refuses an evaluator that does not take them).
+progress=None)`` (the protocol :class:`planner.evaluation.Evaluator`; hosts pass those of the
+keywords that ``evaluate`` accepts, so ``evaluate(terrain, robot, m, seed=None)`` is enough, and
+check what it returns; :func:`get_evaluator` refuses an evaluator that cannot be called so).
 Class attributes ``deterministic`` and ``learner`` describe it (default ``False`` for both;
 for ``deterministic`` that is :data:`planner.evaluation.DEFAULT_DETERMINISTIC`, the default of
 :class:`~planner.evaluation.BaseEvaluator` too); its keyword arguments with defaults are its
-parameters.
+parameters (or a classmethod ``parameter_defaults()``), and the first paragraph of its
+docstring, without markup, is its description.
+
+:func:`register_env_with_gymnasium` (called by ``import planner``) registers the Gymnasium
+environment id of :mod:`planner.env` once Gymnasium is imported, without importing it.
 """
 
 from __future__ import annotations
 
 import difflib
 import importlib
+import importlib.abc
+import importlib.util
 import inspect
 import re
+import sys
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -76,7 +84,8 @@ class EvaluatorSpec:
     parameters
         Hyperparameter names and their defaults.
     description
-        The first sentence of its docstring, as plain text (no reStructuredText markup).
+        The first paragraph of its docstring (:func:`inspect.getdoc`), on one line, as plain
+        text (no reStructuredText markup).
     origin
         ``"builtin"``, ``"entry point"`` or ``"register()"``.
     """
@@ -296,3 +305,42 @@ def _create(name: str, params: dict[str, Any]) -> Evaluator:
     if callable(validate):
         validate()
     return evaluator
+
+
+class _RegisterEnvOnImport(importlib.abc.MetaPathFinder):
+    """Imports :mod:`planner.env` (which registers the Gymnasium id) right after ``gymnasium``
+    itself is imported, so that ``import planner`` costs no Gymnasium import."""
+
+    def find_spec(self, name: str, path: Any, target: Any = None) -> Any:
+        if name != "gymnasium":
+            return None
+        sys.meta_path.remove(self)
+        spec = importlib.util.find_spec(name)
+        if spec is None or spec.loader is None:
+            return spec
+        spec.loader = _ThenRegister(spec.loader)
+        return spec
+
+
+class _ThenRegister(importlib.abc.Loader):
+    def __init__(self, loader: Any) -> None:
+        self.loader = loader
+
+    def create_module(self, spec: Any) -> Any:
+        return self.loader.create_module(spec)
+
+    def exec_module(self, module: Any) -> None:
+        self.loader.exec_module(module)
+        importlib.import_module("planner.env")
+
+
+def register_env_with_gymnasium() -> None:
+    """Register the Gymnasium environment id (:data:`planner.env.ENV_ID`) when Gymnasium is
+    installed: at once if it is already imported, else as soon as it is. Without Gymnasium,
+    nothing happens; ``import planner`` calls it."""
+    if sys.modules.get("gymnasium") is not None:
+        importlib.import_module("planner.env")
+    elif not any(isinstance(f, _RegisterEnvOnImport) for f in sys.meta_path) and (
+        importlib.util.find_spec("gymnasium") is not None
+    ):
+        sys.meta_path.insert(0, _RegisterEnvOnImport())

@@ -41,15 +41,23 @@ def test_tripod_episode_walks_like_the_model(flat, robot):
     assert info["distance"] == 48.0
 
 
-def test_unavailable_action_moves_nothing(flat, robot):
-    env = HexapodWalkEnv(flat, robot, m=5, reward_unit="m")
+@pytest.mark.parametrize(
+    ("mode", "reward", "terminated"),
+    [("noop", 0.0, False), ("penalty", -0.012, False), ("terminate", 0.0, True)],
+)
+def test_unavailable_action_moves_nothing(flat, robot, mode, reward, terminated):
+    # penalty: minus the robot's max_step (12 mm), here in metres
+    env = HexapodWalkEnv(flat, robot, m=5, reward_unit="m", invalid_action=mode)
     a = env.model.action_index[("R1", "L2", "R3")]
     env.reset()
     first = env.step(a)
     second = env.step(a)  # R1 is already at its LW front and nothing can advance
     assert first[4]["action_mask"][a] == 0
-    assert second[1] == 0.0
+    assert (first[4]["invalid_action"], second[4]["invalid_action"]) == (False, True)
+    assert second[1] == pytest.approx(reward, abs=1e-15)
     assert (second[0] == first[0]).all()
+    assert (second[2], second[3]) == (terminated, False)
+    assert second[4]["distance"] == first[4]["distance"]
 
 
 def test_stuck_walker_terminates(make_terrain, robot):
@@ -71,6 +79,10 @@ def test_env_parameters_are_validated():
         HexapodWalkEnv(m=0)
     with pytest.raises(ParameterError, match="'reward_unit' parameter"):
         HexapodWalkEnv(reward_unit="km")
+    with pytest.raises(ParameterError, match="'invalid_action' parameter"):
+        HexapodWalkEnv(invalid_action="ignore")
+    with pytest.raises(ParameterError, match="'render_mode' parameter"):
+        HexapodWalkEnv(render_mode="human")
 
 
 def _masks_against_the_model(env, model, sid):
@@ -122,3 +134,86 @@ def test_action_masks_through_gymnasium_make():
     masks = env.get_wrapper_attr("action_masks")()
     assert masks.dtype == bool and (masks == info["action_mask"].astype(bool)).all()
     check_env(env.unwrapped, skip_render_check=True)
+
+
+@pytest.mark.parametrize("invalid_action", ["penalty", "noop", "terminate"])
+@pytest.mark.parametrize("render_mode", [None, "ansi", "rgb_array"])
+def test_every_mode_passes_check_env(invalid_action, render_mode):
+    env = gymnasium.make(ENV_ID, m=4, invalid_action=invalid_action, render_mode=render_mode)
+    check_env(env.unwrapped)
+
+
+@pytest.mark.parametrize("m", [3, 15])
+def test_max_episode_steps_is_m(m):
+    env = gymnasium.make(ENV_ID, m=m)
+    assert env.spec.max_episode_steps == m
+    limits = [w for w in _wrappers(env) if isinstance(w, gymnasium.wrappers.TimeLimit)]
+    assert len(limits) == 1 and limits[0]._max_episode_steps == m
+    env.reset(seed=0)
+    steps, done = 0, False
+    while not done:
+        _, _, terminated, truncated, _ = env.step(0)  # mostly unavailable: nothing moves
+        steps += 1
+        done = terminated or truncated
+    assert (steps, truncated) == (m, True)
+
+
+def _wrappers(env):
+    while isinstance(env, gymnasium.Wrapper):
+        yield env
+        env = env.env
+
+
+def test_the_plain_id_works_after_import_planner_and_gymnasium_is_imported_lazily():
+    import subprocess
+    import sys
+
+    code = """
+import sys
+import planner
+print("gymnasium" in sys.modules, "planner.env" in sys.modules)
+import gymnasium
+env = gymnasium.make("terrainkit/HexapodWalk-v0", m=7)
+print("planner.env" in sys.modules, env.spec.max_episode_steps)
+"""
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["False", "False", "True", "7"]
+    absent = (  # as if gymnasium were not installed
+        "import sys; sys.modules['gymnasium'] = None; import planner; "
+        "print(*(name for name, module in sys.modules.items() if module is not None))"
+    )
+    done = subprocess.run([sys.executable, "-c", absent], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr  # no gymnasium: import planner still works
+    loaded = done.stdout.split()
+    assert "planner" in loaded
+    assert not any(name.startswith(("gymnasium", "planner.env")) for name in loaded)
+
+
+def test_rgb_array_draws_the_walk(make_terrain, robot):
+    # The image is (H, W, 3) uint8, shows the rock's colour only when there is a rock, and
+    # changes as the walker moves.
+    from planner.env import PICTURE_SIZE
+
+    terrain = make_terrain([("left", 44, 58)])
+    env = HexapodWalkEnv(terrain, robot, m=6, render_mode="rgb_array")
+    env.reset(seed=0)
+    before = env.render()
+    assert before.shape == (PICTURE_SIZE[1], PICTURE_SIZE[0], 3) and before.dtype == np.uint8
+    tripods = [env.model.action_index[t] for t in (("L1", "R2", "L3"), ("R1", "L2", "R3"))]
+    for action in tripods:
+        env.step(action)
+    after = env.render()
+    assert after.shape == before.shape and (after != before).any()
+    brown = np.array([0x8C, 0x6D, 0x4F])
+    colours = {tuple(int(c) for c in px) for px in before.reshape(-1, 3)}
+    assert tuple(brown) in colours  # the rock is drawn
+    flat = HexapodWalkEnv(make_terrain([]), robot, m=6, render_mode="rgb_array")
+    flat.reset(seed=0)
+    assert not (flat.render() == brown).all(axis=-1).any()  # no rock, no rock colour
+
+
+def test_ansi_render_names_the_trunk(flat, robot):
+    env = HexapodWalkEnv(flat, robot, m=3, render_mode="ansi")
+    env.reset(seed=0)
+    assert env.render().startswith("trunk 0 mm; feet R1 ")
