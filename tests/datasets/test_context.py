@@ -158,3 +158,22 @@ def test_a_context_refuses_what_it_cannot_hold() -> None:
     with pytest.raises(ParameterError, match=r"'layer' parameter of MapContext must be None"):
         MapContext(layer=3)  # type: ignore[arg-type]
     assert MapContext(start=(1, 2, 3)).start == (1.0, 2.0, 3.0)
+
+
+@pytest.mark.filterwarnings("ignore:'crs' was not provided")  # a local map: no CRS
+def test_validate_takes_the_layer_in_the_same_context(cli: Any, tmp_path: Path) -> None:
+    """A GeoPackage with two layers: validate needs --layer as classify does, and judges the
+    chosen layer from --start; --fix says it repairs GeoJSON only (no OGR text to mend)."""
+    gpd = pytest.importorskip("geopandas")
+    shapely = pytest.importorskip("shapely")
+    path = tmp_path / "two.gpkg"
+    for layer, x in (("rocks", 30.0), ("other", 300.0)):
+        frame = gpd.GeoDataFrame({"id": [layer]}, geometry=[shapely.box(x, 25, x + 8, 35)])
+        frame.to_file(path, layer=layer, driver="GPKG")
+    assert _error_codes(cli, path) == (1, ["file-unreadable"])  # 2 layers: which one?
+    assert _error_codes(cli, path, "--layer", "rocks") == (1, ["start-on-obstacle"])
+    free = _option(FREE)
+    assert _error_codes(cli, path, "--layer", "rocks", "--start", free) == (0, [])
+    assert cli("classify", path, "--layer", "rocks", "--start", free).exit_code == 0
+    fixed = cli("validate", path, "--layer", "rocks", "--fix", tmp_path / "out")
+    assert "fix: not repaired (--fix repairs GeoJSON files; this is an OGR source)" in fixed.stdout
