@@ -25,9 +25,10 @@ from planner.evaluation import (
     protocol_problem,
     shared_model,
 )
-from planner.model import Blockage, WalkingModel
+from planner.model import WalkingModel
 from planner.optimal import optimal_values
 from planner.registry import _create, evaluator_spec
+from planner.stops import Blockage
 from terrainkit.errors import EvaluatorError
 from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot

@@ -32,7 +32,8 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar, Protocol, runtime_checkable
 
 from planner.actions import Action
-from planner.model import Blockage, WalkingModel
+from planner.model import Rollout, WalkingModel
+from planner.stops import Blockage
 from terrainkit import _validation
 from terrainkit.errors import EvaluatorError
 from terrainkit.robot import Robot
@@ -238,13 +239,16 @@ def call_evaluator(
     seed: int | None = None,
     model: WalkingModel | None = None,
     progress: Progress | None = None,
+    check: bool = True,
 ) -> Evaluation:
     """Run ``evaluator`` the one way every host does and check its result.
 
     ``terrain, robot, m`` go positionally, and those of :data:`HOST_KEYWORDS` that ``evaluate``
     accepts (:func:`accepted_keywords`) by keyword. ``terrainkit plan``, the study workers and
     :func:`~planner.checker.check_evaluator` all call through here, so what the checker approves
-    is what the hosts run.
+    is what the hosts run. ``check=False`` skips :func:`result_problem`: for a host that keeps
+    whatever comes back as data (the study records a walk the model cannot take with its
+    ``walk_error``).
 
     Raises
     ------
@@ -260,7 +264,7 @@ def call_evaluator(
     result = evaluator.evaluate(terrain, robot, m, **keywords)
     if model is None or model.terrain is not terrain or model.robot != robot:
         model = shared_model(terrain, robot)
-    problem = result_problem(result, model, m)
+    problem = result_problem(result, model, m) if check else None
     if problem is not None:
         raise _refusal(evaluator, "returned a bad result", problem)
     return result
@@ -432,18 +436,22 @@ class BaseEvaluator:
         )
 
 
-def stop_of(evaluation: Evaluation, model: WalkingModel) -> tuple[int, Blockage | None] | None:
+def stop_of(
+    evaluation: Evaluation, model: WalkingModel, rollout: Rollout | None = None
+) -> tuple[int, Blockage | None] | None:
     """Where and why a walk of fewer than ``m`` actions stopped, or ``None`` for a whole walk.
 
     ``(stopped_at, blockage)``: the 0-based index of the first action the walk could not take
     (the number of actions done) and :meth:`WalkingModel.blockage` of the state it ended in
     (replayed on ``model``); ``None`` as the blockage when an action was available there (an
-    evaluator that stopped by itself, which the conformance checker refuses).
+    evaluator that stopped by itself, which the conformance checker refuses). ``rollout``: the
+    walk's replay on ``model`` if already made.
     """
     done = len(evaluation.actions)
     if done >= evaluation.m:
         return None
-    return done, model.blockage(model.replay(evaluation.actions).end)
+    rollout = model.replay(evaluation.actions) if rollout is None else rollout
+    return done, model.blockage(rollout.end)
 
 
 #: The reason of a walk that an evaluator ended while an action was still available.

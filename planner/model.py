@@ -13,8 +13,9 @@ Executing an action (a set of swinging legs) from a state:
 * stance feet stay where they are on the ground;
 * the trunk advances by the largest ``l >= 0`` such that every stance foot stays inside its LW
   (``f_i >= T + l + a_i``) and every swinging foot can land on free ground (not inside any
-  obstacle interval of its side, closed intervals) inside its new LW ``[T + l + a_i,
-  T + l + b_i]``, ahead of where it took off, with a ground travel of at most ``max_crossing``;
+  obstacle interval of its side, within the tolerance ``TOLERANCE`` of its ends) inside its
+  new LW ``[T + l + a_i, T + l + b_i]``, ahead of where it took off, with a ground travel of
+  at most ``max_crossing``;
 * each swinging foot lands as far forward as it can;
 * no such ``l`` means the action is *unavailable* in that state. The reward is ``c = l``.
 
@@ -35,25 +36,22 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
-from planner import _model_kernel
+from planner import _model_kernel, stops
 from planner._model_kernel import CompiledExpander, Expander, Ground
 from planner.actions import Action, action_set, format_action, format_actions
+from planner.stops import Blockage
 from terrainkit import _validation
-from terrainkit.classify import Intervals, Survey, obstacle_class, survey
+from terrainkit.classify import Intervals, Survey, survey
 from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.robot import LEG_NAMES, LEGS, Robot
 from terrainkit.terrain import Terrain
 
 __all__ = [
     "DEFAULT_RESOLUTION",
-    "Blockage",
-    "BlockedLeg",
     "Choice",
-    "Obstacle",
     "Rollout",
     "Step",
     "Transitions",
@@ -127,148 +125,6 @@ class Step:
             for i, leg in enumerate(LEG_NAMES)
             if leg in self.action
         )
-
-
-@dataclass(frozen=True)
-class Obstacle:
-    """An obstacle interval of one side as the classification measures it (its record).
-
-    ``ids`` are the obstacles merged into it, ``length`` its extent along the path (mm),
-    ``kind`` its class (``small``, ``large`` or ``impassable``), ``start`` and ``end`` its
-    ends along ``u`` (mm).
-    """
-
-    ids: tuple[str | int, ...]
-    side: str
-    length: float
-    kind: str
-    start: float
-    end: float
-
-    def __str__(self) -> str:
-        names = " + ".join(str(i) for i in self.ids)
-        return f"{names}, {self.length:g} mm {self.kind}"
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "ids": list(self.ids),
-            "side": self.side,
-            "length": self.length,
-            "class": self.kind,
-            "u_start": self.start,
-            "u_end": self.end,
-        }
-
-
-@dataclass(frozen=True)
-class BlockedLeg:
-    """Why one leg cannot swing in a state where no action is available.
-
-    Attributes
-    ----------
-    leg
-        Its name.
-    reason
-        ``"no foothold"``: the other feet standing where they are let the trunk advance at most
-        ``room`` mm, and in every landing window the leg could reach over that advance all
-        ground is obstacle (``obstacles``). ``"held"``: the foot is at the front of its
-        workspace, so it can swing only once the trunk advances ``needs`` mm, which the feet
-        ``held_by`` (each less than ``needs`` ahead of the rear of its workspace) do not allow.
-    foot
-        Its foot's position ``u`` (mm).
-    room
-        The largest trunk advance the other feet allow (mm).
-    needs
-        ``"no foothold"``: the trunk advance at which the leg's window would first reach free
-        ground (mm; ``None`` when no advance reaches any within ``max_crossing``);
-        ``"held"``: the advance at which its window opens.
-    """
-
-    leg: str
-    reason: str
-    foot: float
-    room: float
-    obstacles: tuple[Obstacle, ...] = ()
-    held_by: tuple[str, ...] = ()
-    needs: float | None = None
-
-    def to_dict(self) -> dict[str, Any]:
-        return {
-            "leg": self.leg,
-            "reason": self.reason,
-            "foot": self.foot,
-            "room": self.room,
-            "needs": self.needs,
-            "obstacles": [o.to_dict() for o in self.obstacles],
-            "held_by": list(self.held_by),
-        }
-
-
-@dataclass(frozen=True)
-class Blockage:
-    """Why a walk stops: the trunk position and, per leg, why it cannot swing
-    (:meth:`WalkingModel.blockage`). ``str()`` gives the sentence ``plan`` prints.
-
-    Examples
-    --------
-    A 24 mm log in front of L1 (a "large" obstacle the model cannot cross):
-
-    >>> from terrainkit import load_terrain
-    >>> log = [[36, 15], [60, 15], [60, 40], [36, 40], [36, 15]]
-    >>> terrain = load_terrain(
-    ...     {"type": "FeatureCollection", "features": [{"type": "Feature", "id": "log",
-    ...      "properties": {}, "geometry": {"type": "Polygon", "coordinates": [log]}}]},
-    ...     name="log",
-    ... )
-    >>> model = WalkingModel(terrain, Robot())
-    >>> walk = model.rollout(lambda k, sid, options: 0, 20)
-    >>> print(model.blockage(walk.end))  # doctest: +NORMALIZE_WHITESPACE
-    blocked at u = 1 mm: L1 has no foothold (log, 24 mm large); R1, R2, L2, R3, L3 wait at the
-    front of their workspaces, the trunk held back by L1
-    """
-
-    u: float
-    legs: tuple[BlockedLeg, ...]
-
-    @property
-    def no_foothold(self) -> tuple[BlockedLeg, ...]:
-        """The legs that find only obstacle within their reach."""
-        return tuple(leg for leg in self.legs if leg.reason == "no foothold")
-
-    @property
-    def held(self) -> tuple[BlockedLeg, ...]:
-        """The legs that wait at the front of their workspaces for the trunk."""
-        return tuple(leg for leg in self.legs if leg.reason == "held")
-
-    @property
-    def obstacles(self) -> tuple[Obstacle, ...]:
-        """Every obstacle that leaves a leg without foothold, in the order of the legs."""
-        return tuple(dict.fromkeys(o for leg in self.no_foothold for o in leg.obstacles))
-
-    def __str__(self) -> str:
-        parts = []
-        for n, leg in enumerate(self.no_foothold):
-            where = ", ".join(str(o) for o in leg.obstacles)
-            parts.append(
-                f"{leg.leg} has no foothold ({where})" if n == 0 else f"{leg.leg} ({where})"
-            )
-        text = f"blocked at u = {self.u:g} mm: " + ", ".join(parts)
-        held = self.held
-        if held:
-            holders = list(dict.fromkeys(h for leg in held for h in leg.held_by))
-            names = ", ".join(leg.leg for leg in held)
-            verb = (
-                "waits at the front of its workspace"
-                if len(held) == 1
-                else ("wait at the front of their workspaces")
-            )
-            by = f", the trunk held back by {', '.join(holders)}" if holders else ""
-            text += ("; " if parts else "") + f"{names} {verb}{by}"
-        return text
-
-    def to_dict(self) -> dict[str, Any]:
-        """Plain data (the ``blockage`` member of ``plan --format json`` and of run records)."""
-        return {"u": self.u, "reason": str(self), "legs": [leg.to_dict() for leg in self.legs]}
 
 
 class WalkingModel:
@@ -602,78 +458,9 @@ class WalkingModel:
         )
 
     def blockage(self, sid: int) -> Blockage | None:
-        """Why no action is available in state ``sid`` (``None`` when one is).
-
-        Each leg is judged with the other five feet standing where they are: they let the trunk
-        advance at most ``room_i`` = the least distance of another foot from the rear of its
-        workspace. A leg has **no foothold** when, over every advance ``0 <= l <= room_i``, its
-        landing window ``[max(T + l + a_i, f_i + 1), min(T + l + b_i, f_i + max_crossing)]``
-        holds no free ground while some such window is not empty; the obstacles named are the
-        intervals of its side inside those windows, with their lengths and classes as the
-        classification records them. A leg whose windows are all empty is at the front of its
-        workspace and **held**: it waits for the trunk, which the feet nearer than its need to
-        the rear of their workspaces hold back.
-        """
-        if self._moves(sid)[0]:
-            return None
-        state = self._states[sid]
-        trunk, feet = state[0], state[1:]
-        q, rear, front, crossing = self.resolution, self.rear, self.front, self.crossing
-        rooms = [feet[j] - trunk - rear[j] for j in range(len(feet))]
-        legs = []
-        for i, leg in enumerate(LEGS):
-            room = min(r for j, r in enumerate(rooms) if j != i)
-            ground = self._leg_ground[i]
-            cap = feet[i] + crossing
-            lo0 = max(trunk + rear[i], feet[i] + 1)
-            hi_top = min(trunk + room + front[i], cap)
-            if lo0 > hi_top:  # every window empty: the foot is at the front of its workspace
-                needs = feet[i] + 1 - trunk - front[i]
-                holders = tuple(LEG_NAMES[j] for j, r in enumerate(rooms) if j != i and r < needs)
-                legs.append(
-                    BlockedLeg(leg.name, "held", feet[i] * q, room * q, (), holders, needs * q)
-                )
-                continue
-            needs_tick = None
-            for extra in range(room + 1, cap - trunk - rear[i] + 1):
-                hi = min(trunk + extra + front[i], cap)
-                if ground.prev_free(hi) >= max(trunk + extra + rear[i], feet[i] + 1):
-                    needs_tick = extra  # the first advance whose window reaches free ground
-                    break
-            first = lo0
-            # free ground inside the windows (never where no action is available, as long as
-            # the leg alone is an action)
-            if ground.prev_free(hi_top) >= first:
-                legs.append(BlockedLeg(leg.name, "free", feet[i] * q, room * q))
-                continue
-            legs.append(
-                BlockedLeg(
-                    leg.name,
-                    "no foothold",
-                    feet[i] * q,
-                    room * q,
-                    self._obstacles_in(leg.side, first * q, hi_top * q),
-                    (),
-                    None if needs_tick is None else needs_tick * q,
-                )
-            )
-        return Blockage(trunk * q, tuple(legs))
-
-    def _obstacles_in(self, side: str, lo: float, hi: float) -> tuple[Obstacle, ...]:
-        """The obstacle intervals of ``side`` that meet ``[lo, hi]`` (mm), as recorded."""
-        s = self.intervals.side(side)  # type: ignore[arg-type]
-        found = np.flatnonzero((s.ends >= lo) & (s.starts <= hi)).tolist()
-        return tuple(
-            Obstacle(
-                tuple(s.ids[k]),
-                side,
-                float(s.lengths[k]),
-                obstacle_class(float(s.lengths[k]), self.robot),
-                float(s.starts[k]),
-                float(s.ends[k]),
-            )
-            for k in found
-        )
+        """Why no action is available in state ``sid`` (``None`` when one is): each leg's
+        reason (:func:`planner.stops.blockage`)."""
+        return stops.blockage(self, sid)
 
     # ---------------------------------------------------------------- reading states
 

@@ -29,13 +29,13 @@ __all__ = [
     "Gait",
     "OptimumCycles",
     "best_runs",
-    "complexity",
     "cycle_stats",
     "cycles_to_optimum",
     "gait",
+    "obstacle_correlations",
     "optimum_cycle_stats",
-    "parse_actions",
     "primary_evaluator",
+    "swing_sets",
     "terrain_kind",
 ]
 
@@ -296,8 +296,9 @@ class Gait:
         return "acyclic"
 
 
-def parse_actions(text: str) -> tuple[frozenset[str], ...]:
-    """``"R1+L2+R3,L1+R2+L3"`` -> the swing sets; ``-`` is an action that swings no leg.
+def swing_sets(text: str) -> tuple[frozenset[str], ...]:
+    """``"R1+L2+R3,L1+R2+L3"`` -> the swing sets (what :class:`Gait` compares); ``-`` is an
+    action that swings no leg.
 
     Read by the one codec, :func:`planner.actions.parse_actions`; an empty cell is no action.
     """
@@ -343,7 +344,7 @@ def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
 @functools.lru_cache(maxsize=1 << 16)
 def _gait_of_text(actions: str) -> Gait:
     # a study's runs repeat their walks, and a report asks for each several times
-    return _gait_of(parse_actions(actions))
+    return _gait_of(swing_sets(actions))
 
 
 def _gait_of(seq: tuple[Any, ...]) -> Gait:
@@ -361,7 +362,7 @@ def _gait_of(seq: tuple[Any, ...]) -> Gait:
 # Correlations with the obstacles overcome
 
 
-def complexity(runs: pd.DataFrame) -> list[dict[str, Any]]:
+def obstacle_correlations(runs: pd.DataFrame) -> list[dict[str, Any]]:
     """Rank correlations of walked distance and cycles to the maximum with the obstacles each run
     overcame (small, large, all), per m and pooled over every m."""
     runs = runs.assign(

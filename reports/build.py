@@ -25,10 +25,10 @@ from reports._stats import ALPHA, CLAIMS_SEED, MC_DRAWS, MC_MAX_N, QUANTILE_METH
 from reports.analysis import (
     COUNTS,
     best_runs,
-    complexity,
     cycle_stats,
     cycles_to_optimum,
     gait,
+    obstacle_correlations,
     optimum_cycle_stats,
     primary_evaluator,
     terrain_kind,
@@ -36,7 +36,7 @@ from reports.analysis import (
 from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
 from reports.complexity import answer as complexity_answer
 from reports.data import StudyData, load_study_output
-from reports.feet import Replays, study_crossings
+from reports.feet import RecordedWalks
 from reports.page import render_html
 from reports.sensitivity import sensitivity
 from reports.summary import paper_terrains, study_summary
@@ -98,9 +98,9 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
     """
     target, json_path = report_paths(folder, output)
     data = load_study_output(folder)
-    replays = Replays(data.folder, data.meta)  # the walks replayed once for every section
-    numbers = compute_numbers(data, replays=replays)
-    html = render_html(data, numbers, json_name=json_path.name, replays=replays)
+    recorded = RecordedWalks(data.folder)  # the run files read once for every section
+    numbers = compute_numbers(data, recorded=recorded)
+    html = render_html(data, numbers, json_name=json_path.name, recorded=recorded)
     write_atomic(target, html)
     write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False) + "\n")
     return Report(target, json_path, numbers)
@@ -189,21 +189,19 @@ def figure_terrains(
     return [n for n in names if n in set(chosen)]
 
 
-def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[str, Any]:
+def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -> dict[str, Any]:
     """Every number the report shows, as JSON-able data (the content of ``report.json``).
 
-    ``replays``: the walking models and replayed walks to share (:class:`reports.feet.Replays`
-    of the study folder; by default made here).
+    ``recorded``: the study folder's run records to share (:class:`reports.feet.RecordedWalks`;
+    by default read here).
     """
-    replays = Replays(data.folder, data.meta) if replays is None else replays
+    recorded = RecordedWalks(data.folder) if recorded is None else recorded
     results = data.results
     evaluators = data.evaluators
     learners = [e for e in evaluators if data.is_learner(e)]
     primary = primary_evaluator(evaluators, learners)
     # where the feet of each run landed: claim 7 reads obstacles as crossed or only reached
-    crossings, crossing_problems = study_crossings(
-        data.folder, data.meta, results[results["evaluator"] == primary], replays=replays
-    )
+    crossings, crossing_problems = recorded.crossings(results[results["evaluator"] == primary])
     results = results.assign(crossings=[crossings.get(i) for i in results.index])
     best = best_runs(results, primary)
     terrains = data.terrain_names
@@ -327,33 +325,29 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
     claims = check_claims(best, cycles, jb, kinds, runs=runs, listed=figures_record["terrains"])
 
     meta = data.meta
-    config = meta.get("config", {})
     numbers = {
         "study": {
-            "name": config.get("name"),
-            "study_file": meta.get("study_file"),
-            "config_hash": meta.get("config_hash"),
-            "created": meta.get("created"),
-            "robot": config.get("robot"),
+            "name": meta.name,
+            "study_file": meta.study_file,
+            "config_hash": meta.config_hash,
+            "created": meta.created,
+            "robot": meta.robot,
             "evaluators": evaluators,
             "learners": learners,
             "primary_evaluator": primary,
-            "specs": meta.get("specs", {}),
-            "params": config.get("params", {}),
-            "effective_params": config.get("effective_params", {}),
+            "specs": dict(meta.specs),
+            "params": dict(meta.params),
+            "effective_params": dict(meta.effective_params),
             "actions": ms,
-            "runs_per_cell": config.get("runs"),
-            "cycles": config.get("cycles"),
-            "seed": config.get("seed"),
-            "seed_derivation": (meta.get("seeds") or {}).get("derivation"),
+            "runs_per_cell": meta.runs,
+            "cycles": meta.cycles,
+            "seed": meta.seed,
+            "seed_derivation": meta.seeds.get("derivation"),
             "terrains": [
                 {
                     "name": n,
                     "kind": kinds[n],
-                    "sha256": next(
-                        (t.get("sha256") for t in config.get("terrains", []) if t.get("name") == n),
-                        None,
-                    ),
+                    "sha256": meta.digests.get(n),
                     "described_distance": (data.terrains.get(n) or {})
                     .get("terrainkit", {})
                     .get("distance"),
@@ -362,7 +356,7 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
                 for n in terrains
             ],
             "total_runs": len(results),
-            "versions_at_study": meta.get("versions", {}),
+            "versions_at_study": dict(meta.versions),
             "versions_at_report": versions(REPORT_PACKAGES),
             "report_created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
             "has_optimum": bool(has_optimum),
@@ -378,8 +372,8 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
             "period p for at least two full periods (the tail may be a prefix of the pattern); "
             "gaits of fewer than 4 actions that do not repeat one action are too short to tell",
             "crossed": "an obstacle counted in Table 2 is crossed when a foot of its side landed "
-            "beyond its far end (footholds replayed from each run's actions on the walking "
-            "model), else only reached",
+            "beyond its far end (footholds recorded in each run file from the run's walk on the "
+            "walking model), else only reached",
             "crossing_problems": crossing_problems,
             "cycles_to_optimum": "a run that walked the exact optimum reached it at its "
             "cycles_to_max; a run that never did is censored (> the cycles it ran); statistics "
@@ -392,11 +386,11 @@ def compute_numbers(data: StudyData, *, replays: Replays | None = None) -> dict[
         "table2": table2,
         "table3": table3,
         "table4": table4,
-        "complexity": complexity(runs) if len(runs) else [],
+        "complexity": obstacle_correlations(runs) if len(runs) else [],
         "gaits": gaits,
         "claims": [c.to_dict() for c in claims],
         "complexity_study": complexity_answer(data, primary if primary in learners else None),
-        "sensitivity": sensitivity(data, kinds, replays=replays),
+        "sensitivity": sensitivity(data, kinds, recorded=recorded),
         "figures": figures_record,
         # a study of the user's own terrains opens with its results on them (None: the paper's)
         "summary": study_summary(

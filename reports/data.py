@@ -12,6 +12,7 @@ from typing import Any
 import pandas as pd
 
 from planner.study import results as study_folder
+from planner.study.records import StudyMeta
 from terrainkit._data import data_path
 from terrainkit._io import plain_json
 
@@ -27,7 +28,8 @@ class StudyData:
     folder
         The study's output folder.
     meta
-        ``study.json``: config (robot, evaluators, parameters, seed), specs, versions, date.
+        ``study.json`` (:class:`planner.study.records.StudyMeta`): config (robot, evaluators,
+        parameters, seed), specs, versions, date.
     results
         ``results.csv``, one row per run.
     terrains
@@ -40,7 +42,7 @@ class StudyData:
     """
 
     folder: Path
-    meta: Mapping[str, Any]
+    meta: StudyMeta
     results: pd.DataFrame = field(repr=False)
     terrains: Mapping[str, Mapping[str, Any]] = field(repr=False)
     reference: Mapping[str, pd.DataFrame] = field(repr=False)
@@ -49,14 +51,14 @@ class StudyData:
     @property
     def terrain_names(self) -> list[str]:
         """Terrains in the study's order."""
-        names = [t["name"] for t in self.meta.get("config", {}).get("terrains", [])]
+        names = list(self.meta.terrains)
         seen = list(dict.fromkeys(self.results["terrain"]))
         return [n for n in names if n in seen] + [n for n in seen if n not in names]
 
     @property
     def evaluators(self) -> list[str]:
         """Evaluators in the study's order."""
-        names = list(self.meta.get("config", {}).get("evaluators", []))
+        names = list(self.meta.evaluators)
         seen = list(dict.fromkeys(self.results["evaluator"]))
         return [n for n in names if n in seen] + [n for n in seen if n not in names]
 
@@ -78,7 +80,7 @@ class StudyData:
 
     def is_learner(self, evaluator: str) -> bool:
         """Whether the study recorded ``evaluator`` as a learner (it has cycles to the maximum)."""
-        spec = self.meta.get("specs", {}).get(evaluator)
+        spec = self.meta.specs.get(evaluator)
         if spec is not None:
             return bool(spec.get("learner"))
         rows = self.results[self.results["evaluator"] == evaluator]
@@ -86,7 +88,7 @@ class StudyData:
 
     def is_deterministic(self, evaluator: str) -> bool:
         """Whether the study ran ``evaluator`` once per (terrain, m) as deterministic."""
-        spec = self.meta.get("specs", {}).get(evaluator, {})
+        spec = self.meta.specs.get(evaluator, {})
         return bool(spec.get("deterministic"))
 
 
@@ -103,7 +105,7 @@ def load_study_output(folder: str | Path) -> StudyData:
     """
     folder = Path(folder)
     results = study_folder.read_results(folder)
-    meta = study_folder.read_meta(folder)
+    meta = study_folder.read_study_meta(folder)
     terrains = study_folder.read_terrains(folder)
     complexity = study_folder.read_complexity(folder)
     return StudyData(folder, meta, results, terrains, load_reference(), complexity)

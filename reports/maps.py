@@ -18,8 +18,8 @@ from typing import Any
 
 from markupsafe import Markup, escape
 
-from reports.feet import Replays, Walk, study_walks
-from terrainkit.robot import LEG_NAMES
+from reports.feet import RecordedWalks, Walk
+from terrainkit.robot import LEG_NAMES, LEGS, Robot
 
 __all__ = [
     "CATEGORY_COLOURS",
@@ -141,15 +141,25 @@ def _ticks(lo: float, hi: float, step: float) -> list[float]:
     return [first + k * step for k in range(int((hi - first) // step) + 1)]
 
 
-def _workspaces(robot: Mapping[str, Any]) -> list[tuple[str, float, float, float, float]]:
-    """``(leg, u_rear, u_front, v_inner, v_outer)`` of each leg's workspace, trunk at u = 0."""
-    step = float(robot.get("max_step", 12.0))
-    inner, outer = float(robot.get("inner", 20.0)), float(robot.get("outer", 50.0))
+def _robot(record: Mapping[str, Any] | None) -> Robot:
+    """The study's robot (``study.json``'s record, as ``Robot.to_dict`` wrote it); the default
+    robot when the study records none."""
+    if not record:
+        return Robot()
+    from planner.study.results import robot_from_record
+
+    return robot_from_record(record, "study.json: config.robot")
+
+
+def _workspaces(robot: Mapping[str, Any] | None) -> list[tuple[str, float, float, float, float]]:
+    """``(leg, u_rear, u_front, v_inner, v_outer)`` of each leg's workspace, trunk at u = 0, as
+    the robot gives them (:meth:`terrainkit.robot.Robot.leg_workspace`)."""
+    model = _robot(robot)
     out = []
-    for leg in LEG_NAMES:
-        centre = float(robot.get("centers", (40.0, 0.0, -40.0))[int(leg[1]) - 1])
-        sign = 1.0 if leg[0] == "L" else -1.0
-        out.append((leg, centre - step / 2, centre + step / 2, sign * inner, sign * outer))
+    for leg in LEGS:
+        rear, front = model.leg_workspace(leg)
+        sign = 1.0 if leg.side == "left" else -1.0
+        out.append((leg.name, rear, front, sign * model.inner, sign * model.outer))
     return out
 
 
@@ -171,7 +181,7 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
     ]
     spaces = [
         (leg, [frame(u, v) for u, v in ((a, c), (b, c), (b, d), (a, d))])
-        for leg, a, b, c, d in _workspaces(robot or {})
+        for leg, a, b, c, d in _workspaces(robot)
     ]
     points = [tuple(p[:2]) for _, _, rings in obstacles for ring in rings for p in ring]
     points += [tuple(p[:2]) for ring in lanes for p in ring]
@@ -423,14 +433,17 @@ def _footholds(walk: Walk, robot: Mapping[str, Any], px: Any) -> list[str]:
 
 
 def walk_figures(
-    data: Any, numbers: Mapping[str, Any], drawn: Iterable[str], replays: Replays | None = None
+    data: Any,
+    numbers: Mapping[str, Any],
+    drawn: Iterable[str],
+    recorded: RecordedWalks | None = None,
 ) -> tuple[list[tuple[str, Markup]], dict[str, str]]:
-    """Per terrain of ``drawn``, the strips of its best walks (``numbers["gaits"]``) replayed on
-    the walking model and drawn over it (:func:`walk_strip`), and per terrain whose walks could
-    not be replayed, why.
+    """Per terrain of ``drawn``, the strips of its best walks (``numbers["gaits"]``) as their
+    run files recorded them, drawn over it (:func:`walk_strip`), and per terrain whose walks are
+    not recorded, why.
 
-    ``data``: the :class:`reports.data.StudyData`; ``replays``: the walks already replayed for
-    the report's numbers (:class:`reports.feet.Replays`).
+    ``data``: the :class:`reports.data.StudyData`; ``recorded``: the run records already read
+    for the report's numbers (:class:`reports.feet.RecordedWalks`).
     """
     robot = numbers["study"]["robot"]
     drawn = set(drawn)
@@ -440,12 +453,9 @@ def walk_figures(
         if entry["terrain"] in drawn
         for g in entry["gaits"]
     ]
-    walks, problems = study_walks(
-        data.folder,
-        data.meta,
-        [(name, m, actions) for name, m, actions, _ in cells],
-        replays=replays,
-    )
+    primary = numbers["study"]["primary_evaluator"]
+    recorded = RecordedWalks(data.folder) if recorded is None else recorded
+    walks, problems = recorded.walks((name, primary, m, g["run"]) for name, m, _, g in cells)
     optimum = {
         (row["terrain"], int(m)): cell["optimum"]
         for row in numbers["table3"]
@@ -458,10 +468,7 @@ def walk_figures(
         mine = [(m, g, walks[name, m]) for n, m, _, g in cells if n == name and (n, m) in walks]
         if not mine or name not in data.terrains:
             continue
-        reach = (
-            min(robot["centers"]) - robot["max_step"] / 2,
-            max(robot["centers"]) + robot["max_step"] / 2,
-        )
+        reach = _robot(robot).reach
         u_range = (
             min(reach[0] + w.trunk[0] for _, _, w in mine) - 8,
             max(max(reach[1] + w.trunk[-1], *w.feet[-1]) for _, _, w in mine) + 8,

@@ -16,9 +16,9 @@ from typing import Any
 import pandas as pd
 from markupsafe import Markup
 
-from reports.analysis import gait
+from reports.analysis import Gait, swing_sets
 from reports.data import StudyData
-from reports.feet import Replays
+from reports.feet import RecordedWalks
 from reports.summary import paper_terrains
 
 __all__ = ["embedded_json", "render_html"]
@@ -55,15 +55,22 @@ def _drawn(data: StudyData, numbers: Mapping[str, Any]) -> list[str]:
     return list(record["terrains"]) if record else list(data.terrain_names)
 
 
+def _gait(entry: Mapping[str, Any]) -> Gait:
+    """The gait of a best walk as the numbers record it (``cyclic``, ``period``, ``transient``),
+    with its swing sets to draw: the rule is not applied again."""
+    return Gait(swing_sets(entry["actions"]), entry["cyclic"], entry["period"], entry["transient"])
+
+
 def render_html(
     data: StudyData,
     numbers: Mapping[str, Any],
     json_name: str = "report.json",
     *,
-    replays: Replays | None = None,
+    recorded: RecordedWalks | None = None,
 ) -> str:
     """The self-contained HTML page: the numbers in tables and embedded as JSON, the figures
-    inline as SVG. ``replays``: the walks already replayed for ``numbers``, to draw them."""
+    inline as SVG. ``recorded``: the run records already read for ``numbers``, whose walks it
+    draws."""
     from reports import figures, maps
     from reports.render import render, robot_rows
 
@@ -82,7 +89,7 @@ def render_html(
         if name in data.terrains
     ]
     walk_svgs, walk_problems = (
-        maps.walk_figures(data, numbers, drawn, replays) if robot else ([], {})
+        maps.walk_figures(data, numbers, drawn, recorded) if robot else ([], {})
     )
     curves = []
     for row in numbers["table3"]:
@@ -112,7 +119,7 @@ def render_html(
     gait_svgs = []
     for entry in numbers["gaits"]:
         if entry["gaits"] and entry["terrain"] in set(drawn):
-            items = [(g["m"], gait(g["actions"]), g["distance"]) for g in entry["gaits"]]
+            items = [(g["m"], _gait(g), g["distance"]) for g in entry["gaits"]]
             gait_svgs.append((entry["terrain"], figures.gait_figure(entry["terrain"], items)))
     columns = ["all", *(str(m) for m in numbers["study"]["actions"])]
     pivot: dict[tuple[str, str], dict[str, Any]] = {}

@@ -26,10 +26,11 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from planner.study.records import StudyMeta
 from reports._stats import rankdata
 from reports.analysis import best_runs, cycle_stats
 from reports.claims import check_claims
-from reports.feet import Replays, study_crossings
+from reports.feet import RecordedWalks
 from terrainkit._io import plain_json
 
 __all__ = [
@@ -108,20 +109,21 @@ def variant_claims(
     kinds: Mapping[str, str],
     replay: bool = True,
     *,
-    replays: Replays | None = None,
+    recorded: RecordedWalks | None = None,
     results: pd.DataFrame | None = None,
 ) -> list[dict[str, Any]]:
     """The report's claims decided on ``evaluator``'s runs (its best walks, cycles and
     Jarque–Bera cells), as ``key, statement, verdict, reason``; with ``replay`` claim 7 reads the
-    best walks' footholds replayed from the study folder, as the report does (``replays``: the
-    walking models and walks shared with the rest of the report, :class:`reports.feet.Replays`;
+    best walks' footholds recorded in the study folder, as the report does (``recorded``: the
+    run records shared with the rest of the report, :class:`reports.feet.RecordedWalks`;
     ``results``: the study's runs, or any part of them that holds the evaluator's).
     """
     results = data.results if results is None else results
     runs = _runs(results, evaluator)
     best = best_runs(runs, evaluator)
     if replay and not best.empty:
-        found, _ = study_crossings(data.folder, data.meta, best, replays=replays)
+        recorded = RecordedWalks(data.folder) if recorded is None else recorded
+        found, _ = recorded.crossings(best)
         best = best.assign(crossings=[found.get(i) for i in best.index])
     cycles = runs[pd.to_numeric(runs["cycles_to_max"], errors="coerce").notna()][
         ["terrain", "m", "run", "cycles_to_max"]
@@ -155,14 +157,9 @@ def closest(rows: Sequence[Mapping[str, Any]]) -> str | None:
     return str(scored[order[0]]["variant"])
 
 
-def _base(meta: Mapping[str, Any], name: str) -> str:
+def _base(meta: StudyMeta, name: str) -> str:
     """The evaluator a variant is built on, as study.json records it (else its own name)."""
-    config = meta.get("config", {}) or {}
-    for record in (
-        (config.get("variants") or {}).get(name),
-        (config.get("evaluator_of") or {}).get(name),
-        (meta.get("specs") or {}).get(name),
-    ):
+    for record in (meta.variants.get(name), meta.specs.get(name)):
         if isinstance(record, str):
             return record
         if isinstance(record, Mapping):
@@ -177,13 +174,13 @@ def sensitivity(
     kinds: Mapping[str, str],
     replay: bool = True,
     *,
-    replays: Replays | None = None,
+    recorded: RecordedWalks | None = None,
 ) -> dict[str, Any] | None:
     """Every number of the section "How the conclusions depend on the model's reading", or None
     when the study has fewer than two learner variants.
 
     ``data``: a :class:`reports.data.StudyData`; ``kinds``: terrain name -> kind, as the report
-    classifies them; ``replays``: the walking models and walks shared with the rest of the
+    classifies them; ``recorded``: the run records shared with the rest of the
     report (by default made here, once for every variant).
     """
     learners = [e for e in data.evaluators if data.is_learner(e)]
@@ -191,19 +188,18 @@ def sensitivity(
         return None
     table3 = data.reference.get("table3")
     table4 = data.reference.get("table4")
-    config = data.meta.get("config", {}) or {}
-    replays = Replays(data.folder, data.meta) if replays is None else replays
+    recorded = RecordedWalks(data.folder) if recorded is None else recorded
     rows = []
     by_variant = dict(tuple(data.results.groupby("evaluator", sort=False)))  # split once
     for name in learners:
         own = by_variant[name]
         t3, t4 = table3_error(own, table3, name), table4_ratio(own, table4, name)
-        claims = variant_claims(data, name, kinds, replay=replay, replays=replays, results=own)
+        claims = variant_claims(data, name, kinds, replay=replay, recorded=recorded, results=own)
         rows.append(
             {
                 "variant": name,
                 "evaluator": _base(data.meta, name),
-                "params": dict((config.get("params") or {}).get(name, {})),
+                "params": dict(data.meta.params.get(name, {})),
                 "table3_error": t3["error"],
                 "table3_cells": t3["cells"],
                 "at_optimum": optimum_runs(own, name),

@@ -204,3 +204,45 @@ def test_no_import_circle_between_modules():
     assert len(graph) > 60  # really read the packages
     assert graph["planner.model"] >= {"planner._model_kernel", "terrainkit.classify"}
     assert _circles(graph) == []
+
+
+#: The planner's walking model and what builds or walks one: the report reads the walks the
+#: study recorded (run files, planner.study.records) and never builds a model or replays a walk.
+WALKING = ("planner.model", "planner.stops", "planner._model_kernel", "planner.evaluation")
+
+
+def _reaches(graph: dict[str, set[str]], start: str) -> dict[str, str]:
+    """Every module ``start`` imports, directly or not, with the module that imports it."""
+    seen: dict[str, str] = {}
+    todo = [start]
+    while todo:
+        module = todo.pop()
+        for other in sorted(graph.get(module, ())):
+            if other not in seen and other != start:
+                seen[other] = module
+                todo.append(other)
+    return seen
+
+
+def test_the_reach_finder_follows_imports_through_modules():
+    graph = {"r": {"p.a"}, "p.a": {"p.model"}, "p.model": set(), "x": {"p.model"}}
+    assert _reaches(graph, "r") == {"p.a": "r", "p.model": "p.a"}
+
+
+def test_reports_import_no_walking_model():
+    """No module of reports imports the walking model, nor does any module of the study
+    folder's reading side that reports import (the report reads the recorded walks). The one
+    way round is the package root ``planner`` (its registry, imported lazily by
+    ``planner.study.tasks.PlannerSource`` to create evaluators, which a report never does)."""
+    graph = _module_graph()
+    assert {"reports.feet", "reports.maps", "reports.claims.overcome"} <= set(graph)
+    bad = []
+    for module in sorted(m for m in graph if m.split(".")[0] == "reports"):
+        bad += [f"{module} imports {t}" for t in WALKING if t in graph[module]]
+        for other, by in _reaches(graph, module).items():
+            if other.startswith("planner.study") and graph[other] & set(WALKING):
+                bad.append(f"{module} reaches {other} (through {by}), which imports a model")
+    assert bad == []
+    # the scan sees the imports it checks: the report reads the study's run records
+    assert "planner.study.records" in _reaches(graph, "reports.feet")
+    assert "planner.model" in graph["planner.evaluation"]

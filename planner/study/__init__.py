@@ -10,7 +10,10 @@ their parameters, the runs per cell and a base seed. The package follows a study
   :func:`run_study` executes the tasks in batches (one terrain's runs together), locally or on
   Dask;
 - :mod:`~planner.study.results`: THE study folder (``study.json``, ``terrains/``, ``runs/``,
-  ``results.csv``), written and read there only (:func:`read_results`);
+  ``results.csv``), written and read there only (:func:`read_results`), with
+  :mod:`~planner.study.records` (a run file as a :class:`~planner.study.records.RunRecord`,
+  its walk included; ``study.json`` as a :class:`~planner.study.records.StudyMeta`) and
+  :mod:`~planner.study.meta` (``study.json``, the terrain copies, what a study owns);
 - :mod:`~planner.study.cli`: the ``terrainkit study`` command.
 
 Rerunning the same study into the same folder skips every stored run, so an interrupted study

@@ -5,6 +5,10 @@ machines, edited by hand or damaged. :mod:`planner.study.results` reads it only 
 checks, so a table or a record that is not what a study writes is one
 :class:`~terrainkit.errors.StudyConfigError` naming the file, the row or member and what is
 wrong — never a traceback in the code that uses it.
+
+A little over 500 lines: every member check of every file the folder holds (results rows,
+complexity rows, run records with their walks, study.json, the terrain copies' member) stays
+in one place, so that what a study writes and what it accepts back read side by side.
 """
 
 from __future__ import annotations
@@ -234,10 +238,56 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
         )
     ):
         return "result.learning_curve: not a list of numbers (or null)"
+    wrong = _check_walk(result, len(actions))
+    if wrong is not None:
+        return wrong
     for member, value in (expected or {}).items():
         found = record.get(member) if member in ("key", "config_hash") else result.get(member)
         if found != value:
             return f"{member}: {found!r} where this study's run has {value!r}"
+    return None
+
+
+def _check_walk(result: Mapping[str, Any], done: int) -> str | None:
+    """What is wrong with a run's recorded walk (format 3: ``trunk``, ``feet``, ``crossings``,
+    or ``walk_error`` alone when the walking model cannot take the evaluator's walk)."""
+    trunk, feet, crossings = result.get("trunk"), result.get("feet"), result.get("crossings")
+    error = result.get("walk_error")
+    if error is not None:  # a walk the walking model cannot take: stored without it
+        if not isinstance(error, str) or not error:
+            return "result.walk_error: not a sentence (or null)"
+        if trunk is not None or feet is not None or crossings is not None:
+            return "result.walk_error: beside a recorded walk"
+        return None
+    if not isinstance(trunk, list) or len(trunk) != done + 1 or not all(map(_finite, trunk)):
+        return "result.trunk: missing or not one finite number of mm per action and the start"
+    if not isinstance(feet, list) or len(feet) != done + 1:
+        return "result.feet: missing or not six footholds per action and the start"
+    for k, six in enumerate(feet):
+        if not isinstance(six, list) or len(six) != 6 or not all(map(_finite, six)):
+            return f"result.feet[{k}]: not six finite numbers of mm"
+    if not isinstance(crossings, list):
+        return "result.crossings: missing or not a list"
+    for k, c in enumerate(crossings):
+        if not (
+            isinstance(c, list)
+            and len(c) == 9
+            and c[0] in ("left", "right")
+            and isinstance(c[1], str)
+            and isinstance(c[2], list)
+            and all(isinstance(i, str) for i in c[2])
+            and _finite(c[3])
+            and _finite(c[4])
+            and isinstance(c[5], bool)
+            and isinstance(c[6], str)
+            and c[6][:1] == ("L" if c[0] == "left" else "R")
+            and _finite(c[7])
+            and ((c[8] is None) if not c[5] else (_whole(c[8], 1) and c[8] <= done))
+        ):
+            return (
+                f"result.crossings[{k}]: not [side, class, ids, u_start, u_end, crossed, leg, "
+                "foot_u, action]"
+            )
     return None
 
 

@@ -33,14 +33,15 @@ from planner.study import results as folder
 from planner.study.batches import Batch, plan_batches
 from planner.study.config import Study
 from planner.study.executors import DaskExecutor, LocalExecutor
+from planner.study.records import crossings_of
 from planner.study.results import COUNT_COLUMNS, robot_from_record
 from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
 from terrainkit.errors import StudyConfigError, TerrainkitError
 
 __all__ = [
-    "Progress",
     "StudyOutcome",
+    "StudyProgress",
     "complexity_rows",
     "execute_batch",
     "execute_task",
@@ -79,10 +80,22 @@ def _cached(
     return value
 
 
-def _described(description: Any) -> tuple[dict[str, int], int]:
-    """What a run record keeps of a classification: the counts and the number of violations."""
+def _described(description: Any) -> tuple[dict[str, int], int, tuple[Any, ...]]:
+    """What a run record keeps of a classification: the counts, the number of violations and
+    the counted obstacles ``(side, class, ids, u_start, u_end)`` (whose crossings it records)."""
     counts = {key: int(description.counts[key]) for key in COUNT_COLUMNS}
-    return counts, len(description.violations)
+    records = description.records
+    obstacles = tuple(
+        zip(
+            (str(s) for s in records["side"].tolist()),
+            (str(c) for c in records["class"].tolist()),
+            (tuple(str(i) for i in ids) for ids in records["ids"].tolist()),
+            (float(u) for u in records["u_start"].tolist()),
+            (float(u) for u in records["u_end"].tolist()),
+            strict=True,
+        )
+    )
+    return counts, len(description.violations), obstacles
 
 
 def execute_task(task: Task) -> dict[str, Any]:
@@ -123,18 +136,31 @@ def _execute(task: Task) -> dict[str, Any]:
     )
     # the one way every host calls an evaluator (planner.evaluation.call_evaluator)
     model = shared_model(terrain, robot)
-    evaluation = call_evaluator(evaluator, terrain, robot, task.m, seed=task.seed, model=model)
-    stopped = stop_of(evaluation, model)  # a stuck walk is a result: where and why it stopped
+    # (check=False: a study keeps what an evaluator returns, a walk the model cannot take with
+    # its walk_error below, instead of refusing the run)
+    evaluation = call_evaluator(
+        evaluator, terrain, robot, task.m, seed=task.seed, model=model, check=False
+    )
+    # the walk's one rollout on the model: its states give the footholds the record keeps
+    # (an evaluator's walk that the model cannot take is stored without it, and its error)
+    try:
+        rollout, walk_error = model.replay(evaluation.actions), None
+    except TerrainkitError as exc:
+        rollout, walk_error = None, str(exc)
+    stopped = stop_of(evaluation, model, rollout)  # a stuck walk is a result: where and why
     # the survey lives on the cached terrain: measured once per worker, shared with the evaluator;
     # runs that walk the same distance share its classification (most do: a batch's runs of one m)
     distance = float(evaluation.distance)
-    counts, violations = _cached(
+    counts, violations, obstacles = _cached(
         _DESCRIPTIONS,
         (terrain_key, robot, distance),
         lambda: _described(survey(terrain, robot).classify(distance)),
         _DESCRIPTIONS_SIZE,
     )
     curve = evaluation.learning_curve
+    actions = [list(action) for action in evaluation.actions]
+    states = () if rollout is None else rollout.states
+    feet = [list(model.feet(sid)) for sid in states]
     result = {
         "terrain": task.terrain.name,
         "evaluator": task.evaluator,
@@ -148,13 +174,21 @@ def _execute(task: Task) -> dict[str, Any]:
         ),
         **counts,
         "violations": violations,
-        "actions": [list(action) for action in evaluation.actions],
+        "actions": actions,
         "advances": [float(a) for a in evaluation.advances],
         "stopped_at": None if stopped is None else stopped[0],
         "stop_reason": None if stopped is None else stop_reason(stopped[1]),
         "blockage": None if stopped is None or stopped[1] is None else stopped[1].to_dict(),
         "learning_curve": None if curve is None else [float(c) for c in curve],
         "params": params,
+        "trunk": None if rollout is None else [model.trunk(sid) for sid in states],
+        "feet": None if rollout is None else feet,
+        "crossings": (
+            None
+            if rollout is None
+            else [c.to_json() for c in crossings_of(feet, actions, obstacles)]
+        ),
+        "walk_error": walk_error,
     }
     return {
         "key": task.key,
@@ -195,8 +229,9 @@ class StudyOutcome:
     stuck: int = 0
 
 
-#: ``progress(done, total, record)``: called after each stored run, and with None at the start.
-Progress = Callable[[int, int, Mapping[str, Any] | None], None]
+#: ``progress(done, total, record)``: called after each stored run, and with None at the start
+#: (a study's progress; an evaluator's is :data:`planner.evaluation.Progress`).
+StudyProgress = Callable[[int, int, Mapping[str, Any] | None], None]
 
 
 def run_study(
@@ -206,7 +241,7 @@ def run_study(
     executor: Any = None,
     force: bool = False,
     source: EvaluatorSource | None = None,
-    progress: Progress | None = None,
+    progress: StudyProgress | None = None,
     warn: Callable[[str], None] | None = None,
 ) -> StudyOutcome:
     """Run every task of ``study`` not yet stored in ``out``; write ``out/results.csv``.
@@ -255,7 +290,7 @@ def _run(
     executor: Any,
     force: bool,
     source: EvaluatorSource | None,
-    progress: Progress | None,
+    progress: StudyProgress | None,
     warn: Callable[[str], None] | None,
 ) -> StudyOutcome:
     warm = getattr(executor, "warm", None)

@@ -31,8 +31,8 @@ from terrainkit.errors import (
     RobotConfigError,
     StudyConfigError,
 )
-from terrainkit.io import describe, load_terrain, load_terrain_and_warnings
-from terrainkit.problems import Problem
+from terrainkit.io import describe, load_terrain, read_source
+from terrainkit.problems import Problem, first_error
 from terrainkit.robot import Robot, load_robot
 from terrainkit.terrain import Terrain
 
@@ -49,13 +49,15 @@ __all__ = [
     "derive_seed",
     "plan_tasks",
     "read_terrain_bytes",
+    "run_filename",
 ]
 
 #: How :func:`derive_seed` makes a run's seed (written into ``study.json``).
 SEED_DERIVATION = "SeedSequence([seed, crc32(terrain name), m, run]).generate_state(1, uint32)[0]"
 #: Bumped whenever the layout of the output folder or the seed derivation changes. 2: a walk
 #: that gets stuck is a result (``stopped_at``, ``stop_reason`` in run records and results.csv).
-FORMAT_VERSION = 2
+#: 3: a run file records its walk (``trunk``, ``feet``, ``crossings``; docs/study.md).
+FORMAT_VERSION = 3
 
 
 class UnwalkableTerrain(StudyConfigError):
@@ -92,6 +94,12 @@ def derive_seed(seed: int, terrain: str, m: int, run: int) -> int:
     """
     entropy = [int(seed), zlib.crc32(terrain.encode("utf-8")), int(m), int(run)]
     return int(np.random.SeedSequence(entropy).generate_state(1, dtype=np.uint32)[0])
+
+
+def run_filename(key: str) -> str:
+    """The run file's name in ``OUT/runs``: readable, and unique through a CRC of the key."""
+    slug = re.sub(r"[^A-Za-z0-9._-]+", "_", key.replace("/", "__"))[:120]
+    return f"{slug}-{zlib.crc32(key.encode('utf-8')):08x}.json"
 
 
 # --------------------------------------------------------------------------------------------
@@ -184,9 +192,8 @@ class Task:
 
     @property
     def filename(self) -> str:
-        """The run file's name in ``OUT/runs``: readable, and unique through a CRC of the key."""
-        slug = re.sub(r"[^A-Za-z0-9._-]+", "_", self.key.replace("/", "__"))[:120]
-        return f"{slug}-{zlib.crc32(self.key.encode('utf-8')):08x}.json"
+        """The run file's name in ``OUT/runs`` (:func:`run_filename` of its key)."""
+        return run_filename(self.key)
 
 
 @dataclass(frozen=True)
@@ -389,9 +396,13 @@ def _generated_inputs(
         content = dumps_terrain(data).encode("utf-8")
         # named like the file the study folder keeps it as: the terrain's name is its stem
         source = f"{where}/{name}.geojson"
-        terrain, problems = load_terrain_and_warnings(content, name=source)
+        reading = read_source(content, name=source)
+        error = first_error(reading.problems)
+        if error is not None or reading.terrain is None:
+            raise (error or Problem.of("internal-error", "no terrain")).to_error(source)
+        terrain = reading.terrain
         digest = hashlib.sha256(content).hexdigest()
-        found = [describe(problem, terrain.source) for problem in problems]
+        found = [describe(problem, terrain.source) for problem in reading.problems]
         yield TerrainInput(name, source, digest, content, generated.name), terrain, found
 
 
@@ -414,12 +425,20 @@ def _refuse_unwalkable(terrain: Terrain, robot: Robot) -> None:
 
 
 def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:
-    try:
-        content = path.read_bytes()
-    except OSError:
-        load_terrain(path)  # raises: the reader says what is wrong with the file
-        raise
-    terrain, problems = load_terrain_and_warnings(content, name=str(path))
+    """One terrain file read once, through the core's reader and its limits (``input-bytes``:
+    a map ``classify`` refuses is refused here in the same line); its bytes travel to the
+    workers."""
+    reading = read_source(path, name=str(path))
+    error = first_error(reading.problems)
+    if error is not None:
+        raise error.to_error(reading.source)
+    if reading.raw is None or reading.terrain is None:  # an OGR source: no bytes to send
+        raise StudyConfigError(
+            f"{path}: a study reads GeoJSON terrain files; convert it first "
+            "(terrainkit classify --format geojson)"
+        )
+    content = reading.raw
+    terrain = reading.terrain
     digest = hashlib.sha256(content).hexdigest()
-    warnings = [describe(problem, terrain.source) for problem in problems]
+    warnings = [describe(problem, terrain.source) for problem in reading.problems]
     return TerrainInput(path.stem, str(path), digest, content), terrain, warnings

@@ -12,8 +12,8 @@ data. The inputs:
     One row per (terrain, m): the farthest run of the evaluator under study, with ``terrain, m,
     distance, actions`` and the counts ``small_left ... large_right, impassable_left,
     impassable_right, violations`` at its walked distance; optionally ``optimal_distance`` and
-    ``crossings`` (the run's :class:`reports.feet.Crossing` tuple, None where it could not be
-    replayed).
+    ``crossings`` (the run's :class:`reports.feet.Crossing` tuple as its run file recorded it,
+    None where it has none).
 ``cycles``
     One row per run of the learner: ``terrain, m, cycles_to_max`` (empty if it is no learner).
 ``jb``

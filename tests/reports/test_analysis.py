@@ -9,7 +9,7 @@ import pandas as pd
 import pytest
 
 from reports._stats import spearman
-from reports.analysis import best_runs, cycle_stats, gait, parse_actions, terrain_kind
+from reports.analysis import best_runs, cycle_stats, gait, swing_sets, terrain_kind
 
 
 def _jarque_bera_by_hand(x: np.ndarray) -> tuple[float, float]:
@@ -141,8 +141,8 @@ def test_cycles_to_the_optimum_with_censoring() -> None:
     assert unknown["reached_optimum"].isna().all() and unknown["censored_at"].isna().all()
 
 
-def test_parse_actions_reads_the_plan_syntax() -> None:
-    assert parse_actions("R1+L2,-,L3") == (frozenset({"R1", "L2"}), frozenset(), frozenset({"L3"}))
+def test_swing_sets_read_the_plan_syntax() -> None:
+    assert swing_sets("R1+L2,-,L3") == (frozenset({"R1", "L2"}), frozenset(), frozenset({"L3"}))
 
 
 def test_best_run_is_the_farthest_and_ties_take_the_lowest_run() -> None:

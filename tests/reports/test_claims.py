@@ -297,9 +297,21 @@ def test_crossed_or_reached_on_a_hand_computed_walk(tmp_path) -> None:
     import json
 
     from planner.model import WalkingModel
-    from reports.feet import walk_crossings
+    from planner.study.records import crossings_of
     from terrainkit import load_terrain
+    from terrainkit.classify import classify
     from terrainkit.robot import Robot
+
+    def walk_crossings(model, terrain, robot, actions, distance):
+        """The crossings a study's worker records for this walk (its rollout's footholds)."""
+        legs = [tuple(a.split("+")) for a in actions.split(",")]
+        states = model.replay(legs).states
+        records = classify(terrain, robot, distance).records
+        columns = (records[c].tolist() for c in ("side", "class", "ids", "u_start", "u_end"))
+        obstacles = [
+            (s, c, tuple(i), float(a), float(b)) for s, c, i, a, b in zip(*columns, strict=True)
+        ]
+        return crossings_of([model.feet(sid) for sid in states], legs, obstacles)
 
     def box(fid: str, u0: float, u1: float, v0: float, v1: float) -> dict:
         ring = [[u0, v0], [u1, v0], [u1, v1], [u0, v1], [u0, v0]]

@@ -38,6 +38,7 @@ def test_no_report_module_reads_files_itself() -> None:
 def test_load_study_output_is_the_folder_readers(real_out: Path) -> None:
     data = load_study_output(real_out)
     pd.testing.assert_frame_equal(data.results, study_folder.read_results(real_out))
-    assert data.meta == study_folder.read_meta(real_out)
+    assert data.meta == study_folder.read_study_meta(real_out)
+    assert data.meta.to_json() == study_folder.read_meta(real_out)
     assert data.terrains == study_folder.read_terrains(real_out)
     assert set(data.reference) == {"table2", "table3", "table4"}

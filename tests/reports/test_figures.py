@@ -11,7 +11,7 @@ import pandas as pd
 import pytest
 
 from reports.analysis import gait
-from reports.feet import Walk, study_walks
+from reports.feet import RecordedWalks, Walk
 from reports.figures import gait_figure
 from reports.maps import MIN_SCALE, size_style, terrain_map, walk_strip
 from reports.page import embedded_json
@@ -113,15 +113,14 @@ def test_walk_strip_draws_every_foothold_and_trunk_position() -> None:
     assert len(_workspaces(svg)) == 6  # at the end of the walk
 
 
-def test_replayed_walks_end_where_the_study_says(real_out: Path) -> None:
+def test_recorded_walks_end_where_the_study_says(real_out: Path) -> None:
     results = pd.read_csv(real_out / "results.csv", keep_default_na=False)
-    meta = json.loads((real_out / "study.json").read_text())
     # one learner run per (terrain, m): the walks are keyed by the cell
     rows = results[results.evaluator == "qlearning"].groupby(["terrain", "m"]).head(1)
-    cells = [(r.terrain, int(r.m), r.actions) for r in rows.itertuples()]
-    walks, problems = study_walks(real_out, meta, cells)
+    cells = [(r.terrain, r.evaluator, int(r.m), int(r.run)) for r in rows.itertuples()]
+    walks, problems = RecordedWalks(real_out).walks(cells)
     assert problems == {}
-    assert set(walks) == {(name, m) for name, m, _ in cells}
+    assert set(walks) == {(name, m) for name, _, m, _ in cells}
     for r in rows.itertuples():
         walk = walks[r.terrain, int(r.m)]
         assert len(walk.trunk) == len(walk.feet) == len(r.actions.split(",")) + 1

@@ -17,10 +17,7 @@ from reports.claims import (
     small_reduce_more_than_large,
 )
 from reports.claims.walks import SHOWN_FAILURES
-from reports.feet import Crossing, Obstacles
-from terrainkit import load_robot, load_terrain
-from terrainkit._data import data_path
-from terrainkit.classify import classify
+from reports.feet import Crossing
 
 T1, T2 = "R1+L2+R3", "L1+R2+L3"
 
@@ -129,27 +126,6 @@ def test_no_farther_support_in_blocks_is_that_of_one_pair_at_a_time(
     # a pair with no m in common: 0, as before
     other = pd.concat([runs, runs[runs.terrain == "t0"].assign(terrain="t9", m=12)])
     assert support.no_farther_support(other, [("t0", "t9")], 100, seed) == 0.0
-
-
-# --------------------------------------------------------------------------------------------
-# One classification per terrain
-
-
-def test_records_at_a_shorter_distance_are_those_classify_gives() -> None:
-    robot = load_robot()
-    terrain = load_terrain(data_path("terrains", "paper-3.geojson"))
-    farthest = Obstacles.of(terrain, robot, 140.0)
-    for distance in (0.0, 12.0, 24.0, 44.0, 66.0, 95.5, 111.0, 140.0):
-        records = classify(terrain, robot, distance).records
-        got = farthest.upto(distance)
-        assert list(got.side) == [str(s) for s in records["side"]]
-        assert list(got.cls) == [str(c) for c in records["class"]]
-        assert list(got.ids) == [tuple(str(i) for i in ids) for ids in records["ids"]]
-        assert np.array_equal(got.u_start, records["u_start"].to_numpy(float))
-        assert np.array_equal(got.u_end, records["u_end"].to_numpy(float))
-    assert len(farthest.upto(0.0).side) < len(farthest.side)
-    with pytest.raises(ValueError):
-        farthest.upto(141.0)
 
 
 # --------------------------------------------------------------------------------------------
@@ -283,44 +259,3 @@ def test_claim_4_names_at_most_shown_failures_cyclic_gaits() -> None:
     assert claim.reason.count("(cyclic (period 2))") == SHOWN_FAILURES
     assert claim.reason.endswith(", and 2 more (numbers: gait_by_m)")
     assert all(v["m_with_large_obstacles_overcome"] == [9] for v in claim.numbers.values())
-
-
-# --------------------------------------------------------------------------------------------
-# Replays in two processes
-
-
-def test_crossings_replayed_in_two_processes_are_those_of_one(
-    monkeypatch: pytest.MonkeyPatch,
-) -> None:
-    from reports import feet
-
-    robot = load_robot()
-    terrains = {
-        name: load_terrain(data_path("terrains", f"{name}.geojson"))
-        for name in ("paper-1", "paper-2", "paper-3")
-    }
-    replays = feet.Replays.of(terrains, robot)
-    rows = []
-    for name, terrain in terrains.items():
-        model = replays.model(name, terrain, robot)
-        for run, m in enumerate((3, 6, 9, 12, 15, 9)):  # a repeated walk too
-            walk = model.rollout(lambda k, sid, options: k % len(options[0]), m)
-            actions = ",".join("+".join(map(str, model.actions[a])) for a in walk.actions)
-            rows.append(
-                {"terrain": name, "run": run, "distance": sum(walk.advances), "actions": actions}
-            )
-    # a walk that does not replay: its terrain is reported, the others are not
-    rows.append({"terrain": "paper-3", "run": 7, "distance": 0.0, "actions": "R1+R2+R3"})
-    runs = pd.DataFrame(rows)
-    monkeypatch.setattr(feet, "PARALLEL_WALKS", 10**9)
-    serial = feet.run_crossings(runs, terrains, robot)
-    monkeypatch.setattr(feet, "PARALLEL_WALKS", 1)
-    both = feet.run_crossings(runs, terrains, robot)
-    assert both == serial
-    assert "paper-3" in serial[1] and "no more" in serial[1]["paper-3"]  # the walk that raised
-    assert set(serial[1]) == {"paper-3"}
-    assert any(c for c in serial[0].values())  # obstacles were met
-    if feet._can_fork():  # the second process replayed its half (and not the walk that raised)
-        fresh = feet.Replays.of(terrains, robot)
-        walks = [(r.terrain, r.actions, r.distance) for r in runs.itertuples()]
-        assert 0 < fresh.prefetch(terrains, robot, walks) < len(set(walks))

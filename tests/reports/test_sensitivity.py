@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from pathlib import Path
 
@@ -88,11 +89,11 @@ def _with_variant(data: StudyData, name: str) -> StudyData:
     runs = data.results[data.results["evaluator"] == "qlearning"]
     copy = runs.assign(evaluator=name, cycles_to_max=runs["cycles_to_max"] * 2)
     results = pd.concat([data.results, copy], ignore_index=True)
-    config = dict(data.meta["config"])
+    config = dict(data.meta.config)
     config["evaluators"] = [*config["evaluators"], name]
     config["params"] = dict(config.get("params") or {}) | {name: {"beta": 0.99}}
-    specs = dict(data.meta.get("specs", {})) | {name: dict(data.meta["specs"]["qlearning"])}
-    meta = dict(data.meta) | {"config": config, "specs": specs}
+    specs = dict(data.meta.specs) | {name: dict(data.meta.specs["qlearning"])}
+    meta = dataclasses.replace(data.meta, config=config, specs=specs)
     return StudyData(data.folder, meta, results, data.terrains, data.reference)
 
 

@@ -10,7 +10,7 @@ import pytest
 from study_fakes import FakeSource
 
 from planner.study import load_study, plan_tasks, run_study
-from planner.study.results import read_terrain, read_terrains
+from planner.study.results import classified_terrain, read_terrains
 from terrainkit.classify import survey
 from terrainkit.errors import StudyConfigError
 from terrainkit.io import load_terrain
@@ -133,7 +133,7 @@ def test_generated_terrains_run_and_are_kept_classified(
         assert document["terrainkit"]["name"] == name
         assert counts == {key: int(expected[key]) for key in counts}
         assert counts["small_right"] == 1 and 0 <= counts["small_left"] <= 3
-        assert read_terrain(out, name).name  # the classified copy reads back by the one reader
+        assert classified_terrain(out, name).name  # the copy reads back by the one reader
 
 
 def test_files_and_generated_sets_together(write_study, study_dir: Path) -> None:

@@ -61,7 +61,7 @@ def test_meta_terrains_and_robot(small_out: Path) -> None:
     documents = folder.read_terrains(small_out)
     assert sorted(documents) == ["paper-1", "paper-2", "paper-3"]
     assert documents["paper-3"]["terrainkit"]["name"] == "paper-3"
-    terrain = folder.read_terrain(small_out, "paper-3")
+    terrain = folder.classified_terrain(small_out, "paper-3")
     assert terrain.name == "paper-3"
 
 
@@ -70,7 +70,7 @@ def test_a_bare_folder_reads_as_empty_meta(tmp_path: Path) -> None:
     assert folder.read_terrains(tmp_path) == {}
     assert folder.read_robot(tmp_path) is None
     with pytest.raises(TerrainFileError, match="no such file"):
-        folder.read_terrain(tmp_path, "paper-1")
+        folder.classified_terrain(tmp_path, "paper-1")
 
 
 @pytest.mark.parametrize(

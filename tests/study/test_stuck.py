@@ -13,6 +13,7 @@ import pytest
 from planner.model import WalkingModel
 from planner.study._records import check_run
 from planner.study.results import read_results
+from planner.study.tasks import FORMAT_VERSION
 from terrainkit import load_robot, load_terrain
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -185,10 +186,10 @@ def test_an_old_folder_gets_one_line(cli, barrier, tmp_path) -> None:
     frame = pd.read_csv(copy / "results.csv", dtype=str, keep_default_na=False)
     frame.drop(columns=["stopped_at", "stop_reason"]).to_csv(copy / "results.csv", index=False)
     line = _one_error_line(cli("report", copy, "-o", tmp_path / "page"))
-    assert "format 1" in line and "stopped_at, stop_reason" in line
-    # --force runs the study again there, in format 2
+    assert "format 1" in line and "--force" in line  # its runs record no walks either
+    # --force runs the study again there, in the current format
     assert cli("study", path, "-o", copy, "--force").exit_code == 0
-    assert json.loads((copy / "study.json").read_text())["config"]["format"] == 2
+    assert json.loads((copy / "study.json").read_text())["config"]["format"] == FORMAT_VERSION
     assert read_results(copy)["stopped_at"].notna().any()
 
 
