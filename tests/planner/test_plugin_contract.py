@@ -287,3 +287,20 @@ def test_a_bad_result_raises_the_error_hierarchy_s_class(tripod_walk):
     terrain, robot = load_terrain(PAPER_1), load_robot()
     with pytest.raises(EvaluatorError, match=r"^evaluator 'wrong' \(.*Wrong\) returned a bad "):
         call_evaluator(Wrong(), terrain, robot, M)
+
+
+def test_check_false_keeps_what_comes_back(tripod_walk):
+    # A host that stores results as data (the study) may skip the checks.
+    walk, _ = tripod_walk
+
+    class Cheater:
+        name = "cheater"
+
+        def evaluate(self, terrain, robot, m, seed=None):
+            return replace(walk, distance=walk.distance + 1)
+
+    terrain, robot = load_terrain(PAPER_1), load_robot()
+    kept = call_evaluator(Cheater(), terrain, robot, M, check=False)
+    assert kept.distance == walk.distance + 1
+    with pytest.raises(EvaluatorError, match="advances sum to"):
+        call_evaluator(Cheater(), terrain, robot, M)
