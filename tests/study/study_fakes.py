@@ -13,6 +13,8 @@ from typing import Any
 
 import numpy as np
 
+from planner.evaluation import Evaluation
+from planner.model import WalkingModel
 from terrainkit.errors import EvaluatorNotFound, ParameterError
 
 TRIPODS = (("R1", "L2", "R3"), ("L1", "R2", "L3"))
@@ -42,7 +44,8 @@ class FakeEvaluation:
 
 @dataclass(frozen=True)
 class FakeLearner:
-    """Advances drawn from the seed; distance = their sum; cycles_to_max drawn in [1, cycles]."""
+    """A walk the model can take, each action drawn from the seed among the available ones;
+    distance = their advances' sum; cycles_to_max drawn in [1, cycles]."""
 
     cycles: int = 50
     delay: float = 0.0
@@ -57,19 +60,20 @@ class FakeLearner:
         *,
         model: Any = None,
         progress: Any = None,
-    ) -> FakeEvaluation:  # the evaluator protocol (planner.evaluation.Evaluator)
+    ) -> Evaluation:  # the evaluator protocol (planner.evaluation.Evaluator)
         time.sleep(self.delay)
         rng = np.random.default_rng(seed)
-        advances = tuple(float(a) for a in rng.choice([0.0, 6.0, 12.0], size=m))
-        actions = tuple(TRIPODS[int(i)] for i in rng.integers(0, 2, size=m))
+        model = WalkingModel(terrain, robot) if model is None else model
+        # a walk the model can take (hosts check results): an available action drawn per step
+        walk = model.rollout(lambda k, sid, options: int(rng.integers(len(options[0]))), m)
         curve = tuple(float(c) for c in np.maximum.accumulate(rng.random(self.cycles)))
-        return FakeEvaluation(
+        return Evaluation(
             self.name,
             m,
             seed,
-            float(sum(advances)),
-            actions,
-            advances,
+            float(sum(walk.advances)),
+            tuple(model.actions[a] for a in walk.actions),
+            tuple(walk.advances),
             self.cycles,
             int(rng.integers(1, self.cycles + 1)),
             curve,
@@ -78,7 +82,8 @@ class FakeLearner:
 
 @dataclass(frozen=True)
 class FakeOptimal:
-    """First action 0 mm, then 12 mm per alternating tripod (the flat terrain's optimum)."""
+    """Alternating tripods where available, else the largest advance (on flat ground 0 mm,
+    then 12 mm per action: the flat terrain's optimum)."""
 
     name: str = "optimal"
 
@@ -91,11 +96,25 @@ class FakeOptimal:
         *,
         model: Any = None,
         progress: Any = None,
-    ) -> FakeEvaluation:  # the evaluator protocol (planner.evaluation.Evaluator)
-        advances = (0.0,) + (12.0,) * (m - 1)
-        actions = tuple(TRIPODS[i % 2] for i in range(m))
-        return FakeEvaluation(
-            self.name, m, seed, float(sum(advances)), actions, advances, None, None, None
+    ) -> Evaluation:  # the evaluator protocol (planner.evaluation.Evaluator)
+        model = WalkingModel(terrain, robot) if model is None else model
+        tripods = [model.action_index[t] for t in TRIPODS]
+
+        def choose(k: int, sid: int, options: Any) -> int:
+            # the alternating tripod where it is available, else the largest advance
+            wanted = tripods[k % 2]
+            if wanted in options[0]:
+                return options[0].index(wanted)
+            return int(np.argmax(options[2]))
+
+        walk = model.rollout(choose, m)  # on flat ground 0 mm, then 12 mm per action
+        return Evaluation(
+            self.name,
+            m,
+            seed,
+            float(sum(walk.advances)),
+            tuple(model.actions[a] for a in walk.actions),
+            tuple(walk.advances),
         )
 
 

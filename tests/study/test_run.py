@@ -62,7 +62,9 @@ def test_results_are_the_evaluators_results_classified_at_their_distance(
         counts = classify(terrain, robot, expected.distance).counts
         for key in ("small_left", "large_left", "small_right", "large_right"):
             assert getattr(row, key) == counts[key], (row.terrain, row.m, key)
-        assert row.optimal_distance == 12.0 * (row.m - 1)
+        assert row.optimal_distance == FakeOptimal().evaluate(terrain, robot, row.m).distance
+        if row.terrain == "paper-1":  # flat: the greedy walk is the optimum
+            assert row.optimal_distance == 12.0 * (row.m - 1)
         assert row.wall_s >= 0
 
 
