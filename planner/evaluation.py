@@ -443,15 +443,13 @@ def stop_of(
 
     ``(stopped_at, blockage)``: the 0-based index of the first action the walk could not take
     (the number of actions done) and :meth:`WalkingModel.blockage` of the state it ended in
-    (replayed on ``model``); ``None`` as the blockage when an action was available there (an
-    evaluator that stopped by itself, which the conformance checker refuses). ``rollout``: the
-    walk's replay on ``model`` if already made.
+    (``rollout``, the walk replayed on ``model``, made if not given); ``None`` as the blockage
+    when an action was available there (an evaluator that stopped by itself).
     """
     done = len(evaluation.actions)
     if done >= evaluation.m:
         return None
-    rollout = model.replay(evaluation.actions) if rollout is None else rollout
-    return done, model.blockage(rollout.end)
+    return done, model.blockage((rollout or model.replay(evaluation.actions)).end)
 
 
 #: The reason of a walk that an evaluator ended while an action was still available.
