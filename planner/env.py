@@ -12,14 +12,15 @@ Gymnasium is imported (before or after it), so after ``import planner`` the plai
 
 Observation: the paper's state ``(p_R1 .. p_L3, r_R1 .. r_L3)`` in grid ticks (see
 :mod:`planner.model`). Action: an index into the model's action set. Reward: the trunk advance
-(mm, or m with ``reward_unit="m"``). An unavailable action (``invalid_action``): ``"penalty"``
-(the default) moves nothing and earns minus the robot's ``max_step``; ``"noop"`` moves nothing
-and earns 0; ``"terminate"`` ends the episode with 0. The available actions are marked two ways:
-:meth:`HexapodWalkEnv.action_masks` (a boolean array, the convention of sb3-contrib's
-``MaskablePPO``) and ``info["action_mask"]`` (the same as 0/1 ``np.int8``, what
-``env.action_space.sample(mask=...)`` takes). The episode is truncated after ``m`` actions
-(``gymnasium.make`` adds a ``TimeLimit`` of ``m``: ``env.spec.max_episode_steps == m``) and
-terminated when no action is available (the walker is stuck).
+(mm, or m with ``reward_unit="m"``). An unavailable action (``invalid_action``): ``"noop"``
+(the default: plain PPO learns fastest with it) moves nothing and earns 0; ``"penalty"`` moves
+nothing and earns minus the robot's ``max_step``; ``"terminate"`` ends the episode with 0.
+The available actions are marked two ways: :meth:`HexapodWalkEnv.action_masks` (a boolean
+array, the convention of sb3-contrib's ``MaskablePPO``) and ``info["action_mask"]`` (the same
+as 0/1 ``np.int8``, what ``env.action_space.sample(mask=...)`` takes). The episode is
+truncated after ``m`` actions (``gymnasium.make`` adds a ``TimeLimit`` of ``m``:
+``env.spec.max_episode_steps == m``) and terminated when no action is available (the walker
+is stuck).
 
     >>> masks = env.get_wrapper_attr("action_masks")  # through gymnasium.make's wrappers
     >>> masks()[:3], masks().dtype, info["action_mask"].dtype
@@ -53,7 +54,7 @@ _OWNER = "HexapodWalkEnv"
 _RENDER_MODES = ("ansi", "rgb_array")
 _RENDER_MODE = _validation.NoneOr(_validation.Options(_RENDER_MODES))
 #: What an unavailable action does (``invalid_action``); the first is the default.
-INVALID_ACTIONS = ("penalty", "noop", "terminate")
+INVALID_ACTIONS = ("noop", "penalty", "terminate")
 
 
 class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
@@ -71,8 +72,8 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
     reward_unit
         ``"mm"`` or ``"m"``.
     invalid_action
-        What an unavailable action does: ``"penalty"`` (default; nothing moves, the reward is
-        minus the robot's ``max_step``), ``"noop"`` (nothing moves, reward 0) or
+        What an unavailable action does: ``"noop"`` (default; nothing moves, reward 0),
+        ``"penalty"`` (nothing moves, the reward is minus the robot's ``max_step``) or
         ``"terminate"`` (the episode ends, reward 0). Action masking never takes one.
     render_mode
         ``None``, ``"ansi"`` (a one-line text of the feet) or ``"rgb_array"`` (an
