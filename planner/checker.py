@@ -134,12 +134,13 @@ def check_evaluator(
 ) -> Evaluation:
     """Run evaluator ``name`` and check the evaluator contract; return its first result.
 
-    Checks: ``evaluate`` takes the keywords every host passes
-    (:func:`~planner.evaluation.protocol_problem`); called as the hosts call it
-    (:func:`~planner.evaluation.call_evaluator`) the result is an :class:`Evaluation` naming
-    the evaluator, ``m`` and the seed; it is a legal walk (:func:`check_walk`); the same seed
-    gives the same result, with progress reporting off or on and with a fresh or a used model
-    (and so do different seeds for a deterministic evaluator); progress, when reported, is
+    Checks: ``evaluate`` can be called as the hosts call it
+    (:func:`~planner.evaluation.protocol_problem`); called so
+    (:func:`~planner.evaluation.call_evaluator`, which also checks the result) it is an
+    :class:`Evaluation` naming the evaluator, ``m`` and the seed; it is a legal walk
+    (:func:`check_walk`); the same seed gives the same result, with progress reporting off or
+    on and with a fresh or a used model (and so do different seeds for a deterministic
+    evaluator); progress, when reported, is
     ``(done, total)`` integers with ``done`` rising to at most ``total``; it never beats the
     exact optimum; learners
     report their cycles, a learning curve with one entry per cycle and a ``cycles_to_max``
