@@ -229,15 +229,18 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     if not all(_finite(a) for a in advances):
         return "result.advances: not all finite numbers of mm"
     curve = result.get("learning_curve")
-    # JSON's numbers are exactly int or float: checked by their types at once (thousands per run)
+    # run-length pairs [distance, cycles]: JSON's numbers are exactly int or float, checked by
+    # their types at once (hundreds per run)
     if curve is not None and not (
         isinstance(curve, list)
-        and (
-            set(map(type, curve)) <= _NUMBER_TYPES
-            or all(isinstance(c, int | float) and not isinstance(c, bool) for c in curve)
-        )
+        and all(type(pair) is list and len(pair) == 2 for pair in curve)
+        and set(type(pair[0]) for pair in curve) <= _NUMBER_TYPES
+        and all(type(pair[1]) is int and pair[1] >= 1 for pair in curve)
     ):
-        return "result.learning_curve: not a list of numbers (or null)"
+        return (
+            "result.learning_curve: not a list of [distance, cycles] pairs, the cycles a whole "
+            "number >= 1 (or null)"
+        )
     wrong = _check_walk(result, len(actions))
     if wrong is not None:
         return wrong

@@ -31,9 +31,42 @@ __all__ = [
     "RunRecord",
     "StudyMeta",
     "crossings_of",
+    "curve_of",
+    "runs_of",
     "store_run",
     "stored_keys",
 ]
+
+
+# --------------------------------------------------------------------------------------------
+# A learning curve, run-length encoded
+
+
+def runs_of(curve: Sequence[float]) -> list[list[Any]]:
+    """A learning curve (the walked distance of every cycle) as the run file keeps it: pairs
+    ``[distance, cycles]`` of consecutive cycles that walked the same distance (a Q-learner's
+    2,500 cycles are a few hundred pairs: the file reads several times faster).
+
+    Examples
+    --------
+    >>> runs_of([0.0, 12.0, 12.0, 24.0])
+    [[0.0, 1], [12.0, 2], [24.0, 1]]
+    >>> curve_of(runs_of([0.0, 12.0, 12.0, 24.0]))
+    (0.0, 12.0, 12.0, 24.0)
+    """
+    pairs: list[list[Any]] = []
+    for value in curve:
+        value = float(value)
+        if pairs and pairs[-1][0] == value:
+            pairs[-1][1] += 1
+        else:
+            pairs.append([value, 1])
+    return pairs
+
+
+def curve_of(pairs: Sequence[Sequence[Any]]) -> tuple[float, ...]:
+    """The learning curve of :func:`runs_of`'s pairs."""
+    return tuple(float(value) for value, count in pairs for _ in range(count))
 
 
 # --------------------------------------------------------------------------------------------
@@ -216,7 +249,7 @@ class RunRecord:
             "stopped_at": self.stopped_at,
             "stop_reason": self.stop_reason,
             "blockage": None if self.blockage is None else dict(self.blockage),
-            "learning_curve": None if self.learning_curve is None else list(self.learning_curve),
+            "learning_curve": None if self.learning_curve is None else runs_of(self.learning_curve),
             "params": dict(self.params),
             "trunk": None if self.walk_error is not None else list(self.trunk),
             "feet": None if self.walk_error is not None else [list(f) for f in self.feet],
@@ -276,7 +309,7 @@ class RunRecord:
             stopped_at=result.get("stopped_at"),
             stop_reason=result.get("stop_reason"),
             blockage=result.get("blockage"),
-            learning_curve=None if curve is None else tuple(float(c) for c in curve),
+            learning_curve=None if curve is None else curve_of(curve),
             params=dict(result.get("params") or {}),
             config_hash=data["config_hash"],
             walk_error=result.get("walk_error"),

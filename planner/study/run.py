@@ -33,7 +33,7 @@ from planner.study import results as folder
 from planner.study.batches import Batch, plan_batches
 from planner.study.config import Study
 from planner.study.executors import DaskExecutor, LocalExecutor
-from planner.study.records import crossings_of
+from planner.study.records import crossings_of, runs_of
 from planner.study.results import COUNT_COLUMNS, robot_from_record
 from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
@@ -179,7 +179,7 @@ def _execute(task: Task) -> dict[str, Any]:
         "stopped_at": None if stopped is None else stopped[0],
         "stop_reason": None if stopped is None else stop_reason(stopped[1]),
         "blockage": None if stopped is None or stopped[1] is None else stopped[1].to_dict(),
-        "learning_curve": None if curve is None else [float(c) for c in curve],
+        "learning_curve": None if curve is None else runs_of(curve),
         "params": params,
         "trunk": None if rollout is None else [model.trunk(sid) for sid in states],
         "feet": None if rollout is None else feet,

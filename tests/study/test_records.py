@@ -5,6 +5,7 @@ strip); a map past the input-bytes limit refused in a study; NaN in a run file."
 
 from __future__ import annotations
 
+import itertools
 import json
 import shutil
 from pathlib import Path
@@ -88,6 +89,8 @@ def test_a_run_record_round_trips_through_its_json(study: Path) -> None:
         ("result.crossings[0]", lambda r: r["crossings"][0].__setitem__(6, "X1")),  # no such side
         ("result.feet", lambda r: r.pop("feet")),
         ("result.walk_error", lambda r: r.__setitem__("walk_error", "no")),
+        ("result.learning_curve", lambda r: r.__setitem__("learning_curve", [[12.0, 0]])),
+        ("result.learning_curve", lambda r: r.__setitem__("learning_curve", [12.0, 24.0])),
     ],
 )
 def test_a_tampered_run_record_is_refused_in_one_line(study: Path, member: str, tamper) -> None:
@@ -102,6 +105,18 @@ def test_a_tampered_run_record_is_refused_in_one_line(study: Path, member: str, 
         RunRecord.from_json(data, str(path))
     message = str(caught.value)
     assert "\n" not in message and message.startswith(f"{path}: not a whole run ({member}")
+
+
+def test_a_learning_curve_is_kept_run_length_encoded(study: Path) -> None:
+    record = folder.read_run(study, "paper-2", "qlearning", 9, 1)
+    stored = json.loads((study / "runs" / run_filename("paper-2/qlearning/m9/r1")).read_text())[
+        "result"
+    ]["learning_curve"]
+    assert len(record.learning_curve) == record.cycles == 40
+    assert sum(count for _, count in stored) == 40 and len(stored) < 40
+    expanded = [value for value, count in stored for _ in range(count)]
+    assert tuple(expanded) == record.learning_curve
+    assert all(a[0] != b[0] for a, b in itertools.pairwise(stored))  # runs merged
 
 
 def test_study_meta_round_trips_and_refuses_a_tampered_member(study: Path) -> None:
