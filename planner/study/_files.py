@@ -32,11 +32,36 @@ def load_json(path: Path) -> tuple[Any, str | None]:
         return None, f"cannot read: {exc.strerror or exc}"
     problems, text = decode_text(raw)
     if not problems:
-        value, problems = parse_json(text)
+        value = _plain(text)
+        if value is not NOT_JSON:
+            return value, None
+        value, problems = parse_json(text)  # the core's verdict (and its words)
         if value is not NOT_JSON and not any(p.severity == "error" for p in problems):
             return value, None
     first = next((p for p in problems if p.severity == "error"), problems[0])
     return None, f"not JSON ({first.message})"
+
+
+class _NotPlain(Exception):
+    pass
+
+
+def _refuse(name: str) -> float:
+    raise _NotPlain(name)
+
+
+def _plain(text: str) -> Any:
+    """The value of ``text`` when the core's :func:`~terrainkit._json.parse_json` would take it
+    without an error, else ``NOT_JSON`` (the core then decides and words it). The shortcut a
+    folder of thousands of run files needs: no ``NaN``/``Infinity`` (refused here), no ``\\u``
+    escape (a lone surrogate is the core's to judge), nothing the C scanner refuses; repeated
+    keys, which the core only warns of, keep the last value as there."""
+    if "\\u" in text:
+        return NOT_JSON
+    try:
+        return json.loads(text, parse_constant=_refuse)
+    except (_NotPlain, ValueError, RecursionError):
+        return NOT_JSON
 
 
 def read_json(path: Path) -> Any:

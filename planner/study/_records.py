@@ -231,12 +231,7 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     curve = result.get("learning_curve")
     # run-length pairs [distance, cycles]: JSON's numbers are exactly int or float, checked by
     # their types at once (hundreds per run)
-    if curve is not None and not (
-        isinstance(curve, list)
-        and all(type(pair) is list and len(pair) == 2 for pair in curve)
-        and set(type(pair[0]) for pair in curve) <= _NUMBER_TYPES
-        and all(type(pair[1]) is int and pair[1] >= 1 for pair in curve)
-    ):
+    if curve is not None and not _pairs(curve):
         return (
             "result.learning_curve: not a list of [distance, cycles] pairs, the cycles a whole "
             "number >= 1 (or null)"
@@ -251,6 +246,36 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     return None
 
 
+def _all_finite(values: list[Any]) -> bool:
+    """Every value a finite number of mm (:func:`_finite`), checked at C speed: a study has
+    thousands of run files of a hundred footholds each."""
+    if not values:
+        return True
+    if not set(map(type, values)) <= _NUMBER_TYPES:
+        return False
+    try:
+        total = math.fsum(values)
+    except OverflowError:
+        return False
+    return math.isfinite(total) and min(values) >= -MAX_DISTANCE and max(values) <= MAX_DISTANCE
+
+
+def _pairs(curve: Any) -> bool:
+    """A run-length learning curve: ``[distance, cycles]`` pairs, numbers and whole counts."""
+    if not isinstance(curve, list):
+        return False
+    if not curve:
+        return True
+    if set(map(type, curve)) != {list} or set(map(len, curve)) != {2}:
+        return False
+    values, counts = zip(*curve, strict=True)
+    return (
+        set(map(type, values)) <= _NUMBER_TYPES
+        and set(map(type, counts)) == {int}
+        and min(counts) >= 1
+    )
+
+
 def _check_walk(result: Mapping[str, Any], done: int) -> str | None:
     """What is wrong with a run's recorded walk (format 3: ``trunk``, ``feet``, ``crossings``,
     or ``walk_error`` alone when the walking model cannot take the evaluator's walk)."""
@@ -262,12 +287,12 @@ def _check_walk(result: Mapping[str, Any], done: int) -> str | None:
         if trunk is not None or feet is not None or crossings is not None:
             return "result.walk_error: beside a recorded walk"
         return None
-    if not isinstance(trunk, list) or len(trunk) != done + 1 or not all(map(_finite, trunk)):
+    if not isinstance(trunk, list) or len(trunk) != done + 1 or not _all_finite(trunk):
         return "result.trunk: missing or not one finite number of mm per action and the start"
     if not isinstance(feet, list) or len(feet) != done + 1:
         return "result.feet: missing or not six footholds per action and the start"
     for k, six in enumerate(feet):
-        if not isinstance(six, list) or len(six) != 6 or not all(map(_finite, six)):
+        if not isinstance(six, list) or len(six) != 6 or not _all_finite(six):
             return f"result.feet[{k}]: not six finite numbers of mm"
     if not isinstance(crossings, list):
         return "result.crossings: missing or not a list"

@@ -226,10 +226,16 @@ class RunRecord:
     stopped_at: int | None = None
     stop_reason: str | None = None
     blockage: Mapping[str, Any] | None = field(default=None, compare=False)
-    learning_curve: tuple[float, ...] | None = field(default=None, repr=False)
+    learning_runs: tuple[tuple[float, int], ...] | None = field(default=None, repr=False)
     params: Mapping[str, Any] = field(default_factory=dict)
     config_hash: str = ""
     walk_error: str | None = None
+
+    @property
+    def learning_curve(self) -> tuple[float, ...] | None:
+        """The walked distance of every learning cycle (expanded from :attr:`learning_runs`,
+        the run file's ``[distance, cycles]`` pairs, :func:`runs_of`)."""
+        return None if self.learning_runs is None else curve_of(self.learning_runs)
 
     def to_json(self) -> dict[str, Any]:
         """Plain JSON data: ``{"config_hash", "key", "result": {...}, "timing": {"wall_s"}}``."""
@@ -249,7 +255,9 @@ class RunRecord:
             "stopped_at": self.stopped_at,
             "stop_reason": self.stop_reason,
             "blockage": None if self.blockage is None else dict(self.blockage),
-            "learning_curve": None if self.learning_curve is None else runs_of(self.learning_curve),
+            "learning_curve": None
+            if self.learning_runs is None
+            else [list(pair) for pair in self.learning_runs],
             "params": dict(self.params),
             "trunk": None if self.walk_error is not None else list(self.trunk),
             "feet": None if self.walk_error is not None else [list(f) for f in self.feet],
@@ -309,7 +317,7 @@ class RunRecord:
             stopped_at=result.get("stopped_at"),
             stop_reason=result.get("stop_reason"),
             blockage=result.get("blockage"),
-            learning_curve=None if curve is None else curve_of(curve),
+            learning_runs=None if curve is None else tuple((v, c) for v, c in curve),
             params=dict(result.get("params") or {}),
             config_hash=data["config_hash"],
             walk_error=result.get("walk_error"),
