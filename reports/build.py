@@ -38,8 +38,9 @@ from reports.complexity import answer as complexity_answer
 from reports.data import StudyData, load_study_output
 from reports.feet import RecordedWalks
 from reports.page import render_html
+from reports.reproduction import ensemble_of, reproduction
 from reports.sensitivity import sensitivity
-from reports.summary import paper_terrains, study_summary
+from reports.summary import OPTIMUM, paper_terrains, study_summary
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError
 
@@ -242,6 +243,12 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
         key: part.to_numpy(float)
         for key, part in own.groupby(["terrain", "m"], sort=False)["distance"]
     }
+    fitted_to = data.reference.get("fitted")
+    fitted = (
+        set()
+        if fitted_to is None or fitted_to.empty
+        else {(t, int(m)) for t, m in fitted_to[["terrain", "m"]].itertuples(index=False)}
+    )
     for name in terrains:
         cells = {}
         for m in ms:
@@ -259,6 +266,8 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
                 "paper": None if paper is None else paper.get("distance"),
                 "runs": len(learner),
                 "runs_at_optimum": reached,
+                # the bundled terrain was placed to match this cell: calibration, not a test
+                "fitted": paper is not None and (name, int(m)) in fitted,
             }
         table3.append({"terrain": name, "kind": kinds[name], "cells": cells})
 
@@ -392,6 +401,8 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
         "complexity_study": complexity_answer(data, primary if primary in learners else None),
         "sensitivity": sensitivity(data, kinds, recorded=recorded),
         "figures": figures_record,
+        # held-out terrains drawn like the paper's (data/studies/reproduction.toml); else None
+        "reproduction": _reproduction(data, primary),
         # a study of the user's own terrains opens with its results on them (None: the paper's)
         "summary": study_summary(
             results,
@@ -402,6 +413,20 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
         ),
     }
     return plain_json(numbers)
+
+
+def _reproduction(data: StudyData, learner: str) -> dict[str, Any] | None:
+    """:func:`reports.reproduction.reproduction` of a study that holds ensemble terrains
+    (``paper-3-07``, ...), with its exact optimum; ``None`` for any other study."""
+    results = data.results
+    if OPTIMUM not in set(results["evaluator"]):
+        return None
+    if not results["terrain"].map(ensemble_of).notna().any():
+        return None
+    table3 = data.reference.get("table3")
+    if table3 is None or table3.empty:
+        return None
+    return reproduction(results, table3, optimum=OPTIMUM, learner=learner)
 
 
 def _figures_record(data: StudyData, terrains: list[str], kinds: Mapping[str, str]) -> dict:

@@ -112,9 +112,10 @@ def load_study_output(folder: str | Path) -> StudyData:
 
 
 def load_reference() -> dict[str, pd.DataFrame]:
-    """The paper's Tables 2, 3 and 4 from ``data/reference/table{2,3,4}.csv``."""
+    """The paper's Tables 2, 3 and 4 from ``data/reference/table{2,3,4}.csv``, and ``fitted``:
+    the cells of Table 3 the bundled paper terrains were fitted to (``fitted.csv``)."""
     tables: dict[str, pd.DataFrame] = {}
-    for name in ("table2", "table3", "table4"):
+    for name in ("table2", "table3", "table4", "fitted"):
         path = data_path("reference", f"{name}.csv")
         tables[name] = (
             pd.read_csv(path, dtype={"terrain": str}) if path.is_file() else pd.DataFrame()

@@ -131,6 +131,9 @@ def render_html(
         mine=numbers.get("summary") is not None,
         paper_terrains=paper,
         paper_in_study=[n for n in data.terrain_names if n in set(paper)],
+        fitted_cells=sum(
+            c.get("fitted", False) for r in numbers["table3"] for c in r["cells"].values()
+        ),
         shared_params=_shared_params(numbers.get("sensitivity")),
         complexity_columns=columns,
         complexity_rows=list(pivot.items()),

@@ -33,6 +33,8 @@ DASH_NOTES = {
     "complexity-table": "no runs at that m.",
     "sensitivity-table": "no value: the variant ran on no terrain and m the paper has.",
     "complexity-model-table": "not defined: too few test rows, or a constant outcome, at that m.",
+    "reproduction-table": "no value: the paper gives none for that terrain and m, no ensemble "
+    "terrain has a run of that evaluator there, or the study did not run the fitted terrain.",
 }
 #: An en dash standing for a missing value: not between two parts of a range ("1–3",
 #: "Jarque–Bera", "101.5–115.5 mm").

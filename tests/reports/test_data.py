@@ -41,4 +41,4 @@ def test_load_study_output_is_the_folder_readers(real_out: Path) -> None:
     assert data.meta == study_folder.read_study_meta(real_out)
     assert data.meta.to_json() == study_folder.read_meta(real_out)
     assert data.terrains == study_folder.read_terrains(real_out)
-    assert set(data.reference) == {"table2", "table3", "table4"}
+    assert set(data.reference) == {"table2", "table3", "table4", "fitted"}

@@ -297,7 +297,8 @@ def test_mixed_study_summarises_the_users_terrain_and_keeps_the_papers(mixed_rep
     paper_rows = [row for row in labels if "paper" in row]
     assert len(paper_rows) == 1
     paper = next(r for r in numbers["table3"] if r["terrain"] == "paper-3")["cells"]
-    assert paper_rows[0][1:] == [str(paper[str(m)]["paper"]) for m in (6, 9)]
+    # each of paper-3's cells carries the "fit" mark: the bundled terrain was fitted to it
+    assert paper_rows[0][1:] == [f"{paper[str(m)]['paper']}fit" for m in (6, 9)]
     # Table 4: the paper's columns, filled for paper-3, said to be absent for the strip
     for row in _rows(html, "table4-table")[2:]:
         if row[0] == "strip":
