@@ -233,8 +233,8 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     # their types at once (hundreds per run)
     if curve is not None and not _pairs(curve):
         return (
-            "result.learning_curve: not a list of [distance, cycles] pairs, the cycles a whole "
-            "number >= 1 (or null)"
+            "result.learning_curve: not {distance: [numbers], cycles: [whole numbers >= 1]} of "
+            "one length (or null)"
         )
     wrong = _check_walk(result, len(actions))
     if wrong is not None:
@@ -261,18 +261,18 @@ def _all_finite(values: list[Any]) -> bool:
 
 
 def _pairs(curve: Any) -> bool:
-    """A run-length learning curve: ``[distance, cycles]`` pairs, numbers and whole counts."""
-    if not isinstance(curve, list):
+    """A run-length learning curve: ``{"distance": [numbers], "cycles": [whole numbers >= 1]}``
+    of one length."""
+    if not isinstance(curve, dict) or set(curve) != {"distance", "cycles"}:
         return False
-    if not curve:
-        return True
-    if set(map(type, curve)) != {list} or set(map(len, curve)) != {2}:
-        return False
-    values, counts = zip(*curve, strict=True)
+    values, counts = curve["distance"], curve["cycles"]
     return (
-        set(map(type, values)) <= _NUMBER_TYPES
-        and set(map(type, counts)) == {int}
-        and min(counts) >= 1
+        isinstance(values, list)
+        and isinstance(counts, list)
+        and len(values) == len(counts)
+        and set(map(type, values)) <= _NUMBER_TYPES
+        and set(map(type, counts)) <= {int}
+        and (not counts or min(counts) >= 1)
     )
 
 

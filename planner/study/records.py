@@ -42,31 +42,37 @@ __all__ = [
 # A learning curve, run-length encoded
 
 
-def runs_of(curve: Sequence[float]) -> list[list[Any]]:
-    """A learning curve (the walked distance of every cycle) as the run file keeps it: pairs
-    ``[distance, cycles]`` of consecutive cycles that walked the same distance (a Q-learner's
-    2,500 cycles are a few hundred pairs: the file reads several times faster).
+def runs_of(curve: Sequence[float]) -> dict[str, list[Any]]:
+    """A learning curve (the walked distance of every cycle) as the run file keeps it, run-length
+    encoded: ``distance[k]`` was walked in ``cycles[k]`` consecutive cycles (a Q-learner's 2,500
+    cycles are a few hundred runs: the file reads several times faster).
 
     Examples
     --------
     >>> runs_of([0.0, 12.0, 12.0, 24.0])
-    [[0.0, 1], [12.0, 2], [24.0, 1]]
+    {'distance': [0.0, 12.0, 24.0], 'cycles': [1, 2, 1]}
     >>> curve_of(runs_of([0.0, 12.0, 12.0, 24.0]))
     (0.0, 12.0, 12.0, 24.0)
     """
-    pairs: list[list[Any]] = []
+    distance: list[float] = []
+    cycles: list[int] = []
     for value in curve:
         value = float(value)
-        if pairs and pairs[-1][0] == value:
-            pairs[-1][1] += 1
+        if distance and distance[-1] == value:
+            cycles[-1] += 1
         else:
-            pairs.append([value, 1])
-    return pairs
+            distance.append(value)
+            cycles.append(1)
+    return {"distance": distance, "cycles": cycles}
 
 
-def curve_of(pairs: Sequence[Sequence[Any]]) -> tuple[float, ...]:
-    """The learning curve of :func:`runs_of`'s pairs."""
-    return tuple(float(value) for value, count in pairs for _ in range(count))
+def curve_of(runs: Mapping[str, Sequence[Any]]) -> tuple[float, ...]:
+    """The learning curve of :func:`runs_of`'s runs."""
+    return tuple(
+        float(value)
+        for value, count in zip(runs["distance"], runs["cycles"], strict=True)
+        for _ in range(count)
+    )
 
 
 # --------------------------------------------------------------------------------------------
@@ -226,7 +232,7 @@ class RunRecord:
     stopped_at: int | None = None
     stop_reason: str | None = None
     blockage: Mapping[str, Any] | None = field(default=None, compare=False)
-    learning_runs: tuple[tuple[float, int], ...] | None = field(default=None, repr=False)
+    learning_runs: Mapping[str, tuple[Any, ...]] | None = field(default=None, repr=False)
     params: Mapping[str, Any] = field(default_factory=dict)
     config_hash: str = ""
     walk_error: str | None = None
@@ -234,7 +240,7 @@ class RunRecord:
     @property
     def learning_curve(self) -> tuple[float, ...] | None:
         """The walked distance of every learning cycle (expanded from :attr:`learning_runs`,
-        the run file's ``[distance, cycles]`` pairs, :func:`runs_of`)."""
+        the run file's runs of equal distance, :func:`runs_of`)."""
         return None if self.learning_runs is None else curve_of(self.learning_runs)
 
     def to_json(self) -> dict[str, Any]:
@@ -257,7 +263,7 @@ class RunRecord:
             "blockage": None if self.blockage is None else dict(self.blockage),
             "learning_curve": None
             if self.learning_runs is None
-            else [list(pair) for pair in self.learning_runs],
+            else {key: list(values) for key, values in self.learning_runs.items()},
             "params": dict(self.params),
             "trunk": None if self.walk_error is not None else list(self.trunk),
             "feet": None if self.walk_error is not None else [list(f) for f in self.feet],
@@ -317,7 +323,9 @@ class RunRecord:
             stopped_at=result.get("stopped_at"),
             stop_reason=result.get("stop_reason"),
             blockage=result.get("blockage"),
-            learning_runs=None if curve is None else tuple((v, c) for v, c in curve),
+            learning_runs=None
+            if curve is None
+            else {"distance": tuple(curve["distance"]), "cycles": tuple(curve["cycles"])},
             params=dict(result.get("params") or {}),
             config_hash=data["config_hash"],
             walk_error=result.get("walk_error"),

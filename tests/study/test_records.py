@@ -89,7 +89,10 @@ def test_a_run_record_round_trips_through_its_json(study: Path) -> None:
         ("result.crossings[0]", lambda r: r["crossings"][0].__setitem__(6, "X1")),  # no such side
         ("result.feet", lambda r: r.pop("feet")),
         ("result.walk_error", lambda r: r.__setitem__("walk_error", "no")),
-        ("result.learning_curve", lambda r: r.__setitem__("learning_curve", [[12.0, 0]])),
+        (
+            "result.learning_curve",
+            lambda r: r.__setitem__("learning_curve", {"distance": [12.0], "cycles": [0]}),
+        ),
         ("result.learning_curve", lambda r: r.__setitem__("learning_curve", [12.0, 24.0])),
     ],
 )
@@ -113,10 +116,11 @@ def test_a_learning_curve_is_kept_run_length_encoded(study: Path) -> None:
         "result"
     ]["learning_curve"]
     assert len(record.learning_curve) == record.cycles == 40
-    assert sum(count for _, count in stored) == 40 and len(stored) < 40
-    expanded = [value for value, count in stored for _ in range(count)]
+    distance, cycles = stored["distance"], stored["cycles"]
+    assert sum(cycles) == 40 and len(distance) == len(cycles) < 40
+    expanded = [value for value, count in zip(distance, cycles, strict=True) for _ in range(count)]
     assert tuple(expanded) == record.learning_curve
-    assert all(a[0] != b[0] for a, b in itertools.pairwise(stored))  # runs merged
+    assert all(a != b for a, b in itertools.pairwise(distance))  # runs of equal distance merged
 
 
 def test_study_meta_round_trips_and_refuses_a_tampered_member(study: Path) -> None:
