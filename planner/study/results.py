@@ -3,13 +3,15 @@
 A study's output folder holds:
 
 - ``study.json``: the normalised study, its config hash, the evaluators' specs, seeds, versions,
-  date (:func:`read_meta`);
+  date (:func:`read_study_meta`, a :class:`~planner.study.records.StudyMeta`);
 - ``terrains/<name>.geojson``: each terrain classified at its default distance (class and side of
   every obstacle, both lanes, the start), so that a report can draw it without the terrain files
   (:func:`read_terrains`);
 - ``terrains/generated/<name>.geojson``: the bytes of each generated terrain, as the study read
   them (what ``terrainkit generate`` writes for the set's definition);
-- ``runs/<key>.json``: each finished run on its own, written atomically when it arrives;
+- ``runs/<key>.json``: each finished run on its own with its walk (footholds and crossings),
+  written atomically when it arrives (:func:`read_run`, a
+  :class:`~planner.study.records.RunRecord`);
 - ``results.csv``: one tidy row per run, assembled from the run files at the end
   (:func:`read_results`);
 - ``complexity.csv``: one row per terrain × m, the complexity measures of the section a walk of
@@ -21,13 +23,17 @@ The folder is input like any other: what is read is checked cell by cell and mem
 (:mod:`planner.study._records`), and one error names the file, row or member and what is wrong.
 A folder has one writer at a time (:func:`lock`); ``--force`` removes only what the folder's
 ``study.json`` records as written by its study. CSV text cells are neutralised against formula
-injection when written and restored when read; every JSON file is RFC 8259 (non-finite -> null).
-The module is over 500 lines because it is the one owner of the folder's layout, both ways.
+injection when written and restored when read; every JSON file is RFC 8259 (non-finite -> null)
+and read through the core's bounded JSON layer (:mod:`planner.study._files`). This module is
+the folder's door and assembles ``results.csv``; behind it :mod:`~planner.study.meta`
+(``study.json``, the terrain copies, what a study owns), :mod:`~planner.study.records` (run
+files), :mod:`~planner.study._lock` (one writer).
 
 :mod:`planner.study.run` writes through :func:`lock`, :func:`prepare`, :func:`store_run` and
-:func:`write_results`; ``reports`` reads through :func:`read_meta`, :func:`read_results`,
-:func:`read_terrains` (as GeoJSON), :func:`read_terrain` (as a terrain, by the core's reader),
-:func:`read_complexity` and :func:`read_robot`. Nothing else opens these files.
+:func:`write_results`; ``reports`` reads through :func:`read_study_meta`, :func:`read_results`,
+:func:`read_run`, :func:`read_terrains` (as GeoJSON), :func:`classified_terrain` (as a
+terrain, by the core's reader), :func:`read_complexity` and :func:`read_robot`. Nothing else
+opens these files.
 """
 
 from __future__ import annotations
