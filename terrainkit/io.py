@@ -170,19 +170,6 @@ def describe(problem: Problem, source: str) -> str:
     return " ".join(str(problem.to_error(source)).split())
 
 
-def read_source(
-    source: Source,
-    *,
-    name: str | None = None,
-    start: StartPose | None = None,
-    layer: str | None = None,
-) -> Reading:
-    """:func:`read_terrain` under the name ``planner.study`` (``tasks``, ``meta``) still calls,
-    written while the reader's entry points were merged; not part of the API (not in
-    ``__all__``, not documented): it goes when those call sites say :func:`read_terrain`."""
-    return read_terrain(source, name=name, start=start, layer=layer)
-
-
 def _read_source(
     source: Source,
     *,

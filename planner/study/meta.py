@@ -375,12 +375,12 @@ def read_terrains(out: str | Path) -> dict[str, dict[str, Any]]:
     StudyConfigError
         A copy is not JSON, not a terrain, or its ``terrainkit`` member is not a study's.
     """
-    from terrainkit.io import read_source
+    from terrainkit.io import read_terrain
     from terrainkit.problems import first_error
 
     found: dict[str, dict[str, Any]] = {}
     for path in sorted((Path(out) / "terrains").glob("*.geojson")):
-        reading = read_source(path, name=str(path))  # bounded, NaN refused: the one reader
+        reading = read_terrain(path, name=str(path))  # bounded, NaN refused: the one reader
         document = reading.data
         if reading.terrain is None or not isinstance(document, dict):
             error = first_error(reading.problems)

@@ -31,7 +31,7 @@ from terrainkit.errors import (
     RobotConfigError,
     StudyConfigError,
 )
-from terrainkit.io import describe, load_terrain, read_source
+from terrainkit.io import describe, load_terrain, read_terrain
 from terrainkit.problems import Problem, first_error
 from terrainkit.robot import Robot, load_robot
 from terrainkit.terrain import Terrain
@@ -396,7 +396,7 @@ def _generated_inputs(
         content = dumps_terrain(data).encode("utf-8")
         # named like the file the study folder keeps it as: the terrain's name is its stem
         source = f"{where}/{name}.geojson"
-        reading = read_source(content, name=source)
+        reading = read_terrain(content, name=source)
         error = first_error(reading.problems)
         if error is not None or reading.terrain is None:
             raise (error or Problem.of("internal-error", "no terrain")).to_error(source)
@@ -428,7 +428,7 @@ def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:
     """One terrain file read once, through the core's reader and its limits (``input-bytes``:
     a map ``classify`` refuses is refused here in the same line); its bytes travel to the
     workers."""
-    reading = read_source(path, name=str(path))
+    reading = read_terrain(path, name=str(path))
     error = first_error(reading.problems)
     if error is not None:
         raise error.to_error(reading.source)

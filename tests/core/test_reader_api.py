@@ -53,6 +53,7 @@ def test_the_package_exports_one_name_per_concept_and_no_alias() -> None:
     for gone in ("obstacle_intervals", "default_distance", "start_conflicts", "parse_terrain"):
         assert not hasattr(terrainkit, gone)
         assert not hasattr(terrainkit.classify, gone)
-    assert not {"read_source", "load_terrain_and_warnings"} & set(terrainkit.io.__all__)
+    assert not hasattr(terrainkit.io, "read_source")
+    assert not hasattr(terrainkit.io, "load_terrain_and_warnings")
     assert terrainkit.TOLERANCE == terrainkit.lanes.TOLERANCE == 1e-3
     assert all(hasattr(terrainkit, name) for name in terrainkit.__all__)

@@ -15,22 +15,13 @@ HERE = Path(__file__).resolve().parent
 if str(HERE) not in sys.path:  # report_cases is imported by name from the test modules
     sys.path.insert(0, str(HERE))
 
-from report_cases import HOSTILE_ID, HOSTILE_NAME, HOSTILE_STUDY, SMALL_REAL  # noqa: E402
-
-
-def _run(study_text: str, folder: Path, terrains: dict[str, bytes]) -> Path:
-    from planner.study import load_study, run_study
-    from planner.study.executors import LocalExecutor
-
-    (folder / "terrains").mkdir(parents=True)
-    for name, content in terrains.items():
-        (folder / "terrains" / name).write_bytes(content)
-    study_file = folder / "study.toml"
-    study_file.write_text(study_text, encoding="utf-8")
-    out = folder / "out"
-    with LocalExecutor(workers=2) as pool:
-        run_study(load_study(study_file), out, executor=pool)
-    return out
+from report_cases import (  # noqa: E402
+    HOSTILE_ID,
+    HOSTILE_NAME,
+    HOSTILE_STUDY,
+    SMALL_REAL,
+    run_study_folder,
+)
 
 
 @pytest.fixture(scope="session")
@@ -40,7 +31,7 @@ def real_out(tmp_path_factory: pytest.TempPathFactory) -> Path:
         f"paper-{n}.geojson": data_path("terrains", f"paper-{n}.geojson").read_bytes()
         for n in (1, 2, 3)
     }
-    return _run(SMALL_REAL, tmp_path_factory.mktemp("real"), terrains)
+    return run_study_folder(SMALL_REAL, tmp_path_factory.mktemp("real"), terrains)
 
 
 @pytest.fixture(scope="session")
@@ -59,7 +50,7 @@ runs = 2
 cycles = 50
 evaluators = ["qlearning"]
 """
-    return _run(
+    return run_study_folder(
         study,
         tmp_path_factory.mktemp("hostile"),
         {f"{HOSTILE_NAME}.geojson": json.dumps(document).encode()},

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import pandas as pd
 import pytest
-from conftest import _run
+from report_cases import run_study_folder
 
 from planner.study.results import read_results
 from reports import build_report
@@ -35,7 +35,7 @@ def held_out(tmp_path_factory: pytest.TempPathFactory):
     names = ["paper-3-01.geojson", "paper-3-02.geojson", "paper-3-03.geojson"]
     terrains = {n: data_path("terrains", "reproduction", n).read_bytes() for n in names}
     terrains["paper-3.geojson"] = data_path("terrains", "paper-3.geojson").read_bytes()
-    out = _run(HELD_OUT, tmp_path_factory.mktemp("held-out"), terrains)
+    out = run_study_folder(HELD_OUT, tmp_path_factory.mktemp("held-out"), terrains)
     return out, build_report(out)
 
 
