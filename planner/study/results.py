@@ -171,7 +171,13 @@ def write_complexity(out: Path, rows: Iterable[Mapping[str, Any]]) -> None:
     from terrainkit.complexity import MEASURES
 
     columns = [*COMPLEXITY_COLUMNS, *(measure.name for measure in MEASURES)]
-    frame = neutralise_frame(pd.DataFrame(list(rows), columns=columns))
+    frame = pd.DataFrame(list(rows), columns=columns)
+    for measure in MEASURES:  # counts are written as whole numbers ("3", not "3.0")
+        values = pd.to_numeric(frame[measure.name], errors="coerce")
+        whole = values.dropna()
+        if measure.unit == "count" and (whole == whole.round()).all():
+            frame[measure.name] = values.round().astype("Int64")
+    frame = neutralise_frame(frame)
     write_atomic(out / "complexity.csv", frame.to_csv(index=False, lineterminator="\n"))
 
 

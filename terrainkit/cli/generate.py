@@ -59,7 +59,8 @@ def _count_option(key: str) -> Any:
     "--output",
     required=True,
     metavar="FILE",
-    help="The terrain file to write; with --count, the folder to write the terrains into.",
+    help="The terrain file to write (- for standard output); with --count, the folder to write "
+    "the terrains into.",
 )
 @_count_option("small_left")
 @_count_option("large_left")
@@ -115,12 +116,15 @@ def generate(
         "small_right": small_right,
         "large_right": large_right,
     }
+    to_stdout = output == "-"  # as everywhere: -o - is standard output
+    if to_stdout and count is not None:
+        raise OutputError("-o -: --count writes a folder of files; give the folder's name")
     target = Path(output)
     if count is not None:
         check_at_most("count", count, f"--count {count}", parameter="count")
-    if count is None:
+    if count is None and not to_stdout:
         check_not_input(target, (robot_path,))
-    if count is None and target.is_dir():
+    if count is None and not to_stdout and target.is_dir():
         raise OutputError(f"-o {output}: is a folder; give a file name, or --count K")
     if count is not None and target.exists() and not target.is_dir():
         raise OutputError(f"-o {output}: is a file; with --count, -o names a folder")
@@ -136,11 +140,15 @@ def generate(
     # Each terrain is written as soon as it is drawn: nothing in proportion to --count is
     # held in memory, and an interrupted run leaves every file it reported whole.
     for number, data in enumerate(terrains, start=1):
-        path = target / f"terrain-{number:0{width}d}.geojson" if count is not None else target
-        write_atomic(path, dumps_terrain(data))
+        if to_stdout:
+            echo(dumps_terrain(data), nl=False)
+        else:
+            path = target / f"terrain-{number:0{width}d}.geojson" if count is not None else target
+            write_atomic(path, dumps_terrain(data))
         written += 1
     asked = ", ".join(f"{key.replace('_', ' ')} {_show(counts[key])}" for key in COUNT_KEYS)
     where = f"{written} terrains into {target}" if count is not None else str(target)
+    where = "standard output" if to_stdout else where
     echo(
         f"wrote {where}: {asked} at distance {distance:g} mm for robot {robot.name!r} "
         f"(seed {sequence.entropy})",

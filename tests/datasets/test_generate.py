@@ -285,3 +285,27 @@ def test_the_layout_keeps_its_limits_apart_from_class_boundaries() -> None:
     assert lim.small_length[1] < s < lim.large_length[0] <= lim.large_length[1] < lmax
     assert lim.section == (DEFAULT.reach[0], DEFAULT.reach[1] + 140.0)
     assert lim.min_gap == s / 4 and lim.foot_margin == s / 8
+
+
+def test_dash_output_is_standard_output(tmp_path: Path) -> None:
+    # -o - means standard output, as for every command; it never creates a file named "-"
+    import subprocess
+    import sys
+
+    args = ["generate", "--small-left", "2", "--large-right", "1", "--distance", "60"]
+    args += ["--seed", "3"]
+    run = [sys.executable, "-m", "terrainkit", *args]
+    piped = subprocess.run([*run, "-o", "-"], cwd=tmp_path, capture_output=True, check=False)
+    assert piped.returncode == 0, piped.stderr
+    assert not (tmp_path / "-").exists()
+    assert piped.stderr.decode().startswith("wrote standard output: small left 2")
+    written = subprocess.run([*run, "-o", "map.geojson"], cwd=tmp_path, capture_output=True)
+    assert written.returncode == 0
+    assert piped.stdout == (tmp_path / "map.geojson").read_bytes()  # the same bytes
+    terrain = load_terrain(piped.stdout, name="piped")
+    assert len(terrain.geometries) == 3  # 2 small left, 1 large right
+    refused = subprocess.run([*run, "-o", "-", "--count", "2"], cwd=tmp_path, capture_output=True)
+    assert refused.returncode == 2
+    assert refused.stderr.decode().splitlines() == [
+        "terrainkit: error: -o -: --count writes a folder of files; give the folder's name"
+    ]

@@ -193,3 +193,11 @@ def test_complexity_csv_is_the_core_measures_at_the_flat_ground_section(
         expected = complexity(classify(terrain, robot, row["section"]))
         assert {name: row[name] for name in names} == pytest.approx(expected, rel=1e-15)
     assert read_complexity(tmp_path / "nothing-here").empty
+    # counts are written as whole numbers (issue 21: "complexity.csv counts are floats")
+    text = (out / "complexity.csv").read_text().splitlines()
+    header = text[0].split(",")
+    for line in text[1:]:
+        cells = dict(zip(header, line.split(","), strict=True))
+        for measure in MEASURES:
+            if measure.unit == "count":
+                assert cells[measure.name].isdigit(), (measure.name, cells[measure.name])
