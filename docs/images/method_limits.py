@@ -10,7 +10,6 @@ trunk positions that landing would need (``WalkingModel.blockage``).
 
 from __future__ import annotations
 
-import io
 import sys
 from pathlib import Path
 
@@ -23,25 +22,15 @@ from matplotlib.patches import Rectangle
 ROOT = Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(ROOT))
 
+from walking_figures import SIDE_COLOUR, save_png  # noqa: E402  (the house style of the figures)
+
 from planner import get_evaluator  # noqa: E402
 from planner.model import WalkingModel  # noqa: E402
 from terrainkit import load_robot, load_terrain  # noqa: E402
-from terrainkit._io import write_atomic  # noqa: E402
 from terrainkit.robot import LEG_NAMES, leg_named  # noqa: E402
 
-OUT = Path(__file__).resolve().parent
 MAPS = ROOT / "tests" / "data"
-plt.rcParams.update({"font.size": 9})
-SIDE_COLOUR = {"left": "#1f77b4", "right": "#d62728"}
 ROW = {"left": 1.0, "right": 0.0}  # lane rows of a panel
-
-
-def _save(fig: plt.Figure, name: str) -> None:
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
-    plt.close(fig)
-    write_atomic(OUT / name, buffer.getvalue())
-    print(OUT / name)
 
 
 def _panel(ax: plt.Axes, name: str, m: int) -> None:
@@ -119,7 +108,7 @@ def limits_figure() -> None:
     _panel(axes[0], "barrier", 15)
     _panel(axes[1], "strip", 15)
     fig.tight_layout()
-    _save(fig, "method-limits.png")
+    save_png(fig, "method-limits.png")
 
 
 if __name__ == "__main__":

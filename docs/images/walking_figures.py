@@ -39,7 +39,8 @@ plt.rcParams.update({"font.size": 9})
 SIDE_COLOUR = {"left": "#1f77b4", "right": "#d62728"}
 
 
-def _save(fig: plt.Figure, name: str) -> None:
+def save_png(fig: plt.Figure, name: str) -> None:
+    """Write ``fig`` as OUT/name (PNG, 110 dpi, no timestamp: the same figure, the same bytes)."""
     buffer = io.BytesIO()
     fig.savefig(buffer, format="png", dpi=110, bbox_inches="tight", metadata={"Software": None})
     plt.close(fig)
@@ -104,7 +105,7 @@ def model_figure() -> None:
         "support polygon (dashed)",
         fontsize=8,
     )
-    _save(fig, "walking-model.png")
+    save_png(fig, "walking-model.png")
 
 
 def gait_figure() -> None:
@@ -144,7 +145,7 @@ def gait_figure() -> None:
     track.set_ylim(-50, max(trunk) + 70)
     track.set_title("feet and trunk along the path; shaded: obstacle intervals "
                     "(blue left lane, red right lane)", fontsize=8)  # fmt: skip
-    _save(fig, "walking-gait.png")
+    save_png(fig, "walking-gait.png")
 
 
 def learning_figure() -> None:
@@ -165,7 +166,7 @@ def learning_figure() -> None:
         ax.set_ylabel("best learning walk so far (mm)")
         ax.set_title(f"paper-{n}, m = {m}, qlearning defaults", fontsize=9)
         ax.legend(fontsize=7)
-    _save(fig, "walking-learning.png")
+    save_png(fig, "walking-learning.png")
 
 
 if __name__ == "__main__":

@@ -15,6 +15,7 @@ from planner.study._records import check_run
 from planner.study.results import read_results
 from planner.study.tasks import FORMAT_VERSION
 from terrainkit import load_robot, load_terrain
+from tests.core.cli_checks import one_error_line
 
 ROOT = Path(__file__).resolve().parents[2]
 MAPS = ROOT / "tests" / "data"
@@ -34,15 +35,6 @@ def _study(folder: Path, terrain: str, actions: list[int]) -> Path:
         f"evaluators = {json.dumps(list(EVALUATORS))}\n"
     )
     return path
-
-
-def _one_error_line(result) -> str:
-    assert result.exit_code == 2, (result.exit_code, result.output, result.stderr)
-    assert "Traceback" not in result.output + result.stderr
-    lines = result.stderr.splitlines()
-    assert len(lines) == 1, lines
-    assert lines[0].startswith("terrainkit: error: ")
-    return lines[0]
 
 
 @pytest.fixture(scope="module")
@@ -169,7 +161,7 @@ def test_a_tampered_results_table_is_refused_by_the_report(
     row = frame.index[(frame["evaluator"] == "tripod") & (frame["m"] == "15")][0]
     frame.loc[row, column] = value
     frame.to_csv(copy / "results.csv", index=False)
-    line = _one_error_line(cli("report", copy, "-o", tmp_path / "page"))
+    line = one_error_line(cli("report", copy, "-o", tmp_path / "page"))
     assert "results.csv: row " in line and wanted in line
 
 
@@ -181,11 +173,11 @@ def test_an_old_folder_gets_one_line(cli, barrier, tmp_path) -> None:
     meta["config"]["format"] = 1
     meta["config_hash"] = "0" * 64  # the hash of its format-1 config differs
     (copy / "study.json").write_text(json.dumps(meta))
-    line = _one_error_line(cli("study", path, "-o", copy))
+    line = one_error_line(cli("study", path, "-o", copy))
     assert "a study folder of format 1" in line and "--force" in line
     frame = pd.read_csv(copy / "results.csv", dtype=str, keep_default_na=False)
     frame.drop(columns=["stopped_at", "stop_reason"]).to_csv(copy / "results.csv", index=False)
-    line = _one_error_line(cli("report", copy, "-o", tmp_path / "page"))
+    line = one_error_line(cli("report", copy, "-o", tmp_path / "page"))
     assert "format 1" in line and "--force" in line  # its runs record no walks either
     # --force runs the study again there, in the current format
     assert cli("study", path, "-o", copy, "--force").exit_code == 0
