@@ -12,8 +12,8 @@ import math
 from collections.abc import Sequence
 from typing import Any
 
+import numpy as np
 import pandas as pd
-import shapely
 
 from terrainkit._method import Violation
 from terrainkit.lanes import TOLERANCE
@@ -31,10 +31,12 @@ def path_findings(
     records: pd.DataFrame,
     violations: Sequence[Violation],
     start_conflicts: Sequence[tuple[str, tuple[str | int, ...]]],
+    bounds: np.ndarray,
 ) -> tuple[Problem, ...]:
     """Every finding about a path section, in the order start, misses-the-map, impassable,
     violations: :attr:`terrainkit.classify.Classification.findings` (its ``records`` and
-    ``violations``, and its survey's ``start_conflicts``)."""
+    ``violations``, and its survey's ``start_conflicts`` and obstacle ``bounds`` in the walking
+    frame)."""
     index_of: dict[Any, int] = {}
     for fid, index in zip(terrain.ids, terrain.indices, strict=True):
         index_of.setdefault(fid, index)
@@ -50,7 +52,7 @@ def path_findings(
                 ids[0],
             )
         )
-    missed = _misses_map(terrain, robot, distance)
+    missed = _misses_map(terrain, robot, distance, bounds)
     if missed is not None:
         problems.append(Problem.of("path-misses-map", missed))
     impassable = records["class"].to_numpy() == "impassable"
@@ -81,7 +83,7 @@ def path_findings(
     return tuple(problems)
 
 
-def _misses_map(terrain: Terrain, robot: Robot, distance: float) -> str | None:
+def _misses_map(terrain: Terrain, robot: Robot, distance: float, bounds: np.ndarray) -> str | None:
     """The message of ``path-misses-map``, or ``None``: the map has obstacles, and the path
     section (every leg workspace along the walk, across both lanes) does not even overlap the
     box around them — the start is far from every feature (a wrong ``--start``, units or
@@ -89,9 +91,11 @@ def _misses_map(terrain: Terrain, robot: Robot, distance: float) -> str | None:
     ``distance`` in its start the map names no section, so everything ahead of the start
     counts as ahead of the walk. Touching is overlapping, within :data:`TOLERANCE`, as in
     every other on-edge decision of the method."""
-    if not len(terrain.geometries):
+    if not len(bounds):
         return None
-    x0, y0, x1, y1 = shapely.total_bounds(terrain.to_local(terrain.geometries)).tolist()
+    # as shapely.total_bounds: the box around every obstacle (NaN bounds of nothing ignored)
+    x0, y0 = np.nanmin(bounds[:, :2], axis=0).tolist()
+    x1, y1 = np.nanmax(bounds[:, 2:], axis=0).tolist()
     rear, front = robot.reach
     u0 = rear
     u1 = front + distance if terrain.start.distance is not None else math.inf

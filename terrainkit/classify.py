@@ -102,7 +102,7 @@ class Classification:
         if not len(self.terrain.geometries):
             return ()
         rear, front = self.robot.reach
-        bounds = shapely.bounds(self.terrain.to_local(self.terrain.geometries))
+        bounds = self.survey.bounds
         within = (bounds[:, 2] >= rear - TOLERANCE) & (
             bounds[:, 0] <= front + self.distance + TOLERANCE
         )
@@ -135,6 +135,7 @@ class Classification:
             self.records,
             self.violations,
             self.survey.start_conflicts,
+            self.survey.bounds,
         )
 
     @property
@@ -281,6 +282,13 @@ class Survey:
         :data:`TOLERANCE` into a lane count: an obstacle that touches a lane's edge, or crosses
         it by GIS noise, is not in it (:func:`terrainkit.lanes.measure`)."""
         return _measure(self.terrain, self.robot)
+
+    @cached_property
+    def bounds(self) -> np.ndarray:
+        """Every obstacle's bounding box ``(u0, v0, u1, v1)`` in the walking frame (mm), in the
+        order of ``terrain.ids``: where the obstacles lie, for the placements and the
+        misses-the-map check of every classification."""
+        return shapely.bounds(self.terrain.to_local(self.terrain.geometries)).reshape(-1, 4)
 
     @cached_property
     def default_distance(self) -> float:
