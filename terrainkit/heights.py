@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Sequence
 from typing import Any
 
@@ -68,7 +69,8 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     if finite.all() and not (pad_r or pad_c):
         coarse = np.median(blocks, axis=2)
     else:
-        with np.errstate(all="ignore"), _quiet_nan_median():
+        with np.errstate(all="ignore"), warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)  # blocks of NoData only: see below
             coarse = np.nanmedian(blocks, axis=2)
     coarse = np.where(np.isfinite(coarse), coarse, overall)
     size = max(3, round(window / (cell_size * step)) | 1)
@@ -197,17 +199,3 @@ def _polygons(
             }
         )
     return features
-
-
-class _quiet_nan_median:
-    """Silence numpy's "All-NaN slice" warning for blocks of NoData only (handled after)."""
-
-    def __enter__(self) -> None:
-        import warnings
-
-        self._catch = warnings.catch_warnings()
-        self._catch.__enter__()
-        warnings.simplefilter("ignore", RuntimeWarning)
-
-    def __exit__(self, *exc: object) -> None:
-        self._catch.__exit__(*exc)
