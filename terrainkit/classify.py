@@ -212,7 +212,7 @@ class Classification:
         """The classified terrain (:meth:`to_geojson`) as a ``geopandas.GeoDataFrame`` in the
         map's CRS: one row per feature (lanes included), with ``class``, ``side``, ``length``,
         ``placement``. Needs geopandas (the ``gis`` extra)."""
-        from terrainkit.gis import to_geodataframe
+        from terrainkit._ogr_write import to_geodataframe
 
         return to_geodataframe(self.to_geojson(), self.terrain.frame.wkt)
 

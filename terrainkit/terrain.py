@@ -113,7 +113,7 @@ class Terrain:
     def to_geodataframe(self) -> Any:
         """The terrain as a ``geopandas.GeoDataFrame`` in the map's CRS: one row per feature,
         columns ``id``, the properties and ``geometry``. Needs geopandas."""
-        from terrainkit.gis import to_geodataframe
+        from terrainkit._ogr_write import to_geodataframe
 
         return to_geodataframe(self.to_geojson(), self.frame.wkt)
 

@@ -74,7 +74,7 @@ def classify(
     if fmt == "gpkg":
         assert output is not None
         check_not_input(output, (map_path, robot_path))
-        from terrainkit.gis import write_gpkg
+        from terrainkit._ogr_write import write_gpkg
 
         write_gpkg(result.to_geojson(), output, terrain.frame.wkt)
         raise SystemExit(_status(result))
