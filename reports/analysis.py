@@ -24,10 +24,12 @@ from reports._stats import (
 )
 
 __all__ = [
+    "ADVANCE_TOLERANCE",
     "COUNTS",
     "CycleStats",
     "Gait",
     "OptimumCycles",
+    "advance_list",
     "best_runs",
     "cycle_stats",
     "cycles_to_optimum",
@@ -260,6 +262,9 @@ MIN_PERIODS = 2
 #: Fewer actions than this cannot show two full periods of any pattern of two or more actions:
 #: such a gait is "too short to tell" unless it repeats one action (see :func:`gait`).
 SHORTEST_TO_TELL = 2 * MIN_PERIODS
+#: Two advances (mm) are "the same walked distance after the action" (the paper's Fig. 4 test of a
+#: cyclic gait) when they differ by at most this much.
+ADVANCE_TOLERANCE = 0.01
 
 
 @dataclass(frozen=True)
@@ -269,13 +274,20 @@ class Gait:
     ``period`` and ``start_up`` say how a cyclic gait repeats (None for the others); ``judged``
     is False for a gait too short to show two full periods of any pattern of two or more
     actions (fewer than :data:`SHORTEST_TO_TELL` actions) that is not cyclic: it is neither
-    called cyclic nor acyclic.
+    called cyclic nor acyclic. ``advances`` (mm, one per action) are None when the gait was
+    judged on its actions alone (``reading`` ``"labels"``); with them it was judged on
+    (action, advance) pairs (``reading`` ``"pairs"``, the paper's criterion).
     """
 
     actions: tuple[frozenset[str], ...]
     cyclic: bool
     period: int | None
     start_up: int | None
+    advances: tuple[float, ...] | None = None
+
+    @property
+    def reading(self) -> str:
+        return "labels" if self.advances is None else "pairs"
 
     @property
     def judged(self) -> bool:
@@ -309,16 +321,38 @@ def swing_sets(text: str) -> tuple[frozenset[str], ...]:
     return tuple(frozenset(action) for action in parse(text))
 
 
-def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
+def advance_list(text: Any) -> tuple[float, ...] | None:
+    """``"0.0,12.0,12.0"`` (results.csv's ``advances``) -> the trunk's advance after each action
+    (mm); None for a missing cell (NaN, None, or not text).
+
+    >>> advance_list("0.0,12.0,2.5")
+    (0.0, 12.0, 2.5)
+    >>> advance_list(float("nan")) is None
+    True
+    """
+    if isinstance(text, tuple | list):
+        return tuple(float(v) for v in text)
+    if not isinstance(text, str):
+        return None
+    return tuple(float(v) for v in text.split(",")) if text.strip() else ()
+
+
+def gait(
+    actions: str | Sequence[frozenset[str]],
+    advances: str | Sequence[float] | None = None,
+) -> Gait:
     """Whether a gait is cyclic, and with which period.
 
     The rule: a gait of m actions is **cyclic** when, after at most one start-up action
-    (:data:`MAX_START_UP`), its actions repeat one pattern of p actions for at least two full
-    periods (:data:`MIN_PERIODS`): action i equals action i + p for every i after the start-up,
-    and at least 2p actions follow the start-up (the tail after the last full period may be a
-    prefix of the pattern). The shortest such p is reported, without start-up if possible.
-    Otherwise the gait is **acyclic** -- or **too short to tell** when it has fewer than
-    :data:`SHORTEST_TO_TELL` actions (no pattern of two or more actions can repeat twice in it).
+    (:data:`MAX_START_UP`), it repeats one pattern of p steps for at least two full periods
+    (:data:`MIN_PERIODS`): step i equals step i + p for every i after the start-up, and at least
+    2p steps follow the start-up (the tail after the last full period may be a prefix of the
+    pattern). A step is the action, or with ``advances`` (the paper's criterion: "the walked
+    distance after the individual actions remains the same", Fig. 4) the (action, advance) pair,
+    advances equal within :data:`ADVANCE_TOLERANCE` mm. The shortest such p is reported, without
+    start-up if possible. Otherwise the gait is **acyclic** -- or **too short to tell** when it
+    has fewer than :data:`SHORTEST_TO_TELL` actions (no pattern of two or more steps can repeat
+    twice in it).
 
     Examples
     --------
@@ -335,27 +369,45 @@ def gait(actions: str | Sequence[frozenset[str]]) -> Gait:
     'too short to tell (3 actions)'
     >>> gait(f"{A},{B},{A},{B},R1+L2,L1+R3,{A},{B},{A}").verdict
     'acyclic'
+
+    Tripods in their labels, but the last one advances 2 mm where its pattern advanced 12:
+
+    >>> gait(f"{A},{B},{A},{B},{A},{B}", "0,12,12,12,12,2").verdict
+    'acyclic'
+    >>> gait(f"{A},{B},{A},{B},{A},{B}", "0,12,12,12,12,12").verdict
+    'cyclic (period 2 after 1 start-up action)'
     """
+    steps = advance_list(advances) if advances is not None else None
     if isinstance(actions, str):
-        return _gait_of_text(actions)
-    return _gait_of(tuple(actions))
+        texts = None if steps is None else ",".join(repr(v) for v in steps)
+        return _gait_of_text(actions, texts)
+    return _gait_of(tuple(actions), steps)
 
 
 @functools.lru_cache(maxsize=1 << 16)
-def _gait_of_text(actions: str) -> Gait:
+def _gait_of_text(actions: str, advances: str | None) -> Gait:
     # a study's runs repeat their walks, and a report asks for each several times
-    return _gait_of(swing_sets(actions))
+    steps = None if advances is None else advance_list(advances)
+    return _gait_of(swing_sets(actions), steps)
 
 
-def _gait_of(seq: tuple[Any, ...]) -> Gait:
+def _gait_of(seq: tuple[Any, ...], advances: tuple[float, ...] | None = None) -> Gait:
     m = len(seq)
+    if advances is not None and len(advances) != m:
+        raise ValueError(f"{m} actions but {len(advances)} advances")
+
+    def same(i: int, j: int) -> bool:
+        if seq[i] != seq[j]:
+            return False
+        return advances is None or abs(advances[i] - advances[j]) <= ADVANCE_TOLERANCE + 1e-12
+
     for period in range(1, m // MIN_PERIODS + 1):
         for start_up in range(0, MAX_START_UP + 1):
             if m - start_up < MIN_PERIODS * period:
                 continue
-            if all(seq[i] == seq[i + period] for i in range(start_up, m - period)):
-                return Gait(seq, True, period, start_up)
-    return Gait(seq, False, None, None)
+            if all(same(i, i + period) for i in range(start_up, m - period)):
+                return Gait(seq, True, period, start_up, advances)
+    return Gait(seq, False, None, None, advances)
 
 
 # --------------------------------------------------------------------------------------------

@@ -16,7 +16,7 @@ from reports._stats import RESAMPLES
 from reports.analysis import ALPHA, gait
 from reports.claims.claim import Claim, by_kind
 from reports.claims.cycles import MEDIAN_TREND_RHO, cycles_not_normal, median_cycles_grow
-from reports.claims.overcome import all_obstacles_overcome
+from reports.claims.overcome import all_obstacles_overcome, position
 from reports.claims.walks import (
     flat_linear_and_cyclic,
     large_terrain_acyclic,
@@ -32,6 +32,16 @@ from reports.support import (
 )
 
 __all__ = ["check_claims"]
+
+
+def _not_blocked(crossings: Any, distance: float, optimum: Any) -> bool:
+    """Claim 7 on one walk: no obstacle behind the front feet left uncrossed, and not stopped
+    short of the optimum with an obstacle ahead (:func:`reports.claims.overcome.position`)."""
+    where = [position(c) for c in crossings]
+    if "behind" in where:
+        return False
+    short = optimum is not None and not pd.isna(optimum) and float(optimum) - distance > 1e-9
+    return not (short and "ahead" in where)
 
 
 def _supported(claim: Claim, support: float | None, resamples: int) -> Claim:
@@ -67,14 +77,19 @@ def check_claims(
     ]
     if runs is None or runs.empty or resamples <= 0:
         return claims
-    read = ("terrain", "m", "run", "distance", "actions", "optimal_distance", "crossings")
+    read = ("terrain", "m", "run", "distance", "actions", "advances", "optimal_distance")
+    read += ("crossings",)
     counts = ["small_left", "small_right", "large_left", "large_right"]
     counts += ["impassable_left", "impassable_right", "violations"]
     keep = [c for c in (*read, *counts) if c in runs.columns]
     runs = runs[keep]
     # what each decision reads of a run, reduced to what can change the verdict, so that a claim
     # is decided once per distinct combination over the cells (reports.support)
-    gaits = [gait(a) for a in runs["actions"]]
+    advances = runs["advances"] if "advances" in runs.columns else [None] * len(runs)
+    gaits = [
+        gait(a, None if isinstance(v, float) else v)
+        for a, v in zip(runs["actions"], advances, strict=True)
+    ]
     large_on_section = (runs["large_left"] + runs["large_right"] > 0).to_numpy()
     runs = runs.assign(
         _gait=["short" if not g.judged else "cyclic" if g.cyclic else "acyclic" for g in gaits],
@@ -87,8 +102,14 @@ def check_claims(
         blocked = (runs["impassable_left"] + runs["impassable_right"] > 0) | (runs["distance"] <= 0)
         runs = runs.assign(
             _overcome=[
-                None if c is None else bool(not b and all(x.crossed for x in c))
-                for c, b in zip(runs["crossings"], blocked, strict=True)
+                None if c is None else bool(not b and _not_blocked(c, d, o))
+                for c, b, d, o in zip(
+                    runs["crossings"],
+                    blocked,
+                    runs["distance"],
+                    runs.get("optimal_distance", pd.Series([None] * len(runs), index=runs.index)),
+                    strict=True,
+                )
             ]
         )
     large = ["large_left", "large_right", "impassable_left", "impassable_right", "violations"]

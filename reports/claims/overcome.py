@@ -10,7 +10,7 @@ import pandas as pd
 
 from reports.claims.claim import Claim
 
-__all__ = ["SHOWN_REACHED", "all_obstacles_overcome"]
+__all__ = ["SHOWN_REACHED", "all_obstacles_overcome", "position"]
 
 #: How many obstacles that were only reached claim 7's reason names (all are in its numbers).
 SHOWN_REACHED = 4
@@ -39,8 +39,12 @@ def _short_of_optimum(row: Any) -> float | None:
 
 
 def all_obstacles_overcome(best: pd.DataFrame, listed: Collection[str] | None = None) -> Claim:
-    """Every obstacle counted for a best walk was crossed: a foot of its side landed beyond its
-    far end (:mod:`reports.feet`); and no section holds an impassable obstacle.
+    """Every obstacle was overcome in the paper's sense, "not blocked": every obstacle counted
+    for a best walk that lies wholly behind the final front foothold of its side was crossed (a
+    foot of its side landed beyond its far end, :mod:`reports.feet`), the others are ``ahead``
+    in the final workspaces (:func:`position`), no walk was blocked (stopped short of the exact
+    optimum with an obstacle ahead), and no section holds an impassable obstacle. The numbers
+    carry ``crossed``, ``ahead`` and ``blocked``.
 
     ``numbers["walks"]`` has one entry per best walk. On the terrains ``listed`` (default: all)
     it names every obstacle counted for the walk, crossed or only reached; on the others (a
@@ -122,16 +126,27 @@ def all_obstacles_overcome(best: pd.DataFrame, listed: Collection[str] | None = 
             numbers,
         )
 
-    obstacles = []
-    for r in rows:
-        for c in r.crossings:
-            obstacles.append((r, c))
+    obstacles = [(r, c) for r in rows for c in r.crossings]
     crossed = sum(c.crossed for _, c in obstacles)
-    reached = [(r, c) for r, c in obstacles if not c.crossed]
+    ahead = [(r, c) for r, c in obstacles if position(c) == "ahead"]
+    missed = [(r, c) for r, c in obstacles if position(c) == "behind"]
+    with_ahead = {id(r) for r, _ in ahead}
+    blocked = [r for r in rows if id(r) in with_ahead and _short_of_optimum(r)]
     numbers |= {
+        "crossed": crossed,
+        "ahead": len(ahead),
+        "behind_not_crossed": len(missed),
+        "blocked": len(blocked),
+        "blocked_walks": [_where(r) for r in blocked],
         "obstacles_crossed": crossed,
-        "obstacles_only_reached": len(reached),
+        "obstacles_only_reached": len(obstacles) - crossed,
         "walks": [_walk_entry(r, listed is None or r.terrain in listed) for r in rows],
+        "rule": "crossed: a foot of the obstacle's side landed beyond its far end; ahead: not "
+        "crossed and not wholly behind the final front foothold of its side (it lies in the final "
+        "workspaces, where Table 2 counts it up to the front of the front workspace); blocked: a "
+        "walk that stopped short of the exact optimum with an obstacle ahead. Overcome (the "
+        "paper's word, 'not blocked'): every obstacle wholly behind the final front footholds "
+        "crossed, and no walk blocked",
     }
     partly = sorted({r.terrain for r in rows if listed is not None and r.terrain not in listed})
     if partly:
@@ -140,33 +155,56 @@ def all_obstacles_overcome(best: pd.DataFrame, listed: Collection[str] | None = 
             f"Every counted obstacle is listed for the best walks on {len(full)} terrains "
             f"({', '.join(full)}); on the other {len(partly)} terrains each best walk gives "
             "its counts (obstacles_counted, obstacles_crossed) and lists only the obstacles "
-            "that were only reached."
+            "that were not crossed."
         )
-    reading = "reading: an obstacle is overcome when a foot of its side landed beyond its far end"
-    counted = f"{crossed} of {len(obstacles)} obstacles counted for the {len(rows)} best walks"
+    reading = (
+        "reading: overcome = not blocked (every obstacle wholly behind the final front footholds "
+        "crossed, the others ahead, no walk stopped short of the optimum with one ahead)"
+    )
+    counted = (
+        f"of {len(obstacles)} obstacles counted for the {len(rows)} best walks {crossed} crossed, "
+        f"{len(ahead)} ahead in the final workspaces, {len(missed)} behind the front feet but not "
+        f"crossed; {len(blocked)} walks blocked"
+    )
     failures = []
-    if reached:
-        # walks that stopped short of the optimum first: there the obstacle may be what stopped it
-        reached.sort(key=lambda item: _short_of_optimum(item[0]) is None)
-
-        def shown_one(r: Any, c: Any) -> str:
-            gap = _short_of_optimum(r)
-            short = f" (the walk stopped {gap:g} mm short of the optimum)" if gap else ""
-            return f"{_where(r)}{_stuck(r)}{short}: {c.describe()}"
-
-        shown = "; ".join(shown_one(r, c) for r, c in reached[:SHOWN_REACHED])
-        more = len(reached) - SHOWN_REACHED
+    if missed:
+        shown = "; ".join(f"{_where(r)}: {c.describe()}" for r, c in missed[:SHOWN_REACHED])
+        more = len(missed) - SHOWN_REACHED
         failures.append(
-            f"{len(reached)} only reached — {shown}" + (f"; and {more} more" if more > 0 else "")
+            f"{len(missed)} behind the front feet and not crossed — {shown}"
+            + (f"; and {more} more" if more > 0 else "")
         )
+    for r in blocked[:SHOWN_REACHED]:
+        gap = _short_of_optimum(r)
+        first = next(c for w, c in ahead if w is r)
+        failures.append(
+            f"{_where(r)}{_stuck(r)} blocked: {gap:g} mm short of the optimum with "
+            f"{first.describe()} ahead"
+        )
+    if len(blocked) > SHOWN_REACHED:
+        failures.append(f"and {len(blocked) - SHOWN_REACHED} more blocked walks")
     failures += [f"impassable obstacle on the section at {section_note(r)}" for r in impassable]
     failures += [f"{_where(r)} did not advance" for r in stuck]
     tail = "".join(f"; {n}" for n in notes)
     if failures:
-        reason = f"{reading}; {counted} crossed; " + "; ".join(failures) + tail
+        reason = f"{reading}; {counted}; " + "; ".join(failures) + tail
         return Claim("all_overcome", statement, "does not hold", reason, numbers)
-    every = f"all {len(obstacles)} obstacles counted for the {len(rows)} best walks were crossed"
-    return Claim("all_overcome", statement, "holds", f"{reading}; {every}{tail}", numbers)
+    return Claim("all_overcome", statement, "holds", f"{reading}; {counted}{tail}", numbers)
+
+
+def position(crossing: Any) -> str:
+    """Where an obstacle counted for a walk lies at its end: ``crossed`` (a foot of its side
+    landed beyond its far end), ``ahead`` (not crossed, and its far end not behind the foremost
+    final foothold of its side, ``foot_u``: it lies in the final workspaces) or ``behind`` (not
+    crossed, yet wholly behind that foothold).
+
+    >>> from planner.study.records import Crossing
+    >>> position(Crossing("left", "small", ("a",), 98.5, 108.5, False, "L1", 98.0, None))
+    'ahead'
+    """
+    if crossing.crossed:
+        return "crossed"
+    return "ahead" if float(crossing.u_end) >= float(crossing.foot_u) else "behind"
 
 
 def _walk_entry(r: Any, every_obstacle: bool) -> dict[str, Any]:
@@ -182,10 +220,12 @@ def _walk_entry(r: Any, every_obstacle: bool) -> dict[str, Any]:
     if at is not None and not pd.isna(at):
         entry |= {"stopped_at": int(at), "stop_reason": getattr(r, "stop_reason", "") or None}
     if every_obstacle:
-        return entry | {"obstacles": [c.to_dict() for c in r.crossings]}
+        return entry | {"obstacles": [c.to_dict() | {"position": position(c)} for c in r.crossings]}
     return entry | {
         "listed": "only reached",
         "obstacles_counted": len(r.crossings),
         "obstacles_crossed": sum(c.crossed for c in r.crossings),
-        "obstacles": [c.to_dict() for c in r.crossings if not c.crossed],
+        "obstacles": [
+            c.to_dict() | {"position": position(c)} for c in r.crossings if not c.crossed
+        ],
     }

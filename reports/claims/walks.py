@@ -57,7 +57,7 @@ def flat_linear_and_cyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Clai
         total = float(np.sum((d - d.mean()) ** 2))
         r2 = 1.0 - float(np.sum(residuals**2)) / total if total > 0 else float("nan")
         rows = best[best["terrain"] == name].sort_values("m")
-        gaits = {int(r.m): gait(r.actions) for r in rows.itertuples()}
+        gaits = {int(r.m): gait(r.actions, _advances(r)) for r in rows.itertuples()}
         verdicts = {m_: g.verdict for m_, g in gaits.items()}
         numbers[name] = {
             "distance_by_m": distances,
@@ -67,6 +67,7 @@ def flat_linear_and_cyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Clai
             "r2_margin": r2 - LINEARITY_R2,
             "max_abs_residual_mm": float(np.max(np.abs(residuals))),
             "gait_by_m": verdicts,
+            "gait_reading": _reading(gaits.values()),
         }
         if not (r2 >= LINEARITY_R2):
             failures.append(f"{name}: R² = {r2:.4f} < {LINEARITY_R2}")
@@ -219,27 +220,76 @@ def _bounded(items: list[str], what: str) -> str:
     return shown + (f"; and {more} more {what}" if more > 0 else "")
 
 
+def _advances(row: Any) -> Any:
+    """A best walk's advances (results.csv's ``advances``), or None where the table has none."""
+    return _advances_of(getattr(row, "advances", None))
+
+
+def _reading(gaits: Any) -> str:
+    """How the gaits were judged: on (action, advance) pairs, the paper's criterion, or -- where
+    a table has no advances -- on the action labels alone."""
+    readings = {g.reading for g in gaits}
+    return "pairs" if readings <= {"pairs"} else "labels" if readings == {"labels"} else "mixed"
+
+
 def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim:
     """Every best walk whose section holds a large obstacle has an acyclic gait (gaits too
-    short to tell count neither way)."""
+    short to tell count neither way).
+
+    Judged on (action, advance) pairs, the paper's criterion (:func:`reports.analysis.gait`),
+    where ``best`` has ``advances``. The label-only reading (the actions alone) is reported
+    beside it as its own finding, ``numbers["labels_only"]``: a gait that keeps its tripod
+    coordination while the walked distance after its actions changes is acyclic on the paper's
+    criterion but cyclic in its labels.
+    """
     statement = "Gaits in the terrain with large obstacles are acyclic."
     larges = by_kind(kinds, "large")
     if not larges:
         return Claim("large_acyclic", statement, "not testable", "no terrain with large obstacles")
     numbers: dict[str, Any] = {}
     cyclic: list[str] = []
-    tested = 0
-    cells = cells_by_terrain(best, "actions", "large_left", "large_right")  # one pass
+    label_cyclic: list[str] = []
+    tested = label_tested = 0
+    readings = []
+    has_advances = "advances" in best.columns
+    columns = ("actions", "advances") if has_advances else ("actions",)
+    cells = cells_by_terrain(best, *columns, "large_left", "large_right")  # one pass
     for name in larges:
         rows = cells.get(name, {})
-        crossing = [m for m, (_, left, right) in rows.items() if left + right > 0]
-        gaits = {m: gait(rows[m][0]) for m in crossing}
+        by_m = {m: (c[0], c[1] if has_advances else None) for m, c in rows.items()}
+        crossing = [m for m, c in rows.items() if c[-2] + c[-1] > 0]
+        gaits = {m: gait(by_m[m][0], _advances_of(by_m[m][1])) for m in crossing}
+        labels = {m: gait(by_m[m][0]) for m in crossing}
+        readings += list(gaits.values())
         numbers[name] = {
-            "gait_by_m": {m: gait(actions).verdict for m, (actions, *_) in rows.items()},
+            "gait_by_m": {m: gait(a, _advances_of(v)).verdict for m, (a, v) in by_m.items()},
+            "label_gait_by_m": {m: gait(a).verdict for m, (a, _) in by_m.items()},
             "m_with_large_obstacles_overcome": crossing,
         }
         tested += sum(g.judged for g in gaits.values())
         cyclic += [f"{name} at m = {m} ({g.verdict})" for m, g in gaits.items() if g.cyclic]
+        label_tested += sum(g.judged for g in labels.values())
+        label_cyclic += [f"{name} at m = {m}" for m, g in labels.items() if g.cyclic]
+    reading = _reading(readings)
+    numbers["gait_reading"] = reading
+    numbers["labels_only"] = {
+        "judged": label_tested,
+        "cyclic": len(label_cyclic),
+        "cyclic_walks": label_cyclic,
+        "finding": f"on the action labels alone, {len(label_cyclic)} of {label_tested} best "
+        "walks with a large obstacle on their section repeat one pattern: the coordination of "
+        "the legs does not change where the walked distance after the actions does"
+        if label_cyclic
+        else f"on the action labels alone, none of {label_tested} such walks repeats a pattern",
+    }
+    criterion = (
+        "judged on (action, advance) pairs, the paper's criterion"
+        if reading == "pairs"
+        else "judged on the action labels only (the table has no advances)"
+    )
+    finding = (
+        f"; a finding apart: {numbers['labels_only']['finding']}" if reading != "labels" else ""
+    )
     if tested == 0:
         return Claim(
             "large_acyclic",
@@ -253,19 +303,25 @@ def large_terrain_acyclic(best: pd.DataFrame, kinds: Mapping[str, str]) -> Claim
             "large_acyclic",
             statement,
             "does not hold",
-            "cyclic gaits: "
+            f"{criterion}: cyclic gaits: "
             + ", ".join(cyclic[:SHOWN_FAILURES])
             + (
                 f", and {len(cyclic) - SHOWN_FAILURES} more (numbers: gait_by_m)"
                 if len(cyclic) > SHOWN_FAILURES
                 else ""
-            ),
+            )
+            + finding,
             numbers,
         )
     return Claim(
         "large_acyclic",
         statement,
         "holds",
-        f"all {tested} best walks with a large obstacle on their section are acyclic",
+        f"{criterion}: all {tested} best walks with a large obstacle on their section are "
+        f"acyclic{finding}",
         numbers,
     )
+
+
+def _advances_of(value: Any) -> Any:
+    return None if value is None or (isinstance(value, float) and np.isnan(value)) else value

@@ -136,7 +136,10 @@ def test_large_terrain_acyclic_both_ways() -> None:
     cyclic = PAPERLIKE.copy()
     cyclic.loc[(cyclic.terrain == "large") & (cyclic.m == 9), "actions"] = tripods(9)
     claim = large_terrain_acyclic(cyclic, KINDS)
-    assert claim.reason == "cyclic gaits: large at m = 9 (cyclic (period 2))"
+    assert claim.reason == (
+        "judged on the action labels only (the table has no advances): "
+        "cyclic gaits: large at m = 9 (cyclic (period 2))"
+    )
     no_large = PAPERLIKE[PAPERLIKE.m < 9]
     assert large_terrain_acyclic(no_large, KINDS).verdict == "not testable"
 
@@ -241,32 +244,52 @@ def crossing(side: str, start: float, end: float, crossed: bool, leg: str, u: fl
     return Crossing(side, "small", ("rock",), start, end, crossed, leg, u, 2 if crossed else None)
 
 
-def test_all_overcome_reads_the_feet_and_lists_what_was_only_reached() -> None:
+def test_all_overcome_reads_the_feet_crossed_ahead_or_behind() -> None:
     walks = PAPERLIKE.assign(crossings=[() for _ in range(len(PAPERLIKE))])
     walks["crossings"] = walks["crossings"].astype(object)
     one = walks.index[(walks.terrain == "large") & (walks.m == 9)][0]
+    # crossed; ahead (its far end 107.7 in front of L1's final 95); not crossed although the
+    # side's foremost foot ended beyond it (a record no walk gives, but the rule must see it)
     walks.at[one, "crossings"] = (
         crossing("left", 20.0, 30.0, True, "L1", 46.0),
         crossing("left", 95.5, 107.7, False, "L1", 95.0),
     )
     claim = all_obstacles_overcome(walks)
-    assert claim.verdict == "does not hold"
-    assert claim.reason.startswith(
-        "reading: an obstacle is overcome when a foot of its side landed beyond its far end"
-    )
-    assert "1 of 2 obstacles counted for the 9 best walks crossed" in claim.reason
-    assert (
-        "large at m = 9: small left obstacle at 95.5–107.7 mm: only reached, L1 ends at 95 mm"
-        in claim.reason
-    )
-    assert claim.numbers["obstacles_only_reached"] == 1
+    assert claim.verdict == "holds"  # no optimum known: nothing says the walk stopped short
+    assert (claim.numbers["crossed"], claim.numbers["ahead"], claim.numbers["blocked"]) == (1, 1, 0)
+    assert "of 2 obstacles counted for the 9 best walks 1 crossed, 1 ahead" in claim.reason
     listed = [w for w in claim.numbers["walks"] if w["obstacles"]]
-    assert [o["status"] for o in listed[0]["obstacles"]] == ["crossed", "reached"]
-    # every obstacle crossed: the claim holds under that reading
-    walks.at[one, "crossings"] = (crossing("left", 20.0, 30.0, True, "L1", 46.0),)
+    assert [o["position"] for o in listed[0]["obstacles"]] == ["crossed", "ahead"]
+    walks.at[one, "crossings"] = (crossing("left", 80.0, 90.0, False, "L1", 95.0),)
+    claim = all_obstacles_overcome(walks)
+    assert claim.verdict == "does not hold"
+    assert claim.numbers["behind_not_crossed"] == 1
+    assert "1 behind the front feet and not crossed — large at m = 9" in claim.reason
+
+
+def test_all_overcome_blocked_is_short_of_the_optimum_with_an_obstacle_ahead() -> None:
+    walks = PAPERLIKE.assign(
+        optimal_distance=PAPERLIKE["distance"], crossings=[() for _ in range(len(PAPERLIKE))]
+    )
+    walks["crossings"] = walks["crossings"].astype(object)
+    for terrain, m in (("small", 3), ("large", 9)):
+        where = walks.index[(walks.terrain == terrain) & (walks.m == m)][0]
+        walks.at[where, "crossings"] = (crossing("left", 95.5, 107.7, False, "L1", 95.0),)
+    # both at the optimum: two obstacles ahead, no walk blocked
     claim = all_obstacles_overcome(walks)
     assert claim.verdict == "holds"
-    assert "all 1 obstacles counted for the 9 best walks were crossed" in claim.reason
+    assert (claim.numbers["ahead"], claim.numbers["blocked"]) == (2, 0)
+    # large at m = 9 stops 3 mm short of its optimum with its obstacle ahead: blocked
+    walks.loc[(walks.terrain == "large") & (walks.m == 9), "optimal_distance"] = 69.0
+    claim = all_obstacles_overcome(walks)
+    assert claim.verdict == "does not hold"
+    assert claim.numbers["blocked"] == 1 and claim.numbers["blocked_walks"] == ["large at m = 9"]
+    assert "large at m = 9 blocked: 3 mm short of the optimum with small left obstacle" in (
+        claim.reason
+    )
+    # short of the optimum with nothing ahead is not blocked
+    walks.loc[(walks.terrain == "small") & (walks.m == 6), "optimal_distance"] = 99.0
+    assert all_obstacles_overcome(walks).numbers["blocked"] == 1
 
 
 def test_all_overcome_says_blocked_only_where_a_walk_fell_short_of_the_optimum() -> None:
@@ -498,22 +521,6 @@ def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) ->
                 assert o["foot_u"] > o["u_end"]
     assert overcome["reason"].startswith("reading: an obstacle is overcome when a foot")
     assert 'id="crossing-table"' in html and "how sure" in html
-
-
-def test_all_overcome_names_first_the_walks_short_of_the_optimum() -> None:
-    walks = PAPERLIKE.assign(
-        optimal_distance=PAPERLIKE["distance"], crossings=[() for _ in range(len(PAPERLIKE))]
-    )
-    walks["crossings"] = walks["crossings"].astype(object)
-    for terrain, m in (("small", 3), ("small", 6), ("small", 9), ("large", 3), ("large", 9)):
-        where = walks.index[(walks.terrain == terrain) & (walks.m == m)][0]
-        walks.at[where, "crossings"] = (crossing("left", 95.5, 107.7, False, "L1", 95.0),)
-    walks.loc[(walks.terrain == "large") & (walks.m == 9), "optimal_distance"] = 69.0
-    claim = all_obstacles_overcome(walks)
-    assert "5 only reached — large at m = 9 (the walk stopped 3 mm short of the optimum): " in (
-        claim.reason
-    )
-    assert claim.reason.endswith("; and 1 more")
 
 
 def test_every_cell_support_agrees_with_deciding_each_resample() -> None:
