@@ -100,6 +100,22 @@ LIMITS: dict[str, Limit] = _limits(
         "reader",
     ),
     Limit(
+        "features",
+        1_000_000,
+        "features",
+        "the features of an OGR source's layers or a Python object (counted before reading)",
+        "TERRAINKIT_MAX_FEATURES",
+        "reader",
+    ),
+    Limit(
+        "vertices",
+        10_000_000,
+        "vertices",
+        "the vertices of an OGR source's geometries or a Python object's",
+        "TERRAINKIT_MAX_VERTICES",
+        "reader",
+    ),
+    Limit(
         "robot-length",
         1e6,
         "mm",
