@@ -24,6 +24,7 @@ from planner.study.results import is_study_file, versions
 from reports._stats import ALPHA, CLAIMS_SEED, MC_DRAWS, MC_MAX_N, QUANTILE_METHOD, RESAMPLES
 from reports.analysis import (
     COUNTS,
+    advance_list,
     best_runs,
     cycle_stats,
     cycles_to_optimum,
@@ -312,7 +313,8 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
     for name in terrains:
         entries = []
         for row in best_by_terrain[name]:
-            g = gait(row.actions)
+            advances = advance_list(getattr(row, "advances", None))
+            g = gait(row.actions, advances)  # on (action, advance) pairs, the paper's criterion
             entries.append(
                 {
                     "m": int(row.m),
@@ -320,6 +322,8 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
                     "seed": int(row.seed),
                     "distance": float(row.distance),
                     "actions": row.actions,
+                    "advances": None if advances is None else list(advances),
+                    "label_verdict": gait(row.actions).verdict,
                     "cyclic": g.cyclic,
                     "period": g.period,
                     "transient": g.transient,
@@ -377,9 +381,11 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
             "jarque_bera_small": f"{MC_DRAWS} draws per n, for n <= {MC_MAX_N}",
             "best_run": "per (terrain, m) the run of the primary evaluator that walked farthest "
             "(ties: lowest run)",
-            "cyclic": "after at most one start-up action, the actions repeat one pattern of "
-            "period p for at least two full periods (the tail may be a prefix of the pattern); "
-            "gaits of fewer than 4 actions that do not repeat one action are too short to tell",
+            "cyclic": "after at most one start-up action, the (action, advance) pairs repeat one "
+            "pattern of period p for at least two full periods to the end (advances equal within "
+            "0.01 mm; the tail may be a prefix of the pattern); gaits of fewer than 4 actions "
+            "that do not repeat one step are too short to tell. label_verdict: the same rule on "
+            "the actions alone",
             "crossed": "an obstacle counted in Table 2 is crossed when a foot of its side landed "
             "beyond its far end (footholds recorded in each run file from the run's walk on the "
             "walking model), else only reached",
