@@ -36,6 +36,7 @@ _STUDY_KEYS = (
     "cycles",
     "evaluators",
     "seed",
+    "replicates",
 )
 _TOP_KEYS = ("study", "evaluators")
 #: The requested counts of a generated set (``terrainkit.generate.COUNT_KEYS``, Table 2's order).
@@ -145,6 +146,9 @@ class Study:
     params: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
     generated: tuple[GeneratedSet, ...] = ()
     bases: Mapping[str, str] = field(default_factory=dict)
+    #: Replicate studies the runs form: runs ``k*r ... (k+1)*r - 1`` of each cell (``r`` = runs /
+    #: replicates) are replicate ``k``, each run with its own derived seed (the report groups them).
+    replicates: int = 1
 
     def base(self, name: str) -> str:
         """The registered evaluator that runs under ``name`` (``name`` itself unless a variant).
@@ -235,6 +239,10 @@ def parse_study(
     actions = _int_list(table, "actions", fail, required=True)
     runs = _positive_int(table, "runs", fail, default=1)
     cycles = _positive_int(table, "cycles", fail, default=None)
+    # replicate studies of one design: each cell's runs split into blocks of runs / replicates
+    replicates = _positive_int(table, "replicates", fail, default=1)
+    if runs % replicates:
+        raise fail("study.replicates", f"must divide study.runs = {runs}; got {replicates}")
     # the study's limits (docs/cli.md), before anything is planned or allocated
     _within(source, "study-terrains", len(names), f"study.terrains: {len(names)} terrains")
     _within(source, "study-m", max(actions), f"study.actions: m = {max(actions)}")
@@ -306,6 +314,7 @@ def parse_study(
         params=params,
         generated=generated,
         bases=bases,
+        replicates=replicates,
     )
 
 

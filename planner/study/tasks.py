@@ -320,6 +320,8 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
         config["variants"] = variants
     if study.generated:
         config["generated"] = [generated.to_config() for generated in study.generated]
+    if study.replicates > 1:
+        config["replicates"] = study.replicates
     return StudyPlan(
         study=study,
         robot=robot,
