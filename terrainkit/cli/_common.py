@@ -25,6 +25,7 @@ from terrainkit.terrain import Terrain
 
 __all__ = [
     "StartPose",
+    "bundled",
     "check_not_input",
     "dumps_json",
     "echo",
@@ -44,7 +45,8 @@ robot_option = click.option(
     "robot_path",
     metavar="FILE",
     default=None,
-    help="Robot geometry (TOML). Default: the bundled data/robots/default.toml.",
+    help="Robot geometry (TOML), or a bundled robot's name. Default: the bundled "
+    "data/robots/default.toml.",
 )
 
 
@@ -103,7 +105,7 @@ def map_context(
 ) -> MapContext:
     """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``
     and ``--layer`` options, built once and passed whole to whatever reads a map."""
-    return MapContext(load_robot(robot_path), start, layer)
+    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer)
 
 
 def load_map(path: str, context: MapContext | None = None) -> Terrain:
@@ -114,11 +116,20 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
     its first error is raised as :class:`~terrainkit.errors.TerrainFileError`.
     """
     context = MapContext() if context is None else context
-    reading = context.read(path)
+    reading = context.read(bundled(path, "terrains"))
     terrain = reading.checked_terrain()
     for problem in reading.problems:  # no error: these are warnings
         echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
     return terrain
+
+
+def bundled(given: Any, kind: str) -> Any:
+    """A command's FILE argument: the file when it exists, else the bundled ``kind``
+    (``"terrains"``, ``"studies"``, ``"robots"``) of that name (``paper-3``), else as given
+    (:func:`terrainkit.data.resolve`); ``None`` stays ``None``."""
+    from terrainkit.data import resolve
+
+    return None if given is None else resolve(given, kind)
 
 
 def one_line(message: str) -> str:

@@ -1,0 +1,125 @@
+"""The bundled data by name: the paper's terrains, the studies and the robot, wherever pip put them.
+
+After ``pip install terrainkit`` the data lives inside the package (``terrainkit/_bundled``); in a
+source checkout it is the repository's ``data/`` folder. Either way a name finds it::
+
+    >>> from terrainkit import data
+    >>> data.path("paper-3").name
+    'paper-3.geojson'
+    >>> data.path("paper", kind="studies").relative_to(data.root()).as_posix()
+    'studies/paper.toml'
+    >>> sorted(data.names("robots"))
+    ['default']
+    >>> data.names("terrains")[:4]  # the paper's three and the reproduction set's 80
+    ['paper-1', 'paper-2', 'paper-2-01', 'paper-2-02']
+
+Every command that takes a terrain, study or robot file takes a bundled name instead
+(``terrainkit classify paper-3``, ``terrainkit study paper -o out``, ``--robot default``): a
+real file of that name wins (:func:`resolve`). ``terrainkit.data`` imports nothing heavy.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+from terrainkit._data import _data_root
+from terrainkit.errors import ParameterError
+
+__all__ = ["KINDS", "listing", "names", "path", "resolve", "root"]
+
+#: The kinds of bundled data a name can stand for, and the suffix of their files.
+KINDS: dict[str, str] = {"terrains": ".geojson", "studies": ".toml", "robots": ".toml"}
+
+
+def root() -> Path:
+    """The folder of the bundled data (``terrainkit/_bundled`` when installed, else ``data/``)."""
+    return _data_root()
+
+
+def _files(kind: str) -> dict[str, Path]:
+    folder = root() / kind
+    suffix = KINDS[kind]
+    found: dict[str, Path] = {}
+    # the folder's own files first, then subfolders (data/terrains/reproduction/paper-2-01...)
+    for file in sorted(folder.rglob(f"*{suffix}"), key=lambda p: (len(p.parts), p.as_posix())):
+        found.setdefault(file.name[: -len(suffix)], file)
+    return found
+
+
+def _check_kind(kind: str | None) -> None:
+    if kind is not None and kind not in KINDS:
+        raise ParameterError(
+            f"no bundled kind {kind!r}; the kinds are {', '.join(KINDS)}", parameter="kind"
+        )
+
+
+def names(kind: str | None = None) -> list[str]:
+    """The bundled names of ``kind`` (``"terrains"``, ``"studies"``, ``"robots"``), sorted; of
+    every kind without one."""
+    _check_kind(kind)
+    kinds = [kind] if kind is not None else list(KINDS)
+    return sorted({name for k in kinds for name in _files(k)})
+
+
+def listing() -> dict[str, list[str]]:
+    """Every bundled name by kind: ``{"terrains": [...], "studies": [...], "robots": [...]}``."""
+    return {kind: sorted(_files(kind)) for kind in KINDS}
+
+
+def path(name: str, kind: str | None = None) -> Path:
+    """The file of the bundled ``name`` (``"paper-3"``, ``"paper"``, ``"default"``; with or
+    without its suffix), of ``kind`` or of the one kind that has it.
+
+    Raises
+    ------
+    ParameterError
+        No bundled data has that name (the line lists what there is), or two kinds have it and
+        ``kind`` is not given.
+    """
+    _check_kind(kind)
+    kinds = [kind] if kind is not None else list(KINDS)
+    hits = []
+    for k in kinds:
+        stem = name[: -len(KINDS[k])] if name.endswith(KINDS[k]) else name
+        file = _files(k).get(stem)
+        if file is not None:
+            hits.append((k, file))
+    if len(hits) == 1:
+        return hits[0][1]
+    if len(hits) > 1:
+        raise ParameterError(
+            f"bundled name {name!r} is one of the {' and one of the '.join(k for k, _ in hits)}; "
+            "say which with kind=",
+            parameter="kind",
+        )
+    where = kind or "terrains, studies or robots"
+    offered = ", ".join(_shown(k) for k in kinds)
+    raise ParameterError(
+        f"no bundled {where} named {name!r} (bundled: {offered})", parameter="name"
+    )
+
+
+def _shown(kind: str) -> str:
+    every = sorted(_files(kind))
+    top = [n for n in every if (root() / kind / f"{n}{KINDS[kind]}").exists()]
+    more = len(every) - len(top)
+    return f"{kind} {' '.join(top)}" + (f" and {more} more" if more else "")
+
+
+def resolve(given: str | os.PathLike[str], kind: str) -> str | Path:
+    """What a command means by ``given``: the file itself when it exists (or is ``-``, or looks
+    like a path: it has a folder part), else the bundled ``kind`` of that name, else ``given``
+    unchanged (so that the reader says the file is missing, as before).
+
+    >>> resolve("paper-3", "terrains") == path("paper-3")
+    True
+    >>> resolve("no/such/file.geojson", "terrains")
+    'no/such/file.geojson'
+    """
+    _check_kind(kind)
+    text = os.fspath(given)
+    if text == "-" or os.path.lexists(text) or os.sep in text or "/" in text:
+        return given
+    stem = text[: -len(KINDS[kind])] if text.endswith(KINDS[kind]) else text
+    return _files(kind).get(stem, given)
