@@ -10,6 +10,7 @@ import click
 
 from terrainkit import _validation
 from terrainkit.cli._common import (
+    bundled,
     dumps_json,
     echo,
     layer_option,
@@ -92,7 +93,7 @@ def validate(
             "install the planner (pip install terrainkit)"
         )
     context = map_context(robot_path, start, layer)
-    files = find_terrain_files(paths)
+    files = find_terrain_files([bundled(p, "terrains") for p in paths])  # paper-3 too
     if not files:
         raise ParameterError(
             f"no terrain files (*.geojson, *.json) in {', '.join(paths)}; nothing to validate"
