@@ -16,6 +16,8 @@ from typing import Any
 
 import click
 
+from terrainkit.cli._common import bundled
+
 __all__ = ["study"]
 
 
@@ -71,7 +73,7 @@ def study(
     from planner.study.run import run_study
     from planner.study.tasks import UnwalkableTerrain
 
-    spec = load_study(study_file)
+    spec = load_study(bundled(study_file, "studies"))  # a bundled name: `study paper`
     pool = make_executor(executor, scheduler=scheduler, workers=workers)
     reporter = _Reporter(sys.stderr.isatty(), spec.name, spec.cycles)
     started = time.perf_counter()
