@@ -42,6 +42,7 @@ from gymnasium import spaces
 from planner.model import WalkingModel
 from terrainkit import _validation
 from terrainkit._data import data_path
+from terrainkit.data import resolve
 from terrainkit.io import load_terrain
 from terrainkit.robot import LEG_NAMES, LEGS, Robot, default_robot
 from terrainkit.terrain import Terrain
@@ -63,8 +64,9 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
     Parameters
     ----------
     terrain
-        A :class:`~terrainkit.terrain.Terrain` or the path of a terrain file; default
-        ``data/terrains/paper-1.geojson``.
+        A :class:`~terrainkit.terrain.Terrain`, the path of a terrain file or a bundled
+        terrain's name (``"paper-3"``, :mod:`terrainkit.data`; a real file of that name wins);
+        default ``data/terrains/paper-1.geojson``.
     robot
         A :class:`~terrainkit.robot.Robot`; default the bundled robot.
     m
@@ -94,6 +96,8 @@ class HexapodWalkEnv(gymnasium.Env[np.ndarray, np.int64]):
         if terrain is None:
             terrain = data_path("terrains", "paper-1.geojson")
         if not isinstance(terrain, Terrain):
+            if isinstance(terrain, str | os.PathLike):
+                terrain = resolve(terrain, "terrains")
             terrain = load_terrain(terrain)
         _validation.check(_OWNER, "m", m, _validation.SHARED["m"])
         _validation.check(_OWNER, "reward_unit", reward_unit, _validation.SHARED["reward_unit"])
