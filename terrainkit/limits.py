@@ -167,6 +167,14 @@ LIMITS: dict[str, Limit] = _limits(
         "study",
     ),
     Limit(
+        "study-glob",
+        100_000,
+        "entries",
+        "folder entries a glob of a study's terrains visits (links to folders are not entered)",
+        "TERRAINKIT_MAX_GLOB",
+        "study",
+    ),
+    Limit(
         "study-tasks",
         1_000_000,
         "runs",
