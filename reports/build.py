@@ -34,7 +34,7 @@ from reports.analysis import (
     primary_evaluator,
     terrain_kind,
 )
-from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims
+from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims, with_replicates
 from reports.complexity import answer as complexity_answer
 from reports.data import StudyData, load_study_output
 from reports.feet import RecordedWalks
@@ -336,6 +336,10 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
     figures_record = _figures_record(data, terrains, kinds)
     # a study of hundreds of terrains: claims 3 and 7 list in full only what the figures draw
     claims = check_claims(best, cycles, jb, kinds, runs=runs, listed=figures_record["terrains"])
+    # in how many replicate studies each holds (study.replicates; one: the study itself)
+    replicates = int(data.meta.config.get("replicates") or 1)
+    per = int(data.meta.runs or 1) // replicates
+    claims = with_replicates(claims, results, primary, kinds, replicates, per)
 
     meta = data.meta
     numbers = {
@@ -394,7 +398,14 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
             "cycles_to_max; a run that never did is censored (> the cycles it ran); statistics "
             "that depend on a censored run are lower bounds",
             "bootstrap": f"{RESAMPLES} resamples (seed {CLAIMS_SEED}) of the runs of each cell, "
-            "with replacement; a claim's support is the share of resamples in which it holds",
+            "with replacement, for the claims on every run's cycles (5, 6) only: the share of "
+            "resamples in which the claim holds measures the sampling uncertainty of the medians "
+            "and the test; the claims on best walks are not resampled (a resampled maximum "
+            "measures the loss of the lucky run, not seed uncertainty)",
+            "replicates": "claims[*].replicates: each claim decided once per replicate study "
+            "(study.replicates; runs k*r..(k+1)*r-1 of each cell are replicate k, independent "
+            "seeds, the same design): studies, holds, does_not_hold, not_testable; a claim whose "
+            "verdict differs between replicates is inconclusive",
             "linearity_r2": LINEARITY_R2,
             "median_trend_rho": MEDIAN_TREND_RHO,
         },

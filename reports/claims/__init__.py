@@ -2,8 +2,9 @@
 
 One module per family of claims, gathered here: :mod:`~reports.claims.walks` (1-4: distances
 and gaits of the best walks), :mod:`~reports.claims.cycles` (5-6: the learner's cycles),
-:mod:`~reports.claims.overcome` (7: the feet), and :mod:`~reports.claims.check`, which runs them
-all with their bootstrap support. :class:`~reports.claims.claim.Claim` is what each returns.
+:mod:`~reports.claims.overcome` (7: the feet), :mod:`~reports.claims.check`, which runs them
+all (with a bootstrap of the runs where it is sound), and :mod:`~reports.claims.replicates`, which
+decides them once per replicate study. :class:`~reports.claims.claim.Claim` is what each returns.
 
 Each check is a pure function of small tables, so that both outcomes are tested on constructed
 data. The inputs:
@@ -33,6 +34,7 @@ from reports.claims.check import check_claims
 from reports.claims.claim import Claim
 from reports.claims.cycles import MEDIAN_TREND_RHO, cycles_not_normal, median_cycles_grow
 from reports.claims.overcome import all_obstacles_overcome
+from reports.claims.replicates import INCONCLUSIVE, replicate_counts, with_replicates
 from reports.claims.walks import (
     LINEARITY_R2,
     flat_linear_and_cyclic,
@@ -42,6 +44,7 @@ from reports.claims.walks import (
 )
 
 __all__ = [
+    "INCONCLUSIVE",
     "LINEARITY_R2",
     "MEDIAN_TREND_RHO",
     "Claim",
@@ -52,5 +55,7 @@ __all__ = [
     "large_terrain_acyclic",
     "median_cycles_grow",
     "obstacles_reduce_distance",
+    "replicate_counts",
     "small_reduce_more_than_large",
+    "with_replicates",
 ]

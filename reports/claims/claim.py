@@ -12,7 +12,9 @@ from terrainkit._io import plain_json
 
 __all__ = ["Claim", "Verdict", "by_kind", "cells_by_terrain", "distances_by_m", "join_values"]
 
-Verdict = Literal["holds", "does not hold", "not testable"]
+#: ``inconclusive``: the verdict differs between replicate studies
+#: (:mod:`reports.claims.replicates`).
+Verdict = Literal["holds", "does not hold", "not testable", "inconclusive"]
 
 
 @dataclass(frozen=True)
@@ -25,8 +27,12 @@ class Claim:
     reason: str
     numbers: Mapping[str, Any] = field(default_factory=dict)
     #: Share of bootstrap resamples of the runs in which the claim holds (None: not resampled).
+    #: Kept only for the claims on all runs' cycles (5, 6), where resampling runs is sound.
     support: float | None = None
     resamples: int = 0
+    #: In how many replicate studies it holds (:func:`reports.claims.replicates.replicate_counts`;
+    #: None: not counted).
+    replicates: Mapping[str, Any] | None = None
 
     def to_dict(self) -> dict[str, Any]:
         # the fields in order, as dataclasses.asdict gives them, without deep-copying the numbers
@@ -36,10 +42,18 @@ class Claim:
 
     @property
     def how_sure(self) -> str:
-        """The support in words: ``holds in 93% of 1000 resamples of the runs``."""
-        if self.support is None:
-            return ""
-        return f"holds in {_percent(self.support)} of {self.resamples} resamples of the runs"
+        """How sure, in words: ``holds in 6 of 10 replicate studies`` (with more than one), and
+        the bootstrap's ``93% of 1000 resamples of each cell's runs`` where there is one."""
+        parts = []
+        n = self.replicates
+        if n and n.get("studies", 0) > 1:
+            parts.append(f"holds in {n['holds']} of {n['studies']} replicate studies")
+        if self.support is not None:
+            parts.append(
+                f"holds in {_percent(self.support)} of {self.resamples} resamples of each "
+                "cell's runs"
+            )
+        return "; ".join(parts)
 
 
 def _percent(share: float) -> str:

@@ -403,11 +403,12 @@ def runs_of(spec: dict[str, dict[int, list[float]]]) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
-def test_a_verdict_resting_on_one_run_reads_as_such() -> None:
+def test_a_best_walk_claim_is_not_bootstrapped() -> None:
     from reports.analysis import best_runs
 
-    # small beats large at m = 9 only through run 4's 70 mm: the claim fails on the data, and
-    # holds in exactly the resamples that miss run 4, with probability 0.9 ** 10 = 0.349
+    # small beats large at m = 9 only through run 4's 70 mm: a bootstrap would "hold" in the
+    # resamples that miss run 4 (0.9 ** 10 = 0.349), which says nothing of other seeds; the
+    # claims on best walks carry no bootstrap (replicate studies tell how they depend on seeds)
     runs = runs_of(
         {
             "small": {3: [24] * 10, 6: [49] * 10, 9: [60, 60, 60, 60, 70, 60, 60, 60, 60, 60]},
@@ -419,10 +420,7 @@ def test_a_verdict_resting_on_one_run_reads_as_such() -> None:
     claims = check_claims(best, runs.iloc[0:0][["terrain", "m"]], pd.DataFrame(), kinds, runs=runs)
     claim = claims[2]
     assert claim.verdict == "does not hold"
-    assert claim.support == pytest.approx(0.9**10, abs=0.05)  # 3 sigma of 1000 draws: 0.045
-    assert claim.how_sure == f"holds in {round(100 * claim.support)}% of 1000 resamples of the runs"
-    again = check_claims(best, runs.iloc[0:0][["terrain", "m"]], pd.DataFrame(), kinds, runs=runs)
-    assert again[2].support == claim.support  # seeded
+    assert claim.support is None and claim.how_sure == ""
 
 
 def test_vectorised_supports_agree_with_deciding_each_resample() -> None:
