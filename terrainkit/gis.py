@@ -18,18 +18,23 @@ import math
 import os
 import warnings
 from collections.abc import Mapping
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import shapely
 
+from terrainkit._ogr_geometry import Geometries, geometries_of
+from terrainkit._ogr_source import SourceRefused, check_source, is_sqlite_view
 from terrainkit.errors import TerrainkitError
+from terrainkit.limits import LIMITS
+from terrainkit.problems import Problem
 
 __all__ = [
     "OGR_SUFFIXES",
     "GisUnavailable",
     "OgrReadError",
+    "OgrReading",
     "from_geo_interface",
     "is_ogr_source",
     "plain",
@@ -50,7 +55,12 @@ class GisUnavailable(TerrainkitError):
 
 
 class OgrReadError(Exception):
-    """OGR could not read a source; the message says why, in one line."""
+    """OGR could not read a source, or it is refused; the message says why, in one line, and
+    ``code`` is its problem code (``file-unreadable``, ``file-missing``, ``file-too-large``)."""
+
+    def __init__(self, message: str, code: str = "file-unreadable") -> None:
+        self.code = code
+        super().__init__(message)
 
 
 def _pyogrio(what: str) -> Any:
@@ -69,29 +79,46 @@ def is_ogr_source(path: str | os.PathLike[str], head: bytes = b"") -> bool:
     return suffix in OGR_SUFFIXES or any(head.startswith(m) for m in _MAGIC)
 
 
-def read_ogr(
-    path: str | os.PathLike[str], layer: str | None = None
-) -> tuple[dict[str, Any], str | None]:
-    """An OGR layer as a GeoJSON-like FeatureCollection, and its CRS (``EPSG:n`` or WKT).
+@dataclass(frozen=True)
+class OgrReading:
+    """What :func:`read_ogr` read: the layers as a GeoJSON-like FeatureCollection, their CRS
+    (``EPSG:n`` or WKT, ``None``: none) and the problems of geometries GeoJSON cannot hold
+    (their features keep a ``None`` geometry; see the table in ``docs/gis.md``)."""
+
+    document: dict[str, Any]
+    crs: str | None
+    problems: tuple[Problem, ...]
+
+
+def read_ogr(path: str | os.PathLike[str], layer: str | None = None) -> OgrReading:
+    """An OGR source's layer as a GeoJSON-like FeatureCollection, its CRS and its problems.
 
     Without ``layer``: the only layer; of a GeoPackage terrainkit wrote, its ``obstacles`` and
-    ``start`` layers together.
+    ``start`` layers together. The source is checked before GDAL opens it
+    (:func:`terrainkit._ogr_source.check_source`: local, its bytes within ``input-bytes``);
+    its features and vertices are held to the ``features`` and ``vertices`` limits while it is
+    read (an SQL view's rows are never counted in full).
 
     Raises
     ------
     GisUnavailable
         pyogrio is not installed.
     OgrReadError
-        OGR cannot open the source or has no such layer.
+        The source is refused (``code``: ``file-missing``, ``file-too-large``, ...) or OGR
+        cannot open it or has no such layer.
     """
     _pyogrio(f"reading {Path(path).suffix or 'this format'} files")
+    try:
+        check_source(path)
+    except SourceRefused as exc:
+        raise OgrReadError(str(exc), exc.code) from None
     # GDAL's notes (say a GeoPackage named .geojson) would be stray lines beside the result
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
         return _read_ogr(path, layer)
 
 
-def _read_ogr(path: str | os.PathLike[str], layer: str | None) -> tuple[dict[str, Any], str | None]:
+def _read_ogr(path: str | os.PathLike[str], layer: str | None) -> OgrReading:
     import pyogrio
     from pyogrio.errors import DataLayerError, DataSourceError
 
@@ -112,28 +139,76 @@ def _read_ogr(path: str | os.PathLike[str], layer: str | None) -> tuple[dict[str
             f"has {len(names)} layers ({', '.join(names)}); choose one with --layer "
             "(layer= in Python)"
         )
+    budget = _Budget()
     features: list[dict[str, Any]] = []
+    problems: list[Problem] = []
     crs = None
     for name in chosen:
         try:
-            meta, _, geometry, field_data = pyogrio.raw.read(path, layer=name)
+            meta, geometry, field_data = _read_layer(pyogrio, path, name, budget)
         except (DataSourceError, DataLayerError) as exc:
             raise OgrReadError(f"layer {name!r}: GDAL cannot read it: {_one_line(exc)}") from None
         crs = crs or meta.get("crs")
-        features += _features(meta["fields"], field_data, geometry)
-    return {"type": "FeatureCollection", "features": features}, crs
+        found, geometries = _features(
+            meta["fields"], field_data, geometry, len(features), budget.left["vertices"]
+        )
+        count = geometries.vertices
+        budget.take("vertices", count, f"layer {name!r} has {count:,} vertices")
+        features += found
+        problems += geometries.problems
+    document = {"type": "FeatureCollection", "features": features}
+    return OgrReading(document, crs, tuple(problems))
 
 
-def _features(fields: Any, columns: list[Any], wkb: Any) -> list[dict[str, Any]]:
-    geometries = shapely.from_wkb(wkb) if wkb is not None else None
-    n = len(columns[0]) if len(columns) else (0 if geometries is None else len(geometries))
-    values = {str(name): _column(column) for name, column in zip(fields, columns, strict=True)}
-    shapes = (
-        [json.loads(s) for s in shapely.to_geojson(geometries)]
-        if geometries is not None and len(geometries)
-        else [None] * n
+class _Budget:
+    """The features, vertices and geometry bytes still allowed by the limits, over every layer
+    read; past one, the source is refused (``file-too-large``) naming the limit."""
+
+    def __init__(self) -> None:
+        self.left = {name: int(LIMITS[name].value()) for name in ("features", "vertices")}
+        self.left["input-bytes"] = int(LIMITS["input-bytes"].value())
+
+    def take(self, name: str, count: int, what: str) -> None:
+        if count > self.left[name]:
+            entry = LIMITS[name]
+            raise OgrReadError(
+                f"{what}: over the limit of {int(entry.value()):,} {entry.unit} ({entry.name})"
+                f"{entry.how_to_raise()}",
+                "file-too-large",
+            )
+        self.left[name] -= count
+
+
+def _read_layer(pyogrio: Any, path: Any, name: str, budget: _Budget) -> tuple[Any, Any, Any]:
+    """One layer's meta, WKB and fields, never more than the features left in ``budget``."""
+    left = budget.left["features"]
+    if not is_sqlite_view(path, name):
+        # the driver's own count (a GeoPackage table's, a Shapefile's header) refuses before
+        # anything is read; an SQL view is not counted (that runs its query in full), and an
+        # unknown count (-1) is bounded by max_features below
+        count = pyogrio.read_info(path, layer=name)["features"]
+        if count > left:
+            budget.take("features", count, f"layer {name!r} has {count:,} features")
+    meta, _, geometry, field_data = pyogrio.raw.read(
+        path, layer=name, force_2d=True, max_features=left + 1
     )
-    features = []
+    rows = len(geometry) if geometry is not None else (len(field_data[0]) if field_data else 0)
+    more = "more than " if rows > left else ""
+    budget.take("features", rows, f"layer {name!r} has {more}{min(rows, left):,} features")
+    if geometry is not None:
+        total = sum(len(b) for b in geometry if b is not None)
+        budget.take("input-bytes", total, f"layer {name!r}: its geometries hold {total:,} bytes")
+    return meta, geometry, field_data
+
+
+def _features(
+    fields: Any, columns: list[Any], wkb: Any, first: int, most_vertices: int
+) -> tuple[list[dict[str, Any]], Geometries]:
+    """The rows of one layer as Features (``first``: the index of its first feature), and what
+    their geometries became (nothing past ``most_vertices``)."""
+    n = len(columns[0]) if len(columns) else (0 if wkb is None else len(wkb))
+    values = {str(name): _column(column) for name, column in zip(fields, columns, strict=True)}
+    rows = []
     for row in range(n):
         properties = {name: column[row] for name, column in values.items()}
         feature: dict[str, Any] = {"type": "Feature"}
@@ -143,12 +218,16 @@ def _features(fields: Any, columns: list[Any], wkb: Any) -> list[dict[str, Any]]
             properties.pop("id", None)
         for name in ("records", "ids"):  # written as JSON text: OGR fields hold no lists
             if isinstance(properties.get(name), str):
-                with contextlib.suppress(ValueError):
+                # RecursionError: a text of 100,000 '[' stays the text it is
+                with contextlib.suppress(ValueError, RecursionError):
                     properties[name] = json.loads(properties[name])
         feature["properties"] = properties
-        feature["geometry"] = shapes[row]
-        features.append(feature)
-    return features
+        rows.append(feature)
+    ids = [feature.get("id") for feature in rows]
+    found = geometries_of(wkb if wkb is not None else [None] * n, first, ids, most_vertices)
+    for feature, shape in zip(rows, found.shapes, strict=False):
+        feature["geometry"] = shape
+    return rows, found
 
 
 def _column(column: Any) -> list[Any]:

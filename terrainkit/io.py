@@ -225,12 +225,28 @@ def _read_ogr(
 ) -> Reading:
     """An OGR source (GeoPackage, Shapefile, ...) through :func:`terrainkit.gis.read_ogr`."""
     try:
-        data, crs = gis.read_ogr(path, layer)
+        source = gis.read_ogr(path, layer)
     except gis.GisUnavailable as exc:
         return _unreadable(label, None, Problem.of("file-unreadable", str(exc)))
     except gis.OgrReadError as exc:
-        return _unreadable(label, None, Problem.of("file-unreadable", str(exc)))
-    return _read_data(label, None, data, [], booleans=True, start=start, crs=crs)
+        return _unreadable(label, None, Problem.of(exc.code, str(exc)))
+    reading = _read_data(
+        label, None, source.document, [], booleans=True, start=start, crs=source.crs
+    )
+    if not source.problems:
+        return reading
+    # a geometry refused here reached the reader as none: its "no geometry" warning goes
+    refused = {problem.feature for problem in source.problems}
+    found = [
+        p for p in reading.problems if not (p.code == "geometry-missing" and p.feature in refused)
+    ]
+    problems = tuple(sorted([*source.problems, *found], key=_feature_order))
+    terrain = reading.terrain if first_error(problems) is None else None
+    return Reading(label, None, True, reading.data, terrain, problems)
+
+
+def _feature_order(problem: Problem) -> tuple[bool, int]:
+    return (problem.feature is not None, problem.feature or 0)
 
 
 def _unreadable(source: str, raw: bytes | None, *problems: Problem) -> Reading:
