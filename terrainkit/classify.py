@@ -153,7 +153,15 @@ class Classification:
         return not codes
 
     def to_dict(self) -> dict[str, Any]:
-        """The result as plain data: the shape of ``terrainkit classify --format json``."""
+        """The result as plain data: the shape of ``terrainkit classify --format json``.
+
+        ``records`` are :attr:`records`' rows; ``obstacles`` is the same list under its old
+        name, deprecated (removed in 0.3).
+        """
+        rows = [
+            {key: (list(value) if key == "ids" else value) for key, value in record.items()}
+            for record in self.records.drop(columns="features").to_dict("records")
+        ]
         return {
             "terrain": self.terrain.source,
             "robot": self.robot.to_dict(),
@@ -161,10 +169,8 @@ class Classification:
             "passable": self.passable,
             "counts": self.counts,
             "obstacle_counts": self.obstacle_counts,
-            "obstacles": [
-                {key: (list(value) if key == "ids" else value) for key, value in record.items()}
-                for record in self.records.drop(columns="features").to_dict("records")
-            ],
+            "records": rows,
+            "obstacles": rows,  # deprecated alias of "records" (docs/cli.md), removed in 0.3
             "violations": [v.to_dict() for v in self.violations],
         }
 
