@@ -42,6 +42,7 @@ from reports.page import render_html
 from reports.reproduction import ensemble_of, reproduction
 from reports.sensitivity import sensitivity
 from reports.summary import OPTIMUM, paper_terrains, study_summary
+from reports.table4 import table4_section
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError
 
@@ -412,6 +413,8 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
         "table2": table2,
         "table3": table3,
         "table4": table4,
+        # Table 4 as the paper measures it: cycles to Table 3's distance (reports.table4)
+        "table4_paper": table4_section(data, primary, table4, recorded),
         "complexity": obstacle_correlations(runs) if len(runs) else [],
         "gaits": gaits,
         "claims": [c.to_dict() for c in claims],

@@ -19,7 +19,9 @@ TEMPLATES = Path(__file__).with_name("templates")
 #: What "–" means in each table that can show one (the note is put under the table when it does).
 DASH_NOTES = {
     "summary-table": "no value: the study has no exact optimum for that terrain and m.",
-    "claims-table": "no support: a claim that is not testable is not resampled.",
+    "claims-table": "no replicate studies and no bootstrap: the claims on best walks are not "
+    "resampled (data/studies/replicates.toml decides them on 10 replicate studies), and a claim "
+    "that is not testable is not resampled.",
     "terrain-table": "not known: the study folder holds no classified copy of the terrain.",
     "version-table": "not recorded: the study records the versions it ran with and the report "
     "those it is made with, each for its own list of packages; a package that one side does not "
@@ -30,6 +32,8 @@ DASH_NOTES = {
     "exact optimum there, or the paper gives no value for that m.",
     "table4-table": "no value: the paper gives none for that terrain and m, no run has a cycle "
     "count there, or the statistic needs runs that do not exist.",
+    "table4-paper-table": "no value: the learning walks are cut before Table 3's distance, or "
+    "no run file records a learning curve there; cut: none when nothing cuts the walks.",
     "complexity-table": "no runs at that m.",
     "sensitivity-table": "no value: the variant ran on no terrain and m the paper has.",
     "complexity-model-table": "not defined: too few test rows, or a constant outcome, at that m.",
