@@ -70,15 +70,17 @@ _UNIT_NAMES = {
 }
 
 
-def local_wkt(units: str = "mm") -> str:
-    """The engineering (local) CRS terrainkit writes for a local frame in ``units``: GDAL,
-    geopandas (pyproj) and QGIS read it as a planar frame in that unit, never as degrees."""
+def local_wkt(units: str = "mm", mm: float | None = None) -> str:
+    """The engineering (local) CRS terrainkit writes for a local frame in ``units`` (``mm``
+    millimetres each; default: those of :data:`UNITS`): GDAL, geopandas (pyproj) and QGIS read
+    it as a planar frame in that unit, never as degrees."""
     name = {"mm": "millimetre", "cm": "centimetre", "m": "metre", "km": "kilometre"}.get(
         units, units
     )
+    factor = (UNITS[units] if mm is None else mm) / 1000
     return (
         f'LOCAL_CS["terrainkit local frame ({units})",LOCAL_DATUM["terrainkit",32767],'
-        f'UNIT["{name}",{UNITS[units] / 1000!r}],AXIS["X",EAST],AXIS["Y",NORTH]]'
+        f'UNIT["{name}",{factor!r}],AXIS["X",EAST],AXIS["Y",NORTH]]'
     )
 
 
@@ -86,13 +88,25 @@ def local_wkt(units: str = "mm") -> str:
 LOCAL_MM_WKT = local_wkt("mm")
 
 
+#: The millimetres a map unit may span: a CRS unit outside is refused (a factor of 0 or 1e-300
+#: would put every obstacle at the start; 1e9 mm is the coordinate limit).
+UNIT_RANGE = (1e-6, 1e9)
+
+
 @dataclass(frozen=True)
 class CrsInfo:
-    """What terrainkit needs to know of a CRS: its kind and its linear unit."""
+    """What terrainkit needs to know of a CRS: its kind and its linear unit.
 
-    kind: Literal["geographic", "projected", "local"]
-    units: str | None  # one of UNITS; None: unknown
+    ``units`` is the unit's name (one of :data:`UNITS` when it is one of them, whatever its
+    spelling), ``mm`` its length in millimetres, both ``None`` when unknown. ``kind`` ``other``
+    is a CRS that is not horizontal (vertical, geocentric, temporal, ...), named by ``what``.
+    """
+
+    kind: Literal["geographic", "projected", "local", "other"]
+    units: str | None
     name: str
+    mm: float | None = None
+    what: str = ""
 
 
 @dataclass(frozen=True)
@@ -110,24 +124,32 @@ class Frame:
     crs: str | None = None
     origin: tuple[float, float] = (0.0, 0.0)
     declared: bool = False
+    #: millimetres per unit; ``None``: those of ``UNITS[units]`` (a CRS's unit of any other
+    #: name, say the ``chain``, gives its own)
+    mm: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.mm is None:
+            object.__setattr__(self, "mm", UNITS[self.units])
 
     @property
     def mm_per_unit(self) -> float:
-        return UNITS[self.units]
+        assert self.mm is not None  # set by __post_init__
+        return self.mm
 
     @property
     def needs_start(self) -> bool:
         """Whether the map's origin means nothing to a walk: a CRS, or units other than mm."""
-        return self.crs is not None or self.units != "mm"
+        return self.crs is not None or self.mm_per_unit != 1.0
 
     @property
     def is_identity(self) -> bool:
-        return self.units == "mm" and self.origin == (0.0, 0.0)
+        return self.mm_per_unit == 1.0 and self.origin == (0.0, 0.0)
 
     @property
     def wkt(self) -> str:
         """The CRS to write: the map's own, else a local engineering CRS in its units."""
-        return self.crs if self.crs is not None else local_wkt(self.units)
+        return self.crs if self.crs is not None else local_wkt(self.units, self.mm_per_unit)
 
     def placed_at(self, x: float, y: float) -> Frame:
         """This frame with its local origin at map position ``(x, y)`` (the start)."""
@@ -151,7 +173,9 @@ class Frame:
         """The top-level members an output written in this frame carries: the ``terrainkit``
         member and a ``crs`` member GDAL reads (RFC 7946 has none for a projected or local
         CRS; without one, GDAL and geopandas take the coordinates for WGS84 degrees)."""
-        member: dict[str, Any] = {"units": self.units}
+        member: dict[str, Any] = {}
+        if UNITS.get(self.units) == self.mm_per_unit:  # else the crs member says the unit
+            member["units"] = self.units
         if self.crs is not None:
             member["crs"] = self.crs
         return {
@@ -198,7 +222,7 @@ def frame_of(
             return LOCAL, [("frame-invalid", f'"{MEMBER}" must be an object; got {member!r}')]
         declared_units = member.get("units")
         if declared_units is not None:
-            if declared_units not in UNITS:
+            if not isinstance(declared_units, str) or declared_units not in UNITS:
                 allowed = ", ".join(UNITS)
                 message = f'"{MEMBER}.units" is {declared_units!r}; allowed: {allowed}'
                 return LOCAL, [("frame-invalid", message)]
@@ -216,6 +240,12 @@ def frame_of(
             return LOCAL, problems
         return Frame(units=units, declared=True), problems
     info = crs_info(crs)
+    if info.kind == "other":
+        message = (
+            f"the map's CRS {info.name} is a {info.what} CRS, not a horizontal one; an obstacle "
+            "map is in a projected or engineering (local) CRS"
+        )
+        return LOCAL, [("frame-invalid", message)]
     if info.kind == "geographic":
         message = (
             f"the map's CRS {info.name} is geographic (longitude/latitude degrees); reproject it "
@@ -223,17 +253,24 @@ def frame_of(
             "in.gpkg, or gdf.to_crs(gdf.estimate_utm_crs()))"
         )
         return LOCAL, [("units-degrees", message)]
+    mm = UNITS[units] if units is not None else info.mm
     if units is None:
         units = info.units
-    if units is None:
+    if units is None or mm is None:
         message = (
             f"cannot tell the units of the CRS {info.name}; install pyproj "
             f'(pip install terrainkit[gis]) or declare them: "{MEMBER}": {{"units": "m"}}'
         )
         return LOCAL, [("frame-invalid", message)]
+    if not UNIT_RANGE[0] <= mm <= UNIT_RANGE[1]:
+        message = (
+            f"the unit of the CRS {info.name} ({units}) is {mm:g} mm long; a map unit must be "
+            f"{UNIT_RANGE[0]:g} to {UNIT_RANGE[1]:g} mm"
+        )
+        return LOCAL, [("frame-invalid", message)]
     if info.kind == "local":
-        return Frame(units=units, declared=True), problems
-    return Frame(units=units, crs=_short(crs), declared=True), problems
+        return Frame(units=units, declared=True, mm=mm), problems
+    return Frame(units=units, crs=_short(crs), declared=True, mm=mm), problems
 
 
 def _crs_member(value: Any) -> tuple[str | None, str | None]:
@@ -287,29 +324,60 @@ def crs_info(crs: str) -> CrsInfo:
     except pyproj.exceptions.CRSError:
         return _known_crs(crs)
     name = crs if len(crs) <= 40 else parsed.name
+    return _pyproj_info(parsed, name)
+
+
+def _pyproj_info(parsed: Any, name: str) -> CrsInfo:
+    """What pyproj says of a CRS: a bound CRS is its source, a compound its horizontal part."""
+    if parsed.type_name == "Bound CRS" and parsed.source_crs is not None:
+        parsed = parsed.source_crs
+    if parsed.is_compound and parsed.sub_crs_list:
+        return _pyproj_info(parsed.sub_crs_list[0], name)
     if parsed.is_geographic:
         return CrsInfo("geographic", None, name)
-    kind: Literal["projected", "local"] = (
-        "local" if parsed.type_name.startswith("Engineering") else "projected"
-    )
-    axes = parsed.axis_info
-    if not axes:
-        return CrsInfo(kind, None, name)
-    return CrsInfo(kind, _unit_of(axes[0].unit_name, axes[0].unit_conversion_factor), name)
+    type_name = str(parsed.type_name)
+    if type_name.startswith("Engineering"):
+        kind: Literal["projected", "local"] = "local"
+    elif parsed.is_projected and not parsed.is_vertical:
+        kind = "projected"
+    else:
+        what = "geocentric" if parsed.is_geocentric else type_name.lower().removesuffix(" crs")
+        return CrsInfo("other", None, name, what=what)
+    axes = parsed.axis_info[:2]
+    if not axes or len({(a.unit_name, a.unit_conversion_factor) for a in axes}) != 1:
+        return CrsInfo(kind, None, name)  # no unit, or two: no one length per map unit
+    units, mm = _unit_of(axes[0].unit_name, axes[0].unit_conversion_factor)
+    return CrsInfo(kind, units, name, mm)
 
 
-def _unit_of(unit_name: str, metres: float) -> str | None:
+def _unit_of(unit_name: str, metres: Any) -> tuple[str | None, float | None]:
+    """A linear unit's name in :data:`UNITS` (else its own name) and its millimetres: by its
+    factor, which wins over its name (``UNIT["metre",1000]`` is the kilometre)."""
+    try:
+        mm = float(metres) * 1000
+    except (TypeError, ValueError, OverflowError):
+        mm = math.nan
+    if not math.isfinite(mm):
+        return None, None  # a factor that is no number (``UNIT["metre",e]``): no unit known
+    for units, length in UNITS.items():
+        if math.isclose(mm, length, rel_tol=1e-9):
+            return units, length
     named = _UNIT_NAMES.get(unit_name.strip().lower())
-    if named is not None:
-        return named
-    for units, mm in UNITS.items():
-        if math.isclose(metres * 1000, mm, rel_tol=1e-9):
-            return units
-    return None
+    label = unit_name.strip() if not named else f"{mm / 1000:g} m ({unit_name.strip()})"
+    return (label or f"{mm:g} mm"), mm
 
 
 _GEOGRAPHIC_CODES = {"EPSG:4326", "EPSG:4258", "EPSG:4269", "EPSG:4267", "OGC:CRS84"}
-_WKT_UNIT = re.compile(r'(?:LENGTH)?UNIT\["([^"]+)",\s*([0-9.eE+-]+)')
+#: A WKT linear unit: ``UNIT["metre",1]`` or ``LENGTHUNIT["metre",1E3]``, not an ANGLEUNIT.
+_WKT_UNIT = re.compile(r'(?<![A-Z])(?:LENGTH)?UNIT\["([^"]*)",\s*([^,\]\s]+)', re.IGNORECASE)
+_OTHER_HEADS = {
+    "VERT_CS": "vertical",
+    "VERTCRS": "vertical",
+    "VERTICALCRS": "vertical",
+    "GEOCCS": "geocentric",
+    "TIMECRS": "temporal",
+    "PARAMETRICCRS": "parametric",
+}
 
 
 def _known_crs(crs: str) -> CrsInfo:
@@ -323,14 +391,20 @@ def _known_crs(crs: str) -> CrsInfo:
         code = int(match.group(1))
         utm = 32601 <= code <= 32660 or 32701 <= code <= 32760 or 25828 <= code <= 25838
         if utm or code in (3857, 27700, 2056, 3035):
-            return CrsInfo("projected", "m", name)
+            return CrsInfo("projected", "m", name, 1000.0)
         return CrsInfo("projected", None, name)
-    head = upper.lstrip().split("[", 1)[0]
-    if head in ("GEOGCS", "GEOGCRS", "GEODCRS", "GEOGRAPHICCRS"):
+    head = upper.lstrip().split("[", 1)[0].strip()
+    if head in _OTHER_HEADS:
+        return CrsInfo("other", None, name, what=_OTHER_HEADS[head])
+    if head in ("GEODCRS", "GEODETICCRS") and "CS[CARTESIAN" in upper.replace(" ", ""):
+        return CrsInfo("other", None, name, what="geocentric")
+    if head in ("GEOGCS", "GEOGCRS", "GEODCRS", "GEOGRAPHICCRS", "GEODETICCRS"):
         return CrsInfo("geographic", None, name)
     if head in ("LOCAL_CS", "ENGCRS", "ENGINEERINGCRS", "PROJCS", "PROJCRS", "PROJECTEDCRS"):
         kind: Literal["projected", "local"] = "projected" if head.startswith("PROJ") else "local"
         units = _WKT_UNIT.findall(crs)
-        last = units[-1] if units else None
-        return CrsInfo(kind, _unit_of(last[0], float(last[1])) if last else None, name)
+        if not units:
+            return CrsInfo(kind, None, name)
+        label, mm = _unit_of(*units[-1])
+        return CrsInfo(kind, label, name, mm)
     return CrsInfo("projected", None, name)
