@@ -26,6 +26,8 @@ UTM = {"type": "name", "properties": {"name": "urn:ogc:def:crs:EPSG::32633"}}
 def in_metres(document: dict, *, crs: dict | None = UTM, start: bool = True) -> dict:
     """The paper terrain in metres, shifted to UTM-like coordinates (the start's distance too)."""
     data = copy.deepcopy(document)
+    for member in ("terrainkit", "crs"):  # the bundled map's own frame (local mm) goes
+        data.pop(member, None)
     kept = []
     for feature in data["features"]:
         geometry, properties = feature["geometry"], feature["properties"]
