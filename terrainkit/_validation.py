@@ -45,7 +45,10 @@ class Real:
     def accepts(self, value: Any) -> bool:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             return False
-        value = float(value)
+        try:
+            value = float(value)
+        except OverflowError:  # an int past a float's range (10**400) is no float
+            return False
         if not math.isfinite(value):
             return False
         left = value >= self.low if self.closed in ("both", "left") else value > self.low
@@ -158,7 +161,12 @@ def message(owner: str, name: str, allowed: object, value: Any) -> str:
     >>> message("classify", "distance", Real(0.0), -1.0)
     "The 'distance' parameter of classify must be a float in [0, inf); got -1.0 instead."
     """
-    return f"The {name!r} parameter of {owner} must be {allowed}; got {value!r} instead."
+    try:
+        shown = repr(value)
+    except ValueError:  # an int past Python's 4300-digit limit for text
+        shown = f"an int of {value.bit_length():,} bits"
+    shown = shown if len(shown) <= 80 else shown[:77] + "..."
+    return f"The {name!r} parameter of {owner} must be {allowed}; got {shown} instead."
 
 
 def check(owner: str, name: str, value: Any, constraint: Any) -> None:
