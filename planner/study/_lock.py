@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import stat
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -13,6 +15,8 @@ __all__ = ["LOCK_NAME", "lock"]
 
 #: The lock file of a study folder (:func:`lock`): one writer at a time.
 LOCK_NAME = ".terrainkit.lock"
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0)
+_NONBLOCK = getattr(os, "O_NONBLOCK", 0)  # a FIFO in its place must not block the open
 
 
 @contextlib.contextmanager
@@ -32,8 +36,15 @@ def lock(out: Path) -> Iterator[None]:
     """
     try:
         out.mkdir(parents=True, exist_ok=True)
-        fd = os.open(out / LOCK_NAME, os.O_RDWR | os.O_CREAT, 0o666)
+        # never through a link: a lock file linked to a file of the user's would be truncated
+        fd = os.open(out / LOCK_NAME, os.O_RDWR | os.O_CREAT | _NOFOLLOW | _NONBLOCK, 0o666)
     except OSError as exc:
+        if exc.errno == errno.ELOOP:
+            raise StudyConfigError(
+                f"{out / LOCK_NAME}: is a symbolic link, where a study folder keeps its lock "
+                "file; a study folder is read without following links (remove it, or use "
+                "another folder)"
+            ) from None
         reason = (
             "is not a folder"
             if isinstance(exc, FileExistsError | NotADirectoryError)
@@ -41,6 +52,11 @@ def lock(out: Path) -> Iterator[None]:
         )
         raise OutputError(f"{out}: {reason}") from None
     try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise StudyConfigError(
+                f"{out / LOCK_NAME}: is not a regular file, where a study folder keeps its lock "
+                "file (remove it, or use another folder)"
+            )
         try:
             import fcntl
         except ImportError:  # pragma: no cover - Windows

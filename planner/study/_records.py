@@ -384,6 +384,7 @@ _META = {
     "seeds": (_object({"base": (_whole_check, "a whole number"), "derivation": (_text, "")}), ""),
     "versions": (_map_of(_text), "an object of version strings"),
     "files": (_list_of(_text), "a list of relative paths"),
+    "written": (_map_of(_text), "an object of SHA-256 digests by relative path"),
 }
 
 
@@ -411,12 +412,14 @@ def check_meta(meta: Any) -> str | None:
 # Tables (results.csv, complexity.csv) and classified copies
 
 
-def read_cells(path: Path, what: str) -> Any:
-    """Every cell of a CSV file as text, neutralised text restored."""
+def read_cells(path: Path, what: str, raw: bytes) -> Any:
+    """Every cell of a CSV file (``raw``, the bytes of ``path``) as text."""
+    import io
+
     import pandas as pd
 
     try:
-        cells = pd.read_csv(path, dtype=str, keep_default_na=False, na_filter=False)
+        cells = pd.read_csv(io.BytesIO(raw), dtype=str, keep_default_na=False, na_filter=False)
     except (pd.errors.ParserError, pd.errors.EmptyDataError, UnicodeDecodeError) as exc:
         reason = str(exc).strip().splitlines()[0] if str(exc).strip() else type(exc).__name__
         raise StudyConfigError(f"{path}: not {what} ({reason})") from None

@@ -232,6 +232,8 @@ def parse_study(
     if robot_entry is not None:
         if not isinstance(robot_entry, str) or not robot_entry:
             raise fail("study.robot", f"must be a path string; got {robot_entry!r}")
+        if "\0" in robot_entry:
+            raise fail("study.robot", f"{robot_entry!r} holds a NUL character; no path does")
         robot = (base / robot_entry).resolve()
         if not robot.is_file():
             raise fail("study.robot", f"no such file: {robot}")
@@ -409,10 +411,11 @@ def _terrain_paths(
         raise fail("study.terrains", f"must be a non-empty list of paths; got {entries!r}")
     paths: list[Path] = []
     for entry in entries:
+        if "\0" in entry:
+            raise fail("study.terrains", f"{entry!r} holds a NUL character; no path does")
         pattern = str(base / entry)
         if glob.has_magic(entry):
-            found = sorted(Path(p).resolve() for p in glob.glob(pattern, recursive=True))
-            found = [p for p in found if p.is_file()]
+            found = sorted(p.resolve() for p in _glob(base, entry, fail))
             if not found:
                 raise fail("study.terrains", f"{entry!r} matches no file")
         else:
@@ -429,6 +432,88 @@ def _terrain_paths(
             )
         names[path.stem] = path
     return tuple(paths)
+
+
+def _glob(base: Path, entry: str, fail: Callable) -> list[Path]:
+    """The files a glob of ``study.terrains`` matches, relative to ``base``: ``*``, ``?`` and
+    ``[...]`` within a name, ``**`` any number of folders. A link to a folder is not entered
+    (a link loop cannot hang planning), names starting with ``.`` match only a pattern that
+    starts so (as :mod:`glob`), and at most the ``study-glob`` limit of folder entries is
+    visited (:mod:`terrainkit.limits`); past it the study is refused in one line."""
+    import fnmatch
+    import os
+
+    parts = [p for p in Path(entry).parts]
+    root = Path(parts[0]) if Path(entry).is_absolute() else base
+    if Path(entry).is_absolute():
+        parts = parts[1:]
+    bound = int(limit("study-glob"))
+    visited = 0
+    found: set[Path] = set()
+
+    def entries(folder: Path) -> list[os.DirEntry[str]]:
+        nonlocal visited
+        try:
+            with os.scandir(folder) as listing:
+                items = []
+                for item in listing:
+                    visited += 1
+                    if visited > bound:
+                        raise fail(
+                            "study.terrains",
+                            f"{entry!r} visits more than {bound:,} folder entries (the "
+                            "study-glob limit); name the files or a narrower pattern, or raise "
+                            "it with TERRAINKIT_MAX_GLOB=N",
+                        )
+                    items.append(item)
+                return items
+        except OSError:
+            return []
+
+    def is_folder(item: os.DirEntry[str]) -> bool:
+        try:
+            return item.is_dir(follow_symlinks=False)
+        except OSError:
+            return False
+
+    def walk(folder: Path, rest: list[str]) -> None:
+        if not rest:
+            return
+        head, tail = rest[0], rest[1:]
+        if head == "**":
+            walk(folder, tail)  # zero folders
+            for item in entries(folder):
+                if item.name.startswith("."):
+                    continue
+                if is_folder(item):
+                    walk(Path(item.path), rest)
+                elif not tail and item.is_file():
+                    found.add(Path(item.path))
+            return
+        if not glob.has_magic(head):
+            target = folder / head
+            if not tail:
+                if target.is_file():
+                    found.add(target)
+            elif target.is_dir():
+                walk(target, tail)
+            return
+        for item in entries(folder):
+            if item.name.startswith(".") and not head.startswith("."):
+                continue
+            if not fnmatch.fnmatchcase(item.name, head):
+                continue
+            if not tail:
+                try:
+                    if item.is_file():
+                        found.add(Path(item.path))
+                except OSError:
+                    continue
+            elif is_folder(item):
+                walk(Path(item.path), tail)
+
+    walk(root, parts)
+    return sorted(found)
 
 
 def _int_list(table: Mapping[str, Any], key: str, fail: Callable, *, required: bool) -> tuple:

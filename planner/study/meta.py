@@ -10,25 +10,34 @@ GeoJSON, through the core's reader), :func:`classified_terrain` one of them as a
 
 from __future__ import annotations
 
-import contextlib
 import dataclasses
 import datetime as _dt
-import os
 import platform
 import re
-import stat
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
-from planner.study._files import dumps, json_or_none, read_json
+from planner.study._files import (
+    decode_json,
+    dumps,
+    entry_kind,
+    json_or_none,
+    list_folder,
+    read_bytes,
+    read_json,
+    remove_file,
+    remove_folder,
+    sha256,
+    write_file,
+)
 from planner.study._lock import LOCK_NAME
 from planner.study._records import COUNT_COLUMNS, check_copy, check_meta, check_run
 from planner.study.records import StudyMeta
 from planner.study.tasks import FORMAT_VERSION, SEED_DERIVATION, StudyPlan
-from terrainkit._io import plain_json, write_atomic
-from terrainkit.errors import OutputError, StudyConfigError, TerrainkitError
+from terrainkit._io import encode_text, plain_json
+from terrainkit.errors import OutputError, StudyConfigError, TerrainFileError, TerrainkitError
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
@@ -58,9 +67,13 @@ STUDY_PACKAGES: tuple[str, ...] = (
 )
 #: Files of a study folder besides ``runs/`` and ``terrains/`` (all written by the study).
 OWN_FILES = ("study.json", "results.csv", "complexity.csv")
+#: The long-format actions table (one row per action), written on demand (``--actions``).
+ACTIONS_FILE = "actions.csv"
 #: The file names a study gives its classified and generated terrain copies.
 _TERRAIN_FILE = re.compile(r"terrains/(generated/)?[^/]+\.geojson")
 _RUN_FILE = re.compile(r"[A-Za-z0-9._-]+-[0-9a-f]{8}\.json")
+#: The temporary files of a write cut short (:func:`planner.study._files.write_file`).
+_TEMPORARY = re.compile(r"\.tk-[0-9a-f]{16}\.tmp")
 
 
 def _terrain_files(plan: StudyPlan) -> list[str]:
@@ -84,15 +97,19 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
 
     Call it holding :func:`lock`. A folder of this study (same config hash) is resumed; another
     study's folder is refused, or with ``force`` cleared of the files its ``study.json`` records
-    as written by it (and of its run files), nothing else. A new study never writes over a file
-    it did not write: a file in its way is refused, even with ``force``.
+    as written by it, each only when its bytes are what that study wrote (the SHA-256 it
+    recorded), and of its run files, nothing else. A new study never writes over a file it did
+    not write: a file in its way is refused, even with ``force``. Nothing in ``out`` is
+    followed: a link where the study keeps a file or a folder is refused before anything is
+    removed or written (:mod:`planner.study._files`).
 
     Raises
     ------
     StudyConfigError
         ``out`` holds another study's results (config hash), or is a non-empty folder that is no
         study folder, and ``force`` is false; one of the study's inputs lies where the study
-        writes; a file the study would write is in the way.
+        writes; a file the study would write is in the way; a file or folder of the study is
+        a link or a special file.
     OutputError
         A file of the folder is a folder or a special file.
     """
@@ -102,10 +119,23 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
                 f"{path}: is an input of this study inside its output folder {out}, where the "
                 "study writes; move it, or write to another folder with -o"
             )
-    meta_path = out / "study.json"
+    for relative in ("runs", "terrains", "terrains/generated"):  # before anything is removed
+        kind = entry_kind(out, relative)
+        if kind is not None and kind != "a folder":
+            raise OutputError(
+                f"{out / relative}: is {kind}, not a folder, where the study keeps its "
+                f"{relative}; a study folder is read without following links (remove it, or "
+                "write to another folder with -o)"
+            )
     resume = False
-    if meta_path.is_file():
-        meta = json_or_none(meta_path)
+    kind = entry_kind(out, "study.json")
+    if kind is not None:
+        if kind != "a regular file":
+            raise OutputError(
+                f"{out / 'study.json'}: is {kind}, where the study keeps a file of its own; "
+                "remove it, or write to another folder with -o"
+            )
+        raw, meta = _raw_meta(out)
         old_hash = meta.get("config_hash") if isinstance(meta, dict) else None
         resume = old_hash == plan.config_hash
         old_format = study_format(meta)
@@ -127,41 +157,78 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
                     f"{plan.config_hash[:12]}): the study file, a terrain or the robot changed. "
                     "Use --force to discard the old results, or write to a new folder with -o."
                 )
-            _clear(out, meta)
-    elif any(p.name != LOCK_NAME for p in out.iterdir()) and not force:
+            _clear(out, meta, raw)
+    elif any(name != LOCK_NAME for name in list_folder(out, ".")) and not force:
         raise StudyConfigError(
             f"{out}: exists, is not empty and is not a study folder (no study.json); "
             "choose a new folder with -o or use --force to write into it"
         )
-    for relative in ("runs", "terrains", "terrains/generated"):
-        if os.path.lexists(out / relative) and not (out / relative).is_dir():
-            raise OutputError(
-                f"{out / relative}: is not a folder, where the study keeps its {relative}; "
-                "remove it, or write to another folder with -o"
-            )
-    files = [*OWN_FILES, *_terrain_files(plan)]
+    copies = _copies(plan)
+    files = [*OWN_FILES, *copies]
     runs = [f"runs/{task.filename}" for task in plan.tasks]
     for relative in [*files, *runs]:
-        path = out / relative
-        if not resume and os.path.lexists(path):
-            if relative.startswith("runs/") and check_run(json_or_none(path)) is None:
+        kind = entry_kind(out, relative)
+        if kind is None:
+            continue
+        if kind != "a regular file":
+            raise OutputError(
+                f"{out / relative}: is {kind}, where the study keeps a file of its own; remove "
+                "it, or write to another folder with -o"
+            )
+        if not resume:
+            if relative.startswith("runs/") and check_run(json_or_none(out, relative)) is None:
                 continue  # a whole run record: stored_keys decides whether it is this study's
             raise StudyConfigError(
-                f"{path}: is in the way of the study's own file and was not written by a "
-                "study here; move it, or write to another folder with -o"
+                f"{out / relative}: is in the way of the study's own file and was not written "
+                "by a study here; move it, or write to another folder with -o"
             )
-        _regular_or_missing(path)
     if not resume:
-        write_atomic(meta_path, dumps(_meta(plan, files), indent=2, sort_keys=True))
+        written = {relative: sha256(data) for relative, data in copies.items()}
+        write_file(out, "study.json", dumps(_meta(plan, files, written), indent=2, sort_keys=True))
+    for relative, data in copies.items():
+        if entry_kind(out, relative) is None:
+            write_file(out, relative, data)
+
+
+def _copies(plan: StudyPlan) -> dict[str, bytes]:
+    """The terrain files the study keeps (relative path -> bytes): each generated terrain's
+    bytes and every terrain's classified copy."""
+    copies: dict[str, bytes] = {}
     for terrain in plan.terrains:
         if terrain.generated is not None:
-            written = out / "terrains" / "generated" / f"{terrain.name}.geojson"
-            if not written.is_file():
-                write_atomic(written, terrain.content)
-        target = out / "terrains" / f"{terrain.name}.geojson"
-        if not target.is_file():
-            document = classified_geojson(plan.parsed[terrain.name], plan.robot)
-            write_atomic(target, dumps(document, separators=(",", ":")))
+            copies[f"terrains/generated/{terrain.name}.geojson"] = terrain.content
+        document = classified_geojson(plan.parsed[terrain.name], plan.robot)
+        copies[f"terrains/{terrain.name}.geojson"] = encode_text(
+            dumps(document, separators=(",", ":"))
+        )
+    return copies
+
+
+def _raw_meta(out: Path) -> tuple[bytes | None, Any]:
+    """``study.json``'s bytes and JSON value (None for what does not read or decode)."""
+    try:
+        raw = read_bytes(out, "study.json")
+    except (OSError, StudyConfigError):
+        return None, None
+    return raw, decode_json(raw)[0]
+
+
+def record_written(out: Path, written: Mapping[str, bytes]) -> None:
+    """Record in ``study.json`` the files the study just wrote (relative path -> bytes), with
+    their SHA-256: what ``--force`` may remove later (call it holding :func:`lock`)."""
+    _, meta = _raw_meta(out)
+    if not isinstance(meta, dict):
+        return  # no study.json of this study: nothing records (prepare wrote one)
+    files = list(meta.get("files") or [])
+    hashes = dict(meta.get("written") or {})
+    for relative, data in written.items():
+        if relative not in files:
+            files.append(relative)
+        hashes[relative] = sha256(data)
+    if files == meta.get("files") and hashes == meta.get("written"):
+        return
+    meta["files"], meta["written"] = files, hashes
+    write_file(out, "study.json", dumps(meta, indent=2, sort_keys=True))
 
 
 def study_format(meta: Any) -> int | None:
@@ -171,22 +238,7 @@ def study_format(meta: Any) -> int | None:
     return found if isinstance(found, int) and not isinstance(found, bool) else None
 
 
-def _regular_or_missing(path: Path) -> None:
-    try:
-        mode = path.lstat().st_mode
-    except FileNotFoundError:
-        return
-    except OSError as exc:
-        raise OutputError(f"{path}: cannot read: {exc.strerror or exc}") from None
-    if not stat.S_ISREG(mode):
-        kind = "a folder" if stat.S_ISDIR(mode) else "not a regular file"
-        raise OutputError(
-            f"{path}: is {kind}, where the study keeps a file of its own; remove it, or write "
-            "to another folder with -o"
-        )
-
-
-def _meta(plan: StudyPlan, files: list[str]) -> dict[str, Any]:
+def _meta(plan: StudyPlan, files: list[str], written: Mapping[str, str]) -> dict[str, Any]:
     return {
         "config_hash": plan.config_hash,
         "study_file": plan.study.source,
@@ -207,18 +259,60 @@ def _meta(plan: StudyPlan, files: list[str]) -> dict[str, Any]:
         "tasks": len(plan.tasks),
         "created": _dt.datetime.now(_dt.UTC).isoformat(timespec="seconds"),
         "versions": versions(),
-        # what --force may remove: the files this study writes (its run files carry its hash)
+        # what --force may remove: the files this study writes, each only while its bytes are
+        # those it wrote (written: their SHA-256); its run files carry its config hash
         "files": files,
+        "written": dict(written),
     }
 
 
-def _clear(out: Path, meta: Any) -> None:
-    """Remove what the study of ``meta`` (old ``study.json``) wrote, and nothing else.
+def _legacy(relative: str) -> Any:
+    """What the bytes of ``relative`` must be to count as the study's own without the hash it
+    recorded: a table of the study's (results, complexity, actions) by its header, also when
+    re-saved since; a classified copy of that terrain in a folder written before studies
+    recorded hashes. None: removable only by its hash (a generated terrain's bytes)."""
+    headers = {
+        "results.csv": b"terrain,evaluator,m,run,",
+        "complexity.csv": b"terrain,m,section,flat_distance,",
+        ACTIONS_FILE: b"terrain,evaluator,m,run,step,action,advance",
+    }
+    if relative in headers:
+        return lambda data: data.startswith(headers[relative])
+    found = re.fullmatch(r"terrains/([^/]+)\.geojson", relative)
+    if found is None:
+        return None
+
+    def copy_of_terrain(data: bytes) -> bool:
+        value = decode_json(data)[0]
+        member = value.get("terrainkit") if isinstance(value, dict) else None
+        return isinstance(member, dict) and member.get("name") == found.group(1)
+
+    return copy_of_terrain
+
+
+def _either(digest: Any, check: Callable[[bytes], bool]) -> Callable[[bytes], bool]:
+    return lambda data: (isinstance(digest, str) and sha256(data) == digest) or check(data)
+
+
+def _is_own_name(relative: Any) -> bool:
+    return isinstance(relative, str) and (
+        relative in OWN_FILES
+        or relative == ACTIONS_FILE
+        or (_TERRAIN_FILE.fullmatch(relative) is not None and ".." not in relative.split("/"))
+    )
+
+
+def _clear(out: Path, meta: Any, raw: bytes | None) -> None:
+    """Remove what the study of ``meta`` (old ``study.json``, whose bytes are ``raw``) wrote,
+    and nothing else.
 
     Its files are those it recorded (``files``; a study folder from before that record: its
-    own files and its terrains' copies by name), each of which must be a name a study gives
-    its files, so a tampered record cannot remove anything else; its runs are the run files
-    carrying its config hash.
+    own files and its terrains' copies by name), each of which must be a name a study gives its
+    files, and is removed only when its bytes are what the study wrote (the SHA-256 it recorded
+    in ``written``; before that record, a check of what the study writes there): a stranger's
+    ``study.json`` naming a file of the user's removes nothing. Its runs are the run files
+    carrying its config hash, each a whole run record of its name. Everything is reached
+    without following a link and removed by its folder's descriptor (``unlinkat``).
     """
     meta = meta if isinstance(meta, dict) else {}
     recorded = meta.get("files")
@@ -231,36 +325,52 @@ def _clear(out: Path, meta: Any) -> None:
         recorded = [*OWN_FILES]
         for name in names:
             recorded += [f"terrains/{name}.geojson", f"terrains/generated/{name}.geojson"]
+    hashes = meta.get("written") if isinstance(meta.get("written"), dict) else {}
     for relative in recorded:
-        if isinstance(relative, str) and (
-            relative in OWN_FILES
-            or (_TERRAIN_FILE.fullmatch(relative) and ".." not in relative.split("/"))
-        ):
-            path = out / relative
-            if path.is_symlink() or path.is_file():
-                path.unlink()
-    (out / "study.json").unlink(missing_ok=True)
+        if not _is_own_name(relative) or relative == "study.json":
+            continue
+        digest = hashes.get(relative)
+        legacy = _legacy(relative)
+        if isinstance(digest, str) and (legacy is None or relative.startswith("terrains/")):
+            remove_file(out, relative, digest)
+        elif legacy is not None:  # a table re-saved since (say by pandas) is still the study's
+            remove_file(out, relative, _either(digest, legacy))
     old_hash = meta.get("config_hash")
-    runs_dir = out / "runs"
-    if isinstance(old_hash, str) and runs_dir.is_dir() and not runs_dir.is_symlink():
-        for path in runs_dir.iterdir():
-            if _RUN_FILE.fullmatch(path.name) and path.is_file():
-                record = json_or_none(path)
-                if isinstance(record, dict) and record.get("config_hash") == old_hash:
-                    path.unlink()
-            elif path.name.startswith(".") and path.name.endswith(".tmp"):
-                path.unlink(missing_ok=True)  # a write of ours cut short
-    for folder_path in (runs_dir, out / "terrains" / "generated", out / "terrains"):
-        with contextlib.suppress(OSError):
-            folder_path.rmdir()  # only when empty: what is left is not the study's
+    if isinstance(old_hash, str):
+        for name in list_folder(out, "runs"):
+            if _RUN_FILE.fullmatch(name):
+                remove_file(out, f"runs/{name}", _run_of(old_hash, name))
+            elif _TEMPORARY.fullmatch(name):
+                remove_file(out, f"runs/{name}")  # a write of ours cut short
+    if raw is not None:
+        remove_file(out, "study.json", sha256(raw))
+    for folder_path in ("runs", "terrains/generated", "terrains"):
+        remove_folder(out, folder_path)  # only when empty: what is left is not the study's
+
+
+def _run_of(config_hash: str, name: str) -> Any:
+    """A check of a run file's bytes: a whole run of the study ``config_hash`` stored under
+    its own name ``name``."""
+    from planner.study.tasks import run_filename
+
+    def check(data: bytes) -> bool:
+        record = decode_json(data)[0]
+        return (
+            isinstance(record, dict)
+            and record.get("config_hash") == config_hash
+            and check_run(record) is None
+            and run_filename(record["key"]) == name
+        )
+
+    return check
 
 
 def is_study_file(out: str | Path, path: str | Path) -> bool:
     """Whether ``path`` is (or would be) one of the files a study keeps in ``out``.
 
-    ``study.json``, ``results.csv``, ``complexity.csv``, the lock, and anything under
-    ``runs/`` or ``terrains/``: no command but the study writes there (``report -o`` is
-    refused), and no input of a study may lie there.
+    ``study.json``, ``results.csv``, ``complexity.csv``, ``actions.csv``, the lock, and
+    anything under ``runs/`` or ``terrains/``: no command but the study writes there
+    (``report -o`` is refused), and no input of a study may lie there.
     """
     folder = Path(out).resolve()
     try:
@@ -269,7 +379,7 @@ def is_study_file(out: str | Path, path: str | Path) -> bool:
         return False
     parts = relative.parts
     return bool(parts) and (
-        (len(parts) == 1 and parts[0] in (*OWN_FILES, LOCK_NAME))
+        (len(parts) == 1 and parts[0] in (*OWN_FILES, ACTIONS_FILE, LOCK_NAME))
         or parts[0] in ("runs", "terrains")
     )
 
@@ -332,14 +442,13 @@ def read_meta(out: str | Path) -> dict[str, Any]:
     Raises
     ------
     StudyConfigError
-        ``study.json`` is not a JSON object, or a member is not what a study writes there.
+        ``study.json`` is a link or not a regular file, not a JSON object, or a member is not
+        what a study writes there.
     """
     path = Path(out) / "study.json"
-    if not path.is_file():
-        if os.path.lexists(path):
-            raise StudyConfigError(f"{path}: not a file")
+    if entry_kind(out, "study.json") is None:
         return {}
-    meta = read_json(path)
+    meta = read_json(out, "study.json")
     if not isinstance(meta, dict):
         raise StudyConfigError(f"{path}: not a JSON object")
     wrong = check_meta(meta)
@@ -354,33 +463,37 @@ def read_study_meta(out: str | Path) -> StudyMeta:
     Raises
     ------
     StudyConfigError
-        ``study.json`` is not plain JSON, or a member is not what a study writes there.
+        ``study.json`` is a link or not a regular file, not plain JSON, or a member is not
+        what a study writes there.
     """
     path = Path(out) / "study.json"
-    if not path.is_file():
-        if os.path.lexists(path):
-            raise StudyConfigError(f"{path}: not a file")
+    if entry_kind(out, "study.json") is None:
         return StudyMeta()
-    return StudyMeta.from_json(read_json(path), str(path))
+    return StudyMeta.from_json(read_json(out, "study.json"), str(path))
 
 
 def read_terrains(out: str | Path) -> dict[str, dict[str, Any]]:
     """Terrain name -> its classified GeoJSON (``OUT/terrains/<name>.geojson``), by name.
 
-    Each copy is read once, by the core's reader (its limits, NaN refused), and its
-    ``terrainkit`` member (distance, counts) checked.
+    Each copy is a regular file reached without following a link (:mod:`planner.study._files`),
+    read once by the core's reader (its limits, NaN refused), and its ``terrainkit`` member
+    (distance, counts) checked.
 
     Raises
     ------
     StudyConfigError
-        A copy is not JSON, not a terrain, or its ``terrainkit`` member is not a study's.
+        ``terrains/`` or a copy is a link or a special file, or a copy is not JSON, not a
+        terrain, or its ``terrainkit`` member is not a study's.
     """
     from terrainkit.io import read_terrain
     from terrainkit.problems import first_error
 
     found: dict[str, dict[str, Any]] = {}
-    for path in sorted((Path(out) / "terrains").glob("*.geojson")):
-        reading = read_terrain(path, name=str(path))  # bounded, NaN refused: the one reader
+    for name in list_folder(out, "terrains"):
+        if not name.endswith(".geojson") or name.startswith("."):
+            continue
+        path = Path(out) / "terrains" / name
+        reading = read_terrain(_copy_bytes(out, name), name=str(path))  # the one reader
         document = reading.data
         if reading.terrain is None or not isinstance(document, dict):
             error = first_error(reading.problems)
@@ -389,8 +502,18 @@ def read_terrains(out: str | Path) -> dict[str, dict[str, Any]]:
         wrong = check_copy(document.get("terrainkit"))
         if wrong is not None:
             raise StudyConfigError(f"{path}: terrainkit.{wrong}")
-        found[path.stem] = document
+        found[path.name[: -len(".geojson")]] = document
     return found
+
+
+def _copy_bytes(out: str | Path, name: str) -> bytes:
+    path = Path(out) / "terrains" / name
+    try:
+        return read_bytes(out, f"terrains/{name}")
+    except FileNotFoundError:
+        raise TerrainFileError(str(path), "no such file (the study's classified copy)") from None
+    except OSError as exc:
+        raise StudyConfigError(f"{path}: cannot read: {exc.strerror or exc}") from None
 
 
 def classified_terrain(out: str | Path, name: str) -> Terrain:
@@ -398,12 +521,15 @@ def classified_terrain(out: str | Path, name: str) -> Terrain:
 
     Raises
     ------
+    StudyConfigError
+        The copy is a link or a special file.
     TerrainFileError
         The copy is missing or does not read as a terrain (the reader's message).
     """
     from terrainkit.io import load_terrain
 
-    return load_terrain(Path(out) / "terrains" / f"{name}.geojson")
+    path = Path(out) / "terrains" / f"{name}.geojson"
+    return load_terrain(_copy_bytes(out, f"{name}.geojson"), name=str(path))
 
 
 def robot_from_record(record: Mapping[str, Any], where: str = "robot") -> Robot:

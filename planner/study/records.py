@@ -19,10 +19,16 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from planner.study._files import dumps_plain, load_json, read_json
+from planner.study._files import (
+    dumps_plain,
+    list_folder,
+    load_json,
+    read_json,
+    remove_file,
+    write_file,
+)
 from planner.study._records import check_meta, check_run
 from planner.study.tasks import StudyPlan, Task
-from terrainkit._io import write_atomic
 from terrainkit.errors import StudyConfigError
 from terrainkit.robot import LEG_NAMES
 
@@ -332,15 +338,25 @@ class RunRecord:
         )
 
     @classmethod
-    def read(cls, path: Path, expected: Mapping[str, Any] | None = None) -> RunRecord:
-        """The run file ``path``, read through :func:`read_json` and checked.
+    def read(
+        cls, path: Path, expected: Mapping[str, Any] | None = None, *, folder: Path | None = None
+    ) -> RunRecord:
+        """The run file ``path``, read through :func:`read_json` (a regular file, bounded) and
+        checked. With ``folder`` (the study folder ``path`` lies in), every component from
+        ``folder`` on is reached without following a link; else the file's own name.
 
         Raises
         ------
         StudyConfigError
-            ``path: ...``: not plain JSON (``NaN`` included), or not a whole run.
+            ``path: ...``: a link or special file, not plain JSON (``NaN`` included), or not a
+            whole run.
         """
-        return cls.from_json(read_json(path), str(path), expected)
+        path = Path(path)
+        if folder is None:
+            folder, relative = path.parent, path.name
+        else:
+            relative = path.relative_to(folder).as_posix()
+        return cls.from_json(read_json(folder, relative), str(path), expected)
 
 
 # --------------------------------------------------------------------------------------------
@@ -369,6 +385,7 @@ class StudyMeta:
     seeds: Mapping[str, Any] = field(default_factory=dict)
     versions: Mapping[str, str] = field(default_factory=dict)
     files: tuple[str, ...] | None = None
+    written: Mapping[str, str] = field(default_factory=dict)
 
     _MEMBERS = (
         "config_hash",
@@ -380,6 +397,7 @@ class StudyMeta:
         "seeds",
         "versions",
         "files",
+        "written",
     )
 
     @property
@@ -480,13 +498,12 @@ def stored_keys(out: Path, plan: StudyPlan, warn: Callable[[str], None] | None =
     """
     runs_dir = out / "runs"
     stored: set[str] = set()
-    if not runs_dir.is_dir():
-        return stored
+    names = set(list_folder(out, "runs"))  # refused in one line when runs/ is a link
     for task in plan.tasks:
         path = runs_dir / task.filename
-        if not path.exists():
+        if task.filename not in names:
             continue
-        record, why = load_json(path)
+        record, why = load_json(out, f"runs/{task.filename}")
         expected = {
             "key": task.key,
             "terrain": task.terrain.name,
@@ -501,8 +518,9 @@ def stored_keys(out: Path, plan: StudyPlan, warn: Callable[[str], None] | None =
         elif warn is not None:
             reason = wrong or "config_hash: another study's"
             warn(f"{path}: not a stored run of this study ({reason}); running it again")
-    for leftover in runs_dir.glob(".*.tmp"):  # a write cut short by kill -9
-        leftover.unlink(missing_ok=True)
+    for name in names:  # a write cut short by kill -9: a temporary file of ours
+        if name.startswith(".tk-") and name.endswith(".tmp"):
+            remove_file(out, f"runs/{name}")
     return stored
 
 
@@ -515,5 +533,5 @@ def store_run(out: Path, task: Task, record: Mapping[str, Any], digest: str) -> 
     itself (:func:`write_results` may then take it as it is).
     """
     text, plain = dumps_plain({"config_hash": digest, **record}, sort_keys=True)
-    write_atomic(out / "runs" / task.filename, text)
+    write_file(out, f"runs/{task.filename}", text)  # never through a link
     return plain

@@ -39,13 +39,12 @@ opens these files.
 from __future__ import annotations
 
 import math
-import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 from planner.actions import format_actions
-from planner.study._files import json_or_none
+from planner.study._files import entry_kind, json_or_none, read_bytes, write_file
 from planner.study._lock import LOCK_NAME, lock
 from planner.study._records import (
     _OPTIONAL_INT_COLUMNS,
@@ -63,6 +62,7 @@ from planner.study._records import (
     read_cells,
     refuse_cells,
 )
+from planner.study._verify import check_rows_against_meta, check_rows_against_runs
 from planner.study.config import OPTIMUM
 from planner.study.meta import (
     STUDY_PACKAGES,
@@ -74,14 +74,15 @@ from planner.study.meta import (
     read_robot,
     read_study_meta,
     read_terrains,
+    record_written,
     robot_from_record,
     study_format,
     versions,
 )
-from planner.study.records import RunRecord, store_run, stored_keys
+from planner.study.records import RunRecord, StudyMeta, store_run, stored_keys
 from planner.study.tasks import FORMAT_VERSION, StudyPlan, run_filename
 from terrainkit._csv_cells import neutralise_frame, restore
-from terrainkit._io import write_atomic
+from terrainkit._io import encode_text
 from terrainkit.errors import StudyConfigError
 
 __all__ = [
@@ -106,6 +107,7 @@ __all__ = [
     "robot_from_record",
     "store_run",
     "stored_keys",
+    "verify_results",
     "versions",
     "write_complexity",
     "write_results",
@@ -139,7 +141,7 @@ def write_results(
         path = out / "runs" / task.filename
         record = stored.get(task.key)
         if record is None or check_run(record, {"key": task.key}) is not None:
-            record = json_or_none(path)
+            record = json_or_none(out, f"runs/{task.filename}")
         wrong = "missing or not JSON" if record is None else check_run(record, {"key": task.key})
         if wrong is not None:
             raise StudyConfigError(f"{path}: not a whole run ({wrong}); run the study again")
@@ -158,8 +160,15 @@ def write_results(
     for column in _OPTIONAL_INT_COLUMNS:
         frame[column] = frame[column].astype("Int64")
     frame = neutralise_frame(frame)
-    write_atomic(out / "results.csv", frame.to_csv(index=False, lineterminator="\n"))
+    _write_own(out, "results.csv", frame.to_csv(index=False, lineterminator="\n"))
     return sum(row["stopped_at"] is not None for row in rows)
+
+
+def _write_own(out: Path, relative: str, text: str) -> None:
+    """Write a file of the study (never through a link) and record its hash in study.json."""
+    data = encode_text(text)
+    write_file(out, relative, data)
+    record_written(out, {relative: data})
 
 
 def write_complexity(out: Path, rows: Iterable[Mapping[str, Any]]) -> None:
@@ -178,7 +187,7 @@ def write_complexity(out: Path, rows: Iterable[Mapping[str, Any]]) -> None:
         if measure.unit == "count" and (whole == whole.round()).all():
             frame[measure.name] = values.round().astype("Int64")
     frame = neutralise_frame(frame)
-    write_atomic(out / "complexity.csv", frame.to_csv(index=False, lineterminator="\n"))
+    _write_own(out, "complexity.csv", frame.to_csv(index=False, lineterminator="\n"))
 
 
 def read_results(out: str | Path) -> Any:
@@ -200,23 +209,21 @@ def read_results(out: str | Path) -> Any:
 
     folder = Path(out)
     path = folder / "results.csv"
-    if not path.is_file():
-        if os.path.lexists(path):
-            raise StudyConfigError(f"{path}: not a file")
+    if entry_kind(folder, "results.csv") is None:
         hint = (
             "the study has not finished: rerun `terrainkit study` to complete it"
-            if (folder / "study.json").is_file()
+            if entry_kind(folder, "study.json") is not None
             else "run `terrainkit study STUDY.toml -o FOLDER` first"
         )
         raise StudyConfigError(f"{folder}: no results.csv ({hint})")
-    found = study_format(json_or_none(folder / "study.json"))
+    found = study_format(json_or_none(folder, "study.json"))
     if found is not None and found < FORMAT_VERSION:
         raise StudyConfigError(
             f"{folder}: a study folder of format {found}, from an older terrainkit (its runs "
             f"record no walks; this one reads format {FORMAT_VERSION}); run the study again "
             "there with --force, or into a new folder with -o"
         )
-    cells = read_cells(path, "a results table")
+    cells = read_cells(path, "a results table", _table_bytes(folder, "results.csv"))
     missing = [c for c in _REQUIRED_COLUMNS if c not in cells.columns]
     if missing:
         raise StudyConfigError(f"{path}: missing columns {', '.join(missing)}")
@@ -241,6 +248,24 @@ def read_results(out: str | Path) -> Any:
     return frame
 
 
+def verify_results(out: str | Path, frame: Any, meta: StudyMeta) -> None:
+    """Check ``results.csv`` (``frame``, as :func:`read_results` read it) against the folder's
+    ``study.json`` (``meta``) and run files before anything is built of it: every row a run of
+    the study and every run a row, legal actions of the study's robot, distances the sum of
+    their advances and never beyond the optimum of their cell, and each row what its run file
+    records (:mod:`planner.study._verify`).
+
+    Raises
+    ------
+    StudyConfigError
+        One line naming the file, the row and what is wrong.
+    """
+    folder = Path(out)
+    path = folder / "results.csv"
+    check_rows_against_meta(path, frame, meta)
+    check_rows_against_runs(folder, path, frame)
+
+
 def read_complexity(out: str | Path) -> Any:
     """``OUT/complexity.csv`` as a pandas DataFrame (``m`` integers, the rest floats); an empty
     frame when the folder has none (a study run before it was written).
@@ -253,11 +278,9 @@ def read_complexity(out: str | Path) -> Any:
     import pandas as pd
 
     path = Path(out) / "complexity.csv"
-    if not path.is_file():
-        if os.path.lexists(path):
-            raise StudyConfigError(f"{path}: not a file")
+    if entry_kind(out, "complexity.csv") is None:
         return pd.DataFrame()
-    cells = read_cells(path, "a complexity table")
+    cells = read_cells(path, "a complexity table", _table_bytes(Path(out), "complexity.csv"))
     missing = [c for c in COMPLEXITY_COLUMNS if c not in cells.columns]
     if missing:
         raise StudyConfigError(f"{path}: missing columns {', '.join(missing)}")
@@ -294,8 +317,17 @@ def read_run(out: str | Path, terrain: str, evaluator: str, m: int, run: int) ->
         row; one line naming it.
     """
     key = f"{terrain}/{evaluator}/m{int(m)}/r{int(run)}"
-    path = Path(out) / "runs" / run_filename(key)
-    if not path.is_file():
+    relative = f"runs/{run_filename(key)}"
+    path = Path(out) / relative
+    if entry_kind(out, relative) is None:
         raise StudyConfigError(f"{path}: missing (the run file of {key}); run the study again")
     expected = {"key": key, "terrain": terrain, "evaluator": evaluator, "m": m, "run": run}
-    return RunRecord.read(path, expected)
+    return RunRecord.read(path, expected, folder=Path(out))
+
+
+def _table_bytes(folder: Path, relative: str) -> bytes:
+    """A table of the folder: a regular file reached without following a link, bounded."""
+    try:
+        return read_bytes(folder, relative)
+    except OSError as exc:
+        raise StudyConfigError(f"{folder / relative}: cannot read: {exc.strerror or exc}") from None

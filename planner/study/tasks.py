@@ -24,7 +24,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from planner.study.config import OPTIMUM, GeneratedSet, Study
-from terrainkit._io import plain_json
+from terrainkit._io import encode_text, plain_json
 from terrainkit.errors import (
     EvaluatorNotFound,
     ParameterError,
@@ -426,21 +426,34 @@ def _refuse_unwalkable(terrain: Terrain, robot: Robot) -> None:
     raise UnwalkableTerrain(f"{describe(errors[0], terrain.source)}; not studied{also}", errors)
 
 
+def _read_back(content: bytes, source: str) -> Terrain:
+    """A terrain's GeoJSON read by the core's reader, as the workers will read it."""
+    reading = read_terrain(content, name=source)
+    error = first_error(reading.problems)
+    if error is not None or reading.terrain is None:
+        raise (error or Problem.of("internal-error", "no terrain")).to_error(source)
+    return reading.terrain
+
+
 def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:
-    """One terrain file read once, through the core's reader and its limits (``input-bytes``:
-    a map ``classify`` refuses is refused here in the same line); its bytes travel to the
-    workers."""
+    """One terrain file read once, through the core's reader and its limits (``input-bytes``,
+    and those of OGR sources: a map ``classify`` refuses is refused here in the same line, and
+    one it reads is studied); its bytes travel to the workers (an OGR source's terrain as
+    GeoJSON)."""
     reading = read_terrain(path, name=str(path))
     error = first_error(reading.problems)
     if error is not None:
         raise error.to_error(reading.source)
-    if reading.raw is None or reading.terrain is None:  # an OGR source: no bytes to send
-        raise StudyConfigError(
-            f"{path}: a study reads GeoJSON terrain files; convert it first "
-            "(terrainkit classify --format geojson)"
-        )
-    content = reading.raw
     terrain = reading.terrain
+    if terrain is None:  # pragma: no cover - the reader gives a terrain when nothing is an error
+        raise StudyConfigError(f"{path}: not a terrain")
+    content = reading.raw
+    if content is None:
+        # An OGR source (a GeoPackage, a Shapefile, ...): the terrain as the reader read it, in
+        # GeoJSON with its frame (units, CRS, start), is what travels to the workers and what
+        # the config hash counts; the workers read it by the same reader.
+        content = encode_text(json.dumps(terrain.to_geojson(), separators=(",", ":")))
+        terrain = _read_back(content, str(path))
     digest = hashlib.sha256(content).hexdigest()
     warnings = [describe(problem, terrain.source) for problem in reading.problems]
     return TerrainInput(path.stem, str(path), digest, content), terrain, warnings
