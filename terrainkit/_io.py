@@ -1,10 +1,13 @@
 """Bounded input and atomic output: read at most the input-bytes limit; write to a temporary
-file beside the target, then rename over it."""
+file beside the target, then rename over it. JSON output at C speed (:func:`json_bytes`), byte for
+byte what ``json.dumps`` of :func:`plain_json` writes."""
 
 from __future__ import annotations
 
+import json
 import math
 import os
+import re
 import secrets
 import stat
 import sys
@@ -13,12 +16,16 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, Literal
 
+import numpy as np
+import orjson
+
 from terrainkit.errors import OutputError, TerrainkitError
 from terrainkit.limits import LIMITS
 
 __all__ = [
     "InputTooLarge",
     "encode_text",
+    "json_bytes",
     "plain_json",
     "read_bounded",
     "read_toml",
@@ -200,3 +207,158 @@ def plain_json(value: Any, *, nonfinite: Literal["null", "repr"] = "null") -> An
     if isinstance(value, float) and not math.isfinite(value):
         return None if nonfinite == "null" else repr(value)
     return value
+
+
+def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
+    """``json.dumps(plain_json(value), allow_nan=False, indent=indent)`` as ASCII bytes, byte for
+    byte, made by a C encoder (orjson) instead of a walk of every value in Python.
+
+    RFC 8259 as before: a NaN or infinite number is ``null``, non-ASCII characters and lone
+    surrogates are ``\\uXXXX`` escapes, floats are spelled as Python spells them (``1e+16``,
+    ``1e-05``). What orjson cannot write the same way (an integer past 64 bits, a key that is
+    not a string, a lone surrogate, an ``indent`` other than ``None`` or 2) is written by the
+    reference itself; so is what neither can write (the same ``TypeError``).
+
+    Examples
+    --------
+    >>> json_bytes({"d": (1e16, float("nan")), "s": "\u00e9"})
+    b'{"d": [1e+16, null], "s": "\\\\u00e9"}'
+    """
+    if indent not in (None, 2):
+        return _reference_json(value, indent)
+    option = orjson.OPT_PASSTHROUGH_DATACLASS | orjson.OPT_PASSTHROUGH_DATETIME
+    if indent == 2:
+        option |= orjson.OPT_INDENT_2
+    try:
+        out = orjson.dumps(value, default=_plain_default, option=option)
+    except (TypeError, ValueError):  # orjson.JSONEncodeError is a TypeError
+        return _reference_json(value, indent)
+    if not out.isascii() or b"\x7f" in out:
+        out = _NON_ASCII.sub(_escape_char, out.decode("utf-8")).encode("ascii")
+    return _python_spelling(out, spaced=indent is None)
+
+
+def _reference_json(value: Any, indent: int | None) -> bytes:
+    return json.dumps(plain_json(value), allow_nan=False, indent=indent).encode("ascii")
+
+
+def _plain_default(value: Any) -> Any:
+    """What orjson does not write itself, as :func:`plain_json` makes it."""
+    if isinstance(value, Mapping):
+        return {str(k): v for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return list(value)
+    numpy = sys.modules.get("numpy")
+    if numpy is not None and isinstance(value, numpy.generic):
+        return value.item()
+    pandas = sys.modules.get("pandas")
+    if pandas is not None and value is pandas.NA:
+        return None
+    if isinstance(value, float):
+        return float(value)
+    raise TypeError(f"Object of type {type(value).__name__} is not JSON serializable")
+
+
+#: What ``json.dumps`` escapes that orjson writes as it is: DEL and every non-ASCII character.
+_NON_ASCII = re.compile("[\x7f-\U0010ffff]")
+
+
+def _escape_char(match: re.Match[str]) -> str:
+    code = ord(match.group())
+    if code < 0x10000:
+        return f"\\u{code:04x}"
+    code -= 0x10000
+    return f"\\u{0xD800 | (code >> 10):04x}\\u{0xDC00 | (code & 0x3FF):04x}"
+
+
+#: Bytes per block of :func:`_python_spelling`, which bounds its working memory.
+_BLOCK = 1 << 22
+_ESCAPED_QUOTE = re.compile(rb'\\+"')
+_DIGIT = np.zeros(256, dtype=bool)
+_DIGIT[list(b"0123456789")] = True
+_NUMBER_BYTE = np.zeros(256, dtype=bool)
+_NUMBER_BYTE[list(b"0123456789.eE+-")] = True
+
+
+def _python_spelling(out: bytes, *, spaced: bool) -> bytes:
+    """orjson's output as ``json.dumps`` writes it: ``", "`` and ``": "`` between items when
+    ``spaced`` (no indent), and each float orjson spells otherwise (``1e16``, ``0.00001``) as
+    its ``repr`` (``1e+16``, ``1e-05``). Block by block, each ending after a comma (no number
+    and no run of backslashes spans two), with the inside-a-string state carried over."""
+    pieces, begin, inside = [], 0, False
+    while begin < len(out):
+        end = len(out) if len(out) - begin <= _BLOCK else out.rfind(b",", begin, begin + _BLOCK)
+        end = len(out) if end < begin else end + 1
+        block, inside = _respell_block(out[begin:end], inside, spaced)
+        pieces.append(block)
+        begin = end
+    return pieces[0] if len(pieces) == 1 else b"".join(pieces)
+
+
+def _outside(block: bytes, inside: bool) -> np.ndarray:
+    """Which bytes of ``block`` lie outside strings (``inside``: the block starts in one)."""
+    text = np.frombuffer(block, dtype=np.uint8)
+    quote = text == ord('"')
+    if b"\\" in block:  # a quote after an odd run of backslashes is part of the string
+        for match in _ESCAPED_QUOTE.finditer(block):
+            if (match.end() - match.start()) % 2 == 0:
+                quote[match.end() - 1] = False
+    within = np.logical_xor.accumulate(quote)
+    return within if inside else ~within
+
+
+def _respell_block(block: bytes, inside: bool, spaced: bool) -> tuple[bytes, bool]:
+    """One block of :func:`_python_spelling`, and whether it ends inside a string."""
+    if not block:
+        return block, inside
+    text = np.frombuffer(block, dtype=np.uint8)
+    outside = _outside(block, inside)
+    ends_inside = not outside[-1]
+    starts = _odd_float_starts(text, outside)
+    if len(starts):
+        parts, last = [], 0
+        for start in starts.tolist():
+            stop = start
+            while stop < len(block) and _NUMBER_BYTE[block[stop]]:
+                stop += 1
+            parts += [block[last:start], repr(float(block[start:stop])).encode("ascii")]
+            last = stop
+        parts.append(block[last:])
+        block = b"".join(parts)  # numbers hold no quote: the strings are found again
+        text = np.frombuffer(block, dtype=np.uint8)
+        outside = _outside(block, inside)
+    if spaced:
+        where = np.flatnonzero(((text == ord(",")) | (text == ord(":"))) & outside)
+        if len(where):
+            block = np.insert(text, where + 1, ord(" ")).tobytes()
+    return block, ends_inside
+
+
+def _odd_float_starts(text: np.ndarray, outside: np.ndarray) -> np.ndarray:
+    """Where the numbers start that orjson spells unlike ``repr``, outside strings: those with
+    an exponent and those below 1e-4 (``0.0000...``)."""
+    n = len(text)
+    exponent = np.flatnonzero((text[1:] == ord("e")) & outside[1:] & _DIGIT[text[:-1]]) + 1
+    tiny = (
+        np.flatnonzero(
+            (text[: n - 5] == ord("0"))
+            & (text[1 : n - 4] == ord("."))
+            & (text[2 : n - 3] == ord("0"))
+            & (text[3 : n - 2] == ord("0"))
+            & (text[4 : n - 1] == ord("0"))
+            & (text[5:] == ord("0"))
+            & outside[: n - 5]
+        )
+        if n >= 6
+        else np.empty(0, dtype=np.int64)
+    )
+    if len(tiny):  # the number's first digit, not one inside 10.00001
+        tiny = tiny[(tiny == 0) | ~_NUMBER_BYTE[text[tiny - 1]] | (text[tiny - 1] == ord("-"))]
+    if not len(exponent) and not len(tiny):
+        return np.empty(0, dtype=np.int64)
+    starts = set()
+    for position in np.concatenate([exponent, tiny]).tolist():
+        while position > 0 and _NUMBER_BYTE[text[position - 1]]:
+            position -= 1
+        starts.add(position)
+    return np.array(sorted(starts), dtype=np.int64)
