@@ -23,11 +23,10 @@ Examples
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 from terrainkit.errors import ParameterError
-from terrainkit.io import Reading, Source, StartPose, read_terrain
+from terrainkit.io import Reading, Source, StartPose, check_start_pose, read_terrain
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
@@ -61,19 +60,7 @@ class MapContext:
                 f"{type(self.robot).__name__} instead.",
                 parameter="robot",
             )
-        if self.start is not None:
-            start = tuple(self.start)
-            numbers = all(
-                isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c)
-                for c in start
-            )
-            if len(start) != 3 or not numbers:
-                raise ParameterError(
-                    "The 'start' parameter of MapContext must be None or (x, y, heading), "
-                    f"three finite numbers; got {self.start!r} instead.",
-                    parameter="start",
-                )
-            object.__setattr__(self, "start", tuple(float(c) for c in start))
+        object.__setattr__(self, "start", check_start_pose(self.start, "MapContext"))
         if self.layer is not None and not isinstance(self.layer, str):
             raise ParameterError(
                 "The 'layer' parameter of MapContext must be None or a str; got "

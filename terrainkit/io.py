@@ -47,10 +47,13 @@ terrainkit.errors.TerrainFileError: inline: ...
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
+
+import numpy as np
 
 from terrainkit import gis
 from terrainkit._io import InputTooLarge, read_bounded
@@ -67,7 +70,14 @@ from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem, first_error
 from terrainkit.terrain import Terrain
 
-__all__ = ["Reading", "describe", "internal_error", "load_terrain", "read_terrain"]
+__all__ = [
+    "Reading",
+    "check_start_pose",
+    "describe",
+    "internal_error",
+    "load_terrain",
+    "read_terrain",
+]
 
 #: What a source may be (or any object with ``__geo_interface__``).
 Source = str | os.PathLike[str] | bytes | bytearray | memoryview | Mapping[str, Any] | Any
@@ -178,6 +188,14 @@ def _read_source(
     layer: str | None = None,
 ) -> Reading:
     """Read ``source`` and keep what was read on the way (see :class:`Reading`)."""
+    start = check_start_pose(start, "read_terrain")
+    for key, value in (("name", name), ("layer", layer)):
+        if value is not None and not isinstance(value, str):
+            raise ParameterError(
+                f"The {key!r} parameter of read_terrain must be None or a str; got "
+                f"{type(value).__name__} instead.",
+                parameter=key,
+            )
     where = {"start": start, "crs": None}
     if isinstance(source, Mapping):
         label = "<terrain>" if name is None else name
@@ -218,6 +236,46 @@ def _read_source(
         f"object with __geo_interface__; got {type(source).__name__} instead.",
         parameter="source",
     )
+
+
+def check_start_pose(start: Any, owner: str) -> StartPose | None:
+    """``start`` as ``(x, y, heading)`` floats, or ``None``.
+
+    Raises
+    ------
+    ParameterError
+        ``start`` is not ``None`` nor three finite real numbers (``(0, 0)``, a string,
+        ``10**400``, NaN).
+    """
+    if start is None:
+        return None
+    pose: tuple[float, ...] = ()
+    if isinstance(start, list | tuple | np.ndarray) and len(start) == 3:
+        try:
+            pose = tuple(_finite(value) for value in start)
+        except (TypeError, ValueError, OverflowError):
+            pose = ()
+    if len(pose) != 3:
+        try:
+            shown = repr(start)
+        except ValueError:  # an integer past Python's 4300-digit limit for text
+            shown = f"an {type(start).__name__} too long to show"
+        shown = shown if len(shown) <= 60 else shown[:57] + "..."
+        raise ParameterError(
+            f"The 'start' parameter of {owner} must be None or (x, y, heading), three finite "
+            f"numbers; got {shown} instead.",
+            parameter="start",
+        )
+    return pose  # type: ignore[return-value]
+
+
+def _finite(value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, int | float | np.number):
+        raise TypeError("not a number")
+    number = float(value)  # OverflowError past a float's range
+    if not math.isfinite(number):
+        raise ValueError("not finite")
+    return number
 
 
 def _read_ogr(

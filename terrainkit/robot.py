@@ -66,6 +66,12 @@ def leg_named(name: str) -> Leg:
         ) from None
 
 
+#: The shortest length a robot may have, mm (max_step, max_crossing, workspace.inner and
+#: .outer; foot_clearance may be anything from 0, growing obstacles by less changes nothing):
+#: every limit of the method is decided within ``terrainkit.lanes.TOLERANCE`` (1e-3 mm), so a
+#: length must be far longer than it (``max_step = 1e-300`` makes every obstacle a long one).
+MIN_LENGTH = 0.1
+
 _TOP_KEYS = {"name", "max_step", "max_crossing", "foot_clearance", "workspace"}
 _WORKSPACE_KEYS = {"inner", "outer", "centers"}
 
@@ -169,6 +175,11 @@ def _check(robot: Robot) -> None:
 def _require_number(key: str, value: object, *, positive: bool) -> None:
     if isinstance(value, bool) or not isinstance(value, int | float):
         raise RobotConfigError(f"{key}: must be a number; got {value!r}")
+    if isinstance(value, int) and value.bit_length() > 64:  # past a float's range, or near it
+        raise RobotConfigError(
+            f"{key}: beyond the limit of {LIMITS['robot-length'].default:g} mm "
+            "(limit robot-length); got an integer of over 19 digits"
+        )
     if not math.isfinite(value):
         raise RobotConfigError(f"{key}: must be finite; got {value!r}")
     bound = LIMITS["robot-length"].default
@@ -181,6 +192,11 @@ def _require_number(key: str, value: object, *, positive: bool) -> None:
         raise RobotConfigError(f"{key}: must be positive; got {value!r}")
     if not positive and key == "foot_clearance" and value < 0:
         raise RobotConfigError(f"{key}: must not be negative; got {value!r}")
+    if positive and value < MIN_LENGTH:
+        raise RobotConfigError(
+            f"{key}: shorter than {MIN_LENGTH:g} mm, the shortest robot length (lengths are "
+            f"decided within 1e-3 mm); got {value!r}"
+        )
 
 
 def default_robot() -> Robot:
