@@ -489,9 +489,15 @@ def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) ->
     results = pd.read_csv(real_out / "results.csv")
     q = results[results.evaluator == "qlearning"]
     for claim in numbers["claims"]:
-        if claim["verdict"] != "not testable":
-            assert 0.0 <= claim["support"] <= 1.0 and claim["resamples"] == 1000
-            assert str(escape(claim["how_sure"])) in html
+        # one study: one replicate, counted from its own verdict
+        assert claim["replicates"]["studies"] == 1
+        assert claim["replicates"]["holds"] == (claim["verdict"] == "holds")
+        if claim["key"] in ("median_cycles_grow", "cycles_not_normal"):  # bootstrapped
+            if claim["verdict"] != "not testable":
+                assert 0.0 <= claim["support"] <= 1.0 and claim["resamples"] == 1000
+                assert str(escape(claim["how_sure"])) in html
+        else:  # a best-walk claim is not resampled
+            assert claim["support"] is None and claim["how_sure"] == ""
     # cycles to the optimum: reached + censored = runs, censored = runs short of the optimum
     for row in numbers["table4"]:
         cell = q[(q.terrain == row["terrain"]) & (q.m == row["m"])]
@@ -514,10 +520,21 @@ def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) ->
         for o in walk["obstacles"]:
             assert o["status"] in ("crossed", "reached")
             if o["status"] == "reached":
-                assert o["foot_u"] <= o["u_end"]
+                assert o["foot_u"] <= o["u_end"] and o["position"] == "ahead"
             else:
-                assert o["foot_u"] > o["u_end"]
-    assert overcome["reason"].startswith("reading: an obstacle is overcome when a foot")
+                assert o["foot_u"] > o["u_end"] and o["position"] == "crossed"
+    # blocked: a best walk short of its optimum with an obstacle ahead, counted from the walks
+    blocked = [
+        w
+        for w in overcome["numbers"]["walks"]
+        if w["short_of_optimum_mm"] and any(o["position"] == "ahead" for o in w["obstacles"])
+    ]
+    assert overcome["numbers"]["blocked"] == len(blocked)
+    assert overcome["numbers"]["crossed"] + overcome["numbers"]["ahead"] == sum(
+        len(w["obstacles"]) for w in overcome["numbers"]["walks"]
+    )
+    assert overcome["verdict"] == ("does not hold" if blocked else "holds")
+    assert overcome["reason"].startswith("reading: overcome = not blocked")
     assert 'id="crossing-table"' in html and "how sure" in html
 
 
