@@ -234,7 +234,7 @@ def test_robot_table_has_the_papers_symbols_and_units(built) -> None:
 
 def test_actions_wrap_between_actions_only(built) -> None:
     _, html, numbers = built
-    cells = re.findall(r'<td class="actions"><code>(.*?)</code></td>', html)
+    cells = re.findall(r'<td class="actions"[^>]*><code>(.*?)</code></td>', html)
     expected = [g["actions"] for e in numbers["gaits"] for g in e["gaits"]]
     assert len(cells) == len(expected)
     for cell, actions in zip(cells, expected, strict=True):
@@ -282,4 +282,4 @@ def test_a_large_study_draws_figures_for_the_chosen_terrains_only(
         "paper-2",
         "paper-3",
     }
-    assert 'id="gait-table"' in html and html.count('<td class="l">paper-3</td>') > 0
+    assert 'id="gait-table"' in html and re.search(r'<td class="l"[^>]*>paper-3</td>', html)
