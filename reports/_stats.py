@@ -44,6 +44,7 @@ __all__ = [
     "MC_MAX_N",
     "PENALTIES",
     "QUANTILE_METHOD",
+    "REGRESSION_BANDS",
     "RESAMPLES",
     "SPLIT",
     "SUPPORT",
@@ -114,6 +115,9 @@ JB_TABLE = Purpose("Jarque-Bera table", 0x4A42)
 JITTER_CENSORED = Purpose("jitter of cycles to the optimum", 1)
 #: Sideways jitter of the runs' dots over the obstacle counts (a stable SVG).
 JITTER_OBSTACLES = Purpose("jitter of obstacle counts", 0)
+#: The bootstrap of the complexity figure's regression bands (seaborn's ``regplot``); keys: the
+#: panel, m.
+REGRESSION_BANDS = Purpose("regression bands of outcomes on obstacles", 2)
 
 
 def generator(purpose: Purpose, *keys: int, seed: int | None = None) -> np.random.Generator:

@@ -11,7 +11,6 @@ together; the parts it assembles live in :mod:`~reports.analysis`, :mod:`~report
 from __future__ import annotations
 
 import datetime as _dt
-import json
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,15 @@ import numpy as np
 import pandas as pd
 
 from planner.study.results import is_study_file, versions
-from reports._stats import ALPHA, CLAIMS_SEED, MC_DRAWS, MC_MAX_N, QUANTILE_METHOD, RESAMPLES
+from reports._stats import (
+    ALPHA,
+    CLAIMS_SEED,
+    MC_DRAWS,
+    MC_MAX_N,
+    QUANTILE_METHOD,
+    REGRESSION_BANDS,
+    RESAMPLES,
+)
 from reports.analysis import (
     COUNTS,
     advance_list,
@@ -38,7 +45,7 @@ from reports.claims import LINEARITY_R2, MEDIAN_TREND_RHO, check_claims, with_re
 from reports.complexity import answer as complexity_answer
 from reports.data import StudyData, load_study_output
 from reports.feet import RecordedWalks
-from reports.page import render_html
+from reports.page import render_html, report_json_text
 from reports.reproduction import ensemble_of, reproduction
 from reports.sensitivity import sensitivity
 from reports.summary import OPTIMUM, paper_terrains, study_summary
@@ -105,7 +112,7 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
     numbers = compute_numbers(data, recorded=recorded)
     html = render_html(data, numbers, json_name=json_path.name, recorded=recorded)
     write_atomic(target, html)
-    write_atomic(json_path, json.dumps(numbers, indent=1, allow_nan=False) + "\n")
+    write_atomic(json_path, report_json_text(numbers))
     return Report(target, json_path, numbers)
 
 
@@ -398,6 +405,9 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
             "cycles_to_optimum": "a run that walked the exact optimum reached it at its "
             "cycles_to_max; a run that never did is censored (> the cycles it ran); statistics "
             "that depend on a censored run are lower bounds",
+            "regression_bands": f"seaborn.regplot: {RESAMPLES} bootstrap resamples of the runs "
+            f"of each m (seed {REGRESSION_BANDS.seed}), the band between the 2.5th and 97.5th "
+            "percentiles of the resampled lines",
             "bootstrap": f"{RESAMPLES} resamples (seed {CLAIMS_SEED}) of the runs of each cell, "
             "with replacement, for the claims on every run's cycles (5, 6) only: the share of "
             "resamples in which the claim holds measures the sampling uncertainty of the medians "

@@ -1,8 +1,14 @@
-"""The report's figures, drawn with matplotlib (its object API, no pyplot) and returned as inline
-SVG markup."""
+"""The report's figures, drawn with matplotlib (its object API) and returned as inline SVG markup.
+
+seaborn draws what matplotlib alone does not: the distributions of the learning cycles (Fig. 5's
+violins, a kernel density per m, with its box plots) and the regression lines of the complexity
+figure with their bootstrap bands, and gives every figure its colours (its "deep" palette). It is
+imported by the functions that use it, so that importing this module does not import it.
+"""
 
 from __future__ import annotations
 
+import functools
 import io
 import itertools
 import math
@@ -17,7 +23,13 @@ from markupsafe import Markup, escape
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from reports._stats import JITTER_CENSORED, JITTER_OBSTACLES, generator
+from reports._stats import (
+    JITTER_CENSORED,
+    JITTER_OBSTACLES,
+    REGRESSION_BANDS,
+    RESAMPLES,
+    generator,
+)
 from reports.analysis import Gait, cycles_to_optimum
 from reports.maps import CATEGORY_COLOURS, FONT_PX, obstacle_category, size_style
 
@@ -110,14 +122,20 @@ def _attr(text: str) -> str:
     )
 
 
-#: Colours of the terrains (in the study's order, then repeated) and markers of the m values or
-#: sources, as the figures cycle through them.
-COLOURS = ("#4c72b0", "#dd8452", "#55a868", "#c44e52", "#8172b3", "#937860", "#da8bc3", "#8c8c8c")
+#: Markers of the m values or sources, as the figures cycle through them.
 MARKERS = ("o", "X", "s", "P", "D", "^", "v", "*")
 DASHES = ((), (4, 1.5), (1, 1), (3, 1.25, 1.5, 1.25), (5, 1, 1, 1))
-#: A legend names at most this many terrains, one per colour (a large study's terrains are told
-#: apart by the tables, not by colour).
-LEGEND_TERRAINS = len(COLOURS)
+#: A legend names at most this many terrains, one per colour of :func:`palette` (a large study's
+#: terrains are told apart by the tables, not by colour).
+LEGEND_TERRAINS = 8
+
+
+@functools.cache
+def palette() -> tuple[str, ...]:
+    """The figures' colours: seaborn's "deep" palette (its 10 colours as hex, in its order)."""
+    import seaborn as sns
+
+    return tuple(sns.color_palette("deep").as_hex())
 
 
 def _legend_entries(
@@ -133,13 +151,42 @@ def _legend_entries(
     return handles, names
 
 
+def _legend_below(fig: Any, ax: Any, *blocks: tuple[list[Any], list[str]]) -> None:
+    """The legend's titled blocks side by side under the axes (one column each), so that the
+    figure is no wider than its axes and the legend is seen with them on a narrow screen. The
+    figure grows by the legend's height: what lies outside its canvas, matplotlib's SVG drops."""
+    rows = max(len(handles) for handles, _ in blocks)
+    handles, names = [], []
+    for block_handles, block_names in blocks:  # ncol fills column by column: pad each block
+        pad = rows - len(block_handles)
+        handles += block_handles + [Line2D([], [], linestyle="none")] * pad
+        names += block_names + [""] * pad
+    width, height = fig.get_size_inches()
+    extra = rows * 0.2 + 0.1  # inches: a legend row at 9 pt, and a gap
+    fig.set_size_inches(width, height + extra)
+    fig.subplots_adjust(bottom=(0.55 + extra) / (height + extra), top=1 - 0.4 / (height + extra))
+    fig.legend(
+        handles,
+        names,
+        loc="lower left",
+        bbox_to_anchor=(ax.get_position().x0 - 0.02, 0.0),
+        ncol=len(blocks),
+        frameon=False,
+        handlelength=2.2,
+        columnspacing=1.2,
+        borderaxespad=0.2,
+    )
+
+
 def distance_figure(curves: pd.DataFrame) -> Markup:
     """Fig. 4 analogue: maximum walked distance vs m, per terrain (``terrain, m, distance,
     source``): colour by terrain, line style and marker by source."""
     terrains = list(dict.fromkeys(curves["terrain"]))
     sources = list(dict.fromkeys(curves["source"]))
+    colours = palette()[:LEGEND_TERRAINS]
     with matplotlib.rc_context(_STYLE):
-        fig = Figure(figsize=(6.5, 3.8))
+        # narrow enough to fit a phone's width at reports.maps.MIN_SCALE, the legend below
+        fig = Figure(figsize=(5.0, 3.4))
         ax = fig.subplots()
         for (terrain, source), part in curves.groupby(["terrain", "source"], sort=False):
             part = part.sort_values("m", kind="stable")
@@ -147,7 +194,7 @@ def distance_figure(curves: pd.DataFrame) -> Markup:
             ax.plot(
                 part["m"].to_numpy(float),
                 part["distance"].to_numpy(float),
-                color=COLOURS[t % len(COLOURS)],
+                color=colours[t % len(colours)],
                 marker=MARKERS[k % len(MARKERS)],
                 dashes=DASHES[k % len(DASHES)],
                 markersize=6,
@@ -158,11 +205,11 @@ def distance_figure(curves: pd.DataFrame) -> Markup:
         ax.set_xlabel("predefined number m of actions")
         ax.set_ylabel("maximum walked distance [mm]")
         ax.set_xticks(sorted(curves["m"].unique()))
-        ax.set_title("Maximum walked distance vs m (cf. the paper's Fig. 4)")
+        ax.set_title("Maximum walked distance vs m (cf. the paper's Fig. 4)", loc="left")
         by_terrain = _legend_entries(
             "terrain",
             terrains,
-            lambda i: Line2D([], [], color=COLOURS[i % len(COLOURS)], linewidth=1.5),
+            lambda i: Line2D([], [], color=colours[i % len(colours)], linewidth=1.5),
             LEGEND_TERRAINS,
         )
         by_source = _legend_entries(
@@ -172,21 +219,18 @@ def distance_figure(curves: pd.DataFrame) -> Markup:
                 [], [], color="#333333", marker=MARKERS[k % len(MARKERS)], dashes=DASHES[k % 5]
             ),
         )
-        ax.legend(
-            by_terrain[0] + by_source[0],
-            by_terrain[1] + by_source[1],
-            loc="upper left",
-            bbox_to_anchor=(1.01, 1.0),
-            frameon=False,
-        )
+        _legend_below(fig, ax, by_terrain, by_source)
         return to_svg(fig, "maximum walked distance against m")
 
 
 def cycles_figure(
     cycles: pd.DataFrame, terrains: Sequence[str], paper_medians: pd.DataFrame | None
 ) -> Markup:
-    """Fig. 5 analogue: box plots of cycles to the maximum vs m, one panel (SVG) per terrain on
-    a common y scale, in a wrapping row."""
+    """Fig. 5 analogue: the cycles to the maximum vs m, one panel (SVG) per terrain on a common y
+    scale, in a wrapping row: per m the distribution of the runs' cycles (seaborn's violin, a
+    kernel density cut at the smallest and largest run) around its box plot."""
+    import seaborn as sns
+
     ms = sorted(cycles["m"].unique())
     top = float(pd.to_numeric(cycles["cycles_to_max"], errors="coerce").max())
     panels = []
@@ -197,19 +241,35 @@ def cycles_figure(
             part = cycles[cycles["terrain"] == name].assign(
                 cycles_to_max=lambda f: f["cycles_to_max"].astype(float)
             )
+            shown = part[part.groupby("m")["cycles_to_max"].transform("nunique") > 1]
+            if len(shown):  # a density needs two different values
+                sns.violinplot(
+                    data=shown,
+                    x="m",
+                    y="cycles_to_max",
+                    order=ms,
+                    ax=ax,
+                    cut=0,
+                    inner=None,
+                    density_norm="width",
+                    width=0.9,
+                    color=palette()[0],
+                    alpha=0.3,
+                    linewidth=0.6,
+                )
             groups = [part.loc[part["m"] == m, "cycles_to_max"].to_numpy(float) for m in ms]
             filled = [i for i, g in enumerate(groups) if len(g)]
             if filled:
                 ax.boxplot(
                     [groups[i] for i in filled],
                     positions=filled,
-                    widths=0.8,
+                    widths=0.3,
                     patch_artist=True,
-                    boxprops={"facecolor": "#9ecae1", "edgecolor": "#3f3f3f"},
+                    boxprops={"facecolor": "#ffffff", "edgecolor": "#3f3f3f"},
                     medianprops={"color": "#3f3f3f", "linewidth": 1.5},
                     whiskerprops={"color": "#3f3f3f"},
                     capprops={"color": "#3f3f3f"},
-                    flierprops={"marker": "d", "markersize": 2, "markerfacecolor": "#3f3f3f"},
+                    showfliers=False,  # every run is drawn as a dot (_mark_censored)
                 )
             ax.set_xticks(range(len(ms)), [str(m) for m in ms])
             ax.set_xlim(-0.5, len(ms) - 0.5)
@@ -227,7 +287,7 @@ def cycles_figure(
             ax.set_title(f"({letter}) {name}", pad=16)
             ax.set_xlabel("predefined number m of actions")
             ax.set_ylabel("cycles to reach the maximum")
-            panels.append(to_svg(fig, f"box plots of learning cycles against m on {name}"))
+            panels.append(to_svg(fig, f"learning cycles against m on {name}"))
     return Markup('<div class="panels">' + "".join(panels) + "</div>")
 
 
@@ -270,67 +330,87 @@ def _mark_censored(ax: Any, part: pd.DataFrame, ms: Sequence[int]) -> None:
 
 
 def complexity_figure(runs: pd.DataFrame) -> Markup:
-    """Walked distance and cycles against the obstacles each run overcame."""
+    """Walked distance and cycles against the obstacles each run overcame, one panel (SVG) per
+    outcome in a wrapping row: the runs (colour by m, marker by terrain; obstacle counts jittered
+    sideways) and per m seaborn's least-squares line with its 95 % bootstrap band
+    (:data:`reports._stats.RESAMPLES` resamples, seeded by
+    :data:`reports._stats.REGRESSION_BANDS`)."""
+    import seaborn as sns
+
     runs = runs.assign(
-        obstacles=runs["small_left"]
-        + runs["small_right"]
-        + runs["large_left"]
-        + runs["large_right"],
+        obstacles=(
+            runs["small_left"] + runs["small_right"] + runs["large_left"] + runs["large_right"]
+        ).astype(float),
         cycles=pd.to_numeric(runs["cycles_to_max"], errors="coerce").astype(float),
     )
-    panels = [("distance", "walked distance [mm]")]
+    outcomes = [("distance", "walked distance [mm]")]
     if runs["cycles"].notna().any():
-        panels.append(("cycles", "cycles to reach the maximum"))
-    with matplotlib.rc_context(_STYLE):
-        fig = Figure(figsize=(4.2 * len(panels) + 1.2, 3.4))
-        axes = fig.subplots(1, len(panels), squeeze=False)
-        jitter = generator(JITTER_OBSTACLES).uniform(-0.15, 0.15, len(runs))  # a stable SVG
-        x = runs["obstacles"].to_numpy(float) + jitter
-        terrains = list(dict.fromkeys(runs["terrain"]))
-        ms = sorted(runs["m"].unique())
-        index = {name: i for i, name in enumerate(terrains)}
-        colours = np.array([COLOURS[index[t] % len(COLOURS)] for t in runs["terrain"]])
-        m_of = runs["m"].to_numpy()
-        for ax, (column, label) in zip(axes[0], panels, strict=True):
+        outcomes.append(("cycles", "cycles to reach the maximum"))
+    jitter = generator(JITTER_OBSTACLES).uniform(-0.15, 0.15, len(runs))  # a stable SVG
+    x = runs["obstacles"].to_numpy(float) + jitter
+    terrains = list(dict.fromkeys(runs["terrain"]))
+    ms = sorted(runs["m"].unique())
+    colours = palette()
+    index = {name: i for i, name in enumerate(terrains)}
+    marker_of = np.array([index[t] % len(MARKERS) for t in runs["terrain"]])
+    m_of = runs["m"].to_numpy()
+    panels = []
+    for p, (column, label) in enumerate(outcomes):
+        with matplotlib.rc_context(_STYLE):
+            fig = Figure(figsize=(4.2, 3.4))
+            ax = fig.subplots()
             y = runs[column].to_numpy(float)
             for k, m in enumerate(ms):
-                mine = m_of == m
-                ax.scatter(
-                    x[mine],
-                    y[mine],
-                    c=colours[mine],
-                    marker=MARKERS[k % len(MARKERS)],
-                    s=18,
-                    linewidths=0.5,
-                    edgecolors="white",
-                    # thousands of markers as SVG paths would make the page heavy: embed them as
-                    # an image inside the SVG instead (axes and text stay vector)
-                    rasterized=len(runs) > RASTER_ABOVE,
-                )
+                colour = colours[k % len(colours)]
+                for t in np.unique(marker_of[m_of == m]):
+                    mine = (m_of == m) & (marker_of == t)
+                    ax.scatter(
+                        x[mine],
+                        y[mine],
+                        color=colour,
+                        marker=MARKERS[t],
+                        s=18,
+                        linewidths=0.5,
+                        edgecolors="white",
+                        # thousands of markers as SVG paths would make the page heavy: embed
+                        # them as an image inside the SVG instead (axes and text stay vector)
+                        rasterized=len(runs) > RASTER_ABOVE,
+                    )
+                fit = (m_of == m) & np.isfinite(y)
+                if fit.sum() >= 3 and len(np.unique(runs["obstacles"].to_numpy()[fit])) >= 2:
+                    sns.regplot(
+                        x=runs["obstacles"].to_numpy()[fit],
+                        y=y[fit],
+                        ax=ax,
+                        scatter=False,
+                        ci=95,
+                        n_boot=RESAMPLES,
+                        seed=generator(REGRESSION_BANDS, p, int(m)),
+                        color=colour,
+                        line_kws={"linewidth": 1.2},
+                    )
             ax.set_xlabel("obstacles overcome (small + large, both sides)")
             ax.set_ylabel(label)
-        by_terrain = _legend_entries(
-            "terrain",
-            terrains,
-            lambda t: Line2D([], [], linestyle="none", marker="o", color=COLOURS[t % len(COLOURS)]),
-            LEGEND_TERRAINS,
-        )
-        by_m = _legend_entries(
-            "m",
-            [str(m) for m in ms],
-            lambda k: Line2D(
-                [], [], linestyle="none", marker=MARKERS[k % len(MARKERS)], color="#333333"
-            ),
-        )
-        axes[0][-1].legend(
-            by_terrain[0] + by_m[0],
-            by_terrain[1] + by_m[1],
-            loc="upper left",
-            bbox_to_anchor=(1.01, 1.0),
-            frameon=False,
-        )
-        fig.suptitle("Terrain complexity and outcomes (each point one run)")
-        return to_svg(fig, "walked distance and cycles against obstacles overcome")
+            if p == 0:
+                by_m = _legend_entries(
+                    "m",
+                    [str(m) for m in ms],
+                    lambda k: Line2D([], [], color=colours[k % len(colours)], linewidth=1.5),
+                )
+                by_terrain = _legend_entries(
+                    "terrain",
+                    terrains,
+                    lambda t: Line2D(
+                        [], [], linestyle="none", marker=MARKERS[t % len(MARKERS)], color="#333"
+                    ),
+                    LEGEND_TERRAINS,
+                )
+                _legend_below(fig, ax, by_m, by_terrain)
+            ax.set_title(
+                f"{label.split(' [')[0]} against obstacles (each point one run)", loc="left"
+            )
+            panels.append(to_svg(fig, f"{label} against obstacles overcome"))
+    return Markup('<div class="panels">' + "".join(panels) + "</div>")
 
 
 def complexity_study_figure(numbers: Mapping[str, Any]) -> Markup | None:

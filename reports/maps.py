@@ -1,9 +1,9 @@
-"""Terrain maps and walks over them, drawn as plain SVG (no matplotlib).
+"""Terrain maps, drawn as plain SVG (no matplotlib), and the drawing helpers the walk strips
+(:mod:`reports.walks`) share with them.
 
-Two pictures: a terrain from above in its own frame (obstacles coloured by class and side, with
-their ids, both lanes, the start, the heading and the six leg workspaces at the start), and one
-strip per best walk in the path frame (``u`` along the walking direction, ``v`` to the left, trunk
-at ``u = 0`` at the start) with the footholds and the trunk after each action. Each SVG carries a
+A terrain from above in its own frame: obstacles coloured by class and side, with their ids
+(placed where no label overlaps another, :class:`reports.labels.Placer`), both lanes, the start,
+the heading and the six leg workspaces at the start. Each SVG carries a
 ``viewBox`` and an inline size (:func:`size_style`) so that it scales with the page but never
 below :data:`MIN_SCALE` of its natural size (its figure scrolls instead); text is
 :data:`FONT_PX` px at natural size. Strings from files are escaped with ``markupsafe.escape``.
@@ -11,15 +11,14 @@ below :data:`MIN_SCALE` of its natural size (its figure scrolls instead); text i
 
 from __future__ import annotations
 
-import itertools
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from typing import Any
 
 from markupsafe import Markup, escape
 
-from reports.feet import RecordedWalks, Walk
-from terrainkit.robot import LEG_NAMES, LEGS, Robot
+from reports.labels import Placer, text_box
+from terrainkit.robot import LEGS, Robot
 
 __all__ = [
     "CATEGORY_COLOURS",
@@ -30,8 +29,6 @@ __all__ = [
     "obstacle_category",
     "size_style",
     "terrain_map",
-    "walk_figures",
-    "walk_strip",
 ]
 
 #: Obstacle colours by class and side (on the path at the terrain's described distance).
@@ -55,7 +52,6 @@ PAIR_COLOURS = ("#1b7837", "#7b3294", "#b35806")
 _LANE_FILL = "#f3f0e6"
 _LANE_EDGE = "#a89f80"
 _FONT = 'font-family="system-ui, sans-serif"'
-_clips = itertools.count()
 
 
 def obstacle_category(properties: Mapping[str, Any]) -> str:
@@ -204,8 +200,8 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
                 f'fill="{_LANE_FILL}" stroke="{_LANE_EDGE}" stroke-dasharray="5 3"',
             )
         )
-    labels = []
-    for ident, category, rings in obstacles:
+    placer = Placer(FONT_PX)
+    for _, category, rings in obstacles:
         colour = CATEGORY_COLOURS[category]
         for ring in rings:
             parts.append(
@@ -213,13 +209,6 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
                     (px(*p[:2]) for p in ring), f'fill="{colour}" stroke="#333" stroke-width="0.8"'
                 )
             )
-        ring = max(rings, key=len)
-        cx = sum(p[0] for p in ring) / len(ring)
-        labels.append(
-            f'<text class="obstacle-id" x="{px(cx, 0)[0]:.1f}" '
-            f'y="{px(0, max(p[1] for p in ring))[1] - 3:.1f}" text-anchor="middle">'
-            f"{escape(ident)}</text>"
-        )
     for leg, corners in spaces:
         parts.append(
             _polygon(
@@ -228,8 +217,22 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
             )
         )
         cx, cy = px(*frame(*_centre(robot or {}, leg)))
+        placer.block(text_box(leg, cx, cy + 4, FONT_PX))
         parts.append(
             f'<text x="{cx:.1f}" y="{cy + 4:.1f}" text-anchor="middle" fill="#222">{leg}</text>'
+        )
+    labels = []
+    for ident, _, rings in sorted(obstacles, key=lambda o: -max(p[1] for r in o[2] for p in r)):
+        ring = max(rings, key=len)
+        cx = px(sum(p[0] for p in ring) / len(ring), 0)[0]
+        above = px(0, max(p[1] for r in rings for p in r))[1] - 3
+        below = px(0, min(p[1] for r in rings for p in r))[1] + FONT_PX + 1
+        # above the obstacle, below it, then farther up or down: the first free place
+        spot = placer.place(ident, [(cx, above), (cx, below), (cx, above - 13), (cx, below + 13)])
+        x, y = spot if spot is not None else (cx, above)
+        labels.append(
+            f'<text class="obstacle-id" x="{x:.1f}" y="{y:.1f}" text-anchor="middle">'
+            f"{escape(ident)}</text>"
         )
     sx, sy = px(x0, y0)
     ex, ey = px(*frame(24.0, 0.0))
@@ -295,190 +298,3 @@ def _axes(
             f'transform="rotate(-90 12 {mid:.1f})">{escape(ylabel)}</text>'
         )
     return parts
-
-
-def walk_strip(
-    title: str,
-    document: Mapping[str, Any],
-    robot: Mapping[str, Any],
-    walk: Walk,
-    u_range: tuple[float, float],
-) -> Markup:
-    """One best walk over its terrain in the path frame: the obstacles, the lanes, every foothold
-    of every leg (numbered by the action after which the foot stood there, 0 = the start), each
-    swing as a line from take-off to landing, the trunk after each action and the leg workspaces
-    at the end of the walk (dashed)."""
-    x0, y0, heading = _start(document)
-    cos, sin = math.cos(heading), math.sin(heading)
-    outer = float(robot.get("outer", 50.0))
-    inner = float(robot.get("inner", 20.0))
-    umin, umax = u_range
-    vmin, vmax = -outer - 4, outer + 4
-    scale = 3.0
-    left, top, bottom = 16.0, 24.0, 44.0
-    width = left + (umax - umin) * scale + 16
-    height = top + (vmax - vmin) * scale + bottom
-
-    def px(u: float, v: float) -> tuple[float, float]:
-        return left + (u - umin) * scale, top + (vmax - v) * scale
-
-    def path_frame(x: float, y: float) -> tuple[float, float]:
-        dx, dy = x - x0, y - y0
-        return dx * cos + dy * sin, -dx * sin + dy * cos
-
-    clip = f"walk-clip-{next(_clips)}"
-    parts = [
-        _open(width, height, title).replace("<svg ", '<svg class="walk" ', 1),
-        f'<text x="{left:.1f}" y="16" font-weight="600">{escape(title)}</text>',
-        f'<clipPath id="{clip}"><rect x="{left}" y="{top}" width="{(umax - umin) * scale:.1f}" '
-        f'height="{(vmax - vmin) * scale:.1f}"/></clipPath><g clip-path="url(#{clip})">',
-    ]
-    for sign in (1.0, -1.0):
-        (ax, ay), (bx, by) = px(umin, sign * outer), px(umax, sign * inner)
-        parts.append(
-            f'<rect x="{min(ax, bx):.1f}" y="{min(ay, by):.1f}" width="{abs(bx - ax):.1f}" '
-            f'height="{abs(by - ay):.1f}" fill="{_LANE_FILL}"/>'
-        )
-    for _, category, rings in _obstacles(document):
-        for ring in rings:
-            parts.append(
-                _polygon(
-                    (px(*path_frame(*p[:2])) for p in ring),
-                    f'fill="{CATEGORY_COLOURS[category]}" stroke="#333" stroke-width="0.6"',
-                )
-            )
-    end = walk.trunk[-1]
-    for _leg, a, b, c, d in _workspaces(robot):
-        corners = [px(end + u, v) for u, v in ((a, c), (b, c), (b, d), (a, d))]
-        parts.append(
-            _polygon(corners, 'fill="none" stroke="#222" stroke-width="1" stroke-dasharray="3 2"')
-        )
-    parts.append("</g>")
-    parts.extend(_trunk(walk, px))
-    parts.extend(_footholds(walk, robot, px))
-    parts.extend(
-        _axes(umin, umax, vmin, vmax, px, "u [mm] along the walking direction", None, width, height)
-    )
-    parts.append("</svg>")
-    return Markup("".join(parts))
-
-
-def _row(robot: Mapping[str, Any], leg: str) -> float:
-    """The ``v`` at which a leg's footholds are drawn: its pair's third of its side's lane."""
-    inner, outer = float(robot.get("inner", 20.0)), float(robot.get("outer", 50.0))
-    pair = int(leg[1]) - 1
-    v = outer - (pair + 0.5) * (outer - inner) / 3
-    return v if leg[0] == "L" else -v
-
-
-def _labels(points: Sequence[tuple[float, int]]) -> list[tuple[float, str]]:
-    """``(u, "1, 2")``: the actions after which something stood at each distinct ``u``."""
-    grouped: dict[float, list[str]] = {}
-    for u, k in points:
-        grouped.setdefault(round(u, 6), []).append(str(k))
-    return [(u, ", ".join(ks)) for u, ks in grouped.items()]
-
-
-def _trunk(walk: Walk, px: Any) -> list[str]:
-    parts = []
-    (ax, ay), (bx, by) = px(walk.trunk[0], 0.0), px(walk.trunk[-1], 0.0)
-    parts.append(
-        f'<line x1="{ax:.1f}" y1="{ay:.1f}" x2="{bx:.1f}" y2="{by:.1f}" stroke="#222" '
-        'stroke-width="2"/>'
-    )
-    for j, (u, text) in enumerate(_labels([(u, k) for k, u in enumerate(walk.trunk)])):
-        x, y = px(u, 0.0)
-        # neighbouring labels alternate below and above the trunk line, so close ones do not meet
-        y_text = y + 20 if j % 2 == 0 else y - 11
-        parts.append(
-            f'<rect class="trunk" x="{x - 3:.1f}" y="{y - 6:.1f}" width="6" height="12" '
-            'fill="#222"/>'
-            f'<text x="{x:.1f}" y="{y_text:.1f}" text-anchor="middle">{text}</text>'
-        )
-    return parts
-
-
-def _footholds(walk: Walk, robot: Mapping[str, Any], px: Any) -> list[str]:
-    parts = []
-    for i, leg in enumerate(LEG_NAMES):
-        colour = PAIR_COLOURS[int(leg[1]) - 1]
-        v = _row(robot, leg)
-        stood = [(walk.feet[0][i], 0)]
-        for k in range(1, len(walk.feet)):
-            if leg in walk.swung[k]:
-                (ax, ay), (bx, by) = px(walk.feet[k - 1][i], v), px(walk.feet[k][i], v)
-                parts.append(
-                    f'<line x1="{ax:.1f}" y1="{ay:.1f}" x2="{bx:.1f}" y2="{by:.1f}" '
-                    f'stroke="{colour}" stroke-width="1.2"/>'
-                )
-                stood.append((walk.feet[k][i], k))
-        x_end, y_end = px(walk.feet[-1][i], v)
-        x_leg = px(walk.feet[0][i], v)[0]
-        parts.append(
-            f'<text x="{x_leg - 7:.1f}" y="{y_end + 4:.1f}" text-anchor="end" fill="{colour}" '
-            f'font-weight="600">{leg}</text>'
-        )
-        for j, (u, text) in enumerate(_labels(stood)):
-            x, y = px(u, v)
-            y_text = y - 6 if j % 2 == 0 else y + 15  # alternate above and below the dots
-            parts.append(
-                f'<circle class="foothold" cx="{x:.1f}" cy="{y:.1f}" r="3.5" fill="{colour}"/>'
-                f'<text x="{x:.1f}" y="{y_text:.1f}" text-anchor="middle">{text}</text>'
-            )
-        parts.append(
-            f'<circle cx="{x_end:.1f}" cy="{y_end:.1f}" r="6" fill="none" stroke="{colour}" '
-            'stroke-width="1.5"/>'
-        )
-    return parts
-
-
-def walk_figures(
-    data: Any,
-    numbers: Mapping[str, Any],
-    drawn: Iterable[str],
-    recorded: RecordedWalks | None = None,
-) -> tuple[list[tuple[str, Markup]], dict[str, str]]:
-    """Per terrain of ``drawn``, the strips of its best walks (``numbers["gaits"]``) as their
-    run files recorded them, drawn over it (:func:`walk_strip`), and per terrain whose walks are
-    not recorded, why.
-
-    ``data``: the :class:`reports.data.StudyData`; ``recorded``: the run records already read
-    for the report's numbers (:class:`reports.feet.RecordedWalks`).
-    """
-    robot = numbers["study"]["robot"]
-    drawn = set(drawn)
-    cells = [
-        (entry["terrain"], g["m"], g["actions"], g)
-        for entry in numbers["gaits"]
-        if entry["terrain"] in drawn
-        for g in entry["gaits"]
-    ]
-    primary = numbers["study"]["primary_evaluator"]
-    recorded = RecordedWalks(data.folder) if recorded is None else recorded
-    walks, problems = recorded.walks((name, primary, m, g["run"]) for name, m, _, g in cells)
-    optimum = {
-        (row["terrain"], int(m)): cell["optimum"]
-        for row in numbers["table3"]
-        for m, cell in row["cells"].items()
-    }
-    figures = []
-    for name in data.terrain_names:
-        if name not in drawn:
-            continue
-        mine = [(m, g, walks[name, m]) for n, m, _, g in cells if n == name and (n, m) in walks]
-        if not mine or name not in data.terrains:
-            continue
-        reach = _robot(robot).reach
-        u_range = (
-            min(reach[0] + w.trunk[0] for _, _, w in mine) - 8,
-            max(max(reach[1] + w.trunk[-1], *w.feet[-1]) for _, _, w in mine) + 8,
-        )
-        strips = []
-        for m, g, walk in mine:
-            best = optimum.get((name, m))
-            title = f"m = {m}: run {g['run']} walked {g['distance']:g} mm"
-            if best is not None:
-                title += f" (exact optimum {best:g} mm)"
-            strips.append(walk_strip(title, data.terrains[name], robot, walk, u_range))
-        figures.append((name, Markup("".join(strips))))
-    return figures, problems

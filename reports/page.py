@@ -9,6 +9,7 @@ numbers embedded as JSON (:func:`embedded_json`), through the templates of
 
 from __future__ import annotations
 
+import base64
 import json
 from collections.abc import Mapping
 from typing import Any
@@ -21,7 +22,7 @@ from reports.data import StudyData
 from reports.feet import RecordedWalks
 from reports.summary import paper_terrains
 
-__all__ = ["embedded_json", "render_html"]
+__all__ = ["embedded_json", "json_data_url", "render_html", "report_json_text"]
 
 
 def embedded_json(numbers: Mapping[str, Any]) -> Markup:
@@ -32,6 +33,18 @@ def embedded_json(numbers: Mapping[str, Any]) -> Markup:
     text = text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
     text = text.replace("\u2028", "\\u2028").replace("\u2029", "\\u2029")
     return Markup(text)
+
+
+def report_json_text(numbers: Mapping[str, Any]) -> str:
+    """The text of ``report.json``: ``numbers`` indented by one space, ASCII only, NaN refused."""
+    return json.dumps(numbers, indent=1, allow_nan=False) + "\n"
+
+
+def json_data_url(numbers: Mapping[str, Any]) -> str:
+    """A ``data:`` URL holding the bytes of ``report.json`` (:func:`report_json_text`), base64:
+    the page's download link, which needs neither the file beside the page nor a script."""
+    payload = base64.b64encode(report_json_text(numbers).encode("ascii")).decode("ascii")
+    return f"data:application/json;base64,{payload}"
 
 
 def _shared_params(sensitivity: Mapping[str, Any] | None) -> dict[str, Any]:
@@ -71,7 +84,7 @@ def render_html(
     """The self-contained HTML page: the numbers in tables and embedded as JSON, the figures
     inline as SVG. ``recorded``: the run records already read for ``numbers``, whose walks it
     draws."""
-    from reports import figures, maps
+    from reports import figures, maps, walks
     from reports.render import render, robot_rows
 
     results = data.results
@@ -89,7 +102,7 @@ def render_html(
         if name in data.terrains
     ]
     walk_svgs, walk_problems = (
-        maps.walk_figures(data, numbers, drawn, recorded) if robot else ([], {})
+        walks.walk_figures(data, numbers, drawn, recorded) if robot else ([], {})
     )
     curves = []
     for row in numbers["table3"]:
@@ -150,4 +163,5 @@ def render_html(
         pair_colours=maps.PAIR_COLOURS,
         data_json=embedded_json(numbers),
         json_name=json_name,
+        json_url=json_data_url(numbers),
     )

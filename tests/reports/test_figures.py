@@ -13,8 +13,9 @@ import pytest
 from reports.analysis import gait
 from reports.feet import RecordedWalks, Walk
 from reports.figures import gait_figure
-from reports.maps import MIN_SCALE, size_style, terrain_map, walk_strip
+from reports.maps import MIN_SCALE, size_style, terrain_map
 from reports.page import embedded_json
+from reports.walks import walk_strip
 
 ROBOT = {"max_step": 12.0, "max_crossing": 24.0, "inner": 20.0, "outer": 50.0}
 ROBOT["centers"] = [40.0, 0.0, -40.0]
