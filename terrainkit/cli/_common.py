@@ -7,6 +7,7 @@ core never imports them.
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import re
@@ -15,7 +16,7 @@ from typing import Any
 
 import click
 
-from terrainkit._io import encode_text, json_bytes, write_atomic
+from terrainkit._io import encode_text, plain_json, write_atomic
 from terrainkit.context import MapContext
 from terrainkit.errors import OutputError, ParameterError, TerrainkitError
 from terrainkit.io import describe
@@ -35,7 +36,10 @@ __all__ = [
     "map_context",
     "one_line",
     "option_flag",
+    "output_members",
+    "read_start_layer",
     "robot_option",
+    "start_layer_option",
     "start_option",
 ]
 
@@ -59,11 +63,10 @@ def echo(text: str, *, err: bool = False, nl: bool = True) -> None:
     click.echo(encode_text(text + ("\n" if nl else "")), err=err, nl=False)
 
 
-def dumps_json(data: Any, *, indent: int | None = None) -> str:
+def dumps_json(data: Any, **kwargs: Any) -> str:
     """RFC 8259 JSON of ``data``: a NaN or infinite number is written as ``null``, never as the
-    ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse. Made by a C encoder,
-    the same text as ``json.dumps`` (:func:`terrainkit._io.json_bytes`)."""
-    return json_bytes(data, indent=indent).decode("ascii")
+    ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse."""
+    return json.dumps(plain_json(data), allow_nan=False, **kwargs)
 
 
 def check_not_input(
@@ -225,3 +228,77 @@ layer_option = click.option(
     metavar="NAME",
     help="The layer of a GeoPackage (or another OGR source) with several (the gis extra).",
 )
+
+start_layer_option = click.option(
+    "--start-layer",
+    default=None,
+    metavar="NAME",
+    help="The layer of MAP (a GeoPackage, say, with 'rocks' and 'start' layers) whose one "
+    "point (a Point, or a MultiPoint of one point) is the start; its heading field, if any, in "
+    "degrees (the gis extra).",
+)
+
+
+def read_start_layer(
+    map_path: str, start_layer: str | None, start: tuple[float, float, float] | None
+) -> tuple[float, float, float] | None:
+    """The start pose of ``--start-layer`` (``start`` when not given): the one point of that
+    layer of ``map_path``, in the map's units, and its ``heading`` field (any case; default 0).
+
+    Raises
+    ------
+    ParameterError
+        ``--start`` is given too, or the layer holds no single point.
+    """
+    if start_layer is None:
+        return start
+    if start is not None:
+        raise ParameterError("--start and --start-layer both give the start; give one")
+    from terrainkit.gis import OgrReadError, read_ogr
+
+    try:
+        document, _ = read_ogr(map_path, start_layer)
+    except OgrReadError as exc:
+        raise ParameterError(f"--start-layer {start_layer}: {map_path}: {exc}") from None
+    where = f"--start-layer {start_layer}: {map_path}"
+    features = document["features"]
+    if len(features) != 1:
+        raise ParameterError(f"{where}: has {len(features)} features; the start is one point")
+    geometry = features[0].get("geometry") or {}
+    coordinates = geometry.get("coordinates")
+    if geometry.get("type") == "MultiPoint" and isinstance(coordinates, list):
+        if len(coordinates) != 1:
+            raise ParameterError(f"{where}: a MultiPoint of {len(coordinates)} points; need one")
+        coordinates = coordinates[0]
+    elif geometry.get("type") != "Point":
+        raise ParameterError(f"{where}: a {geometry.get('type')} is no start; need a Point")
+    properties = {str(k).lower(): v for k, v in (features[0].get("properties") or {}).items()}
+    heading = properties.get("heading")
+    try:
+        x, y = float(coordinates[0]), float(coordinates[1])
+        angle = 0.0 if heading is None else float(heading)
+    except (TypeError, ValueError, IndexError):
+        raise ParameterError(f"{where}: its point or heading is not a number") from None
+    if not all(math.isfinite(v) for v in (x, y, angle)):
+        raise ParameterError(f"{where}: its point or heading is not finite")
+    return (x, y, angle)
+
+
+def output_members(terrain: Terrain) -> dict[str, Any]:
+    """What a JSON output says of its frame, beside its results (classify, plan):
+    ``terrainkit_version``, ``units`` (of every length in the document: ``"mm"``, along the
+    walk), ``crs`` (the map's, ``None`` for a local frame), ``map_units`` and ``start`` (the
+    start pose in the map's own coordinates and units; heading in degrees)."""
+    from terrainkit import __version__
+
+    frame = terrain.frame
+    pose = terrain.start
+    x0, y0 = frame.origin
+    scale = frame.mm_per_unit
+    return {
+        "terrainkit_version": __version__,
+        "units": "mm",
+        "crs": frame.crs,
+        "map_units": frame.units,
+        "start": {"x": pose.x / scale + x0, "y": pose.y / scale + y0, "heading": pose.heading},
+    }

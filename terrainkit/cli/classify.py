@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+from pathlib import Path
 
 import click
 import numpy as np
@@ -11,6 +12,9 @@ import pandas as pd
 import shapely
 
 from terrainkit._csv_cells import neutralise_frame
+from terrainkit._io import write_atomic
+from terrainkit._ogr_write import DRIVER_OF_FORMAT, flat_properties, output_format
+from terrainkit._qgis_style import layer_styles, qml
 from terrainkit.classify import Classification
 from terrainkit.classify import classify as classify_terrain
 from terrainkit.cli._common import (
@@ -20,7 +24,10 @@ from terrainkit.cli._common import (
     layer_option,
     load_map,
     map_context,
+    output_members,
+    read_start_layer,
     robot_option,
+    start_layer_option,
     start_option,
 )
 from terrainkit.errors import ParameterError
@@ -29,11 +36,15 @@ from terrainkit.io import describe
 __all__ = ["classify"]
 
 
+_FORMATS = ["table", "json", "csv", "geojson", *DRIVER_OF_FORMAT]
+
+
 @click.command()
 @click.argument("map_path", metavar="MAP")
 @robot_option
 @start_option
 @layer_option
+@start_layer_option
 @click.option(
     "--distance",
     type=float,
@@ -45,49 +56,114 @@ __all__ = ["classify"]
 @click.option(
     "--format",
     "fmt",
-    type=click.Choice(["table", "json", "csv", "geojson", "gpkg"]),
-    default="table",
-    show_default=True,
-    help="gpkg: a GeoPackage in the map's CRS (needs -o and the gis extra).",
+    type=click.Choice(_FORMATS),
+    default=None,
+    help="Default: what -o's suffix says (.json, .geojson, .csv, .txt; .gpkg, .fgb, .shp, "
+    ".parquet and other OGR formats), else table. gpkg, fgb, shp, parquet: written through "
+    "GDAL in the map's CRS (needs -o FILE and the gis extra).",
 )
-@click.option("-o", "--output", metavar="FILE", default=None, help="Write here instead of stdout.")
+@click.option(
+    "-f",
+    "--driver",
+    default=None,
+    metavar="DRIVER",
+    help="Any OGR vector driver GDAL writes (FlatGeobuf, 'ESRI Shapefile', GPKG, Parquet, "
+    "GML, ...), as fio's -f; one file per layer where the format holds one.",
+)
+@click.option(
+    "--co",
+    "creation_options",
+    multiple=True,
+    metavar="NAME=VALUE",
+    help="A GDAL creation option of the OGR output (repeatable), e.g. --co VERSION=1.4; a "
+    "GeoPackage is VERSION=1.2 unless given.",
+)
+@click.option(
+    "--style/--no-style",
+    default=True,
+    show_default=True,
+    help="A QGIS style with GIS output: the GeoPackage's layer_styles table, else a .qml "
+    "beside each layer's file.",
+)
+@click.option(
+    "-o", "--output", metavar="FILE", default=None, help="Write here instead of stdout (- too)."
+)
 def classify(
     map_path: str,
     robot_path: str | None,
     start: tuple[float, float, float] | None,
     layer: str | None,
+    start_layer: str | None,
     distance: float | None,
-    fmt: str,
+    fmt: str | None,
+    driver: str | None,
+    creation_options: tuple[str, ...],
+    style: bool,
     output: str | None,
 ) -> None:
-    """Classify the obstacles on the walking path of MAP: a GeoJSON terrain file, `-` for
-    standard input, or with the gis extra any OGR vector source (GeoPackage, Shapefile, ...).
+    """Classify the obstacles on the walking path of MAP: a GeoJSON terrain file, a bundled
+    terrain's name (paper-3), `-` for standard input, or with the gis extra any OGR vector
+    source (GeoPackage, Shapefile, ...).
 
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
     """
-    if fmt == "gpkg" and (output is None or output == "-"):
-        raise ParameterError("--format gpkg writes a file: give it with -o FILE.gpkg")
+    fmt, driver = output_format(fmt, driver, output)
+    options = dict(_creation_option(text) for text in creation_options)
+    if options and fmt != "ogr":
+        raise ParameterError(f"--co: creation options are for GDAL output, not --format {fmt}")
+    start = read_start_layer(map_path, start_layer, start)
     context = map_context(robot_path, start, layer)
     terrain = load_map(map_path, context)
     result = classify_terrain(terrain, context.robot, distance)
-    if fmt == "gpkg":
-        assert output is not None
-        check_not_input(output, (map_path, robot_path))
-        from terrainkit._ogr_write import write_gpkg
-
-        write_gpkg(result.to_geojson(), output, terrain.frame.wkt)
+    inputs = (map_path,) + ((robot_path,) if robot_path else ())
+    if fmt == "ogr":
+        assert output is not None and driver is not None
+        check_not_input(output, inputs)
+        _write_gis(result, output, driver, options, style)
         raise SystemExit(_status(result))
     if fmt == "json":
-        text = dumps_json(result.to_dict(), indent=2) + "\n"
+        text = dumps_json(result.to_dict() | output_members(terrain), indent=2) + "\n"
     elif fmt == "geojson":
-        text = dumps_json(result.to_geojson()) + "\n"
+        text = dumps_json(flat_properties(result.to_geojson())) + "\n"
     elif fmt == "csv":
         text = _csv(result)
     else:
         text = _table(result)
-    emit(text, output, inputs=(map_path,) + ((robot_path,) if robot_path else ()))
+    emit(text, output, inputs=inputs)
+    if fmt == "geojson" and style and output not in (None, "-"):
+        check_not_input(Path(output).with_suffix(".qml"), inputs)
+        write_atomic(Path(output).with_suffix(".qml"), qml("obstacles"))
     raise SystemExit(_status(result))
+
+
+def _creation_option(text: str) -> tuple[str, str]:
+    name, sep, value = text.partition("=")
+    if not sep or not name.strip():
+        raise ParameterError(f"--co {text!r}: write NAME=VALUE, e.g. --co VERSION=1.4")
+    return name.strip(), value.strip()
+
+
+def _write_gis(
+    result: Classification, output: str, driver: str, options: dict[str, str], style: bool
+) -> None:
+    """The classified terrain through GDAL, with its QGIS style (layer_styles or .qml)."""
+    from terrainkit._ogr_write import layer_files, write_ogr
+
+    document = result.to_geojson()
+    present = {"obstacles"} | {
+        "lanes" if kind == "lane" else kind
+        for kind in ((f.get("properties") or {}).get("kind") for f in document["features"])
+        if kind in ("lane", "start")
+    }
+    layers = [name for name in ("obstacles", "start", "lanes") if name in present]
+    in_file = style and driver == "GPKG"
+    extra = {"layer_styles": layer_styles(layers)} if in_file else None
+    write_ogr(document, output, result.terrain.frame.wkt, driver, options, extra)
+    if style and not in_file:
+        files = layer_files(output, driver)
+        for name in layers:
+            write_atomic(files[name].with_suffix(".qml"), qml(name))
 
 
 def _status(result: Classification) -> int:

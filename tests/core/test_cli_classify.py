@@ -97,7 +97,7 @@ def test_geojson_adds_class_side_length_and_lanes(cli, tmp_path):
     props = {f.get("id"): f["properties"] for f in doc["features"]}
     assert (props["a"]["class"], props["a"]["side"], props["a"]["length"]) == ("small", "left", 10)
     assert props["a"]["height"] == 4.0
-    assert props["a"]["records"] == [
+    assert json.loads(props["a"]["records"]) == [  # JSON text: fio load takes no lists
         {"side": "left", "class": "small", "length": 10.0, "ids": ["a"]}
     ]
     assert props["both"]["side"] == "both"

@@ -114,6 +114,7 @@ def test_gpkg_output_layers_crs_and_round_trip(cli, tmp_path: Path, original) ->
         ("obstacles", "MultiPolygon"),
         ("start", "Point"),
         ("lanes", "MultiPolygon"),
+        ("layer_styles", None),  # QGIS's default styles (issue 21 item 2)
     ]
     obstacles = gpd.read_file(out, layer="obstacles")
     assert obstacles.crs.to_epsg() == 32633
@@ -244,7 +245,8 @@ def test_gpkg_of_a_map_without_obstacles_and_bad_targets(cli, tmp_path: Path) ->
     empty = tmp_path / "empty.gpkg"
     paper_1 = data_path("terrains", "paper-1.geojson")  # a start, no obstacles
     assert cli("classify", paper_1, "--format", "gpkg", "-o", empty).exit_code == 0
-    assert [str(row[0]) for row in pyogrio.list_layers(empty)] == ["obstacles", "start", "lanes"]
+    layers = [str(row[0]) for row in pyogrio.list_layers(empty)]
+    assert layers == ["obstacles", "start", "lanes", "layer_styles"]
     assert classify_json(cli, empty)["obstacle_counts"]["total"] == 0  # reads back
     folder = tmp_path / "folder.gpkg"
     folder.mkdir()
