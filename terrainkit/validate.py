@@ -4,8 +4,9 @@ The reader (:mod:`terrainkit.io`) finds everything wrong with the bytes, the JSO
 format; this module adds the checks of a dataset tool and those that need a robot:
 
 - the JSON Schema of ``data/schema/terrain.schema.json``, where the reader found nothing;
-- identities (duplicate and missing ids), a ``crs`` member, overlapping obstacles and unit
-  heuristics beyond the reader's degree check;
+- identities (duplicate and missing ids), a ``crs`` member, overlapping obstacles
+  (:mod:`terrainkit._overlaps`: through an STRtree, listed up to a cap and counted beyond) and
+  unit heuristics beyond the reader's degree check;
 - the path checks (:func:`path_problems`, from the classification: a start foot on an
   obstacle, impassable obstacles, opposite-workspace violations). ``classify``, ``plan`` and
   ``study`` judge a path with this same function, so a file gets one verdict everywhere.
@@ -41,6 +42,7 @@ import shapely
 
 from terrainkit._data import data_path
 from terrainkit._format import feature_id, features_of, id_key, is_obstacle
+from terrainkit._overlaps import overlap_problems
 from terrainkit.classify import Classification, survey
 from terrainkit.context import MapContext
 from terrainkit.frame import is_local_marker
@@ -62,8 +64,6 @@ __all__ = [
 _FAR_MM = 1.0e6
 #: Obstacles whose median size is below this fraction of max_step suggest metres, not millimetres.
 _TINY_FRACTION = 0.01
-#: Overlaps smaller than this fraction of the smaller obstacle's area are numerical noise.
-_OVERLAP_FRACTION = 1e-9
 
 
 @dataclass(frozen=True)
@@ -186,7 +186,7 @@ def validate_reading(
         if terrain is not None:
             built = terrain
             stages += [
-                ("the overlap check", lambda: _overlap_problems(built)),
+                ("the overlap check", lambda: overlap_problems(built)),
                 ("the unit check", lambda: _unit_problems(built, robot)),
                 (
                     "terrainkit.classify",
@@ -412,38 +412,6 @@ def _crs_problems(data: Any) -> list[Problem]:
             "(docs/gis.md), other GeoJSON readers take the coordinates for WGS84 degrees",
         )
     ]
-
-
-def _overlap_problems(terrain: Terrain) -> list[Problem]:
-    geometries = terrain.geometries
-    if len(geometries) < 2:
-        return []
-    tree = shapely.STRtree(geometries)
-    left, right = tree.query(geometries, predicate="intersects")
-    keep = left < right
-    left, right = left[keep], right[keep]
-    if not len(left):
-        return []
-    areas = shapely.area(shapely.intersection(geometries[left], geometries[right]))
-    smaller = np.minimum(shapely.area(geometries[left]), shapely.area(geometries[right]))
-    overlapping = areas > smaller * _OVERLAP_FRACTION
-    problems = []
-    for i, j, area in zip(left[overlapping], right[overlapping], areas[overlapping], strict=True):
-        a_index, b_index = terrain.indices[i], terrain.indices[j]
-        problems.append(
-            Problem.of(
-                "obstacle-overlap",
-                f"overlaps obstacle {_name(terrain.ids[i], a_index)} by {area:.4g} mm²; the "
-                "classification merges them, but a dataset usually means one of them",
-                b_index,
-                terrain.ids[j],
-            )
-        )
-    return sorted(problems, key=lambda p: (p.feature, p.message))
-
-
-def _name(fid: Any, index: int) -> str:
-    return f"feature {index}" if fid == index else f"{json.dumps(fid)} (feature {index})"
 
 
 def _unit_problems(terrain: Terrain, robot: Robot) -> list[Problem]:
