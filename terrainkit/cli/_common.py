@@ -257,7 +257,7 @@ def read_start_layer(
     from terrainkit.gis import OgrReadError, read_ogr
 
     try:
-        document, _ = read_ogr(map_path, start_layer)
+        document = read_ogr(map_path, start_layer).document
     except OgrReadError as exc:
         raise ParameterError(f"--start-layer {start_layer}: {map_path}: {exc}") from None
     where = f"--start-layer {start_layer}: {map_path}"
