@@ -126,6 +126,15 @@ LIMITS: dict[str, Limit] = _limits(
     ),
     Limit("m", 1000, "actions", "plan's -m (actions of one walk)", "TERRAINKIT_MAX_M", "plan"),
     Limit(
+        "optimal-states",
+        500_000,
+        "states",
+        "the walking-model states the exact optimum (evaluator optimal) may look at for one "
+        "walk, about 1.5 kB each (750 MB); beyond it the run is refused",
+        "TERRAINKIT_MAX_OPTIMAL_STATES",
+        "plan",
+    ),
+    Limit(
         "cycles",
         1_000_000,
         "cycles",
