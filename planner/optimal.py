@@ -12,13 +12,19 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
+import numpy as np
+
 from planner.baselines import tripod_gait
 from planner.evaluation import BaseEvaluator, Evaluation, Progress
 from planner.model import Transitions, WalkingModel
+from terrainkit.errors import ParameterError
+from terrainkit.limits import LIMITS, limit
 
 __all__ = ["OptimalEvaluator", "optimal_values"]
 
 
+#: Below every gain (:func:`_trunk_bound`): no trunk position, no walk.
+NO_WALK = -(10**12)
 #: States kept per layer by the beam walk that bounds the optimum from below.
 BEAM_WIDTH = 24
 
@@ -45,6 +51,16 @@ def _lower_bound(model: WalkingModel, m: int) -> int:
     return best
 
 
+def _reach_table(gain: np.ndarray, stroke: int) -> np.ndarray:
+    """``table[T, f]``: the most a state with trunk ``T`` whose next action advances at most
+    ``f`` ticks can gain, the later actions gaining at most ``gain`` (``max over 0 <= l <= f
+    of l + gain[T + l]``)."""
+    padded = np.concatenate([gain, np.full(stroke + 1, NO_WALK, dtype=np.int64)])
+    width = len(gain)
+    columns = np.stack([step + padded[step : step + width] for step in range(stroke + 1)], 1)
+    return np.maximum.accumulate(columns, axis=1)
+
+
 def _first_advance_bound(model: WalkingModel) -> Callable[[tuple[int, ...]], int]:
     """``bound(state)``: no action from ``state`` advances the trunk farther (ticks): the
     largest room any action's stance legs leave (a stance foot stays inside its LW). Only the
@@ -66,29 +82,85 @@ def _first_advance_bound(model: WalkingModel) -> Callable[[tuple[int, ...]], int
     return bound
 
 
-def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[int]]:
+def _trunk_bound(model: WalkingModel, m: int) -> list[np.ndarray]:
+    """``gain[r][T]``: no walk of ``r`` actions from a state with trunk ``T`` (ticks, ``T <=
+    (m - 1) * S``) advances the trunk farther; ``NO_WALK`` where no state has its trunk at ``T``.
+
+    A relaxation of the dynamics in the trunk alone. In every state a leg's foot stands on free
+    ground of its side inside its workspace, at most ``F_i(T) = prev_free(T + b_i)``; so ``T``
+    is only a trunk position where every leg has free ground in ``[T + a_i, T + b_i]``, and an
+    action advances by at most ``A(T) = max over actions of min over stance legs of (F_i(T) -
+    T - a_i)`` (a stance foot stays in its workspace). ``gain[r][T] = max over 0 <= l <= A(T)
+    with T + l a trunk position of (l + gain[r - 1][T + l])``, ``gain[0] = 0``: every real walk
+    is one of these sequences, so the bound holds for every state (it is exact arithmetic on
+    integers, computed with numpy over all ``T`` at once).
+    """
+    stroke = max(model.span)
+    width = max(m, 1) * stroke + 1
+    ticks = np.arange(width + stroke + 1, dtype=np.int64)
+    legs = range(len(model.rear))
+    rooms = []
+    possible = np.ones(len(ticks), dtype=bool)
+    for i in legs:
+        ground = model._leg_ground[i]
+        ends = ticks + model.front[i]
+        last = np.array([ground.prev_free(int(t)) for t in ends], dtype=np.int64)
+        possible &= last >= ticks + model.rear[i]
+        rooms.append(last - ticks - model.rear[i])
+    stances = [frozenset(legs) - frozenset(swing) for swing in model._masks]
+    least = [s for s in stances if not any(other < s for other in stances)]
+    room = np.max([np.min([rooms[i] for i in s], axis=0) for s in least], axis=0)
+    room = np.minimum(room, stroke)[:width]
+    gains = [np.where(possible[:width], 0, NO_WALK)]
+    for _ in range(1, max(m, 0)):
+        before = np.concatenate([gains[-1], np.full(stroke + 1, NO_WALK, dtype=np.int64)])
+        best = before[:width].copy()  # l = 0
+        for step in range(1, stroke + 1):
+            reach = np.where(room >= step, step + before[step : step + width], NO_WALK)
+            np.maximum(best, reach, out=best)
+        best[~possible[:width]] = NO_WALK
+        best[best < 0] = NO_WALK
+        gains.append(best)
+    return gains
+
+
+def optimal_values(
+    model: WalkingModel, m: int, *, max_states: int | None = None
+) -> tuple[int, list[int], list[int]]:
     """Exact optimum of ``m`` actions from the start: ``(distance in ticks, action indices,
     advances in ticks)``; ties go to the earlier action of ``model.actions``.
 
     A state's trunk position is the distance walked to reach it. With ``r`` actions left, a
     state's walk can gain at most its first action's room (:func:`_first_advance_bound`) plus
-    one workspace length ``S`` per later action, so a state whose trunk plus that is behind a
+    what :func:`_trunk_bound` allows after it, so a state whose trunk plus that is behind a
     known legal walk (:func:`_lower_bound`, raised by every layer's farthest state) cannot lie
     on an optimal walk and is not expanded. Every state of an optimal walk is kept, and its
     value is exact, so the optimum and the tie-breaking (the first action, in action order,
     whose advance plus the value after it is the state's value) are those of the full dynamic
-    programme; ``tests/planner/test_model_equivalence.py`` pins both. The last layer's moves
-    are computed without interning the states they lead to: only their advances count.
+    programme; ``tests/planner/test_model_equivalence.py`` and
+    ``tests/planner/test_optimal_pruning.py`` pin both. The last layer's moves are computed
+    without interning the states they lead to: only their advances count.
+
+    Raises
+    ------
+    ParameterError
+        The search would keep more than ``max_states`` states (default: the
+        ``optimal-states`` limit of :mod:`terrainkit.limits`); checked layer by layer, before
+        the memory is spent.
     """
-    stroke = max(model.span)
+    cap = int(limit("optimal-states")) if max_states is None else max_states
     origin = model.state(model.start)[0]
     bound = _lower_bound(model, m)
     first_advance = _first_advance_bound(model)
+    gains = _trunk_bound(model, m)
     state = model.state
+    stroke = max(model.span)
     layers: list[list[int]] = [[model.start]]
+    looked: set[int] = {model.start}  # states this search looks at (the memory it spends)
     for k in range(m - 1):
-        left = m - k - 2  # actions left after the first one from a state k + 1 actions in
-        reach = bound - left * stroke  # trunk + first advance must be at least this
+        whole = gains[m - k - 1]  # the gain bound with the actions left in layer k + 1
+        table = _reach_table(gains[m - k - 2], stroke)  # the same, given its first action
+        target = bound - origin
         seen: dict[int, None] = {}
         rejected: set[int] = set()
         farthest = bound
@@ -100,14 +172,25 @@ def optimal_values(model: WalkingModel, m: int) -> tuple[int, list[int], list[in
                 trunk = after[0] - origin
                 if trunk > farthest:
                     farthest = trunk
-                if trunk >= reach or (
-                    trunk + stroke >= reach and trunk + first_advance(after) >= reach
+                tick = after[0]  # the bounds' tables are by trunk tick (the start's is 0)
+                if trunk >= target or (
+                    trunk + whole[tick] >= target
+                    and trunk + table[tick, min(first_advance(after), stroke)] >= target
                 ):
                     seen[nxt] = None
                 else:
                     rejected.add(nxt)
         bound = farthest  # the farthest state of a layer ends a legal walk
         layers.append(list(seen))
+        looked.update(seen)
+        looked.update(rejected)
+        if len(looked) > cap:
+            raise ParameterError(
+                f"-m {m}: the exact optimum needs more than the optimal-states limit of "
+                f"{cap:,} states on this terrain (layer {k + 2} of {m}; about 1.5 kB each)"
+                f"{LIMITS['optimal-states'].how_to_raise()}, or plan fewer actions",
+                parameter="m",
+            )
     missing = -(10**18)  # pruned states: no optimal walk passes them
     values: list[dict[int, int]] = [{} for _ in range(max(m, 0) + 1)]
     if m > 0:
