@@ -143,11 +143,54 @@ LIMITS: dict[str, Limit] = _limits(
         "plan",
     ),
     Limit(
+        "repetitions",
+        100,
+        "repetitions",
+        "qlearning's repetitions (Table 1's n_repetitions: selections and updates per state "
+        "visited; the paper's is 1)",
+        "TERRAINKIT_MAX_REPETITIONS",
+        "plan",
+    ),
+    Limit(
+        "learning-updates",
+        50_000_000,
+        "updates",
+        "a learner's Q-updates for one walk at most, cycles × m × repetitions (about 3 min at "
+        "300,000 updates/s), checked before learning starts",
+        "TERRAINKIT_MAX_UPDATES",
+        "plan",
+    ),
+    Limit(
         "count",
         1_000_000,
         "terrains",
         "generate's --count (terrains written into one folder)",
         "TERRAINKIT_MAX_COUNT",
+        "generate",
+    ),
+    # generate's parameters (issue 22 item 4): each bounded before any drawing starts
+    Limit(
+        "generate-obstacles",
+        1000,
+        "obstacles",
+        "generate's obstacles of one terrain (the four counts together, a range by its top)",
+        "TERRAINKIT_MAX_GENERATE_OBSTACLES",
+        "generate",
+    ),
+    Limit(
+        "generate-distance",
+        1e6,
+        "mm",
+        "generate's --distance (1 km; the drawn coordinates stay far inside the coordinate limit)",
+        None,
+        "generate",
+    ),
+    Limit(
+        "generate-seed",
+        2**128 - 1,
+        "",
+        "generate's --seed (128 bits, the entropy of a fresh seed)",
+        None,
         "generate",
     ),
     Limit(
