@@ -406,9 +406,7 @@ def complexity_figure(runs: pd.DataFrame) -> Markup:
                     LEGEND_TERRAINS,
                 )
                 _legend_below(fig, ax, by_m, by_terrain)
-            ax.set_title(
-                f"{label.split(' [')[0]} against obstacles (each point one run)", loc="left"
-            )
+            ax.set_title(f"({'AB'[p]}) {label.split(' [')[0]}", loc="left")
             panels.append(to_svg(fig, f"{label} against obstacles overcome"))
     return Markup('<div class="panels">' + "".join(panels) + "</div>")
 

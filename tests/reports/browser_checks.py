@@ -171,6 +171,7 @@ def cue_pixels(page: Any, index: int) -> int:
     corner of scroll box ``index`` (as in :data:`LAYOUT`'s ``boxes``) shows on screen."""
     import io
 
+    import numpy as np
     from PIL import Image
 
     box = page.locator(".table-scroll, figure.fig").nth(index)
@@ -182,9 +183,6 @@ def cue_pixels(page: Any, index: int) -> int:
         "width": 80,
         "height": 18,
     }
-    image = Image.open(io.BytesIO(page.screenshot(clip=clip))).convert("RGB")
-    return sum(
-        1
-        for r, g, b in image.getdata()
-        if abs(r - 0x09) < 40 and abs(g - 0x69) < 40 and abs(b - 0xDA) < 40
-    )
+    pixels = np.asarray(Image.open(io.BytesIO(page.screenshot(clip=clip))).convert("RGB"))
+    near = np.abs(pixels.astype(int) - (0x09, 0x69, 0xDA)).max(axis=2) < 40
+    return int(near.sum())
