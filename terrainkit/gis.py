@@ -209,13 +209,14 @@ def _features(
     n = len(columns[0]) if len(columns) else (0 if wkb is None else len(wkb))
     values = {str(name): _column(column) for name, column in zip(fields, columns, strict=True)}
     rows = []
+    key = _id_key(values)  # a Shapefile's ID, a GeoPackage's Id: the id column in any case
     for row in range(n):
         properties = {name: column[row] for name, column in values.items()}
         feature: dict[str, Any] = {"type": "Feature"}
-        if properties.get("id") is not None:
-            feature["id"] = properties.pop("id")
+        if properties.get(key) is not None:
+            feature["id"] = properties.pop(key)
         else:
-            properties.pop("id", None)
+            properties.pop(key, None)
         for name in ("records", "ids"):  # written as JSON text: OGR fields hold no lists
             if isinstance(properties.get(name), str):
                 # RecursionError: a text of 100,000 '[' stays the text it is
@@ -228,6 +229,13 @@ def _features(
     for feature, shape in zip(rows, found.shapes, strict=False):
         feature["geometry"] = shape
     return rows, found
+
+
+def _id_key(names: Mapping[str, Any]) -> str:
+    """The id column of ``names``: ``id``, else the one spelt in another case (``ID``)."""
+    if "id" in names:
+        return "id"
+    return next((str(k) for k in names if str(k).lower() == "id"), "id")
 
 
 def _column(column: Any) -> list[Any]:
@@ -274,8 +282,9 @@ def from_geo_interface(obj: Any) -> tuple[dict[str, Any], str | None]:
             if not isinstance(feature, dict):
                 continue
             properties = feature.get("properties") or {}
-            if properties.get("id") is not None:
-                feature["id"] = properties.pop("id")
+            key = _id_key(properties)
+            if properties.get(key) is not None:
+                feature["id"] = properties.pop(key)
             else:
                 feature["id"] = label
             # NaN is a pandas null: a missing height, not a bad one
