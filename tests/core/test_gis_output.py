@@ -268,3 +268,17 @@ def test_the_bundled_maps_declare_local_millimetres_to_gdal() -> None:
         direct = classify(load_terrain(path), Robot())
         through = classify(load_terrain(frame), Robot(), direct.distance)
         assert through.counts == direct.counts
+
+
+def test_id_columns_are_matched_in_any_case(cli, tmp_path: Path) -> None:
+    geopandas = pytest.importorskip("geopandas")
+    terrain = json.loads(PAPER_3.read_text("utf-8"))
+    rocks = [f for f in terrain["features"] if f["properties"]["kind"] == "obstacle"]
+    frame = geopandas.GeoDataFrame.from_features(rocks, crs=pyogrio.read_info(PAPER_3)["crs"])
+    frame.insert(0, "ID", [f["id"] for f in rocks])  # as a Shapefile from ArcGIS names it
+    shp = tmp_path / "rocks.shp"
+    frame.to_file(shp)
+    result = cli("classify", shp, "--format", "json", "--distance", "140")
+    ids = [i for record in json.loads(result.stdout)["records"] for i in record["ids"]]
+    assert ids and set(ids) <= {f["id"] for f in rocks}
+    assert list(load_terrain(frame).ids) == [f["id"] for f in rocks]  # a GeoDataFrame's ID
