@@ -16,6 +16,7 @@ from terrainkit.cli._common import (
     layer_option,
     load_map,
     map_context,
+    output_members,
     robot_option,
     start_option,
 )
@@ -156,7 +157,7 @@ def plan(
     stopped = stop_of(result, model)
     if fmt == "json":
         data = {"terrain": terrain.source, "robot": robot.name} | result.to_dict()
-        data |= _stop_members(stopped)
+        data |= _stop_members(stopped) | output_members(terrain)  # version, units, crs, start
         # RFC 8259: a plugin's NaN/inf (say in its learning curve) is written as null
         click.echo(json.dumps(plain_json(data, nonfinite="null"), indent=2, allow_nan=False))
     else:
