@@ -188,8 +188,8 @@ LIMITS: dict[str, Limit] = _limits(
     Limit(
         "generate-seed",
         2**128 - 1,
-        "",
-        "generate's --seed (128 bits, the entropy of a fresh seed)",
+        "(128 bits)",
+        "generate's --seed, a whole number >= 0 (a fresh seed's entropy has 128 bits)",
         None,
         "generate",
     ),
