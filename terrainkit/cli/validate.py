@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 import sys
 from collections.abc import Iterator
+from typing import Any
 
 import click
 
@@ -26,6 +27,25 @@ from terrainkit.validate import WALK_CHECKS, FileReport, walk_checks
 
 __all__ = ["validate"]
 
+#: The format's old name: still accepted, with one warning (issue 21 item 6: one word, table,
+#: for the human format of every command).
+_DEPRECATED_FORMATS = {"text": "table"}
+
+
+class _FormatChoice(click.Choice):  # type: ignore[type-arg]
+    """``table`` or ``json``; the hidden old name ``text`` means ``table`` and warns once."""
+
+    def convert(self, value: Any, param: click.Parameter | None, ctx: click.Context | None) -> Any:
+        if isinstance(value, str) and value.lower() in _DEPRECATED_FORMATS:
+            new = _DEPRECATED_FORMATS[value.lower()]
+            echo(
+                f"terrainkit: warning: --format {value} is deprecated; it is now called "
+                f"--format {new}",
+                err=True,
+            )
+            return new
+        return super().convert(value, param, ctx)
+
 
 @click.command()
 @click.argument("paths", nargs=-1, required=True, metavar="PATH...")
@@ -41,7 +61,12 @@ __all__ = ["validate"]
     "else up to its farthest obstacle ahead.",
 )
 @click.option(
-    "--format", "fmt", type=click.Choice(["text", "json"]), default="text", show_default=True
+    "--format",
+    "fmt",
+    type=_FormatChoice(["table", "json"]),
+    default="table",
+    show_default=True,
+    help="table: one line per file and per problem, then a summary; json: one document.",
 )
 @click.option(
     "--fix",
@@ -105,7 +130,7 @@ def validate(
     if fmt == "json":
         _print_json(collected, strict)
     else:
-        _print_text(collected, strict)
+        _print_table(collected, strict)
     raise SystemExit(0 if all(r.valid(strict) for r in collected) else 1)
 
 
@@ -133,7 +158,7 @@ def _count(n: int, word: str) -> str:
     return f"{n} {word}" + ("" if n == 1 else "s")
 
 
-def _print_text(reports: list[FileReport], strict: bool) -> None:
+def _print_table(reports: list[FileReport], strict: bool) -> None:
     for report in reports:
         if not report.problems:
             status = "valid"
