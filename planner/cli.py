@@ -225,9 +225,11 @@ def _table(source: str, robot: str, result: Any, stopped: tuple[int, Any] | None
     lines.append("advance" + "".join(f"{a:>{width}g}" for a in result.advances))
     lines.append("(^ swing, . stance; advance in mm)")
     if result.cycles is not None:
+        repetitions = result.params.get("repetitions", 1)
+        each = "" if repetitions in (None, 1) else f" of {repetitions} repetitions per state"
         lines += [
             "",
-            f"learning: {result.cycles} cycles; largest distance of a learning walk "
+            f"learning: {result.cycles} cycles{each}; largest distance of a learning walk "
             f"{max(result.learning_curve):g} mm, first reached in cycle {result.cycles_to_max}",
         ]
     return "\n".join(lines) + "\n"

@@ -48,6 +48,7 @@ from planner.model import Transitions, WalkingModel
 from planner.schedules import learning_rate, temperature, weights
 from terrainkit import _validation
 from terrainkit.errors import ParameterError
+from terrainkit.limits import check_at_most
 
 __all__ = ["QLearningEvaluator"]
 
@@ -122,7 +123,18 @@ class QLearningEvaluator(BaseEvaluator):
         self.l_required = l_required
 
     def validate(self) -> None:
+        """The constraints, ``e_min <= e0``, and the work limits of :mod:`terrainkit.limits`
+        (``cycles``, ``repetitions``) that hold whatever ``m`` is."""
         super().validate()
+        check_at_most(
+            "cycles", self.cycles, f"{self.name}: cycles = {self.cycles}", parameter="cycles"
+        )
+        check_at_most(
+            "repetitions",
+            self.repetitions,
+            f"{self.name}: repetitions = {self.repetitions}",
+            parameter="repetitions",
+        )
         if self.e_min > self.e0:
             allowed = f"a float in [0, e0] = [0, {self.e0:g}]"
             raise ParameterError(
@@ -137,9 +149,21 @@ class QLearningEvaluator(BaseEvaluator):
         distance = model.distance()
         return distance if distance > 0 else math.inf
 
+    def updates(self, m: int) -> int:
+        """The most Q-updates a walk of ``m`` actions learns with: ``cycles × m ×
+        repetitions`` (cycles end early at ``l_required`` or where the walker is stuck)."""
+        return int(self.cycles) * int(m) * int(self.repetitions)
+
     def _evaluate(
         self, model: WalkingModel, m: int, seed: int | None, progress: Progress | None
     ) -> Evaluation:
+        work = self.updates(m)
+        check_at_most(
+            "learning-updates",
+            work,
+            f"{self.name}: cycles × m × repetitions = {self.cycles} × {m} × "
+            f"{self.repetitions} = {work:,} Q-updates",
+        )
         q_table, curve, _ = self._learn(model, m, self.required_distance(model), seed, progress)
         actions, advances = _greedy(model, q_table, m)
         best = max(curve)
