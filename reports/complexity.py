@@ -64,15 +64,21 @@ from reports.expectations import COMPLEXITY_MEASURE, NEGLIGIBLE_RHO, verdicts
 from terrainkit._io import plain_json
 
 __all__ = [
+    "ADJUSTMENT",
     "MIN_TERRAINS",
     "OUTCOMES",
+    "REPEATED_SPLITS",
     "Outcome",
     "answer",
     "binned",
+    "chosen_on_training",
     "correlations",
+    "generator_dependence",
     "held_out_models",
+    "heldout_r2",
     "load_complexity",
     "outcomes",
+    "with_p_values",
 ]
 
 #: Fewer terrains than this answer nothing (the paper's three, say): no section.
@@ -234,7 +240,42 @@ def correlations(
                         "n": n,
                     }
                 )
-    return pd.DataFrame(rows, columns=["outcome", "measure", "m", "rho", "low", "high", "n"])
+    table = pd.DataFrame(rows, columns=["outcome", "measure", "m", "rho", "low", "high", "n"])
+    return with_p_values(table)
+
+
+#: How every correlation cell's p is adjusted for the number of cells tested together.
+ADJUSTMENT = (
+    "Benjamini–Hochberg false-discovery-rate adjustment (scipy.stats.false_discovery_control, "
+    "method 'bh') over every defined cell of the table (all outcomes, measures and m together); "
+    "p: two-sided, from Spearman's ρ with the t distribution on n − 2 degrees of freedom (as "
+    "scipy.stats.spearmanr)"
+)
+
+
+def with_p_values(table: pd.DataFrame) -> pd.DataFrame:
+    """``table`` (``rho, n`` per row) with ``p`` (two-sided, t approximation: the p-value of
+    :func:`scipy.stats.spearmanr`) and ``p_adjusted`` (Benjamini–Hochberg over every row whose
+    p is defined, :data:`ADJUSTMENT`); NaN where ρ is undefined.
+
+    >>> t = with_p_values(pd.DataFrame({"rho": [0.9, 0.1, float("nan")], "n": [20, 20, 20]}))
+    >>> [round(v, 4) for v in t["p_adjusted"][:2]], bool(t["p_adjusted"].isna()[2])
+    ([0.0, 0.6749], True)
+    """
+    from scipy import stats
+
+    rho = table["rho"].to_numpy(float)
+    n = table["n"].to_numpy(float)
+    dof = n - 2
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = rho * np.sqrt(dof / ((1.0 - rho) * (1.0 + rho)))
+    p = np.where(np.isfinite(rho) & (dof > 0), 2 * stats.t.sf(np.abs(t), dof), np.nan)
+    p = np.where(np.abs(rho) >= 1.0, 0.0, p)
+    adjusted = np.full(len(p), np.nan)
+    defined = np.isfinite(p)
+    if defined.any():
+        adjusted[defined] = stats.false_discovery_control(p[defined], method="bh")
+    return table.assign(p=p, p_adjusted=adjusted)
 
 
 # --------------------------------------------------------------------------------------------
@@ -297,6 +338,112 @@ def held_out_models(
     return {"train": train_names, "test": test_names, "models": models}
 
 
+#: How many seeded splits by terrain the held-out R²'s interval is taken over.
+REPEATED_SPLITS = 20
+
+
+def heldout_r2(
+    frame: pd.DataFrame,
+    measures: Sequence[str],
+    outcome_names: Sequence[str],
+    splits: int = REPEATED_SPLITS,
+    test_share: float = TEST_SHARE,
+    seed: int = COMPLEXITY_SEED,
+    confidence: float = CONFIDENCE,
+) -> list[dict[str, Any]]:
+    """Per outcome, the held-out R² of the ridge on m and every measure over ``splits`` seeded
+    splits by terrain (:func:`reports._stats.split_terrains` with seeds ``seed ... seed +
+    splits - 1``; no terrain in both halves of a split): ``outcome, r2`` (the median over the
+    splits), ``low, high`` (the ``confidence`` percentile interval over them), ``splits`` (how
+    many scored) -- how much the score depends on which terrains were held out.
+    """
+    groups = frame["terrain"].astype(str).to_numpy()
+    x_all = np.column_stack([frame["m"].to_numpy(float), frame[list(measures)].to_numpy(float)])
+    names = frame["terrain"].astype(str)
+    cuts = [split_terrains(frame["terrain"], test_share, seed + k) for k in range(splits)]
+    halves = [(names.isin(a).to_numpy(), names.isin(b).to_numpy()) for a, b in cuts]
+    low_q, high_q = percentile_tails(confidence)
+    out = []
+    for outcome in outcome_names:
+        y = frame[outcome].to_numpy(float)
+        ok = np.isfinite(y) & np.isfinite(x_all).all(axis=1)
+        scores = []
+        for train, test in halves:
+            tr, te = train & ok, test & ok
+            if tr.sum() < 3 or te.sum() < 3:
+                continue
+            model, _ = fit_ridge(x_all[tr], y[tr], groups[tr])
+            scores.append(r2(y[te], predict(model, x_all[te])))
+        values = np.asarray([v for v in scores if np.isfinite(v)])
+        if not len(values):
+            continue
+        out.append(
+            {
+                "outcome": outcome,
+                "r2": float(np.median(values)),
+                "low": float(np.percentile(values, low_q)),
+                "high": float(np.percentile(values, high_q)),
+                "splits": len(values),
+            }
+        )
+    return out
+
+
+def chosen_on_training(
+    frame: pd.DataFrame, measures: Sequence[str], outcome_names: Sequence[str], train: Any
+) -> dict[str, dict[str, Any]]:
+    """Per outcome, the measure with the largest mean |ρ| over m **on the training terrains
+    only** (``train``: their names), and its mean ρ over m on the training and on the test
+    terrains: ``{measure, rho_train, rho_test}``. Choosing on every terrain would let the test
+    terrains pick the measure they are then scored on."""
+    names = frame["terrain"].astype(str)
+    inside = names.isin(set(map(str, train)))
+    fit = correlations(frame[inside], measures, outcome_names, resamples=0)
+    held = correlations(frame[~inside], measures, outcome_names, resamples=0)
+    chosen = {}
+    for outcome in outcome_names:
+        part = fit[fit["outcome"] == outcome]
+        strength = part.assign(a=part["rho"].abs()).groupby("measure", sort=False)["a"].mean()
+        if not strength.notna().any():
+            continue
+        measure = str(strength.idxmax())
+
+        def mean_rho(table: pd.DataFrame, measure: str = measure, outcome: str = outcome) -> Any:
+            rows = table[(table["outcome"] == outcome) & (table["measure"] == measure)]["rho"]
+            return float(rows.mean()) if rows.notna().any() else None
+
+        chosen[outcome] = {
+            "measure": measure,
+            "rho_train": mean_rho(fit),
+            "rho_test": mean_rho(held),
+        }
+    return chosen
+
+
+def generator_dependence(frame: pd.DataFrame) -> dict[str, Any]:
+    """How the study's generated sets tie the obstacle classes together: Spearman's ρ of the
+    small and the large counts over its (terrain, m) cells, and per set (the name before the
+    terrain's number) its terrains and count ranges."""
+    cells = frame[["terrain", "m", "small", "large"]].dropna()
+    rho = cells[["small", "large"]].astype(float).corr(method="spearman").iloc[0, 1]
+    sets: dict[str, dict[str, Any]] = {}
+    for name, part in cells.groupby(
+        cells["terrain"].astype(str).str.replace(r"-\d+$", "", regex=True)
+    ):
+        sets[str(name)] = {
+            "terrains": int(part["terrain"].nunique()),
+            "small": [int(part["small"].min()), int(part["small"].max())],
+            "large": [int(part["large"].min()), int(part["large"].max())],
+        }
+    return {
+        "rho_small_large": None if pd.isna(rho) else float(rho),
+        "sets": sets,
+        "statement": "the terrains come from generated sets whose count ranges are chosen per "
+        "set (data/studies/complexity.toml): which classes vary together is the design's, not "
+        "the terrain's, so a measure's correlation with an outcome may be another measure's",
+    }
+
+
 # --------------------------------------------------------------------------------------------
 # Binned outcome by measure (partial-dependence style)
 
@@ -355,10 +502,9 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
     corr = correlations(frame, measures, [*names, *extra], resamples)
     models = held_out_models(frame, measures, names)
     shown = corr[corr["outcome"].isin(names)]
-    strength = shown.assign(a=shown["rho"].abs()).groupby(["outcome", "measure"])["a"].mean()
-    best = {
-        o: str(strength[o].idxmax()) for o in names if o in strength and strength[o].notna().any()
-    }
+    # the best measure of each outcome chosen on the training terrains only, scored on the test
+    chosen = chosen_on_training(frame, measures, names, models["train"])
+    best = {o: c["measure"] for o, c in chosen.items()}
     curves = [
         {"outcome": o, "measure": x, "points": binned(frame, x, o, resamples=resamples)}
         for o, x in best.items()
@@ -371,8 +517,13 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
             continue
         rho = shown[(shown["outcome"] == o) & (shown["measure"] == best[o])]["rho"]
         model = by_outcome.get(o)
-        spread = f"ρ {rho.min():+.2f} to {rho.max():+.2f} over m"
-        sentence = f"{o} [{units[o]}]: best ranked by {best[o]} ({spread})"
+        spread = f"ρ {rho.min():+.2f} to {rho.max():+.2f} over m on every terrain"
+        test = chosen[o]["rho_test"]
+        held = "" if test is None else f"; mean ρ {test:+.2f} on the test terrains"
+        sentence = (
+            f"{o} [{units[o]}]: best ranked by {best[o]}, chosen on the training terrains "
+            f"({spread}{held})"
+        )
         if model:
             top = model["single"][0]
             sentence += (
@@ -401,14 +552,28 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
                     "outcome": o,
                     "measure": x,
                     "cells": {
-                        int(r.m): {"rho": r.rho, "low": r.low, "high": r.high, "n": r.n}
+                        int(r.m): {
+                            "rho": r.rho,
+                            "low": r.low,
+                            "high": r.high,
+                            "n": r.n,
+                            "p": r.p,
+                            "p_adjusted": r.p_adjusted,
+                        }
                         for r in part.itertuples()
                     },
                 }
                 for (o, x), part in shown.groupby(["outcome", "measure"], sort=False)
             ],
             "best_measure": best,
+            "best_measure_chosen": {
+                "on": "training terrains only",
+                "train_terrains": len(models["train"]),
+                "by_outcome": chosen,
+            },
             "models": models,
+            "heldout_r2": heldout_r2(frame, measures, names),
+            "generator": generator_dependence(frame) if {"small", "large"} <= set(frame) else None,
             "curves": [c | {"points": c["points"].to_dict("records")} for c in curves],
             "summary": summary,
             "verdicts": verdicts(frame, corr, resamples),
@@ -420,6 +585,8 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
                 "penalties": list(PENALTIES),
                 "complexity_measure": COMPLEXITY_MEASURE,
                 "negligible_rho": NEGLIGIBLE_RHO,
+                "p_adjusted": ADJUSTMENT,
+                "repeated_splits": REPEATED_SPLITS,
             },
         }
     )

@@ -268,7 +268,15 @@ def table4_section(
         described = (data.terrains.get(name) or {}).get("terrainkit", {}).get("distance")
         chosen = cut if cut is not None else described
         cuts[name] = float(chosen) if chosen else math.inf
-    cells = table4_paper(runs, learning_curves(recorded, runs), data.reference.get("table3"), cuts)
+    table3 = data.reference.get("table3")
+    if table3 is None or table3.empty:
+        return None
+    # only the runs of cells the paper has: expanding every learning curve of a large study
+    # (thousands of runs of 2,500 cycles) would cost seconds for nothing
+    wanted = set(zip(table3["terrain"].astype(str), table3["m"].astype(int), strict=True))
+    keep = [(str(t), int(m)) in wanted for t, m in zip(runs["terrain"], runs["m"], strict=True)]
+    runs = runs[keep]
+    cells = table4_paper(runs, learning_curves(recorded, runs), table3, cuts)
     if not cells:
         return None
     return {"rule": RULE, "cells": cells, "gap": table4_gap(table4, cells, runs)}

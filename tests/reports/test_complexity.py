@@ -277,25 +277,25 @@ def test_decrease_verdict_on_constructed_intervals(cells, expected) -> None:
     assert sorted(verdict["cells"]) == [6, 9]
 
 
-@pytest.mark.parametrize(
-    ("distance", "actions", "expected"),
-    [
-        ("holds", "holds", "holds"),
-        ("holds", "cannot tell", "cannot tell"),
-        ("cannot tell", "does not hold", "does not hold"),
-        ("does not hold", "holds", "does not hold"),
-    ],
-)
-def test_the_first_expectation_needs_both_distance_and_actions(distance, actions, expected) -> None:
-    cells = {
-        "holds": [(-0.6, -0.8, -0.3)] * 2,
-        "cannot tell": [(-0.2, -0.5, 0.1)] * 2,
-        "does not hold": [(0.3, 0.1, 0.5)] * 2,
-    }
-    table = _table({"best_distance": cells[distance], "advancing_actions": cells[actions]})
+def test_distance_and_available_actions_are_separate_verdicts() -> None:
+    cells = {"holds": [(-0.6, -0.8, -0.3)] * 2, "does not hold": [(0.3, 0.1, 0.5)] * 2}
     frame = cx.outcomes(*synthetic(n_terrains=12), "qlearning")
-    first = ex.verdicts(frame, table, resamples=50)[0]
-    assert first["key"] == "complexity_decreases" and first["verdict"] == expected
+    table = _table(
+        {
+            "best_distance": cells["holds"],
+            "available_actions": cells["does not hold"],
+            "advancing_actions": cells["holds"],
+        }
+    )
+    found = {v["key"]: v for v in ex.verdicts(frame, table, resamples=50)}
+    assert found["distance_decreases"]["verdict"] == "holds"
+    assert found["available_actions_decrease"]["verdict"] == "does not hold"
+    # without actions available per state the study cannot tell, whatever the advancing actions
+    table = _table({"best_distance": cells["holds"], "advancing_actions": cells["holds"]})
+    found = {v["key"]: v for v in ex.verdicts(frame, table, resamples=50)}
+    assert found["available_actions_decrease"]["verdict"] == "cannot tell"
+    assert "not measured" in found["available_actions_decrease"]["reason"]
+    assert found["distance_decreases"]["verdict"] == "holds"
 
 
 def _verdict(study: types.SimpleNamespace, key: str) -> dict:
@@ -303,29 +303,81 @@ def _verdict(study: types.SimpleNamespace, key: str) -> dict:
     return next(v for v in numbers["verdicts"] if v["key"] == key)
 
 
+def _pairs_frame(cells: list[tuple[str, int, int, float]]) -> pd.DataFrame:
+    """(terrain, small, large, deficit) at m = 6."""
+    return pd.DataFrame(
+        [{"terrain": t, "m": 6, "small": s, "large": b, "deficit": d} for t, s, b, d in cells]
+    )
+
+
+def test_count_conditioned_pairs_by_hand() -> None:
+    frame = _pairs_frame(
+        [
+            ("s1", 4, 0, 10.0),  # small only, 4 obstacles
+            ("s2", 2, 0, 3.0),  # small only, 2
+            ("l1", 0, 1, 5.0),  # large only, 1
+            ("l2", 0, 3, 1.0),  # large only, 3: fewer than s1 only
+            ("mix", 2, 2, 50.0),  # both classes: in no pair
+        ]
+    )
+    pairs = ex.small_versus_large_pairs(frame, resamples=200)
+    # pairs with more small than large obstacles: (s1, l1) 10 > 5, (s1, l2) 10 > 1, (s2, l1) 3 < 5
+    assert pairs["pairs"] == 3 and pairs["share"] == pytest.approx(2 / 3)
+    assert (pairs["n_small"], pairs["n_large"]) == (2, 2)
+    assert pairs["low"] <= pairs["share"] <= pairs["high"]
+    # a tie counts half
+    tie = ex.small_versus_large_pairs(
+        _pairs_frame([("s", 2, 0, 5.0), ("l", 0, 1, 5.0)]), resamples=50
+    )
+    assert tie["pairs"] == 1 and tie["share"] == 0.5
+    none = ex.small_versus_large_pairs(
+        _pairs_frame([("s", 1, 0, 5.0), ("l", 0, 2, 1.0)]), resamples=50
+    )
+    assert none["pairs"] == 0 and "note" in none
+
+
+def split_study(small_cost: float, large_cost: float, n: int = 40) -> types.SimpleNamespace:
+    """A study whose terrains hold one class each (even: small only; odd: large only)."""
+    results, complexity = synthetic(n_terrains=n, small_cost=small_cost, large_cost=large_cost)
+    odd = complexity["terrain"].str[-3:].astype(int) % 2 == 1
+    complexity.loc[odd, ["small", "small_left", "small_right"]] = 0
+    complexity.loc[~odd, ["large", "large_left", "large_right"]] = 0
+    complexity["obstacles"] = complexity["small"] + complexity["large"]
+    deficit = small_cost * complexity["small"] + large_cost * complexity["large"]
+    optimum = (complexity["flat_distance"] - deficit).clip(lower=0)
+    key = dict(zip(zip(complexity["terrain"], complexity["m"], strict=True), optimum, strict=True))
+    cell = list(zip(results["terrain"], results["m"], strict=True))
+    results["optimal_distance"] = [key[c] for c in cell]
+    results["distance"] = np.minimum(results["distance"], results["optimal_distance"])
+    return types.SimpleNamespace(results=results, complexity=complexity, folder=".")
+
+
 def test_small_obstacles_cost_more_holds_when_they_do() -> None:
-    verdict = _verdict(_study(small_cost=2.0, large_cost=0.5), "small_cost_more")
+    verdict = _verdict(split_study(2.0, 0.5), "small_cost_more")
     assert verdict["verdict"] == "holds"
-    difference = verdict["numbers"]["difference"]
-    assert difference["low"] > 0 and difference["estimate"] == pytest.approx(1.5, abs=0.1)
-    assert verdict["numbers"]["small"]["estimate"] == pytest.approx(2.0, abs=0.1)
+    # more small obstacles at 2 mm each always cost more than fewer large ones at 0.5 mm
+    assert verdict["numbers"]["pairwise"]["share"] == 1.0
+    assert verdict["numbers"]["pairs"] == verdict["numbers"]["pairwise"]["pairs"] > 0
 
 
 def test_small_obstacles_cost_more_does_not_hold_in_reverse() -> None:
-    verdict = _verdict(_study(small_cost=0.5, large_cost=2.0), "small_cost_more")
+    verdict = _verdict(split_study(0.25, 3.0), "small_cost_more")
     assert verdict["verdict"] == "does not hold"
-    assert verdict["numbers"]["difference"]["high"] <= 0
+    assert verdict["numbers"]["pairwise"]["high"] < 0.5
 
 
-def test_small_obstacles_cost_more_cannot_tell_when_equal() -> None:
-    verdict = _verdict(_study(small_cost=1.0, large_cost=1.0, noise=3.0), "small_cost_more")
-    assert verdict["verdict"] == "cannot tell"
-    difference = verdict["numbers"]["difference"]
-    assert difference["low"] < 0 < difference["high"]
+def test_small_obstacles_cost_more_cannot_tell_on_an_even_split() -> None:
+    frame = _pairs_frame(
+        [("s1", 3, 0, 10.0), ("s2", 3, 0, 2.0), ("l1", 0, 1, 5.0), ("l2", 0, 1, 5.0)]
+    )
+    table = _table({"best_distance": [(-0.6, -0.8, -0.3)] * 2})
+    found = {v["key"]: v for v in ex.verdicts(frame.assign(flat_distance=72), table, 200)}
+    assert found["small_cost_more"]["numbers"]["pairwise"]["share"] == 0.5
+    assert found["small_cost_more"]["verdict"] == "cannot tell"
 
 
 def test_distance_decreases_with_complexity() -> None:
-    verdict = _verdict(_study(), "complexity_decreases")
+    verdict = _verdict(_study(), "distance_decreases")
     assert verdict["verdict"] == "holds"
     assert all(c["high"] < 0 for c in verdict["numbers"]["distance"].values())
 
@@ -368,7 +420,7 @@ def test_the_section_renders_from_its_numbers() -> None:
     template = environment().get_template("_complexity.html.j2")
     page = template.render(numbers={"complexity_study": numbers}, complexity_study_svg=None)
     assert 'id="complexity-study"' in page and 'id="complexity-model-table"' in page
-    assert page.count('class="verdict') == len(numbers["verdicts"]) == 2
+    assert page.count('class="verdict') == len(numbers["verdicts"]) == 3
     assert "does not hold" in page or "holds" in page or "cannot tell" in page
     empty = template.render(numbers={"complexity_study": None}, complexity_study_svg=None)
     assert "complexity-study" not in empty
