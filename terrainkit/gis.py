@@ -33,8 +33,10 @@ from terrainkit.problems import Problem
 __all__ = [
     "OGR_SUFFIXES",
     "GisUnavailable",
+    "ObjectRefused",
     "OgrReadError",
     "OgrReading",
+    "check_feature_count",
     "from_geo_interface",
     "is_ogr_source",
     "plain",
@@ -257,14 +259,34 @@ def _one_line(exc: BaseException) -> str:
 # __geo_interface__
 
 
+class ObjectRefused(Exception):
+    """A Python object (a mapping, or what ``__geo_interface__`` gives) refused before it is
+    read: too large, too deep, cyclic, or raising; ``code`` is its problem code."""
+
+    def __init__(self, message: str, code: str = "file-unreadable") -> None:
+        self.code = code
+        super().__init__(message)
+
+
 def from_geo_interface(obj: Any) -> tuple[dict[str, Any], str | None]:
     """A terrain document from an object with ``__geo_interface__``, and its CRS.
 
     A GeoDataFrame's or GeoSeries' ids come from its ``id`` column, else its index; a single
-    geometry or Feature becomes a one-feature collection.
+    geometry or Feature becomes a one-feature collection. The object is copied as plain data
+    within bounds (:func:`plain`).
+
+    Raises
+    ------
+    ObjectRefused
+        The object raised, or is too large, too deep or cyclic.
     """
-    crs = _crs_of(getattr(obj, "crs", None))
-    data = plain(obj.__geo_interface__)
+    try:
+        crs = _crs_of(getattr(obj, "crs", None))
+        interface = obj.__geo_interface__
+    except Exception as exc:  # a stranger's object: whatever it raises is one line
+        raise ObjectRefused(f"its __geo_interface__ raised {type(exc).__name__}: {exc}") from None
+    check_feature_count(interface)
+    data = plain(interface)
     if not isinstance(data, dict):
         return data, crs
     kind = data.get("type")
@@ -294,6 +316,25 @@ def from_geo_interface(obj: Any) -> tuple[dict[str, Any], str | None]:
     return data, crs
 
 
+def check_feature_count(data: Any) -> None:
+    """Refuse a mapping whose ``features`` are more than the ``features`` limit, before any of
+    them is looked at.
+
+    Raises
+    ------
+    ObjectRefused
+        ``file-too-large``, naming the limit.
+    """
+    features = data.get("features") if isinstance(data, Mapping) else None
+    if isinstance(features, list | tuple) and len(features) > LIMITS["features"].value():
+        entry = LIMITS["features"]
+        raise ObjectRefused(
+            f"{len(features):,} features: over the limit of {int(entry.value()):,} features "
+            f"({entry.name}){entry.how_to_raise()}",
+            "file-too-large",
+        )
+
+
 def _crs_of(crs: Any) -> str | None:
     if crs is None:
         return None
@@ -305,21 +346,82 @@ def _crs_of(crs: Any) -> str | None:
     return to_wkt() if callable(to_wkt) else str(crs)
 
 
+#: Levels a terrain document adds to the nesting limit before its coordinates end: the
+#: collection, features, a feature, its geometry, and a MultiPolygon's four coordinate levels.
+_DOCUMENT_LEVELS = 8
+_EXIT = object()
+
+
 def plain(value: Any) -> Any:
     """A GeoJSON-like value as plain JSON data: mappings as dicts, tuples and arrays as lists,
-    numpy numbers as Python numbers (iteratively: nesting may be deep)."""
+    numpy numbers as Python numbers (iteratively: nesting may be deep).
+
+    Bounded as a file is: at most ``input-bytes / 2`` values (what a file within the limit can
+    hold), nested at most the ``nesting`` limit plus a document's own levels, and no container
+    inside itself.
+
+    Raises
+    ------
+    ObjectRefused
+        ``file-too-large``, ``json-too-deep`` (deep or cyclic), or ``file-unreadable`` (the
+        object raised while it was read).
+    """
+    try:
+        return _plain(value)
+    except ObjectRefused:
+        raise
+    except Exception as exc:  # a stranger's Mapping or sequence: whatever it raises
+        raise ObjectRefused(f"reading it raised {type(exc).__name__}: {exc}") from None
+
+
+def _plain(value: Any) -> Any:
+    most_values = int(LIMITS["input-bytes"].value()) // 2
+    most_depth = int(LIMITS["nesting"].value()) + _DOCUMENT_LEVELS
     root: list[Any] = [None]
-    stack: list[tuple[Any, Any, Any]] = [(value, root, 0)]
+    stack: list[tuple[Any, ...]] = [(value, root, 0, 1)]
+    inside: set[int] = set()  # the containers being copied: one met again is a cycle
+    count = 0
     while stack:
-        item, parent, key = stack.pop()
-        if isinstance(item, Mapping):
-            out: Any = dict.fromkeys(item)
-            for k, v in item.items():
-                stack.append((v, out, k))
-        elif isinstance(item, list | tuple | np.ndarray):
-            out = [None] * len(item)
-            for k, v in enumerate(item):
-                stack.append((v, out, k))
+        entry = stack.pop()
+        if entry[0] is _EXIT:
+            inside.discard(entry[1])
+            continue
+        item, parent, key, depth = entry
+        count += 1
+        if count > most_values:
+            raise ObjectRefused(
+                f"more than {most_values:,} values (what a file within the input-bytes limit "
+                "can hold)",
+                "file-too-large",
+            )
+        if type(item) in (list, tuple) and all(type(v) in (float, int) for v in item):
+            out: Any = list(item)  # a position: numbers only, nothing deeper to bound
+            count += len(item)
+        elif isinstance(item, np.ndarray) and item.dtype.kind in "biuf":
+            out = item.tolist()
+            count += item.size
+        elif isinstance(item, Mapping | list | tuple | np.ndarray):
+            if depth > most_depth:
+                raise ObjectRefused(
+                    f"nested more than {most_depth} levels deep (limit nesting, and a "
+                    "document's own levels); a terrain needs far fewer",
+                    "json-too-deep",
+                )
+            if id(item) in inside:
+                raise ObjectRefused(
+                    f"a {type(item).__name__} inside itself (a cycle); a terrain is a tree",
+                    "json-too-deep",
+                )
+            inside.add(id(item))
+            stack.append((_EXIT, id(item)))
+            if isinstance(item, Mapping):
+                out = dict.fromkeys(item)
+                for k, v in item.items():
+                    stack.append((v, out, k, depth + 1))
+            else:
+                out = [None] * len(item)
+                for k, v in enumerate(item):
+                    stack.append((v, out, k, depth + 1))
         elif isinstance(item, np.generic):
             out = item.item()
         else:

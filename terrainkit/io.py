@@ -64,6 +64,7 @@ from terrainkit._json import (
     parse_json,
     within_nesting,
 )
+from terrainkit._plain import read_plain_bytes
 from terrainkit._reader import read_document
 from terrainkit._util import gc_paused
 from terrainkit.errors import ParameterError
@@ -199,11 +200,19 @@ def _read_source(
     where = {"start": start, "crs": None}
     if isinstance(source, Mapping):
         label = "<terrain>" if name is None else name
-        data = source if isinstance(source, dict) else gis.plain(source)
+        try:
+            gis.check_feature_count(source)
+            # a dict is read as it is (the reader bounds its nesting, cycles included)
+            data = source if isinstance(source, dict) else gis.plain(source)
+        except gis.ObjectRefused as exc:
+            return _unreadable(label, None, Problem.of(exc.code, str(exc)))
         return _read_data(label, None, data, [], booleans=True, **where)
     if hasattr(source, "__geo_interface__") and not isinstance(source, str | bytes):
         label = f"<{type(source).__name__}>" if name is None else name
-        data, where["crs"] = gis.from_geo_interface(source)
+        try:
+            data, where["crs"] = gis.from_geo_interface(source)
+        except gis.ObjectRefused as exc:
+            return _unreadable(label, None, Problem.of(exc.code, str(exc)))
         return _read_data(label, None, data, [], booleans=True, **where)
     if isinstance(source, bytes | bytearray | memoryview):
         return _read_bytes("<bytes>" if name is None else name, bytes(source), **where)
@@ -316,6 +325,10 @@ def _read_bytes(
 ) -> Reading:
     if not raw.strip():
         return _unreadable(source, raw, Problem.of("file-empty", "file is empty"))
+    with gc_paused():  # the fast path: no problem at all, and the parsed JSON made on demand
+        terrain = read_plain_bytes(raw, source, start=start, crs=crs)
+    if terrain is not None:
+        return _PlainReading(source, raw, terrain)
     problems, text = decode_text(raw)
     with gc_paused():  # one pause for parsing and reading: see gc_paused
         data, json_problems = parse_json(text)
@@ -324,6 +337,26 @@ def _read_bytes(
             return _unreadable(source, raw, *problems)
         booleans = "true" in text or "false" in text
         return _read_data(source, raw, data, problems, booleans=booleans, start=start, crs=crs)
+
+
+class _PlainReading(Reading):
+    """A :class:`Reading` of bytes the fast path read (:mod:`terrainkit._plain`) without a
+    problem: its ``data``, the parsed JSON, is made from the bytes when first asked for (by
+    ``validate``'s checks, ``--fix``), so that a large map's coordinates are no Python objects
+    for a command that needs only the terrain."""
+
+    def __init__(self, source: str, raw: bytes, terrain: Terrain) -> None:
+        fields = {"source": source, "raw": raw, "parsed": True, "terrain": terrain}
+        for name, value in (fields | {"problems": ()}).items():
+            object.__setattr__(self, name, value)
+
+    @property
+    def data(self) -> Any:  # type: ignore[override]
+        if "_data" not in self.__dict__:
+            with gc_paused():
+                data, _ = parse_json(decode_text(self.raw)[1])
+            object.__setattr__(self, "_data", data)
+        return self.__dict__["_data"]
 
 
 def _read_data(
