@@ -20,7 +20,7 @@ from terrainkit.cli._common import (
     robot_option,
     start_option,
 )
-from terrainkit.errors import ParameterError
+from terrainkit.errors import EvaluatorError, ParameterError
 from terrainkit.io import describe
 from terrainkit.limits import check_at_most
 from terrainkit.robot import LEG_NAMES
@@ -88,6 +88,14 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @click.option(
     "--format", "fmt", type=click.Choice(["table", "json"]), default="table", show_default=True
 )
+@click.option(
+    "--timeout",
+    type=click.FloatRange(0, 10**7, min_open=True),
+    default=3600.0,
+    show_default=True,
+    metavar="SECONDS",
+    help="End the evaluation (and every process it started) after this long: exit 1.",
+)
 def plan(
     map_path: str,
     m: int | None,
@@ -100,6 +108,7 @@ def plan(
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
+    timeout: float,
 ) -> None:
     """Walk MAP (a GeoJSON terrain) with M actions chosen by an evaluator.
 
@@ -107,9 +116,12 @@ def plan(
     learning cycles it took to first reach the run's largest distance. A terrain whose path
     the robot cannot walk (a start foot on an obstacle, an impassable obstacle, an
     opposite-workspace violation) is not walked: one error line, exit 1 (docs/verdicts.md).
+    An evaluator that fails (raises, returns a bad result, runs past --timeout, dies) gives
+    one line naming it, exit 1 (docs/plugins.md).
     """
     from planner import evaluator_spec, get_evaluator, parse_actions
-    from planner.evaluation import call_evaluator, shared_model, stop_of
+    from planner.evaluation import shared_model, stop_of
+    from planner.guest import run_guarded
     from terrainkit.classify import survey
     from terrainkit.validate import path_problems  # the one judge of a path (docs/verdicts.md)
 
@@ -149,11 +161,24 @@ def plan(
     if seed is None and not spec.deterministic:
         seed = secrets.randbelow(2**31)
     model = shared_model(terrain, robot)
-    with ExitStack() as stack:
-        progress = _progress_bar(stack, spec.learner) if _on_terminal() else None
-        result = call_evaluator(
-            evaluator, terrain, robot, m, seed=seed, model=model, progress=progress
+
+    def progress(stack: ExitStack) -> Any:
+        return _progress_bar(stack, spec.learner)
+
+    try:  # a guest: its own process, ended after --timeout with what it started
+        result = run_guarded(
+            evaluator,
+            terrain,
+            robot,
+            m,
+            seed=seed,
+            model=model,
+            progress=progress if _on_terminal() else None,
+            timeout=timeout,
         )
+    except EvaluatorError as exc:  # exit 1: the evaluator failed (docs/plugins.md)
+        click.echo(f"terrainkit: error: {exc}", err=True)
+        raise SystemExit(1) from None
     stopped = stop_of(result, model)
     if fmt == "json":
         data = {"terrain": terrain.source, "robot": robot.name} | result.to_dict()
