@@ -262,14 +262,21 @@ class _Recorder:
 
     def evaluate(self, terrain, robot, m, seed=None, *, model=None, progress=None):
         from planner import get_evaluator
+        from planner.model import WalkingModel
 
-        type(self).calls.append({"seed": seed, "model": model, "progress": progress})
+        call = {"seed": seed, "model": model, "progress": progress}
+        type(self).calls.append(call)
+        if progress is not None:
+            progress(3, 10)  # a short total shows no bar and does not fail
+        # plan runs its evaluator in a guest process (planner.guest): what it saw, as a file
+        seen = {"seed": seed, "model": isinstance(model, WalkingModel) and model.terrain.name}
+        type(self).log.write_text(json.dumps({**seen, "progress": callable(progress)}))
         result = get_evaluator("tripod").evaluate(terrain, robot, m, seed)
         return result.__class__(**{**result.__dict__, "evaluator": self.name})
 
 
 @pytest.fixture
-def recorder(monkeypatch):
+def recorder(monkeypatch, tmp_path):
     import planner.registry as registry
     from planner import evaluator_names, register
 
@@ -277,6 +284,7 @@ def recorder(monkeypatch):
     monkeypatch.setattr(registry, "_registry", dict(registry._registry))
     register("recorder", _Recorder)
     _Recorder.calls = []
+    _Recorder.log = tmp_path / "recorder.json"
     return _Recorder
 
 
@@ -285,17 +293,14 @@ def test_plan_passes_every_protocol_keyword_on_and_off_a_terminal(
     cli, paper_terrain_path, recorder, monkeypatch, terminal
 ):
     import planner.cli
-    from planner.model import WalkingModel
 
     monkeypatch.setattr(planner.cli, "_on_terminal", lambda: terminal)
     result = cli("plan", paper_terrain_path(1), "-m", "3", "--evaluator", "recorder")
     assert result.exit_code == 0, result.stderr
-    [call] = recorder.calls
+    call = json.loads(recorder.log.read_text())
     assert call["seed"] is None  # deterministic: no seed drawn
-    assert isinstance(call["model"], WalkingModel) and call["model"].terrain.name == "paper-1"
-    assert callable(call["progress"]) is terminal
-    if terminal:
-        call["progress"](3, 10)  # a short total shows no bar and does not fail
+    assert call["model"] == "paper-1"  # a WalkingModel of the terrain
+    assert call["progress"] is terminal
 
 
 def test_plan_refuses_an_evaluator_without_the_protocol_keywords(

@@ -3,7 +3,7 @@
 
 Each plugin below is registered at run time (``planner.register``) in the process that runs the
 CLI. A minimal plugin, ``evaluate(terrain, robot, m, seed=None)``, is called with the seed alone
-and works; deliberately broken ones are refused with exit 2 and one stderr line naming the
+and works; deliberately broken ones are refused with exit 1 and one stderr line naming the
 plugin, never a traceback. The expected lines are built from the model's own replay of the
 tripod walk (``WalkingModel.replay``), not copied from a run.
 """
@@ -234,7 +234,7 @@ def broken_cases(walk, rollout) -> list[tuple[str, str, str]]:
 def test_a_bad_result_is_one_line_naming_the_plugin(site, tripod_walk, case):
     name, cls, problem = broken_cases(*tripod_walk)[case]
     done = plan(site, name, cls, str(PAPER_1), "-m", str(M))
-    assert done.returncode == 2, done.stdout + done.stderr
+    assert done.returncode == 1, done.stdout + done.stderr  # exit 1: the plugin failed
     assert done.stdout == ""
     assert done.stderr.splitlines() == [
         f"terrainkit: error: evaluator {name!r} (contract_plugins:{cls}) returned a bad result: "
