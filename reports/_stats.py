@@ -58,6 +58,7 @@ __all__ = [
     "fit_ridge",
     "generator",
     "jarque_bera",
+    "jarque_bera_rows",
     "jb_small_sample_p",
     "jb_statistics",
     "kaplan_meier_median",
@@ -66,6 +67,7 @@ __all__ = [
     "predict",
     "r2",
     "rank_correlation",
+    "rank_correlation_rows",
     "rankdata",
     "resampled_ranks",
     "ridge",
@@ -178,10 +180,31 @@ def bootstrap_mean_interval(
     resamples: int = RESAMPLES,
     confidence: float = CONFIDENCE,
 ) -> tuple[float, float]:
-    """The percentile bootstrap interval of the mean of ``y``."""
-    means = y[draws(rng, len(y), resamples)].mean(axis=1)
-    low, high = np.percentile(means, percentile_tails(confidence))
-    return float(low), float(high)
+    """The percentile bootstrap interval of the mean of ``y``: :func:`scipy.stats.bootstrap`
+    (``method="percentile"``, drawing from ``rng``); one value: that value twice (every resample
+    draws it; scipy wants two).
+
+    Examples
+    --------
+    >>> low, high = bootstrap_mean_interval(np.array([1.0, 2.0, 3.0, 10.0]), generator(BINS, 0))
+    >>> 1.0 <= low < 4.0 < high <= 10.0
+    True
+    """
+    y = np.asarray(y, dtype=float)
+    if len(y) < 2:
+        return float(y[0]), float(y[0])
+    from scipy import stats
+
+    result = stats.bootstrap(
+        (y,),
+        np.mean,
+        n_resamples=resamples,
+        confidence_level=confidence,
+        method="percentile",
+        vectorized=True,
+        rng=rng,
+    )
+    return float(result.confidence_interval.low), float(result.confidence_interval.high)
 
 
 # --------------------------------------------------------------------------------------------
@@ -231,14 +254,30 @@ def spearman(x: Sequence[float], y: Sequence[float]) -> dict[str, Any]:
 
 
 def spearman_matrix(values: np.ndarray) -> np.ndarray:
-    """Spearman's ρ between every pair of columns of ``values`` (n, k): (k, k); NaN where a
-    column is constant."""
-    ranks = rankdata(values, axis=0)
-    centred = ranks - ranks.mean(axis=0)
-    spread = np.sqrt((centred**2).sum(axis=0))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        z = centred / spread
-        return z.T @ z
+    """Spearman's ρ between every pair of columns of ``values`` (n, k):
+    :func:`scipy.stats.spearmanr`'s (k, k) matrix; NaN where a column is constant."""
+    from scipy import stats
+
+    values = np.asarray(values, dtype=float)
+    with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+        warnings.simplefilter("ignore")  # a constant column: NaN, as documented
+        rho = stats.spearmanr(values).statistic
+    if values.shape[1] == 2:  # scipy gives the one coefficient of two columns
+        return np.array([[1.0, rho], [rho, 1.0]])
+    return np.asarray(rho, dtype=float)
+
+
+def rank_correlation_rows(y: np.ndarray, x: Sequence[float]) -> np.ndarray:
+    """Spearman's ρ of each row of ``y`` (B, n) with ``x`` (n,): Pearson's r of their average
+    ranks, row by row (:func:`scipy.stats.pearsonr` along ``axis=1``, which
+    :func:`scipy.stats.spearmanr` has no row-wise form of); NaN for a constant row."""
+    from scipy import stats
+
+    ranks = rankdata(y, axis=1)
+    x_ranks = np.broadcast_to(rankdata(x), ranks.shape)
+    with warnings.catch_warnings(), np.errstate(invalid="ignore", divide="ignore"):
+        warnings.simplefilter("ignore")  # a constant row: NaN
+        return np.asarray(stats.pearsonr(ranks, x_ranks, axis=1).statistic, dtype=float)
 
 
 def rank_correlation(a: np.ndarray, b: np.ndarray) -> float:
@@ -429,14 +468,20 @@ def jarque_bera(x: np.ndarray) -> tuple[float, float]:
     return float(result.statistic), float(result.pvalue)
 
 
+def jarque_bera_rows(x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`scipy.stats.jarque_bera` of each row of ``x`` (``axis=1``): the statistics and
+    their asymptotic chi-square(2) p-values; NaN for a constant row."""
+    from scipy import stats
+
+    with warnings.catch_warnings(), np.errstate(all="ignore"):
+        warnings.simplefilter("ignore")
+        result = stats.jarque_bera(np.asarray(x, dtype=float), axis=1)
+    return np.asarray(result.statistic, dtype=float), np.asarray(result.pvalue, dtype=float)
+
+
 def jb_statistics(x: np.ndarray) -> np.ndarray:
-    """The Jarque–Bera statistic of each row of ``x`` (the formula scipy uses, batched): NaN or
-    inf for a constant row."""
-    d = x - x.mean(axis=1, keepdims=True)
-    m2, m3, m4 = (d**2).mean(axis=1), (d**3).mean(axis=1), (d**4).mean(axis=1)
-    n = x.shape[1]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        return n / 6 * (m3**2 / m2**3 + (m4 / m2**2 - 3) ** 2 / 4)
+    """The Jarque–Bera statistic of each row of ``x`` (:func:`jarque_bera_rows`)."""
+    return jarque_bera_rows(x)[0]
 
 
 @functools.lru_cache(maxsize=32)

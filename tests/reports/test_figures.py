@@ -192,3 +192,110 @@ def test_figures_are_cropped_as_savefig_crops_them() -> None:
     assert size_of(mine)[0] > 4.0 * 72  # the legend outside the axes widened it
     view = [float(v) for v in re.search(r'viewBox="([^"]+)"', mine).group(1).split()]
     assert view[2:] == pytest.approx(list(size_of(mine)), abs=1e-3)
+
+
+def test_seaborn_is_imported_by_the_figures_that_use_it_only() -> None:
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, reports.figures, reports.build, reports.maps, reports.walks; "
+        "print('seaborn' in sys.modules)"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def test_palette_is_seaborns_deep() -> None:
+    import seaborn as sns
+
+    from reports.figures import palette
+
+    assert list(palette()) == sns.color_palette("deep").as_hex()
+
+
+def _runs() -> pd.DataFrame:
+    """Runs of two terrains at two m: distance falls with the obstacles met, cycles grow."""
+    rows = []
+    for m in (6, 9):
+        for k in range(12):
+            small = k % 6
+            rows.append(
+                {
+                    "terrain": f"t{k % 2}",
+                    "m": m,
+                    "small_left": small,
+                    "small_right": 0,
+                    "large_left": k % 2,
+                    "large_right": 0,
+                    "distance": 10.0 * m - 4.0 * small + (k % 3),
+                    "cycles_to_max": 20.0 * small + k,
+                }
+            )
+    return pd.DataFrame(rows)
+
+
+def test_complexity_figure_draws_a_band_per_m_the_same_every_time() -> None:
+    from reports.figures import complexity_figure
+
+    first, second = str(complexity_figure(_runs())), str(complexity_figure(_runs()))
+    strip = re.compile(r'id="f\d+-|url\(#f\d+-|href="#f\d+-')  # ids are unique per page
+    assert strip.sub("", first) == strip.sub("", second)  # seeded bootstrap: a stable SVG
+    assert first.count("<svg") == 2  # distance and cycles, one panel each
+    # seaborn's regplot: per panel and m, a line and its band (fill_between's collection)
+    for panel in first.split("<svg")[1:]:
+        bands = re.findall(r'id="f\d+-(?:FillBetween)?PolyCollection_\d+"', panel)
+        assert len(bands) == 2, "one band per m"
+
+
+def test_cycles_figure_draws_the_distribution_where_runs_differ() -> None:
+    from reports.figures import cycles_figure
+
+    runs = _runs()
+    one = runs[runs["m"] == 6].assign(cycles_to_max=7.0)  # m = 6: every run the same
+    frame = pd.concat([one, runs[runs["m"] == 9]])
+    svg = str(cycles_figure(frame, ["t0"], None))
+    # a violin (a PolyCollection) at m = 9 only: a density needs two different values
+    assert len(re.findall(r'id="f\d+-(?:FillBetween)?PolyCollection_\d+"', svg)) == 1
+
+
+def test_placer_puts_each_label_in_its_first_free_place() -> None:
+    from reports.labels import Placer, text_box, text_width
+
+    placer = Placer(12.0, pad=1.0)
+    assert placer.place("10", [(100.0, 50.0)]) == (100.0, 50.0)
+    # the same spot is taken: the next candidate
+    assert placer.place("12", [(104.0, 50.0), (104.0, 70.0)]) == (104.0, 70.0)
+    assert placer.place("14", [(100.0, 50.0), (104.0, 70.0)]) is None  # all taken
+    boxes = placer.boxes
+    assert all(a.overlap(b) == 0 for i, a in enumerate(boxes) for b in boxes[i + 1 :])
+    # a box by hand: "10" at 12 px is 2 * 0.637 * 12 px wide, centred, ascent 0.93 em above
+    box = text_box("10", 100.0, 50.0, 12.0)
+    assert box.x1 - box.x0 == pytest.approx(2 * 0.637 * 12)
+    assert (box.x0 + box.x1) / 2 == pytest.approx(100.0)
+    assert (box.y0, box.y1) == pytest.approx((50.0 - 0.93 * 12, 50.0 + 0.24 * 12))
+    assert text_width("10, 12", 12.0) == pytest.approx((4 * 0.637 + 2 * 0.318) * 12)
+
+
+def test_walk_strip_labels_do_not_overlap_and_obstacles_are_named() -> None:
+    """A walk whose trunk moves a little at a time: the action numbers must not collide."""
+    from reports.labels import text_box
+
+    trunk = [0.0, 4.0, 8.0, 12.0, 16.0, 20.0, 24.0, 28.0, 32.0, 36.0, 40.0, 44.0, 48.0]
+    feet = [[40.0 + t, t, -40.0 + t, 40.0 + t, t, -40.0 + t] for t in trunk]
+    swung = [()] + [("L1", "R2", "L3") if k % 2 else ("R1", "L2", "R3") for k in range(1, 13)]
+    walk = Walk(trunk=tuple(trunk), feet=tuple(map(tuple, feet)), swung=tuple(swung))
+    document = _document(0.0)
+    svg = str(walk_strip("m = 12", document, ROBOT, walk, (-60.0, 120.0)))
+    texts = re.findall(r'<text[^>]*x="([-0-9.]+)" y="([-0-9.]+)"[^>]*>([^<]+)</text>', svg)
+    boxes = [
+        text_box(t, float(x), float(y), 12.0)
+        for x, y, t in texts
+        if re.fullmatch(r"[0-9, ]+", t)  # the action numbers
+    ]
+    assert len(boxes) > 20
+    clashes = [(a, b) for i, a in enumerate(boxes) for b in boxes[i + 1 :] if a.overlap(b) > 0]
+    assert clashes == []
+    named = re.findall(r'<text class="obstacle-id"[^>]*>([^<]+)</text>', svg)
+    in_view = [f["id"] for f in document["features"] if f.get("id", "").startswith("rock")]
+    assert sorted(named) == sorted(in_view)

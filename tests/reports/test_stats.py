@@ -31,7 +31,8 @@ def test_different_purposes_and_keys_give_different_streams() -> None:
     purposes = [
         getattr(st, name) for name in st.__all__ if isinstance(getattr(st, name), st.Purpose)
     ]
-    assert len(purposes) == 9  # claims, five of the complexity study, the JB table, two jitters
+    # claims, five of the complexity study, the JB table, two jitters, the regression bands
+    assert len(purposes) == 10
     assert len({(p.seed, p.words) for p in purposes}) == len(purposes)  # no two share a stream
     streams = {p.name: tuple(st.generator(p, 6).integers(0, 1 << 30, 8)) for p in purposes}
     assert len(set(streams.values())) == len(purposes)
@@ -151,6 +152,25 @@ def test_spearman_says_undefined_instead_of_a_number() -> None:
     assert st.spearman([1, 2, 3, 4], [7, 7, 7, 7])["note"] == "undefined: a variable is constant"
     # NaN pairs are dropped before counting
     assert st.spearman([1, 2, np.nan, 4], [1, 2, 3, np.nan])["n"] == 2
+
+
+def test_bootstrap_mean_interval_of_one_value_is_that_value() -> None:
+    assert st.bootstrap_mean_interval(np.array([4.5]), st.generator(st.BINS, 1, 1)) == (4.5, 4.5)
+
+
+def test_rank_correlation_rows_is_spearmanr_of_each_row() -> None:
+    rng = np.random.default_rng(5)
+    x = [3, 6, 9, 12, 15]
+    rows = np.vstack([rng.integers(0, 8, (200, 5)).astype(float), np.full((1, 5), 2.0)])
+    got = st.rank_correlation_rows(rows, x)
+    for row, rho in zip(rows[:-1], got[:-1], strict=True):
+        if np.all(row == row[0]):
+            assert np.isnan(rho)
+        else:
+            assert rho == pytest.approx(stats.spearmanr(row, x).statistic, abs=1e-12)
+    assert np.isnan(got[-1])  # a constant row has no correlation
+    # by hand: one swapped pair of five, 1 - 6 * 2 / (5 * 24) = 0.9
+    assert st.rank_correlation_rows(np.array([[1.0, 3, 2, 4, 5]]), x)[0] == pytest.approx(0.9)
 
 
 def test_spearman_matrix_and_rank_correlation_against_pearson_of_ranks() -> None:
@@ -322,6 +342,10 @@ def test_jarque_bera_against_scipy_and_the_moments_by_hand() -> None:
         assert p == pytest.approx(np.exp(-by_hand / 2), rel=1e-8)  # chi-square(2) tail
         rows = np.stack([x, x[::-1] * 2 + 1])  # the statistic ignores order, scale and shift
         np.testing.assert_allclose(st.jb_statistics(rows), [by_hand, by_hand], rtol=1e-10)
+        statistics, ps = st.jarque_bera_rows(rows)
+        np.testing.assert_allclose(ps, np.exp(-statistics / 2), rtol=1e-10)  # chi-square(2)
+        assert statistics[0] == expected.statistic and ps[0] == pytest.approx(expected.pvalue)
+    assert np.isnan(st.jarque_bera_rows(np.ones((1, 6)))[0][0])  # a constant row: undefined
 
 
 def test_small_sample_p_is_the_share_of_the_table_at_or_above_the_statistic() -> None:
