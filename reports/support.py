@@ -18,7 +18,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 import pandas as pd
 
-from reports._stats import SUPPORT, draws, generator, jb_statistics, rankdata
+from reports._stats import SUPPORT, draws, generator, jarque_bera_rows, rank_correlation_rows
 
 __all__ = [
     "best_rows",
@@ -208,13 +208,7 @@ def median_trend_support(
         if len(ms) < 3:
             return 0.0
         medians = [np.median(values[drawn[name, m]], axis=1) for m in ms]
-        y = rankdata(np.column_stack(medians), axis=1)
-        x = rankdata(ms)
-        yc = y - y.mean(axis=1, keepdims=True)
-        xc = x - x.mean()
-        spread = np.sqrt((yc**2).sum(axis=1) * (xc**2).sum())
-        with np.errstate(invalid="ignore", divide="ignore"):
-            rho = (yc @ xc) / spread
+        rho = rank_correlation_rows(np.column_stack(medians), ms)
         holds &= np.nan_to_num(rho, nan=-np.inf) >= threshold
         if not holds.any():  # fails in every resample already: the rest cannot change that
             break
@@ -239,8 +233,7 @@ def rejection_support(
             continue
         x = values[d]
         ok = ((x - x.mean(axis=1, keepdims=True)) ** 2).mean(axis=1) > 0
-        jb = jb_statistics(x)
-        p = np.exp(-jb / 2)  # chi-square(2) survival function, as scipy's test
+        _, p = jarque_bera_rows(x)  # scipy's test, every resample at once
         rejected &= ~ok | (p < alpha)
         defined |= ok
         if not rejected.any():  # fails in every resample already: the rest cannot change that
