@@ -200,7 +200,8 @@ def _require_number(key: str, value: object, *, positive: bool) -> None:
 
 
 def default_robot() -> Robot:
-    """The paper's robot, read from the bundled ``data/robots/default.toml``."""
+    """A robot chosen to match the paper's Table 3 row 1, read from the bundled
+    ``data/robots/default.toml`` (the paper gives no dimensions: docs/robot.md)."""
     return load_robot(None)
 
 
