@@ -16,17 +16,42 @@ source checkout it is the repository's ``data/`` folder. Either way a name finds
 Every command that takes a terrain, study or robot file takes a bundled name instead
 (``terrainkit classify paper-3``, ``terrainkit study paper -o out``, ``--robot default``): a
 real file of that name wins (:func:`resolve`). ``terrainkit.data`` imports nothing heavy.
+
+The JSON Schemas (draft 2020-12) of every JSON output are bundled too, by name: ``classify``,
+``plan``, ``validate``, ``evaluators``, ``report``, ``report-summary``, ``run-record``,
+``study`` and the input's ``terrain``. Their ``$id`` is relative (``classify.schema.json``),
+resolved against where the files are (``root() / "schema"``): :func:`schema_registry` holds
+them all, so a ``$ref`` from one to another resolves offline; :func:`validator` checks a
+document::
+
+    >>> sorted(schema_names())[:3]
+    ['classify', 'evaluators', 'plan']
+    >>> validator("validate").is_valid({"files": [], "summary": {}})
+    False
 """
 
 from __future__ import annotations
 
+import json
 import os
 from pathlib import Path
+from typing import Any
 
 from terrainkit._data import _data_root
 from terrainkit.errors import ParameterError
 
-__all__ = ["KINDS", "listing", "names", "path", "resolve", "root"]
+__all__ = [
+    "KINDS",
+    "listing",
+    "names",
+    "path",
+    "resolve",
+    "root",
+    "schema",
+    "schema_names",
+    "schema_registry",
+    "validator",
+]
 
 #: The kinds of bundled data a name can stand for, and the suffix of their files.
 KINDS: dict[str, str] = {"terrains": ".geojson", "studies": ".toml", "robots": ".toml"}
@@ -123,3 +148,46 @@ def resolve(given: str | os.PathLike[str], kind: str) -> str | Path:
         return given
     stem = text[: -len(KINDS[kind])] if text.endswith(KINDS[kind]) else text
     return _files(kind).get(stem, given)
+
+
+def schema_names() -> list[str]:
+    """The names of the bundled JSON Schemas (``"classify"``, ``"plan"``, ...)."""
+    suffix = ".schema.json"
+    return sorted(p.name[: -len(suffix)] for p in (root() / "schema").glob(f"*{suffix}"))
+
+
+def schema(name: str) -> dict[str, Any]:
+    """The bundled JSON Schema ``name`` (``"classify"``; the file name works too).
+
+    Raises
+    ------
+    ParameterError
+        No bundled schema of that name.
+    """
+    stem = name.removesuffix(".json").removesuffix(".schema")
+    if stem not in schema_names():
+        raise ParameterError(
+            f"no bundled schema {name!r} (bundled: {', '.join(schema_names())})", parameter="name"
+        )
+    text = (root() / "schema" / f"{stem}.schema.json").read_text("utf-8")
+    loaded: dict[str, Any] = json.loads(text)
+    return loaded
+
+
+def schema_registry() -> Any:
+    """A ``referencing.Registry`` of every bundled schema under its ``$id`` (what
+    ``jsonschema`` resolves ``$ref`` s with)."""
+    from referencing import Registry, Resource
+
+    resources = [Resource.from_contents(schema(name)) for name in schema_names()]
+    return Registry().with_resources((r.id(), r) for r in resources)
+
+
+def validator(name: str) -> Any:
+    """A ``jsonschema`` validator of the bundled schema ``name``, with the registry and the
+    format checker (``date-time``)."""
+    import jsonschema
+
+    contents = schema(name)
+    cls = jsonschema.validators.validator_for(contents)
+    return cls(contents, registry=schema_registry(), format_checker=cls.FORMAT_CHECKER)
