@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import click
 
-__all__ = ["report"]
+__all__ = ["report", "summary"]
 
 
 @click.command()
@@ -18,7 +20,17 @@ __all__ = ["report"]
     default=None,
     help="The HTML file (default OUT/report.html); its numbers go beside it as .json.",
 )
-def report(folder: Path, output: Path | None) -> None:
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json"]),
+    default="table",
+    show_default=True,
+    help="What is printed once the page is written: table, one line naming the files; json, a "
+    "summary (the files, each claim's verdict, each terrain and m's best walk per evaluator; "
+    "data/schema/report-summary.schema.json).",
+)
+def report(folder: Path, output: Path | None, fmt: str) -> None:
     """Write the report of the study in OUT: setup, terrains, the paper's Tables 2-4 and
     Figures 4-5 side by side with this study's, Jarque-Bera tests, gaits and the paper's claims.
 
@@ -31,4 +43,55 @@ def report(folder: Path, output: Path | None) -> None:
     from reports import build_report
 
     written = build_report(folder, output)
+    if fmt == "json":
+        from terrainkit.cli._common import dumps_json
+
+        click.echo(dumps_json(summary(written.html, written.json, written.numbers), indent=2))
+        return
     click.echo(f"report: {written.html} (numbers: {written.json})")
+
+
+def summary(html: Path, numbers_path: Path, numbers: Mapping[str, Any]) -> dict[str, Any]:
+    """``report --format json``: the files written, the study, each claim's verdict (and how
+    many of each), and Table 3's best walks per terrain, m and evaluator, one row each.
+
+    >>> numbers = {"study": {"name": "s", "primary_evaluator": "q"}, "claims": [
+    ...     {"key": "k", "verdict": "holds", "statement": "S."}], "table3": [
+    ...     {"terrain": "t", "cells": {"3": {"max": {"q": 24.0}, "optimum": 24.0}}}]}
+    >>> out = summary(Path("r.html"), Path("r.json"), numbers)
+    >>> out["verdicts"], out["best"][0]["distance"], out["best"][0]["m"]
+    ({'holds': 1}, 24.0, 3)
+    """
+    from terrainkit import __version__
+
+    claims = [
+        {"key": c["key"], "verdict": c["verdict"], "statement": c["statement"]}
+        for c in numbers.get("claims") or []
+    ]
+    verdicts: dict[str, int] = {}
+    for claim in claims:
+        verdicts[claim["verdict"]] = verdicts.get(claim["verdict"], 0) + 1
+    best = [
+        {
+            "terrain": row["terrain"],
+            "m": int(m),
+            "evaluator": evaluator,
+            "distance": distance,
+            "optimum": cell.get("optimum"),
+            "units": "mm",
+        }
+        for row in numbers.get("table3") or []
+        for m, cell in sorted((row.get("cells") or {}).items(), key=lambda item: int(item[0]))
+        for evaluator, distance in (cell.get("max") or {}).items()
+    ]
+    study = numbers.get("study") or {}
+    return {
+        "terrainkit_version": __version__,
+        "html": str(html),
+        "json": str(numbers_path),
+        "study": study.get("name"),
+        "primary_evaluator": study.get("primary_evaluator"),
+        "verdicts": verdicts,
+        "claims": claims,
+        "best": best,
+    }
