@@ -54,7 +54,8 @@ def within_nesting(raw: bytes | None, problems: list[Problem]) -> bool:
     kinds, outside = _outside_strings(raw)
     step = _STEP[kinds]
     step[~outside] = 0
-    return bool(len(step) == 0 or np.cumsum(step).max() <= int(LIMITS["nesting"].value()))
+    depth = np.cumsum(step, dtype=np.int32)  # narrow types: the scan of a large map stays small
+    return bool(len(step) == 0 or depth.max() <= int(LIMITS["nesting"].value()))
 
 
 def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
@@ -66,9 +67,9 @@ def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
     quotes = np.flatnonzero(kinds == ord('"'))
     if len(quotes) and np.any(kinds == ord("\\")):
         quotes = quotes[[not _escaped(raw, int(where[q])) for q in quotes]]
-    opened = np.zeros(len(kinds) + 1, dtype=np.int32)
-    opened[quotes] = 1
-    inside = (np.cumsum(opened[:-1]) & 1).astype(bool)  # a closing quote counts as inside
+    opened = np.zeros(len(kinds), dtype=bool)
+    opened[quotes] = True
+    inside = np.logical_xor.accumulate(opened)  # a closing quote counts as inside
     return kinds, ~inside
 
 
@@ -113,7 +114,7 @@ def _escaped(raw: bytes, index: int) -> bool:
 #: The bytes :func:`within_nesting` looks at, and what each does to the nesting depth.
 _STRUCTURAL = np.zeros(256, dtype=bool)
 _STRUCTURAL[[ord(c) for c in '"\\[]{}:']] = True
-_STEP = np.zeros(256, dtype=np.int32)
+_STEP = np.zeros(256, dtype=np.int8)
 _STEP[[ord("["), ord("{")]] = 1
 _STEP[[ord("]"), ord("}")]] = -1
 

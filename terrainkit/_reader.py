@@ -6,8 +6,9 @@ naming the place, and collects every problem (:class:`~terrainkit.problems.Probl
 :data:`terrainkit.problems.CATALOGUE`) instead of stopping at the first. Bytes and JSON are
 :mod:`terrainkit.io`'s, the one reader, which ends here.
 
-The module is longer than most: the walker is one idea; its fast path for plain polygons and its
-vectorized ring checks are what make 100k-obstacle maps quick.
+The module is longer than most: the walker is one idea; its fast path for plain polygons (and
+for the rings :mod:`terrainkit._plain` decodes from bytes) and its vectorized ring checks are what
+make 100k-obstacle maps quick.
 """
 
 from __future__ import annotations
@@ -51,6 +52,7 @@ def read_document(
     start: tuple[float, float, float] | None = None,
     crs: str | None = None,
     _booleans: bool = True,
+    _rings: dict[int, list[np.ndarray]] | None = None,
 ) -> tuple[Terrain | None, list[Problem]]:
     """Check parsed GeoJSON against the terrain format, collecting every problem.
 
@@ -84,6 +86,7 @@ def read_document(
         data = _with_start(data, start)
         features = data["features"]
     reader = _Reader(source, scan_booleans=_booleans)
+    reader.decoded = _rings
     reader.frame, frame_problems = frame_of(data, crs)
     for code, message in frame_problems:
         reader.problems.append(Problem(code, "error", message))
@@ -118,6 +121,8 @@ class _Reader:
         self.coords = np.empty((0, 2))
         self.part_obstacle: list[int] = []
         self.frame: Frame = LOCAL
+        # The fast path's polygons: coordinates number -> rings, taken by read_plain_polygon.
+        self.decoded: dict[int, list[np.ndarray]] | None = None
 
     def error(self, code: str, message: str, index: int | None = None, fid: Any = None) -> None:
         self.problems.append(Problem(code, "error", message, index, fid))
@@ -148,21 +153,10 @@ class _Reader:
         if type(geometry) is not dict or geometry.get("type") != "Polygon":
             return False
         rings = geometry.get("coordinates")
-        if type(rings) not in (list, tuple) or not rings:
+        decoded = self.decoded.pop(rings, None) if self.decoded and type(rings) is int else None
+        arrays = decoded if decoded is not None else self.plain_rings(rings)
+        if arrays is None:
             return False
-        arrays = []
-        for ring in rings:
-            if type(ring) not in (list, tuple):
-                return False
-            try:
-                array = np.asarray(ring, dtype=None)
-            except (ValueError, TypeError):
-                return False
-            if array.ndim != 2 or array.shape[1] != 2 or array.dtype.kind not in "fi":
-                return False
-            if self.scan_booleans and any(type(c) is bool for p in ring for c in p):
-                return False
-            arrays.append(array)
         part = len(self.part_obstacle)
         self.rings.extend(arrays)
         self.ring_part.extend([part] * len(arrays))
@@ -173,6 +167,25 @@ class _Reader:
         self.heights.append(None if height is None else float(height))
         self.multi.append(False)
         return True
+
+    def plain_rings(self, rings: Any) -> list[np.ndarray] | None:
+        """A Polygon's rings of 2-D numeric positions as arrays; ``None`` for anything else."""
+        if type(rings) not in (list, tuple) or not rings:
+            return None
+        arrays = []
+        for ring in rings:
+            if type(ring) not in (list, tuple):
+                return None
+            try:
+                array = np.asarray(ring, dtype=None)
+            except (ValueError, TypeError):
+                return None
+            if array.ndim != 2 or array.shape[1] != 2 or array.dtype.kind not in "fi":
+                return None
+            if self.scan_booleans and any(type(c) is bool for p in ring for c in p):
+                return None
+            arrays.append(array)
+        return arrays
 
     def read_feature(self, index: int, feature: Any) -> None:
         if not isinstance(feature, dict) or feature.get("type") != "Feature":

@@ -329,6 +329,10 @@ def _read_bytes(
         terrain = read_plain_bytes(raw, source, start=start, crs=crs)
     if terrain is not None:
         return _PlainReading(source, raw, terrain)
+    with gc_paused():  # the fast path: no problem at all, and the parsed JSON made on demand
+        terrain = read_plain_bytes(raw, source, start=start, crs=crs)
+    if terrain is not None:
+        return _PlainReading(source, raw, terrain)
     problems, text = decode_text(raw)
     with gc_paused():  # one pause for parsing and reading: see gc_paused
         data, json_problems = parse_json(text)
@@ -337,6 +341,26 @@ def _read_bytes(
             return _unreadable(source, raw, *problems)
         booleans = "true" in text or "false" in text
         return _read_data(source, raw, data, problems, booleans=booleans, start=start, crs=crs)
+
+
+class _PlainReading(Reading):
+    """A :class:`Reading` of bytes the fast path read (:mod:`terrainkit._plain`) without a
+    problem: its ``data``, the parsed JSON, is made from the bytes when first asked for (by
+    ``validate``'s checks, ``--fix``), so that a large map's coordinates are no Python objects
+    for a command that needs only the terrain."""
+
+    def __init__(self, source: str, raw: bytes, terrain: Terrain) -> None:
+        fields = {"source": source, "raw": raw, "parsed": True, "terrain": terrain}
+        for name, value in (fields | {"problems": ()}).items():
+            object.__setattr__(self, name, value)
+
+    @property
+    def data(self) -> Any:  # type: ignore[override]
+        if "_data" not in self.__dict__:
+            with gc_paused():
+                data, _ = parse_json(decode_text(self.raw)[1])
+            object.__setattr__(self, "_data", data)
+        return self.__dict__["_data"]
 
 
 class _PlainReading(Reading):

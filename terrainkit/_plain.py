@@ -1,0 +1,170 @@
+"""The reader's fast path for bytes (issue 18 item 3): a map's polygons decoded straight into
+NumPy arrays by a C parser, without a Python object per position kept.
+
+Every ``"coordinates"`` array of numbers is cut out of the bytes (:func:`split_coordinates`); the
+rest, each array replaced by its number, is parsed and checked the exact way
+(:func:`terrainkit._json.parse_json`), so ids, properties and members get the same checks; the
+cut arrays are parsed by orjson a few thousand polygons at a time and turned into ring arrays
+(:func:`polygon_rings`), which the feature walker takes as it would rings it had built. A file
+with anything else (a string or ``NaN`` among coordinates, a lane feature, a number past a
+double's range) or with any problem at all is read the exact way, which words every problem.
+"""
+
+from __future__ import annotations
+
+import re
+from itertools import chain, pairwise
+from typing import Any
+
+import numpy as np
+import orjson
+
+from terrainkit._json import decode_text, parse_json, within_nesting
+from terrainkit._reader import read_document
+from terrainkit.terrain import Terrain
+
+__all__ = ["polygon_rings", "read_plain_bytes", "split_coordinates"]
+
+#: Polygons whose coordinates are decoded at once (bounds the Python objects alive).
+_POLYGONS_AT_ONCE = 4096
+#: A ``"coordinates"`` member whose value is an array: where the fast path cuts.
+_COORDINATES = re.compile(rb'"coordinates"[ \t\n\r]*:[ \t\n\r]*\[')
+#: The first byte after an array of numbers (what an array of numbers cannot hold).
+_PAST_NUMBERS = re.compile(rb"[^-+.0-9eE\[\], \t\n\r]")
+_BLANK = b" \t\n\r"
+
+
+def read_plain_bytes(
+    raw: bytes,
+    source: str,
+    *,
+    start: tuple[float, float, float] | None = None,
+    crs: str | None = None,
+) -> Terrain | None:
+    """The fast path for bytes: the terrain read with every polygon's coordinates decoded by a C
+    parser straight into arrays, a few thousand polygons at a time
+    (:func:`terrainkit._json.split_coordinates`), the rest of the document the exact way.
+
+    ``None`` for a file with anything this path does not read (a coordinates array holding
+    more than numbers, a lane feature, a number past a double's range) or with any problem at
+    all: the exact path then reads it, and words every problem as always.
+    """
+    split = split_coordinates(raw)
+    if split is None or raw.count(b'"coordinates"') != len(split[1]):
+        return None  # a "coordinates" member not cut: where each cut lies is then unsure
+    skeleton, spans = split
+    problems, text = decode_text(skeleton)
+    if problems or not within_nesting(skeleton, problems):
+        return None
+    data, problems = parse_json(text)
+    geometries = _cut_geometries(data, len(spans)) if not problems else None
+    if geometries is None:
+        return None
+    polygons = [k for k, geometry in enumerate(geometries) if geometry.get("type") == "Polygon"]
+    rings: dict[int, list[np.ndarray]] = {}
+    try:
+        for k, geometry in enumerate(geometries):
+            if geometry.get("type") != "Polygon":
+                geometry["coordinates"] = decode_spans([spans[k]])[0]
+        for begin in range(0, len(polygons), _POLYGONS_AT_ONCE):
+            chunk = polygons[begin : begin + _POLYGONS_AT_ONCE]
+            decoded = polygon_rings(decode_spans([spans[k] for k in chunk]))
+            if decoded is None:
+                return None
+            rings.update(zip(chunk, decoded, strict=True))
+    except orjson.JSONDecodeError:
+        return None
+    del spans
+    booleans = "true" in text or "false" in text
+    terrain, problems = read_document(
+        data, source, start=start, crs=crs, _booleans=booleans, _rings=rings
+    )
+    return terrain if not problems and not rings else None  # rings left: a feature not plain
+
+
+def _cut_geometries(data: Any, count: int) -> list[dict[str, Any]] | None:
+    """The geometries whose coordinates :func:`read_plain_bytes` cut, in order: each holds the
+    number of its cut; ``None`` unless every cut is a feature geometry's coordinates."""
+    features = data.get("features") if type(data) is dict else None
+    found: list[dict[str, Any]] = []
+    for feature in features if type(features) is list else ():
+        geometry = feature.get("geometry") if type(feature) is dict else None
+        if type(geometry) is dict and type(geometry.get("coordinates")) is int:
+            if geometry["coordinates"] != len(found):
+                return None
+            found.append(geometry)
+    return found if len(found) == count else None
+
+
+def split_coordinates(raw: bytes) -> tuple[bytes, list[bytes]] | None:
+    """Every ``"coordinates"`` array of numbers cut out of JSON bytes: the rest of the bytes,
+    each array replaced by its number (0, 1, ...), and the arrays' bytes.
+
+    ``None`` when an array holds anything but numbers, brackets and commas (a string, a
+    ``NaN``, ``true``). Whether each cut is a geometry's coordinates is for the caller to check
+    on the parsed rest.
+
+    Examples
+    --------
+    >>> split_coordinates(b'{"coordinates": [[1, 2]], "type": "Point"}')
+    (b'{"coordinates": 0, "type": "Point"}', [b'[[1, 2]]'])
+    """
+    pieces: list[bytes] = []
+    spans: list[bytes] = []
+    last = 0
+    for match in _COORDINATES.finditer(raw):
+        begin = match.end() - 1
+        past = _PAST_NUMBERS.search(raw, begin)
+        stop = len(raw) if past is None else past.start()
+        end = _stripped_end(raw, begin, stop)
+        if stop < len(raw) and raw[stop] == ord('"'):  # another member follows
+            if raw[end - 1] != ord(","):
+                return None
+            end = _stripped_end(raw, begin, end - 1)
+        elif stop == len(raw) or raw[stop] != ord("}"):
+            return None
+        span = raw[begin:end]
+        if span.count(b"[") != span.count(b"]"):  # cut short by a string or a literal
+            return None
+        pieces += [raw[last:begin], b"%d" % len(spans)]
+        spans.append(span)
+        last = end
+    pieces.append(raw[last:])
+    return b"".join(pieces), spans
+
+
+def _stripped_end(raw: bytes, begin: int, end: int) -> int:
+    while end > begin and raw[end - 1] in _BLANK:
+        end -= 1
+    return end
+
+
+def decode_spans(spans: list[bytes]) -> list[Any]:
+    """The JSON values of arrays cut by :func:`split_coordinates` (orjson: RFC 8259 numbers,
+    correctly rounded); raises ``orjson.JSONDecodeError`` on bad syntax or a number past a
+    double's range, which the exact path words (or reads as infinite)."""
+    return orjson.loads(b"[" + b",".join(spans) + b"]") if spans else []
+
+
+def polygon_rings(values: list[Any]) -> list[list[np.ndarray]] | None:
+    """Polygon coordinates (lists of rings of ``[x, y]`` positions) as each polygon's rings,
+    ``(n, 2)`` float arrays that view one array: no Python object per position is kept.
+
+    ``None`` when a value is not such a list (another depth, a position of 3 numbers, an empty
+    polygon): the exact path reads and words it.
+    """
+    try:
+        rings = list(chain.from_iterable(values))
+        positions = list(chain.from_iterable(rings))
+        if positions and set(map(len, positions)) != {2}:
+            return None
+        flat = np.fromiter(chain.from_iterable(positions), np.float64, 2 * len(positions))
+    except (TypeError, ValueError):  # a number where a list belongs, or a list for a number
+        return None
+    counts = list(map(len, values))
+    if 0 in counts:
+        return None
+    sizes = np.fromiter(map(len, rings), np.int64, len(rings))
+    arrays = np.split(flat.reshape(-1, 2), np.cumsum(sizes)[:-1]) if len(rings) else []
+    bounds = np.cumsum([0, *counts]).tolist()
+    return [arrays[a:b] for a, b in pairwise(bounds)]
