@@ -7,7 +7,7 @@ import secrets
 import sys
 import textwrap
 from contextlib import ExitStack
-from typing import Any
+from typing import Any, NoReturn
 
 import click
 
@@ -142,7 +142,10 @@ def plan(
     name = name or "qlearning"
     if m is None:
         raise ParameterError("-m: missing; give the number of actions (or --actions SEQ)")
-    spec = evaluator_spec(name)
+    try:
+        spec = evaluator_spec(name)
+    except EvaluatorError as exc:  # exit 1: the plugin failed at import (docs/plugins.md)
+        _failed(exc)
     if cycles is not None:
         if "cycles" not in spec.parameters:
             raise ParameterError(f"--cycles: evaluator {name!r} does not learn (no 'cycles')")
@@ -153,7 +156,10 @@ def plan(
     if isinstance(learnt, int | float) and not isinstance(learnt, bool):
         given = f"--cycles {learnt}" if cycles is not None else f"--param cycles={learnt}"
         check_at_most("cycles", learnt, given)
-    evaluator = get_evaluator(name, **params)
+    try:
+        evaluator = get_evaluator(name, **params)
+    except EvaluatorError as exc:  # exit 1: the plugin failed in __init__
+        _failed(exc)
     context = map_context(robot_path, start, layer)
     terrain = load_map(map_path, context)
     robot = context.robot
@@ -177,8 +183,7 @@ def plan(
             timeout=timeout,
         )
     except EvaluatorError as exc:  # exit 1: the evaluator failed (docs/plugins.md)
-        click.echo(f"terrainkit: error: {exc}", err=True)
-        raise SystemExit(1) from None
+        _failed(exc)
     stopped = stop_of(result, model)
     if fmt == "json":
         data = {"terrain": terrain.source, "robot": robot.name} | result.to_dict()
@@ -187,6 +192,12 @@ def plan(
         click.echo(json.dumps(plain_json(data, nonfinite="null"), indent=2, allow_nan=False))
     else:
         click.echo(_table(terrain.source, robot.name, result, stopped), nl=False)
+
+
+def _failed(exc: EvaluatorError) -> NoReturn:
+    """Exit 1 with the one line of an evaluator that failed (``plan``'s exit 1)."""
+    click.echo(f"terrainkit: error: {exc}", err=True)
+    raise SystemExit(1) from None
 
 
 def _stop_members(stopped: tuple[int, Any] | None) -> dict[str, Any]:
@@ -267,8 +278,14 @@ def _table(source: str, robot: str, result: Any, stopped: tuple[int, Any] | None
 def evaluators(fmt: str) -> None:
     """List the registered evaluators and their parameters."""
     from planner import evaluator_names, evaluator_spec
+    from terrainkit.errors import TerrainkitError
 
-    specs = [evaluator_spec(name) for name in evaluator_names()]
+    specs = []
+    for name in evaluator_names():
+        try:
+            specs.append(evaluator_spec(name))
+        except TerrainkitError as exc:  # one plugin that cannot be imported costs one line
+            click.echo(f"terrainkit: warning: {exc}; not listed", err=True)
     if fmt == "json":
         data = [
             {

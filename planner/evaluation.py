@@ -292,8 +292,18 @@ def result_problem(result: Any, model: WalkingModel, m: int) -> str | None:
     :data:`TOLERANCE_MM`); its distance finite and their sum; fewer than ``m`` actions only
     when the walk ends where no action is available (stuck).
     """
+    try:
+        return _result_problem(result, model, m)
+    except Exception as exc:  # junk fields (say actions=None) that the checks cannot read
+        return f"the result cannot be checked ({type(exc).__name__}: {' '.join(str(exc).split())})"
+
+
+def _result_problem(result: Any, model: WalkingModel, m: int) -> str | None:
     if not isinstance(result, Evaluation):
         return f"{type(result).__name__}, not a planner.Evaluation"
+    for member in ("actions", "advances"):
+        if not isinstance(getattr(result, member), tuple | list):
+            return f"{member} is {getattr(result, member)!r}, not a tuple"
     if result.m != m:
         return f"the result is for m = {result.m}, asked for m = {m}"
     actions, advances = tuple(result.actions), tuple(result.advances)

@@ -39,7 +39,7 @@ from typing import Any
 
 from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator, protocol_problem
 from terrainkit import _validation
-from terrainkit.errors import EvaluatorNotFound, ParameterError
+from terrainkit.errors import EvaluatorError, EvaluatorNotFound, ParameterError, TerrainkitError
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -188,6 +188,12 @@ def _load(name: str, registration: _Registration) -> Callable[..., Evaluator]:
                 raise EvaluatorNotFound(
                     f"evaluator {name!r}: cannot load {registration.target!r} ({exc})"
                 ) from exc
+            except BaseException as exc:  # a plugin's module that fails while it is imported
+                if isinstance(exc, KeyboardInterrupt):
+                    raise
+                raise EvaluatorError(
+                    f"evaluator {name!r} ({registration.target}) failed at import: {_said(exc)}"
+                ) from None
         registration.loaded = target
     return registration.loaded
 
@@ -221,20 +227,32 @@ def evaluator_spec(name: str) -> EvaluatorSpec:
     registration = _lookup(name)
     if registration.spec is None:
         factory = _load(name, registration)
-        target = registration.target
-        doc = inspect.getdoc(factory) or ""
-        registration.spec = EvaluatorSpec(
-            name=name,
-            entry_point=target
-            if isinstance(target, str)
-            else f"{factory.__module__}:{getattr(factory, '__qualname__', factory)}",
-            deterministic=bool(getattr(factory, "deterministic", DEFAULT_DETERMINISTIC)),
-            learner=bool(getattr(factory, "learner", False)),
-            parameters=_parameters(factory),
-            description=plain_text(doc.split("\n\n")[0]) if doc else "",
-            origin=registration.origin,
-        )
+        try:
+            registration.spec = _describe(name, registration, factory)
+        except TerrainkitError:
+            raise
+        except Exception as exc:  # a plugin whose attributes or defaults fail when read
+            raise EvaluatorError(
+                f"evaluator {name!r} ({registration.target}) cannot be described: {_said(exc)}"
+            ) from None
     return registration.spec
+
+
+def _describe(name: str, registration: _Registration, factory: Callable[..., Any]) -> EvaluatorSpec:
+    """The :class:`EvaluatorSpec` of a loaded factory (reads the plugin's attributes)."""
+    target = registration.target
+    doc = inspect.getdoc(factory) or ""
+    return EvaluatorSpec(
+        name=name,
+        entry_point=target
+        if isinstance(target, str)
+        else f"{factory.__module__}:{getattr(factory, '__qualname__', factory)}",
+        deterministic=bool(getattr(factory, "deterministic", DEFAULT_DETERMINISTIC)),
+        learner=bool(getattr(factory, "learner", False)),
+        parameters=_parameters(factory),
+        description=plain_text(doc.split("\n\n")[0]) if doc else "",
+        origin=registration.origin,
+    )
 
 
 #: reStructuredText and Markdown markup that a docstring's first line may carry.
@@ -300,11 +318,27 @@ def _create(name: str, params: dict[str, Any]) -> Evaluator:
         raise ParameterError(
             f"{name} has no parameter {unknown[0]!r}.{suggestion} Its parameters: {allowed}"
         )
-    evaluator = factory(**params)
-    validate = getattr(evaluator, "validate", None)
-    if callable(validate):
-        validate()
+    try:
+        evaluator = factory(**params)
+        validate = getattr(evaluator, "validate", None)
+        if callable(validate):
+            validate()
+    except TerrainkitError:  # a parameter refused by its own check: the user's input
+        raise
+    except BaseException as exc:  # the plugin's constructor or validate() failed
+        if isinstance(exc, KeyboardInterrupt):
+            raise
+        raise EvaluatorError(
+            f"evaluator {name!r} ({spec.entry_point}) failed in __init__: {_said(exc)}"
+        ) from None
     return evaluator
+
+
+def _said(exc: BaseException) -> str:
+    """``Type: message`` of an exception, on one line (at most 300 characters)."""
+    text = " ".join(str(exc).split())
+    text = text if len(text) <= 300 else text[:297] + "..."
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 class _RegisterEnvOnImport(importlib.abc.MetaPathFinder):
