@@ -8,7 +8,14 @@ whose bounds cross a lane edge, so the table also shows the *parse floor* (JSON 
 geometry at all), the least any reader must do. Targets (issue #2): 100k obstacles within 2x the
 floor, and the step 10k -> 100k at most 12x the time.
 
-Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3]``.
+Whole processes (issue 18): ``--process`` runs ``terrainkit classify`` as a user does (one
+process per run, imports included, each output format written with ``-o``) beside the *stdlib
+parse floor* as a process of its own (``json.load`` of the file and its polygons built with
+shapely, nothing else), in the same run: the ratio of their wall times (target <= 1.0) and each
+child's peak RSS from ``os.wait4`` (target <= 5x the file size). The load average is printed: the
+machine is shared.
+
+Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3] [--process]``.
 """
 
 from __future__ import annotations
@@ -16,7 +23,10 @@ from __future__ import annotations
 import argparse
 import gc
 import json
+import os
 import platform
+import subprocess
+import sys
 import tempfile
 import time
 from pathlib import Path
@@ -110,16 +120,91 @@ def ours(path: Path, robot: Robot) -> tuple[float, terrainkit.Classification]:
     return time.perf_counter() - t0, result
 
 
+#: The stdlib parse floor as a process: the least a reader of the file must do.
+FLOOR_PROCESS = """
+import json, sys
+import numpy as np, shapely
+with open(sys.argv[1], "rb") as handle:
+    data = json.load(handle)
+rings = [np.asarray(f["geometry"]["coordinates"][0], dtype=float)
+         for f in data["features"] if f["geometry"]["type"] == "Polygon"]
+index = np.repeat(np.arange(len(rings)), [len(r) for r in rings])
+shapely.polygons(shapely.linearrings(np.concatenate(rings), indices=index))
+"""
+
+
+#: Runs one command and prints its wall seconds and peak RSS (KiB) from
+#: ``resource.getrusage(RUSAGE_CHILDREN)``. A launcher of its own, small (``python -S``): a child
+#: forked from this process would count this process's pages in its peak.
+LAUNCHER = """
+import resource, subprocess, sys, time
+t0 = time.perf_counter()
+code = subprocess.run(sys.argv[1:], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL).returncode
+elapsed = time.perf_counter() - t0
+print(code, elapsed, resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)
+"""
+
+
+def child(command: list[str]) -> tuple[float, int]:
+    """Wall seconds and peak RSS (bytes) of one child process."""
+    done = subprocess.run(
+        [sys.executable, "-S", "-c", LAUNCHER, *command], capture_output=True, text=True
+    )
+    code, elapsed, rss = done.stdout.split()
+    if int(code) not in (0, 1):  # 1: a path finding, a result like any other
+        raise SystemExit(f"{' '.join(command)}: exit status {code}")
+    return float(elapsed), int(rss) * 1024
+
+
+def processes(path: Path, repeat: int, formats: list[str]) -> None:
+    """``terrainkit classify`` and the floor as processes, interleaved run by run so that both
+    see the same load; best of ``repeat``."""
+    size = path.stat().st_size
+    floor_runs, ours = [], {fmt: [] for fmt in formats}
+    for _ in range(repeat):
+        floor_runs.append(child([sys.executable, "-c", FLOOR_PROCESS, str(path)]))
+        for fmt in formats:
+            out = path.with_suffix(f".out.{fmt}")
+            command = [sys.executable, "-m", "terrainkit", "classify", str(path)]
+            ours[fmt].append(child([*command, "--format", fmt, "-o", str(out)]))
+    base = min(t for t, _ in floor_runs)
+    base_rss = max(r for _, r in floor_runs)
+    print(
+        f"  {path.name}: {size / 1e6:.1f} MB; floor process {base:.2f} s, "
+        f"peak RSS {base_rss / 1e6:.0f} MB ({base_rss / size:.1f}x the file)"
+    )
+    for fmt, runs in ours.items():
+        best = min(t for t, _ in runs)
+        rss = max(r for _, r in runs)
+        print(
+            f"  classify --format {fmt:8} {best:7.2f} s  {best / base:5.2f}x floor  "
+            f"peak RSS {rss / 1e6:5.0f} MB  {rss / size:5.1f}x the file"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", type=int, nargs="+", default=[1_000, 10_000, 100_000])
     parser.add_argument("--repeat", type=int, default=3, help="best of this many runs")
+    parser.add_argument(
+        "--process", action="store_true", help="whole processes against the floor process"
+    )
+    parser.add_argument("--formats", nargs="+", default=["table", "json", "csv", "geojson"])
     args = parser.parse_args()
     robot = Robot()
     print(
-        f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, "
-        f"python {platform.python_version()}, shapely {shapely.__version__}"
+        f"machine: {platform.machine()}, {platform.processor() or 'cpu'}, {os.cpu_count()} "
+        f"cores, python {platform.python_version()}, shapely {shapely.__version__}"
     )
+    print("load average (1, 5, 15 min): " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
+    if args.process:
+        with tempfile.TemporaryDirectory() as tmp:
+            for n in args.sizes:
+                path = Path(tmp) / f"map-{n}.geojson"
+                path.write_text(json.dumps(make_map(n)))
+                processes(path, args.repeat, args.formats)
+        print("load average after: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
+        return
     print(
         f"{'obstacles':>10} {'seconds':>9} {'obst/s':>10} {'floor s':>9} {'x floor':>8} "
         f"{'parse s':>9} {'x parse':>8}  records"
@@ -140,6 +225,7 @@ def main() -> None:
             )
     if 10_000 in times and 100_000 in times:
         print(f"10k -> 100k: {times[100_000] / times[10_000]:.1f}x the time")
+    print("load average after: " + ", ".join(f"{x:.2f}" for x in os.getloadavg()))
 
 
 if __name__ == "__main__":
