@@ -6,15 +6,16 @@ from pathlib import Path
 from typing import Any
 
 import click
-import numpy as np
 
 from terrainkit import _validation
 from terrainkit._io import write_atomic
-from terrainkit.cli._common import check_not_input, echo, robot_option
+from terrainkit.cli._common import check_not_input, dumps_json, echo, robot_option
 from terrainkit.errors import OutputError
-from terrainkit.generate import COUNT_KEYS, SHAPES, dumps_terrain, generate_terrains
+from terrainkit.generate import COUNT_KEYS, SHAPES, _prepare
+from terrainkit.generate._batch import Request, drawn_terrains
+from terrainkit.generate._write import BatchWriter
 from terrainkit.limits import check_at_most
-from terrainkit.robot import load_robot
+from terrainkit.robot import Robot, load_robot
 
 __all__ = ["generate"]
 
@@ -91,6 +92,23 @@ def _count_option(key: str) -> Any:
     metavar="K",
     help="Write K terrains into the folder -o (terrain-0001.geojson, ...).",
 )
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json"]),
+    default="table",
+    show_default=True,
+    help="table: one line on stderr saying what was written; json: a summary on stdout (files, "
+    "seeds, counts).",
+)
+@click.option(
+    "-j",
+    "--jobs",
+    type=click.IntRange(min=0),
+    default=0,
+    show_default=True,
+    help="Worker processes; 0 = one per CPU for 64 terrains or more.",
+)
 def generate(
     output: str,
     small_left: int | tuple[int, int],
@@ -102,6 +120,8 @@ def generate(
     seed: int | None,
     shapes: str,
     count: int | None,
+    fmt: str,
+    jobs: int,
 ) -> None:
     """Write terrains whose classification at distance D is exactly the requested counts.
 
@@ -109,19 +129,23 @@ def generate(
     is verified with `terrainkit classify`'s own method before it is written. Requests that
     cannot fit in the path section are refused with the reason.
     """
-    robot = load_robot(robot_path)
     counts = {
         "small_left": small_left,
         "large_left": large_left,
         "small_right": small_right,
         "large_right": large_right,
     }
+    _check_limits(counts, distance, seed, count)
+    robot = load_robot(robot_path)
     to_stdout = output == "-"  # as everywhere: -o - is standard output
     if to_stdout and count is not None:
         raise OutputError("-o -: --count writes a folder of files; give the folder's name")
+    if to_stdout and fmt == "json":
+        raise OutputError(
+            "-o - --format json: the terrain goes to standard output, where the JSON summary "
+            "would; give -o FILE"
+        )
     target = Path(output)
-    if count is not None:
-        check_at_most("count", count, f"--count {count}", parameter="count")
     if count is None and not to_stdout:
         check_not_input(target, (robot_path,))
     if count is None and not to_stdout and target.is_dir():
@@ -129,31 +153,95 @@ def generate(
     if count is not None and target.exists() and not target.is_dir():
         raise OutputError(f"-o {output}: is a file; with --count, -o names a folder")
     # checked here, by the library's rule, because SeedSequence has its own wording for -1;
-    # --distance and the counts are checked by generate_terrains itself
+    # --distance and the counts are checked by the library itself
     _validation.check("generate", "seed", seed, _validation.SHARED["seed"])
-    sequence = np.random.SeedSequence(seed)
-    terrains = generate_terrains(
-        count or 1, robot, counts=counts, distance=distance, seed=sequence, shapes=shapes
-    )
+    robot, wanted, root = _prepare(count or 1, robot, counts, distance, seed, shapes, "generate")
+    request = Request(robot, wanted, distance, shapes, root.entropy, root.spawn_key, root.pool_size)
     width = max(4, len(str(count or 1)))
     written = 0
-    # Each terrain is written as soon as it is drawn: nothing in proportion to --count is
-    # held in memory, and an interrupted run leaves every file it reported whole.
-    for number, data in enumerate(terrains, start=1):
-        if to_stdout:
-            echo(dumps_terrain(data), nl=False)
-        else:
-            path = target / f"terrain-{number:0{width}d}.geojson" if count is not None else target
-            write_atomic(path, dumps_terrain(data))
-        written += 1
+    # what --format json lists: each file's number and drawn counts (compact, as --count may be
+    # large)
+    listed: list[tuple[int, tuple[int, ...]]] = []
+    # Each terrain is written as it comes (flushed to disk a batch at a time): nothing in
+    # proportion to --count is held but the summary's counts, and an interrupted run leaves
+    # only whole files.
+    with BatchWriter() as writer:
+        for drawn in drawn_terrains(request, count or 1, jobs):
+            if to_stdout:
+                echo(drawn.text, nl=False)
+            elif count is None:
+                write_atomic(target, drawn.text)
+            else:
+                writer.write(target / _name(drawn.number, width), drawn.text)
+            written += 1
+            if fmt == "json":
+                listed.append((drawn.number, tuple(drawn.counts[key] for key in COUNT_KEYS)))
+    if fmt == "json":
+        echo(dumps_json(_summary(target, count, width, robot, request, listed), indent=2))
+        return
     asked = ", ".join(f"{key.replace('_', ' ')} {_show(counts[key])}" for key in COUNT_KEYS)
     where = f"{written} terrains into {target}" if count is not None else str(target)
     where = "standard output" if to_stdout else where
     echo(
         f"wrote {where}: {asked} at distance {distance:g} mm for robot {robot.name!r} "
-        f"(seed {sequence.entropy})",
+        f"(seed {root.entropy})",
         err=True,
     )
+
+
+def _name(number: int, width: int) -> str:
+    return f"terrain-{number + 1:0{width}d}.geojson"
+
+
+def _check_limits(
+    counts: dict[str, int | tuple[int, int]], distance: float, seed: int | None, count: int | None
+) -> None:
+    """Every parameter under its limit (terrainkit.limits), before anything is drawn."""
+    if count is not None:
+        check_at_most("count", count, f"--count {count}", parameter="count")
+    # the library's rule first (finite, >= 0), then the limit
+    _validation.check("generate", "distance", distance, _validation.SHARED["distance"])
+    check_at_most("generate-distance", distance, f"--distance {distance:g}")
+    total = sum(value[1] if isinstance(value, tuple) else value for value in counts.values())
+    asked = " + ".join(f"--{key.replace('_', '-')} {_show(counts[key])}" for key in COUNT_KEYS)
+    check_at_most("generate-obstacles", total, f"{asked}: {total} obstacles")
+    if seed is not None and seed >= 0:
+        check_at_most("generate-seed", seed, f"--seed {seed}")
+
+
+def _summary(
+    target: Path,
+    count: int | None,
+    width: int,
+    robot: Robot,
+    request: Request,
+    written: list[tuple[int, tuple[int, ...]]],
+) -> dict[str, Any]:
+    """``generate --format json``: what was written, each file with its seed and counts."""
+    asked = {
+        key: list(value) if isinstance(value, tuple) else value
+        for key, value in request.wanted.items()
+    }
+    files = []
+    for number, drawn in written:
+        path = target / _name(number, width) if count is not None else target
+        files.append(
+            {
+                "path": str(path),
+                "seed": {"entropy": request.entropy, "spawn_key": [*request.spawn_key, number]},
+                "counts": dict(zip(COUNT_KEYS, drawn, strict=True)),
+            }
+        )
+    return {
+        "output": str(target),
+        "terrains": len(written),
+        "seed": request.entropy,
+        "robot": robot.name,
+        "distance": request.distance,
+        "shapes": request.shapes,
+        "requested": asked,
+        "files": files,
+    }
 
 
 def _show(value: int | tuple[int, int]) -> str:

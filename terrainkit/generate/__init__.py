@@ -43,6 +43,7 @@ from terrainkit.generate.layout import (
     refuse_impossible,
 )
 from terrainkit.generate.shapes import SHAPES, Shape, draw_terrain, dumps_terrain
+from terrainkit.limits import check_at_most
 from terrainkit.robot import Robot, default_robot
 
 __all__ = [
@@ -97,10 +98,19 @@ _SEEDS = _validation.Custom(
 
 
 def _check_counts(owner: str, counts: Mapping[str, int], distance: object) -> float:
+    """The counts and the distance checked by the library's rules and under their limits
+    (``generate-obstacles``, ``generate-distance``: :mod:`terrainkit.limits`)."""
     for key in COUNT_KEYS:
         _validation.check(owner, key, counts[key], _COUNT)
     _validation.check(owner, "distance", distance, _validation.SHARED["distance"])
+    check_at_most("generate-distance", distance, f"distance {distance:g}", parameter="distance")  # type: ignore[arg-type]
+    total = sum(counts[key] for key in COUNT_KEYS)
+    check_at_most("generate-obstacles", total, f"{total} obstacles ({_listed(counts)})")
     return float(distance)  # type: ignore[arg-type]
+
+
+def _listed(counts: Mapping[str, int]) -> str:
+    return ", ".join(f"{key} {counts[key]}" for key in COUNT_KEYS)
 
 
 def _as_rng(seed: int | np.random.Generator | np.random.SeedSequence | None) -> np.random.Generator:
@@ -162,16 +172,24 @@ def generate_terrain(
     }
     distance = _check_counts("generate_terrain", counts, distance)
     _validation.check("generate_terrain", "shapes", shapes, _SHAPES)
-    rng = _as_rng(seed)
+    return _generate(robot, counts, distance, _as_rng(seed), shapes)[0]
+
+
+def _generate(
+    robot: Robot, counts: Mapping[str, int], distance: float, rng: np.random.Generator, shapes: str
+) -> tuple[dict[str, Any], str]:
+    """The terrain of checked parameters, as data and as the text :func:`dumps_terrain` writes
+    (the text is what was verified)."""
     lim = limits(robot, distance)
     refuse_impossible(counts, lim)
     for attempt in range(_MAX_ATTEMPTS):
         layout = plan_layout(counts, robot, distance, rng, pack=attempt / _MAX_ATTEMPTS)
         if layout is None:
             continue
-        data = json.loads(dumps_terrain(draw_terrain(layout, robot, shapes, rng, lim)))
+        text = dumps_terrain(draw_terrain(layout, robot, shapes, rng, lim))
+        data = json.loads(text)
         if _verify(data, robot, counts, distance):
-            return data
+            return data, text
     n = sum(counts.values())
     raise ParameterError(
         f"could not place {n} obstacles ({', '.join(f'{k} {v}' for k, v in counts.items())}) "
@@ -215,7 +233,27 @@ def generate_terrains(
     >>> len(terrains)
     3
     """
-    owner = "generate_terrains"
+    robot, wanted, root = _prepare(count, robot, counts, distance, seed, shapes)
+    for _ in range(count):
+        # One child at a time: the same children as root.spawn(count), without allocating
+        # them all before the first terrain (count may be 10**8).
+        (child,) = root.spawn(1)
+        rng = np.random.default_rng(child)
+        drawn = _drawn(wanted, rng)
+        yield generate_terrain(robot, distance=distance, seed=rng, shapes=shapes, **drawn)
+
+
+def _prepare(
+    count: int,
+    robot: Robot | None,
+    counts: Mapping[str, int | tuple[int, int]] | None,
+    distance: float,
+    seed: int | np.random.SeedSequence | None,
+    shapes: str,
+    owner: str = "generate_terrains",
+) -> tuple[Robot, dict[str, int | tuple[int, int]], np.random.SeedSequence]:
+    """The checked parameters of :func:`generate_terrains`: the robot, the requested counts
+    (every key) and the root seed."""
     _validation.check(owner, "count", count, _validation.Integral(1))
     _validation.check(owner, "robot", robot, _ROBOT)
     _validation.check(owner, "counts", counts, _COUNTS)
@@ -230,13 +268,12 @@ def generate_terrains(
     largest = {k: v[1] if isinstance(v, tuple) else v for k, v in wanted.items()}
     refuse_impossible(largest, limits(robot, _check_counts(owner, largest, distance)))
     root = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-    for _ in range(count):
-        # One child at a time: the same children as root.spawn(count), without allocating
-        # them all before the first terrain (count may be 10**8).
-        (child,) = root.spawn(1)
-        rng = np.random.default_rng(child)
-        drawn = {
-            key: int(rng.integers(value[0], value[1] + 1)) if isinstance(value, tuple) else value
-            for key, value in wanted.items()
-        }
-        yield generate_terrain(robot, distance=distance, seed=rng, shapes=shapes, **drawn)
+    return robot, wanted, root
+
+
+def _drawn(wanted: Mapping[str, int | tuple[int, int]], rng: np.random.Generator) -> dict[str, int]:
+    """The counts of one terrain: a range ``(lo, hi)`` drawn from ``rng``, in key order."""
+    return {
+        key: int(rng.integers(value[0], value[1] + 1)) if isinstance(value, tuple) else value
+        for key, value in wanted.items()
+    }
