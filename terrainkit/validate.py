@@ -176,7 +176,7 @@ def validate_reading(
     with warnings.catch_warnings(), np.errstate(all="ignore"):
         # Overflowing arithmetic on absurd coordinates is reported as problems, not as warnings.
         warnings.simplefilter("ignore", RuntimeWarning)
-        data, core = reading.data, reading.problems
+        data, core = _document(reading), reading.problems
         stages: list[tuple[str, Callable[[], list[Problem]]]] = [
             ("the schema check", lambda: _schema_problems(data, core)),
             ("the id check", lambda: _id_problems(data)),
@@ -268,6 +268,9 @@ def _signature(value: Any, key: Any = None) -> Any:
     if isinstance(value, str):
         return value if key in ("type", "kind") else ("str",)
     if isinstance(value, list):
+        known = _PLACEHOLDER_SIGNATURES.get(id(value))
+        if known is not None:  # the skeleton's placeholder coordinates, the same list each time
+            return known
         return ("list", tuple(_signature(item) for item in value))
     if isinstance(value, dict):
         return ("dict", tuple(sorted((k, _signature(v, k)) for k, v in value.items())))
@@ -290,7 +293,11 @@ def _schema_errors(
         return
     for error in _schema_validator().iter_errors({**skeleton, "features": []}):
         yield list(error.absolute_path), error.message, str(error.validator)
-    for error in _schema_validator("features").iter_errors(data["features"]):
+    # What the schema says of the list as a whole is how many of its items are starts: the
+    # validator sees the same verdict on the features that may be starts alone (it walked
+    # every feature of every file through its "contains" subschema, a third of the time).
+    maybe_starts = [f for f in data["features"] if _may_be_start(f)]
+    for error in _schema_validator("features").iter_errors(maybe_starts):
         yield ["features", *error.absolute_path], error.message, str(error.validator)
     feature_validator = _schema_validator("feature")
     for index, feature in enumerate(skeleton["features"]):
@@ -304,6 +311,13 @@ def _schema_errors(
             _VALID_FEATURES[signature] = None
         for error in errors:
             yield ["features", index, *error.absolute_path], error.message, str(error.validator)
+
+
+def _may_be_start(feature: Any) -> bool:
+    """Whether a feature can match the schema's ``isStart`` (an object whose ``properties`` is
+    an object with ``kind`` "start"); a superset, the validator decides."""
+    properties = feature.get("properties") if isinstance(feature, dict) else None
+    return isinstance(properties, dict) and properties.get("kind") == "start"
 
 
 def _schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
@@ -336,6 +350,10 @@ _PLACEHOLDER = {
 }
 
 
+#: The signatures of the placeholders, by identity (:func:`_signature` of a skeleton).
+_PLACEHOLDER_SIGNATURES: dict[int, Any] = {}
+
+
 def _skeleton(data: Any, covered: set[int | None]) -> Any:
     """What the schema still has to look at, with the same JSON pointers as ``data``.
 
@@ -361,6 +379,22 @@ def _skeleton(data: Any, covered: set[int | None]) -> Any:
         geometry = {**geometry, "coordinates": _PLACEHOLDER[gtype]}
         features.append({**feature, "geometry": geometry})
     return {**data, "features": features}
+
+
+_PLACEHOLDER_SIGNATURES.update({id(v): _signature(v) for v in _PLACEHOLDER.values()})
+
+
+def _document(reading: Reading) -> Any:
+    """The parsed JSON of ``reading``. Bytes the reader found nothing wrong with (no problem
+    at all: UTF-8 without a byte-order mark, strict JSON without repeated keys) are standard
+    JSON, which :func:`json.loads` parses to the same values in C, at half the cost of the
+    reader's own parser, whose work is reporting problems."""
+    if not reading.problems and reading.raw is not None:
+        try:
+            return json.loads(reading.raw)
+        except (ValueError, RecursionError):  # what the reader's parser says of it, then
+            pass
+    return reading.data
 
 
 def _id_problems(data: Any) -> list[Problem]:
