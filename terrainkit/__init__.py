@@ -18,35 +18,101 @@ planner's errors) lives in its module.
 
 from __future__ import annotations
 
+import sys
+from importlib import import_module
 from importlib.metadata import PackageNotFoundError, version
+from types import ModuleType
+from typing import TYPE_CHECKING, Any
 
-from terrainkit.classify import (
-    CLASSES,
-    Classification,
-    Survey,
-    Violation,
-    classify,
-    obstacle_class,
-    survey,
-)
-from terrainkit.context import MapContext
-from terrainkit.errors import (
-    OutputError,
-    ParameterError,
-    RobotConfigError,
-    TerrainFileError,
-    TerrainkitError,
-)
-from terrainkit.io import Reading, load_terrain, read_terrain
-from terrainkit.lanes import TOLERANCE
-from terrainkit.problems import Problem
-from terrainkit.robot import Robot, default_robot, load_robot
-from terrainkit.terrain import Start, Terrain
+if TYPE_CHECKING:  # for type checkers; at run time each name is imported on first use
+    from terrainkit.classify import (
+        CLASSES,
+        Classification,
+        Survey,
+        Violation,
+        classify,
+        obstacle_class,
+        survey,
+    )
+    from terrainkit.context import MapContext
+    from terrainkit.errors import (
+        OutputError,
+        ParameterError,
+        RobotConfigError,
+        TerrainFileError,
+        TerrainkitError,
+    )
+    from terrainkit.io import Reading, load_terrain, read_terrain
+    from terrainkit.lanes import TOLERANCE
+    from terrainkit.problems import Problem
+    from terrainkit.robot import Robot, default_robot, load_robot
+    from terrainkit.terrain import Start, Terrain
 
 try:
     __version__ = version("terrainkit")
 except PackageNotFoundError:  # a source checkout that is not installed
     __version__ = "0.0.0+unknown"
+
+#: Where each exported name lives: ``import terrainkit`` imports none of them (numpy, shapely,
+#: pandas wait until a name is used), so ``terrainkit --version`` and the CLI start fast.
+_EXPORTS: dict[str, str] = {
+    **dict.fromkeys(
+        [
+            "CLASSES",
+            "Classification",
+            "Survey",
+            "Violation",
+            "classify",
+            "obstacle_class",
+            "survey",
+        ],
+        "terrainkit.classify",
+    ),
+    "MapContext": "terrainkit.context",
+    **dict.fromkeys(
+        [
+            "OutputError",
+            "ParameterError",
+            "RobotConfigError",
+            "TerrainFileError",
+            "TerrainkitError",
+        ],
+        "terrainkit.errors",
+    ),
+    **dict.fromkeys(["Reading", "load_terrain", "read_terrain"], "terrainkit.io"),
+    "TOLERANCE": "terrainkit.lanes",
+    "Problem": "terrainkit.problems",
+    **dict.fromkeys(["Robot", "default_robot", "load_robot"], "terrainkit.robot"),
+    **dict.fromkeys(["Start", "Terrain"], "terrainkit.terrain"),
+}
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'terrainkit' has no attribute {name!r}")
+    value = getattr(import_module(module), name)
+    globals()[name] = value  # once: the next use is a plain lookup
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
+
+
+class _Package(ModuleType):
+    """The package's module type: importing the submodule ``terrainkit.classify`` must not
+    hide the function ``terrainkit.classify`` (the import system binds a submodule as an
+    attribute of its package; eagerly imported, the function was bound after it)."""
+
+    def __setattr__(self, name: str, value: Any) -> None:
+        if name in _EXPORTS and isinstance(value, ModuleType):
+            return
+        super().__setattr__(name, value)
+
+
+sys.modules[__name__].__class__ = _Package
+
 
 __all__ = [
     "CLASSES",

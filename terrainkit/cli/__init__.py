@@ -12,6 +12,12 @@ So the core names no package above it. A command's module is imported only when 
 runs (or ``--help`` lists it): ``terrainkit classify`` never pays for the planner or the
 report machinery. A command whose entry point cannot be loaded costs one warning line in the
 listing and a one-line error when it is run; the other commands work as before.
+
+``terrainkit --version`` and TAB completion of command names import no command and nothing
+heavy (no numpy, shapely or pandas: ``terrainkit`` itself imports its names on first use), so
+they answer in a small fraction of a second (benchmarks/cli_startup.py). Completion is click's:
+``eval "$(_TERRAINKIT_COMPLETE=bash_source terrainkit)"`` (zsh_source, fish_source), the same
+variable under ``python -m terrainkit``.
 """
 
 from __future__ import annotations
@@ -20,13 +26,14 @@ import difflib
 import functools
 import sys
 from importlib.metadata import EntryPoint, PackageNotFoundError, distribution, entry_points
+from typing import Any
 
 import click
+from click.shell_completion import CompletionItem
 
-from terrainkit.cli._common import echo, error_line
 from terrainkit.errors import TerrainkitError
 
-__all__ = ["COMMAND_GROUP", "main"]
+__all__ = ["COMMAND_GROUP", "COMPLETE_VAR", "main"]
 
 #: The entry-point group every ``terrainkit`` command is registered in.
 COMMAND_GROUP = "terrainkit.commands"
@@ -36,6 +43,15 @@ _SUMMARY_LIMIT = 300
 
 #: The distribution whose commands win when another one registers the same name.
 _OWN_DISTRIBUTION = "terrainkit"
+
+#: The environment variable of click's shell completion, whatever the program is called.
+COMPLETE_VAR = "_TERRAINKIT_COMPLETE"
+
+
+def _echo(text: str, *, err: bool = False) -> None:
+    from terrainkit.cli._common import echo  # the helpers import numpy: only when printing
+
+    echo(text, err=err)
 
 
 @functools.cache
@@ -129,7 +145,7 @@ class _EntryPointGroup(click.Group):
         for name in self.list_commands(ctx):
             command = self.get_command(ctx, name)
             if isinstance(command, _BrokenCommand):
-                echo(f"terrainkit: warning: {command.problem}", err=True)
+                _echo(f"terrainkit: warning: {command.problem}", err=True)
             if command is not None and not command.hidden:
                 rows.append((name, command.get_short_help_str(limit=_SUMMARY_LIMIT)))
         if rows:
@@ -140,10 +156,27 @@ class _EntryPointGroup(click.Group):
         try:
             return super().invoke(ctx)
         except TerrainkitError as exc:
+            from terrainkit.cli._common import error_line
+
             name = ctx.invoked_subcommand
             command = None if name is None else self.get_command(ctx, name)
-            echo(error_line(exc, command), err=True)
+            _echo(error_line(exc, command), err=True)
             ctx.exit(2)
+
+    def shell_complete(self, ctx: click.Context, incomplete: str) -> list[CompletionItem]:
+        # click loads every command to show its summary beside its name; a name is enough
+        # here, and loading none keeps TAB instant (a command's own options still load it)
+        names = [name for name in self.list_commands(ctx) if name.startswith(incomplete)]
+        items = [CompletionItem(name) for name in names]
+        if incomplete.startswith("-") or not names:
+            items += [
+                item for item in super().shell_complete(ctx, incomplete) if item.value not in names
+            ]
+        return items
+
+    def main(self, *args: Any, **kwargs: Any) -> Any:  # type: ignore[override]
+        kwargs.setdefault("complete_var", COMPLETE_VAR)
+        return super().main(*args, **kwargs)
 
 
 @click.group(cls=_EntryPointGroup, context_settings={"help_option_names": ["-h", "--help"]})
