@@ -30,13 +30,18 @@ from planner.study.records import StudyMeta
 from reports._stats import rankdata
 from reports.analysis import best_runs, cycle_stats
 from reports.claims import check_claims
+from reports.claims.replicates import replicate_index
 from reports.feet import RecordedWalks
+from terrainkit._data import data_path
 from terrainkit._io import plain_json
 
 __all__ = [
     "CLOSENESS",
+    "LITERAL_READING",
     "closest",
+    "is_literal",
     "optimum_runs",
+    "paper_parameters",
     "sensitivity",
     "table3_error",
     "table4_ratio",
@@ -49,6 +54,39 @@ CLOSENESS = (
     "by |log| of Table 4's ratio (geometric mean of median / the paper's median); ties: the "
     "smaller Table 3 error, then the study's order"
 )
+
+
+#: The literal reading of the two choices the paper leaves open: eq. (3)'s n is "the number of
+#: iteration cycles", and the reward c = l is in mm, the unit of every length the paper gives.
+LITERAL_READING = {"temperature_schedule": "cycle", "reward_unit": "mm"}
+
+
+def paper_parameters() -> dict[str, float]:
+    """The learner's parameters the paper states (``data/reference/table1.csv``)."""
+    path = data_path("reference", "table1.csv")
+    if not path.is_file():
+        return {}
+    table = pd.read_csv(path)
+    return {str(k): float(v) for k, v in zip(table["parameter"], table["value"], strict=True)}
+
+
+def is_literal(params: Mapping[str, Any], paper: Mapping[str, float]) -> bool:
+    """Whether a variant's parameters (``params``: every value it runs with) are the literal
+    reading: :data:`LITERAL_READING` and every parameter the paper states at its value.
+
+    >>> is_literal({"temperature_schedule": "cycle", "reward_unit": "mm", "beta": 0.9},
+    ...            {"beta": 0.9})
+    True
+    >>> is_literal({"temperature_schedule": "state", "reward_unit": "mm", "beta": 0.9},
+    ...            {"beta": 0.9})
+    False
+    """
+    if any(params.get(k) != v for k, v in LITERAL_READING.items()):
+        return False
+    return bool(paper) and all(
+        k in params and params[k] is not None and math.isclose(float(params[k]), v)
+        for k, v in paper.items()
+    )
 
 
 def _runs(results: pd.DataFrame, evaluator: str) -> pd.DataFrame:
@@ -169,37 +207,31 @@ def _base(meta: StudyMeta, name: str) -> str:
     return name
 
 
-def sensitivity(
+def _variant_rows(
     data: Any,
+    learners: Sequence[str],
+    results: pd.DataFrame,
     kinds: Mapping[str, str],
-    replay: bool = True,
-    *,
-    recorded: RecordedWalks | None = None,
-) -> dict[str, Any] | None:
-    """Every number of the section "How the conclusions depend on the model's reading", or None
-    when the study has fewer than two learner variants.
-
-    ``data``: a :class:`reports.data.StudyData`; ``kinds``: terrain name -> kind, as the report
-    classifies them; ``recorded``: the run records shared with the rest of the
-    report (by default made here, once for every variant).
-    """
-    learners = [e for e in data.evaluators if data.is_learner(e)]
-    if len(learners) < 2:
-        return None
+    replay: bool,
+    recorded: RecordedWalks,
+    paper: Mapping[str, float],
+) -> list[dict[str, Any]]:
+    """Per learner variant, its numbers on ``results`` (a block of the study's runs)."""
     table3 = data.reference.get("table3")
     table4 = data.reference.get("table4")
-    recorded = RecordedWalks(data.folder) if recorded is None else recorded
     rows = []
-    by_variant = dict(tuple(data.results.groupby("evaluator", sort=False)))  # split once
+    by_variant = dict(tuple(results.groupby("evaluator", sort=False)))  # split once
     for name in learners:
-        own = by_variant[name]
+        own = by_variant.get(name, results.iloc[:0])
         t3, t4 = table3_error(own, table3, name), table4_ratio(own, table4, name)
         claims = variant_claims(data, name, kinds, replay=replay, recorded=recorded, results=own)
+        effective = dict(data.meta.effective_params.get(name, {}) or {})
         rows.append(
             {
                 "variant": name,
                 "evaluator": _base(data.meta, name),
                 "params": dict(data.meta.params.get(name, {})),
+                "literal": is_literal(effective, paper),
                 "table3_error": t3["error"],
                 "table3_cells": t3["cells"],
                 "at_optimum": optimum_runs(own, name),
@@ -210,14 +242,107 @@ def sensitivity(
                 "testable": sum(c["verdict"] != "not testable" for c in claims),
             }
         )
+    return rows
+
+
+def _held_out(blocks: Sequence[list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """Each variant over the held-out seed blocks: mean Table 3 error, geometric mean of the
+    Table 4 ratios, runs at the optimum summed, and per claim in how many blocks it holds."""
+    out = []
+    for i, first in enumerate(blocks[0]):
+        rows = [block[i] for block in blocks]
+        errors = [r["table3_error"] for r in rows if r["table3_error"] is not None]
+        ratios = [r["table4_ratio"] for r in rows if r["table4_ratio"]]
+        claims = {}
+        for c in first["claims"]:
+            verdicts = [
+                next(x for x in r["claims"] if x["key"] == c["key"])["verdict"] for r in rows
+            ]
+            claims[c["key"]] = {"studies": len(rows), "holds": verdicts.count("holds")}
+        reached = sum(r["at_optimum"]["reached"] for r in rows)
+        total = sum(r["at_optimum"]["runs"] for r in rows)
+        out.append(
+            {
+                "variant": first["variant"],
+                "literal": first["literal"],
+                "table3_error": float(np.mean(errors)) if errors else None,
+                "table4_ratio": float(np.exp(np.mean(np.log(ratios)))) if ratios else None,
+                "at_optimum": {"reached": reached, "runs": total},
+                "claims": claims,
+                "holding_by_seed": [r["holding"] for r in rows],
+                "testable_by_seed": [r["testable"] for r in rows],
+            }
+        )
+    return out
+
+
+def sensitivity(
+    data: Any,
+    kinds: Mapping[str, str],
+    replay: bool = True,
+    *,
+    recorded: RecordedWalks | None = None,
+) -> dict[str, Any] | None:
+    """Every number of the section "How the conclusions depend on the model's reading", or None
+    when the study has fewer than two learner variants.
+
+    The variant closest to the paper is chosen on the **calibration** seeds and reported on the
+    **held-out** seeds: with ``study.replicates = k > 1`` seed block 0 (runs ``0 ... r - 1`` of
+    each cell, ``r = runs / k``) calibrates and blocks ``1 ... k - 1`` are held out
+    (``calibration.seeds``, ``heldout.seeds``: block numbers; each run's seed is derived from the
+    study seed, the terrain, m and the run). With one block both are the same runs, and
+    ``disjoint`` says so. The variant that reads the paper literally is flagged ``literal``
+    (:func:`is_literal`).
+
+    ``data``: a :class:`reports.data.StudyData`; ``kinds``: terrain name -> kind, as the report
+    classifies them; ``recorded``: the run records shared with the rest of the
+    report (by default made here, once for every variant).
+    """
+    learners = [e for e in data.evaluators if data.is_learner(e)]
+    if len(learners) < 2:
+        return None
+    recorded = RecordedWalks(data.folder) if recorded is None else recorded
+    paper = paper_parameters()
+    replicates = int(data.meta.config.get("replicates") or 1)
+    per = max(1, int(data.meta.runs or 1) // replicates)
+    results = data.results
+    block = replicate_index(results["run"], per) if replicates > 1 else np.zeros(len(results))
+    calibration = results[block == 0]
+    rows = _variant_rows(data, learners, calibration, kinds, replay, recorded, paper)
+    chosen = closest(rows)
+    held_seeds = list(range(1, replicates))
+    held_blocks = [
+        _variant_rows(data, learners, results[block == k], kinds, replay, recorded, paper)
+        for k in held_seeds
+    ]
+    heldout = _held_out(held_blocks) if held_blocks else []
     keys = [c["key"] for c in rows[0]["claims"]]
+    literal = [r["variant"] for r in rows if r["literal"]]
     return plain_json(
         {
             "variants": rows,
             "claim_keys": keys,
             "claim_statements": {c["key"]: c["statement"] for c in rows[0]["claims"]},
-            "closest": closest(rows),
+            "closest": chosen,
             "closeness": CLOSENESS,
             "most_claims": max(rows, key=lambda r: r["holding"])["variant"],
+            "literal": literal[0] if literal else None,
+            "paper_parameters": paper,
+            "literal_reading": "eq. (3)'s n counts iteration cycles and the reward c = l is in "
+            "mm (the unit of every length in the paper), every parameter the paper states at its "
+            "value (data/reference/table1.csv)",
+            "disjoint": bool(held_seeds),
+            "calibration": {"seeds": [0], "runs_per_cell": per, "closest": chosen},
+            "heldout": {
+                "seeds": held_seeds,
+                "runs_per_cell": per,
+                "variants": heldout,
+                "closest_by_seed": {
+                    str(k): closest(b) for k, b in zip(held_seeds, held_blocks, strict=True)
+                },
+            },
+            "seed_blocks": "seed block k: runs k*r ... (k+1)*r - 1 of each cell (r runs per cell "
+            "per block, study.replicates blocks), every run's seed derived from the study seed, "
+            "the terrain, m and the run: blocks are independent seeds of the same design",
         }
     )
