@@ -77,6 +77,8 @@ def is_ogr_source(path: str | os.PathLike[str], head: bytes = b"") -> bool:
     """Whether ``path`` is for OGR: by its suffix (or a folder), or by its first bytes."""
     if isinstance(path, str) and path == "-":
         return any(head.startswith(m) for m in _MAGIC)
+    if os.fsdecode(path).startswith("/vsi"):  # GDAL's virtual file systems
+        return True
     suffix = Path(path).suffix.lower()
     return suffix in OGR_SUFFIXES or any(head.startswith(m) for m in _MAGIC)
 
