@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from pathlib import Path
+from typing import Any
 
 import pandas as pd
 import pytest
@@ -165,3 +166,98 @@ def test_documented_default_is_the_closest_variant_by_the_stated_measure() -> No
     assert defaults["reward_unit"].default == unit
     assert defaults["temperature_schedule"].default == schedule
     assert defaults["beta"].default == int(beta[1:]) / 100
+
+
+def _two_variant_study(block0: dict[str, float], block1: dict[str, float]) -> Any:
+    """A study of variants a and b on paper-2 at m = 3, 4 runs per cell as 2 seed blocks."""
+    import types
+
+    rows = []
+    for variant in ("a", "b"):
+        for run in range(4):
+            distance = (block0 if run < 2 else block1)[variant]
+            rows.append(
+                {
+                    "terrain": "paper-2",
+                    "evaluator": variant,
+                    "m": 3,
+                    "run": run,
+                    "seed": run,
+                    "distance": distance,
+                    "optimal_distance": 24.0,
+                    "cycles": 100,
+                    "cycles_to_max": 10.0 + run,
+                    "actions": "L1+R2+L3,R1+L2+R3,L1+R2+L3",
+                    "advances": "0.0,12.0,12.0",
+                }
+                | dict.fromkeys(
+                    (
+                        "small_left",
+                        "large_left",
+                        "small_right",
+                        "large_right",
+                        "impassable_left",
+                        "impassable_right",
+                        "violations",
+                    ),
+                    0,
+                )
+            )
+    literal = {"temperature_schedule": "cycle", "reward_unit": "mm"}
+    effective = {"a": {"temperature_schedule": "state", "reward_unit": "m"}, "b": literal}
+    for params in effective.values():
+        params |= sv.paper_parameters()
+    meta = types.SimpleNamespace(
+        config={"replicates": 2},
+        runs=4,
+        effective_params=effective,
+        params={"a": {}, "b": {}},
+        variants={"a": "qlearning", "b": "qlearning"},
+        specs={},
+    )
+    reference = {
+        "table3": pd.DataFrame({"terrain": ["paper-2"], "m": [3], "distance": [24]}),
+        "table4": pd.DataFrame({"terrain": ["paper-2"], "m": [3], "median": [11]}),
+    }
+    return types.SimpleNamespace(
+        evaluators=["a", "b"],
+        is_learner=lambda name: True,
+        meta=meta,
+        results=pd.DataFrame(rows),
+        reference=reference,
+        folder=".",
+    )
+
+
+def test_the_default_is_chosen_on_calibration_seeds_and_reported_on_held_out_ones() -> None:
+    # block 0 (runs 0-1): a walks Table 3's 24 mm, b 20; block 1 (runs 2-3): the reverse
+    data = _two_variant_study({"a": 24.0, "b": 20.0}, {"a": 20.0, "b": 24.0})
+    result = sv.sensitivity(data, {"paper-2": "small"}, replay=False)
+    assert result["calibration"] == {"seeds": [0], "runs_per_cell": 2, "closest": "a"}
+    assert result["closest"] == "a" and result["disjoint"] is True
+    assert result["heldout"]["seeds"] == [1]
+    assert set(result["calibration"]["seeds"]).isdisjoint(result["heldout"]["seeds"])
+    # on the held-out block b is closer: shown, not chosen
+    assert result["heldout"]["closest_by_seed"] == {"1": "b"}
+    a, b = result["heldout"]["variants"]
+    assert (a["table3_error"], b["table3_error"]) == (4.0, 0.0)
+    assert [v["table3_error"] for v in result["variants"]] == [0.0, 4.0]  # calibration numbers
+    # b takes the literal reading with every parameter the paper states
+    assert result["literal"] == "b" and [v["literal"] for v in result["variants"]] == [False, True]
+
+
+def test_one_seed_block_is_calibration_only() -> None:
+    data = _two_variant_study({"a": 24.0, "b": 20.0}, {"a": 24.0, "b": 20.0})
+    data.meta.config = {}
+    result = sv.sensitivity(data, {"paper-2": "small"}, replay=False)
+    assert result["disjoint"] is False and result["heldout"]["seeds"] == []
+    assert result["calibration"]["runs_per_cell"] == 4
+
+
+def test_a_variant_off_a_stated_parameter_is_not_literal() -> None:
+    paper = sv.paper_parameters()
+    assert paper["beta"] == 0.9 and paper["alpha0"] == 1.0  # data/reference/table1.csv
+    params = {**paper, **sv.LITERAL_READING}
+    assert sv.is_literal(params, paper)
+    assert not sv.is_literal({**params, "beta": 0.99}, paper)
+    assert not sv.is_literal({**params, "reward_unit": "m"}, paper)
