@@ -208,7 +208,7 @@ def _read_source(
         except gis.ObjectRefused as exc:
             return _unreadable(label, None, Problem.of(exc.code, str(exc)))
         return _read_data(label, None, data, [], booleans=True, **where)
-    if _has_geo_interface(source):
+    if hasattr(source, "__geo_interface__") and not isinstance(source, str | bytes):
         label = f"<{type(source).__name__}>" if name is None else name
         try:
             data, where["crs"] = gis.from_geo_interface(source)
@@ -247,15 +247,6 @@ def _read_source(
         f"object with __geo_interface__; got {type(source).__name__} instead.",
         parameter="source",
     )
-
-
-def _has_geo_interface(source: Any) -> bool:
-    if isinstance(source, str | bytes | bytearray | memoryview | os.PathLike):
-        return False
-    try:
-        return hasattr(source, "__geo_interface__")
-    except Exception:  # a property that raises: from_geo_interface reports what it raised
-        return True
 
 
 def check_start_pose(start: Any, owner: str) -> StartPose | None:
