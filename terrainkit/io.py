@@ -65,6 +65,7 @@ from terrainkit._json import (
     within_nesting,
 )
 from terrainkit._own_frame import own_frame
+from terrainkit._own_frame import own_frame
 from terrainkit._plain import read_plain_bytes
 from terrainkit._reader import read_document
 from terrainkit._util import gc_paused
@@ -208,10 +209,11 @@ def _read_source(
         except gis.ObjectRefused as exc:
             return _unreadable(label, None, Problem.of(exc.code, str(exc)))
         return _read_data(label, None, data, [], booleans=True, **where)
-    if hasattr(source, "__geo_interface__") and not isinstance(source, str | bytes):
+    if _has_geo_interface(source):
         label = f"<{type(source).__name__}>" if name is None else name
         try:
             data, where["crs"] = gis.from_geo_interface(source)
+            where["crs"] = own_frame(data, where["crs"], label)  # a misread mm file: warned
             where["crs"] = own_frame(data, where["crs"], label)  # a misread mm file: warned
         except gis.ObjectRefused as exc:
             return _unreadable(label, None, Problem.of(exc.code, str(exc)))
@@ -247,6 +249,15 @@ def _read_source(
         f"object with __geo_interface__; got {type(source).__name__} instead.",
         parameter="source",
     )
+
+
+def _has_geo_interface(source: Any) -> bool:
+    if isinstance(source, str | bytes | bytearray | memoryview | os.PathLike):
+        return False
+    try:
+        return hasattr(source, "__geo_interface__")
+    except Exception:  # a property that raises: from_geo_interface reports what it raised
+        return True
 
 
 def check_start_pose(start: Any, owner: str) -> StartPose | None:
