@@ -65,7 +65,6 @@ from terrainkit._json import (
     within_nesting,
 )
 from terrainkit._own_frame import own_frame
-from terrainkit._own_frame import own_frame
 from terrainkit._plain import read_plain_bytes
 from terrainkit._reader import read_document
 from terrainkit._util import gc_paused
@@ -213,7 +212,6 @@ def _read_source(
         label = f"<{type(source).__name__}>" if name is None else name
         try:
             data, where["crs"] = gis.from_geo_interface(source)
-            where["crs"] = own_frame(data, where["crs"], label)  # a misread mm file: warned
             where["crs"] = own_frame(data, where["crs"], label)  # a misread mm file: warned
         except gis.ObjectRefused as exc:
             return _unreadable(label, None, Problem.of(exc.code, str(exc)))
