@@ -126,7 +126,7 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
         ]
         assert {v["verdict"] for v in cxs["verdicts"]} <= {"holds", "does not hold", "cannot tell"}
         badges = section.locator("#complexity-verdict-table .verdict")
-        assert badges.count() == len(cxs["verdicts"]) == 2
+        assert badges.count() == len(cxs["verdicts"]) == 3  # distance, available actions, pairs
         for i in range(badges.count()):
             assert badges.nth(i).is_visible()
 
