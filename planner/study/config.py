@@ -37,7 +37,11 @@ _STUDY_KEYS = (
     "evaluators",
     "seed",
     "replicates",
+    "run_timeout",
 )
+#: Seconds a run of a plugin may take before it is ended with its processes and recorded as
+#: failed (``study.run_timeout``; planner.guest).
+RUN_TIMEOUT = 3600.0
 _TOP_KEYS = ("study", "evaluators")
 #: The requested counts of a generated set (``terrainkit.generate.COUNT_KEYS``, Table 2's order).
 COUNT_KEYS: tuple[str, ...] = ("small_left", "large_left", "small_right", "large_right")
@@ -149,6 +153,9 @@ class Study:
     #: Replicate studies the runs form: runs ``k*r ... (k+1)*r - 1`` of each cell (``r`` = runs /
     #: replicates) are replicate ``k``, each run with its own derived seed (the report groups them).
     replicates: int = 1
+    #: Seconds a plugin's run may take (``study.run_timeout``): past it, the run is ended with
+    #: its processes and recorded as failed. Not part of the config hash (results are the same).
+    run_timeout: float = RUN_TIMEOUT
 
     def base(self, name: str) -> str:
         """The registered evaluator that runs under ``name`` (``name`` itself unless a variant).
@@ -251,6 +258,13 @@ def parse_study(
     _within(source, "study-runs", runs, f"study.runs = {runs}")
     if cycles is not None:
         _within(source, "study-cycles", cycles, f"study.cycles = {cycles}")
+    run_timeout = table.get("run_timeout", RUN_TIMEOUT)
+    if (
+        isinstance(run_timeout, bool)
+        or not isinstance(run_timeout, int | float)
+        or not 0 < run_timeout <= 10**7
+    ):
+        raise fail("study.run_timeout", f"must be seconds in (0, 1e7]; got {run_timeout!r}")
     seed = table.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise fail("study.seed", f"must be an integer >= 0; got {seed!r}")
@@ -317,6 +331,7 @@ def parse_study(
         generated=generated,
         bases=bases,
         replicates=replicates,
+        run_timeout=float(run_timeout),
     )
 
 
