@@ -29,7 +29,7 @@ from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.io import internal_error
 from terrainkit.repair import fix_file
-from terrainkit.validate import FileReport, validate_file
+from terrainkit.validate import FileReport, validate_file, warm_up
 
 __all__ = ["PATTERNS", "find_terrain_files", "validate_paths"]
 
@@ -135,5 +135,6 @@ def validate_paths(
         yield from map(one, items)
         return
     chunk = max(1, min(64, len(items) // (workers * 8)))
+    warm_up()  # before the workers fork: each inherits it instead of doing it again
     with ProcessPoolExecutor(max_workers=workers) as pool:
         yield from pool.map(one, items, chunksize=chunk)

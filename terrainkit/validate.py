@@ -3,7 +3,8 @@
 The reader (:mod:`terrainkit.io`) finds everything wrong with the bytes, the JSON and the terrain
 format; this module adds the checks of a dataset tool and those that need a robot:
 
-- the JSON Schema of ``data/schema/terrain.schema.json``, where the reader found nothing;
+- the JSON Schema of ``data/schema/terrain.schema.json``, where the reader found nothing
+  (:mod:`terrainkit._schema`);
 - identities (duplicate and missing ids), a ``crs`` member, overlapping obstacles
   (:mod:`terrainkit._overlaps`: through an STRtree, listed up to a cap and counted beyond) and
   unit heuristics beyond the reader's degree check;
@@ -30,19 +31,22 @@ True
 from __future__ import annotations
 
 import json
-import math
 import warnings
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from functools import lru_cache
 from typing import Any
 
 import numpy as np
 import shapely
 
-from terrainkit._data import data_path
 from terrainkit._format import feature_id, features_of, id_key, is_obstacle
 from terrainkit._overlaps import overlap_problems
+from terrainkit._schema import (  # noqa: F401  (the fuzz tests reach the helpers here)
+    _schema_errors,
+    _schema_validator,
+    schema_problems,
+    warm_up,
+)
 from terrainkit.classify import Classification, survey
 from terrainkit.context import MapContext
 from terrainkit.frame import is_local_marker
@@ -178,7 +182,7 @@ def validate_reading(
         warnings.simplefilter("ignore", RuntimeWarning)
         data, core = _document(reading), reading.problems
         stages: list[tuple[str, Callable[[], list[Problem]]]] = [
-            ("the schema check", lambda: _schema_problems(data, core)),
+            ("the schema check", lambda: schema_problems(data, core)),
             ("the id check", lambda: _id_problems(data)),
             ("the crs check", lambda: _crs_problems(data)),
         ]
@@ -230,158 +234,6 @@ def _run(name: str, stage: Callable[[], list[Problem]]) -> list[Problem]:
         return [Problem.of("json-invalid", "nested too deeply to be checked")]
     except Exception as exc:  # reported as internal-error, never raised: the run goes on
         return [internal_error(exc, name)]
-
-
-# --------------------------------------------------------------------------------------------
-# The JSON Schema
-
-
-@lru_cache(maxsize=3)
-def _schema_validator(part: str = "document") -> Any:
-    """The terrain schema's validator: of a whole ``document``, of one ``feature``, or of the
-    ``features`` list as a whole (without its items)."""
-    import jsonschema  # imported on first use: validation is the only user
-
-    schema = json.loads(data_path("schema", "terrain.schema.json").read_text("utf-8"))
-    base = {key: schema[key] for key in ("$schema", "$defs")}
-    if part == "feature":
-        schema = base | {"$ref": "#/$defs/feature"}
-    elif part == "features":  # what the schema says of the list as a whole (one start at most)
-        features = schema["properties"]["features"]
-        schema = base | {key: value for key, value in features.items() if key != "items"}
-    return jsonschema.Draft202012Validator(schema)
-
-
-#: Signatures of features known to be valid under the schema (per process, bounded).
-_VALID_FEATURES: dict[Any, None] = {}
-_VALID_FEATURES_MAX = 4096
-
-
-def _signature(value: Any, key: Any = None) -> Any:
-    """What the schema can see of a value: its structure, types, array lengths, number signs
-    and the strings of ``type`` and ``kind`` members (the only strings it constrains)."""
-    if value is None or isinstance(value, bool):
-        return value
-    if isinstance(value, int | float):
-        sign = "nan" if value != value else (value > 0) - (value < 0)
-        return (type(value).__name__, sign, math.isinf(value) if sign != "nan" else False)
-    if isinstance(value, str):
-        return value if key in ("type", "kind") else ("str",)
-    if isinstance(value, list):
-        known = _PLACEHOLDER_SIGNATURES.get(id(value))
-        if known is not None:  # the skeleton's placeholder coordinates, the same list each time
-            return known
-        return ("list", tuple(_signature(item) for item in value))
-    if isinstance(value, dict):
-        return ("dict", tuple(sorted((k, _signature(v, k)) for k, v in value.items())))
-    return ("other", type(value).__name__)
-
-
-def _schema_errors(
-    data: Any, covered: set[int | None], vetted: bool = True
-) -> Iterator[tuple[list[Any], str, str]]:
-    """``(path, message, keyword)`` of every schema error outside the ``covered`` features.
-
-    Features are checked one by one, and a feature whose :func:`_signature` has passed before
-    is not walked again: datasets repeat a handful of feature shapes thousands of times.
-    ``vetted``: the core has read every feature (so :func:`_skeleton` may skip coordinates).
-    """
-    skeleton = _skeleton(data, covered) if vetted else data
-    if not isinstance(skeleton, dict) or not isinstance(skeleton.get("features"), list):
-        for error in _schema_validator().iter_errors(skeleton):
-            yield list(error.absolute_path), error.message, str(error.validator)
-        return
-    for error in _schema_validator().iter_errors({**skeleton, "features": []}):
-        yield list(error.absolute_path), error.message, str(error.validator)
-    # What the schema says of the list as a whole is how many of its items are starts: the
-    # validator sees the same verdict on the features that may be starts alone (it walked
-    # every feature of every file through its "contains" subschema, a third of the time).
-    maybe_starts = [f for f in data["features"] if _may_be_start(f)]
-    for error in _schema_validator("features").iter_errors(maybe_starts):
-        yield ["features", *error.absolute_path], error.message, str(error.validator)
-    feature_validator = _schema_validator("feature")
-    for index, feature in enumerate(skeleton["features"]):
-        if index in covered:
-            continue
-        signature = _signature(feature)
-        if signature in _VALID_FEATURES:
-            continue
-        errors = list(feature_validator.iter_errors(feature))
-        if not errors and len(_VALID_FEATURES) < _VALID_FEATURES_MAX:
-            _VALID_FEATURES[signature] = None
-        for error in errors:
-            yield ["features", index, *error.absolute_path], error.message, str(error.validator)
-
-
-def _may_be_start(feature: Any) -> bool:
-    """Whether a feature can match the schema's ``isStart`` (an object whose ``properties`` is
-    an object with ``kind`` "start"); a superset, the validator decides."""
-    properties = feature.get("properties") if isinstance(feature, dict) else None
-    return isinstance(properties, dict) and properties.get("kind") == "start"
-
-
-def _schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
-    """Schema errors the core has not already reported (the core's messages are more precise)."""
-    covered = {p.feature for p in core if p.severity == "error" or p.code == "geometry-missing"}
-    top_level = any(p.feature is None and p.severity == "error" for p in core)
-    problems = []
-    # The core reads no feature of a document it refuses at the top level.
-    vetted = not any(p.code in _UNREAD_CODES for p in core)
-    # The schema's "at most one start" is the core's start-multiple, which names the feature.
-    starts_reported = any(p.code == "start-multiple" for p in core)
-    for where, text, keyword in _schema_errors(data, covered, vetted):
-        feature = where[1] if len(where) > 1 and where[0] == "features" else None
-        if (feature is None and top_level) or (feature is not None and feature in covered):
-            continue
-        if starts_reported and where == ["features"] and keyword == "maxContains":
-            continue
-        pointer = "/" + "/".join(str(p) for p in where)
-        message = text if len(text) <= 120 else text[:117] + "..."
-        problems.append(Problem.of("schema", f"at {pointer}: {message}", feature))
-    return sorted(problems, key=lambda p: (p.feature is None, p.feature or 0, p.message))
-
-
-_UNREAD_CODES = ("not-feature-collection", "features-invalid")
-_STAND_IN = {"type": "Feature", "geometry": None, "properties": {"kind": "lane"}}
-_PLACEHOLDER = {
-    "Point": [0.0, 0.0],
-    "Polygon": [[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]],
-    "MultiPolygon": [[[[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 0.0]]]],
-}
-
-
-#: The signatures of the placeholders, by identity (:func:`_signature` of a skeleton).
-_PLACEHOLDER_SIGNATURES: dict[int, Any] = {}
-
-
-def _skeleton(data: Any, covered: set[int | None]) -> Any:
-    """What the schema still has to look at, with the same JSON pointers as ``data``.
-
-    Features the core reported are replaced by a valid stand-in (their schema errors would be
-    dropped anyway), and the coordinates of obstacles and starts the core accepted by a valid
-    placeholder: the core's coordinate rules include the schema's, and walking every position
-    through the schema was three quarters of the time validation took.
-    """
-    if not isinstance(data, dict) or not isinstance(data.get("features"), list):
-        return data
-    features = []
-    for index, feature in enumerate(data["features"]):
-        if index in covered:
-            features.append(_STAND_IN)
-            continue
-        geometry = feature.get("geometry") if isinstance(feature, dict) else None
-        properties = feature.get("properties") if isinstance(feature, dict) else None
-        lane = isinstance(properties, dict) and properties.get("kind") == "lane"
-        gtype = geometry.get("type") if isinstance(geometry, dict) else None
-        if lane or not isinstance(gtype, str) or gtype not in _PLACEHOLDER:
-            features.append(feature)
-            continue
-        geometry = {**geometry, "coordinates": _PLACEHOLDER[gtype]}
-        features.append({**feature, "geometry": geometry})
-    return {**data, "features": features}
-
-
-_PLACEHOLDER_SIGNATURES.update({id(v): _signature(v) for v in _PLACEHOLDER.values()})
 
 
 def _document(reading: Reading) -> Any:
