@@ -287,9 +287,10 @@ def _write_table(
 
 
 def _layer(features: list[dict[str, Any]]) -> tuple[np.ndarray, list[str], list[np.ndarray]]:
-    geometry = shapely.to_wkb(
-        np.array([shapely.geometry.shape(f["geometry"]) for f in features], dtype=object)
-    )
+    shapes = [
+        shapely.geometry.shape(f["geometry"]) if f.get("geometry") else None for f in features
+    ]
+    geometry = shapely.to_wkb(np.array(shapes, dtype=object))  # None: a NULL geometry
     names: list[str] = ["id"]
     for feature in features:
         for key in feature.get("properties") or {}:
