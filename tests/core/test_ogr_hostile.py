@@ -135,11 +135,6 @@ def test_a_null_geometry_is_skipped_with_one_warning_in_every_driver(tmp_path, d
     assert "geometry-missing" in codes and "internal-error" not in codes
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the GeoPackage writer (terrainkit/_ogr_write.py, another part of issue 22) still "
-    "builds shapely.geometry.shape(None) for a feature without geometry",
-)
 def test_a_null_geometry_map_is_written_as_a_geopackage(tmp_path) -> None:
     path = L.write_layer(tmp_path / "map.gpkg", [L.polygon(), None], ids=["rock", "void"])
     out = tmp_path / "out.gpkg"
@@ -231,6 +226,39 @@ def test_a_non_horizontal_crs_is_refused_in_one_line(tmp_path, crs, what) -> Non
         f"terrainkit: error: {path}: the map's CRS {crs} is a {what} CRS, not a horizontal one; "
         "an obstacle map is in a projected or engineering (local) CRS"
     )
+
+
+@pytest.mark.parametrize(
+    "crs",
+    [
+        "EPSG:32633+5773",  # compound: UTM 33N + EGM96 height
+        "+proj=utm +zone=33 +ellps=WGS84 +towgs84=0,0,0 +units=m +type=crs",  # a bound CRS
+    ],
+)
+def test_a_compound_or_bound_crs_is_read_by_its_horizontal_part(crs) -> None:
+    info = crs_info(crs)
+    assert (info.kind, info.units, info.mm) == ("projected", "m", 1000.0)
+
+
+def test_a_collection_of_one_point_is_the_start(tmp_path) -> None:
+    path = L.write_layer(
+        tmp_path / "map.gpkg",
+        [L.polygon(), L.wkt("GEOMETRYCOLLECTION (POINT (4 -2))")],
+        ids=["rock", "s"],
+        kinds=["obstacle", "start"],
+    )
+    start = load_terrain(path).start
+    assert (start.x, start.y) == (4.0, -2.0)
+
+
+def test_the_docs_table_quotes_the_real_messages() -> None:
+    table = (Path(__file__).parents[2] / "docs" / "gis.md").read_text("utf-8")
+    table = table.split("### Every geometry OGR hands over", 1)[1].split("## Bounds", 1)[0]
+    quoted = [q for q in table.split('"')[1::2] if " " in q]
+    assert quoted, "the table quotes messages"
+    words = [w for _, w in REFUSED.values()]
+    for message in quoted:
+        assert any(message in w or w in message for w in words), message
 
 
 def test_an_engineering_crs_in_millimetres_is_the_local_frame() -> None:
