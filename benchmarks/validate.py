@@ -1,70 +1,84 @@
-"""Benchmark of ``terrainkit validate``: files/s on a folder of 1,000 generated terrains.
+"""Benchmark of ``terrainkit validate`` as a user runs it: files/s of whole processes on a
+folder of generated terrains, beside the floor measured in the same run.
 
 Run from the repository root::
 
-    python benchmarks/validate.py [--files 1000] [--jobs N]
+    python benchmarks/validate.py [--files 1000] [--repeat 3]
 
-It generates the terrains (0-6 small and 0-2 large obstacles per side, 140 mm, any shapes) into
-a temporary folder, then validates the folder serially (one process) and in parallel (a process
-pool, ``--jobs`` workers, default one per CPU), checks that both give the same reports, and
-prints files/s for each. This is a benchmark, not a timed test.
+It writes the terrains with ``terrainkit generate --count`` (0-6 small and 0-2 large obstacles a
+side, 140 mm, any shapes, seed 2026) into a temporary folder, then times, run after run
+interleaved so that all see the same load:
+
+- the **floor**: a Python process that reads each file and parses it with ``json.loads``,
+  nothing else (no geometry, no checks);
+- ``terrainkit validate FOLDER --format json`` with ``-j 1`` (serial) and ``-j 2`` (a process
+  pool of two workers, forked after the imports), checking that both print the same report.
+
+Wall seconds are the best of the runs; CPU seconds count the process and its workers. The
+target (issue 18 item 4) is 1,000 files/s whole process. The machine is shared: the load
+average is printed before and after. This is a benchmark, not a timed test.
 """
 
 from __future__ import annotations
 
 import argparse
-import os
 import sys
 import tempfile
-import time
 from pathlib import Path
 
-sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from terrainkit._io import write_atomic
-from terrainkit.context import MapContext
-from terrainkit.datasets import find_terrain_files, validate_paths
-from terrainkit.generate import dumps_terrain, generate_terrains
-from terrainkit.robot import default_robot
+from _processes import HEADER, load, python, row, timed
+
+FLOOR = """
+import json, sys
+from pathlib import Path
+for path in sorted(Path(sys.argv[1]).glob("*.geojson")):
+    json.loads(path.read_bytes())
+"""
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--files", type=int, default=1000)
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 1)
+    parser.add_argument("--repeat", type=int, default=3)
     args = parser.parse_args()
-    robot = default_robot()
-    counts = {
-        "small_left": (0, 6),
-        "large_left": (0, 2),
-        "small_right": (0, 6),
-        "large_right": (0, 2),
-    }
+    print(load())
     with tempfile.TemporaryDirectory(prefix="terrainkit-bench-") as tmp:
-        folder = Path(tmp)
-        started = time.perf_counter()
-        terrains = generate_terrains(args.files, robot, counts=counts, distance=140, seed=2026)
-        for number, data in enumerate(terrains, start=1):
-            write_atomic(folder / f"terrain-{number:04d}.geojson", dumps_terrain(data))
-        generated = time.perf_counter() - started
-        files = find_terrain_files([folder])
-        size = sum(f.stat().st_size for f in files) / len(files)
-        print(
-            f"{len(files)} generated terrains, {size / 1024:.1f} KiB each on average, "
-            f"generated and verified in {generated:.2f} s ({len(files) / generated:.0f} files/s)"
+        folder = Path(tmp) / "terrains"
+        counts = ["--small-left", "0-6", "--large-left", "0-2", "--small-right", "0-6"]
+        counts += ["--large-right", "0-2", "--seed", "2026"]
+        timed(
+            python(
+                "-m", "terrainkit", "generate", "--count", str(args.files), "-o", folder, *counts
+            )
         )
-        print(f"{'mode':<22}{'seconds':>10}{'files/s':>10}{'invalid':>9}")
-        results = {}
-        for label, jobs in (("serial", 1), (f"parallel ({args.jobs} jobs)", args.jobs)):
-            started = time.perf_counter()
-            reports = list(validate_paths(files, MapContext(robot), jobs=jobs))
-            seconds = time.perf_counter() - started
-            invalid = sum(not r.valid() for r in reports)
-            results[label] = reports
-            print(f"{label:<22}{seconds:>10.2f}{len(files) / seconds:>10.0f}{invalid:>9}")
-        serial, parallel = results.values()
-        assert serial == parallel, "parallel validation must give the serial reports, in order"
-    print(f"({os.cpu_count()} CPUs; Python {sys.version.split()[0]})")
+        files = sorted(folder.glob("*.geojson"))
+        size = sum(f.stat().st_size for f in files) / len(files)
+        print(f"{len(files)} generated terrains, {size / 1024:.1f} KiB each on average")
+        commands = {
+            "floor (read + json.loads)": python("-c", FLOOR, folder),
+            "validate -j 1": python(
+                "-m", "terrainkit", "validate", folder, "--format", "json", "-j", "1"
+            ),
+            "validate -j 2": python(
+                "-m", "terrainkit", "validate", folder, "--format", "json", "-j", "2"
+            ),
+        }
+        runs: dict[str, list[tuple[float, float]]] = {label: [] for label in commands}
+        outputs: dict[str, bytes] = {}
+        for _ in range(args.repeat):
+            for label, argv in commands.items():
+                wall, cpu, out = timed(argv)
+                runs[label].append((wall, cpu))
+                outputs[label] = out
+        assert outputs["validate -j 1"] == outputs["validate -j 2"], "the pool changed the report"
+        floor = min(w for w, _ in runs["floor (read + json.loads)"])
+        print(HEADER.replace("items/s", "files/s"))
+        for label, measured in runs.items():
+            print(row(label, len(files), measured, None if label.startswith("floor") else floor))
+    print(load())
+    print(f"(Python {sys.version.split()[0]}; best wall of {args.repeat} runs each)")
 
 
 if __name__ == "__main__":
