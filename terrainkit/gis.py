@@ -23,6 +23,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import shapely
 
 from terrainkit._ogr_geometry import Geometries, geometries_of
 from terrainkit._ogr_source import SourceRefused, check_source, is_sqlite_view
@@ -270,12 +271,16 @@ class ObjectRefused(Exception):
         super().__init__(message)
 
 
-def from_geo_interface(obj: Any) -> tuple[dict[str, Any], str | None]:
-    """A terrain document from an object with ``__geo_interface__``, and its CRS.
+def from_geo_interface(obj: Any) -> OgrReading:
+    """A terrain document from an object with ``__geo_interface__``, its CRS and the problems
+    of its geometries.
 
     A GeoDataFrame's or GeoSeries' ids come from its ``id`` column, else its index; a single
     geometry or Feature becomes a one-feature collection. The object is copied as plain data
-    within bounds (:func:`plain`).
+    within bounds (:func:`plain`). The geometries of a GeoDataFrame, GeoSeries or shapely
+    geometry get the results an OGR layer's get (``docs/gis.md``'s table: an empty geometry
+    refused, a collection of polygons one MultiPolygon, ...), so a GeoPackage and the
+    GeoDataFrame read from it have one verdict.
 
     Raises
     ------
@@ -290,7 +295,7 @@ def from_geo_interface(obj: Any) -> tuple[dict[str, Any], str | None]:
     check_feature_count(interface)
     data = plain(interface)
     if not isinstance(data, dict):
-        return data, crs
+        return OgrReading(data, crs, ())
     kind = data.get("type")
     if kind == "Feature":
         data = {"type": "FeatureCollection", "features": [data]}
@@ -315,7 +320,35 @@ def from_geo_interface(obj: Any) -> tuple[dict[str, Any], str | None]:
             for key, value in list(properties.items()):
                 if isinstance(value, float) and math.isnan(value):
                     properties[key] = None
-    return data, crs
+    return OgrReading(data, crs, _as_ogr_geometries(obj, features))
+
+
+def _as_ogr_geometries(obj: Any, features: Any) -> tuple[Problem, ...]:
+    """The features' geometries as an OGR layer's would be read, for a GeoDataFrame,
+    GeoSeries or shapely geometry (others keep the GeoJSON they gave)."""
+    if isinstance(obj, shapely.Geometry):
+        wkb: Any = [shapely.to_wkb(obj)]
+    else:
+        series = getattr(obj, "geometry", None)
+        to_wkb = getattr(series, "to_wkb", None)
+        if not callable(to_wkb):
+            return ()
+        wkb = to_wkb()
+    if not isinstance(features, list) or len(features) != len(wkb):
+        return ()
+    ids = [feature.get("id") if isinstance(feature, dict) else None for feature in features]
+    most = int(LIMITS["vertices"].value())
+    found = geometries_of(list(wkb), 0, ids, most)
+    if found.vertices > most:
+        raise ObjectRefused(
+            f"{found.vertices:,} vertices: over the limit of {most:,} vertices (vertices)"
+            f"{LIMITS['vertices'].how_to_raise()}",
+            "file-too-large",
+        )
+    for feature, shape in zip(features, found.shapes, strict=True):
+        if isinstance(feature, dict):
+            feature["geometry"] = shape
+    return found.problems
 
 
 def check_feature_count(data: Any) -> None:

@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 import os
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -211,11 +211,11 @@ def _read_source(
     if _has_geo_interface(source):
         label = f"<{type(source).__name__}>" if name is None else name
         try:
-            data, where["crs"] = gis.from_geo_interface(source)
-            where["crs"] = own_frame(data, where["crs"], label)  # a misread mm file: warned
+            found = gis.from_geo_interface(source)
+            crs = own_frame(found.document, found.crs, label)  # a misread mm file: warned
         except gis.ObjectRefused as exc:
             return _unreadable(label, None, Problem.of(exc.code, str(exc)))
-        return _read_data(label, None, data, [], booleans=True, **where)
+        return _with_geometry_problems(label, replace(found, crs=crs), start)
     if isinstance(source, bytes | bytearray | memoryview):
         return _read_bytes("<bytes>" if name is None else name, bytes(source), **where)
     if isinstance(source, str | os.PathLike):
@@ -308,6 +308,12 @@ def _read_ogr(
         return _unreadable(label, None, Problem.of("file-unreadable", str(exc)))
     except gis.OgrReadError as exc:
         return _unreadable(label, None, Problem.of(exc.code, str(exc)))
+    return _with_geometry_problems(label, source, start)
+
+
+def _with_geometry_problems(label: str, source: gis.OgrReading, start: StartPose | None) -> Reading:
+    """The reading of an OGR layer's (or GeoDataFrame's) document, with the problems of the
+    geometries GeoJSON could not hold (:func:`terrainkit.gis.read_ogr`)."""
     reading = _read_data(
         label, None, source.document, [], booleans=True, start=start, crs=source.crs
     )

@@ -97,6 +97,23 @@ def test_wkb_that_gdal_would_not_write_is_refused_naming_its_type() -> None:
     assert found.vertices == 5
 
 
+#: The kinds geopandas itself can read (GEOS has no Triangle, TIN, PolyhedralSurface).
+IN_GEOPANDAS = [k for k in [*READ, *REFUSED] if k not in ("triangle", "tin", "polyhedral")]
+
+
+@pytest.mark.parametrize("kind", IN_GEOPANDAS)
+def test_a_geodataframe_read_from_a_layer_has_the_layers_verdict(tmp_path, kind) -> None:
+    geopandas = pytest.importorskip("geopandas")
+    make = {**READ, **REFUSED}[kind][0]
+    path = L.write_layer(tmp_path / "map.gpkg", [L.polygon(), make()], ids=["ok", "odd"])
+    layer = read_terrain(path)
+    frame = read_terrain(geopandas.read_file(path))
+    assert [(p.code, p.feature, p.message) for p in frame.problems] == [
+        (p.code, p.feature, p.message) for p in layer.problems
+    ]
+    assert (frame.terrain is None) == (layer.terrain is None)
+
+
 @pytest.mark.parametrize("kind", ["polygon", "triangle", "curve-polygon", "polygon-zm"])
 def test_classify_reads_the_kind_as_a_process(tmp_path, kind) -> None:
     path = L.write_layer(tmp_path / "map.gpkg", [READ[kind][0]()], ids=["rock"])
