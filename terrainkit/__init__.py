@@ -9,6 +9,9 @@ on its own::
     >>> terrainkit.classify(terrain, terrainkit.load_robot(), distance=24).counts["small_left"]
     2
 
+The bundled data (the paper's terrains, the studies, the robot, the JSON Schemas) is
+:mod:`terrainkit.data`, by name: ``terrainkit.data.path("paper-3")``.
+
 What is exported here is what a user needs: reading a map (:func:`load_terrain`, which raises,
 and :func:`read_terrain`, which reports; :class:`MapContext` carries the robot, start and layer
 a command reads a map with), the robot, the method (:func:`classify`, :func:`survey`, their
@@ -87,7 +90,13 @@ _EXPORTS: dict[str, str] = {
 }
 
 
+#: Submodules reachable as attributes without importing them first (``terrainkit.data.path``).
+_SUBMODULES = frozenset({"data"})
+
+
 def __getattr__(name: str) -> Any:
+    if name in _SUBMODULES:
+        return import_module(f"terrainkit.{name}")
     module = _EXPORTS.get(name)
     if module is None:
         raise AttributeError(f"module 'terrainkit' has no attribute {name!r}")
@@ -97,7 +106,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_EXPORTS))
+    return sorted(set(globals()) | set(_EXPORTS) | _SUBMODULES)
 
 
 class _Package(ModuleType):
