@@ -14,7 +14,7 @@ from typing import Any, Literal
 
 import numpy as np
 import shapely
-from shapely.geometry import MultiPoint, MultiPolygon, Polygon
+from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
 from terrainkit.frame import LOCAL
@@ -52,7 +52,8 @@ def _convex(u0: float, u1: float, v0: float, v1: float, rng: np.random.Generator
     points += list(zip(rng.uniform(u0, u1, k), rng.uniform(v0, v1, k), strict=True))
     # Two points on the band's lower and upper edge keep the polygon from collapsing to a sliver.
     points += [(rng.uniform(u0, u1), v0), (rng.uniform(u0, u1), v1)]
-    hull = MultiPoint(points).convex_hull
+    # the vectorised constructor: the same points, without a Point object for each
+    hull = shapely.convex_hull(shapely.multipoints(np.asarray(points, dtype=float)))
     return hull if isinstance(hull, Polygon) and hull.area > 0 else _rect(u0, u1, v0, v1)
 
 
