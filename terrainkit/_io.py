@@ -13,11 +13,13 @@ import stat
 import sys
 import tomllib
 from collections.abc import Mapping
+from itertools import pairwise
 from pathlib import Path
 from typing import Any, Literal
 
 import numpy as np
 import orjson
+import shapely
 
 from terrainkit.errors import OutputError, TerrainkitError
 from terrainkit.limits import LIMITS
@@ -25,7 +27,10 @@ from terrainkit.limits import LIMITS
 __all__ = [
     "InputTooLarge",
     "encode_text",
+    "geojson_geometries",
     "json_bytes",
+    "json_copy",
+    "json_loads_each",
     "plain_json",
     "read_bounded",
     "read_toml",
@@ -362,3 +367,50 @@ def _odd_float_starts(text: np.ndarray, outside: np.ndarray) -> np.ndarray:
             position -= 1
         starts.add(position)
     return np.array(sorted(starts), dtype=np.int64)
+
+
+def json_copy(value: Any) -> Any:
+    """``json.loads(json.dumps(value))`` (a deep copy as JSON data: tuples become lists), made
+    by orjson in one call when that gives an equal copy; else (a NaN or infinity, which orjson
+    writes as null; an integer past 64 bits; a lone surrogate; a tuple) by ``json`` itself.
+
+    Examples
+    --------
+    >>> json_copy([{"a": (1, 2.5)}]), json_copy([float("inf")])
+    ([{'a': [1, 2.5]}], [inf])
+    """
+    try:
+        copied = orjson.loads(orjson.dumps(value))
+    except (TypeError, ValueError):  # JSONEncodeError / JSONDecodeError
+        copied = None
+    # orjson keeps int/float/bool apart and -0.0 as it is: a difference is one == sees
+    if copied is not None and copied == value:
+        return copied
+    return json.loads(json.dumps(value))
+
+
+def json_loads_each(texts: Any) -> list[Any]:
+    """``[json.loads(t) for t in texts]`` for JSON texts that hold no NaN, infinity or lone
+    surrogate (shapely's GeoJSON of geometries, say), in one orjson call."""
+    texts = list(texts)
+    try:
+        values = orjson.loads("[" + ",".join(texts) + "]") if texts else []
+    except orjson.JSONDecodeError:
+        return [json.loads(text) for text in texts]
+    return values if len(values) == len(texts) else [json.loads(text) for text in texts]
+
+
+def geojson_geometries(geometries: np.ndarray) -> list[dict[str, Any]]:
+    """``[json.loads(shapely.to_geojson(g)) for g in geometries]``, for 2-D polygons built
+    from their coordinate array instead: GEOS writes each coordinate as the float it is, so the
+    two are equal (``tests/core/test_fast_io.py``); other geometries parsed in one call."""
+    if len(geometries) == 0:
+        return []
+    if (shapely.get_type_id(geometries) == 3).all() and not shapely.has_z(geometries).any():
+        _, coords, (ring_offsets, offsets) = shapely.to_ragged_array(geometries)
+        positions = coords.tolist()
+        rings = [positions[a:b] for a, b in pairwise(ring_offsets.tolist())]
+        return [
+            {"type": "Polygon", "coordinates": rings[a:b]} for a, b in pairwise(offsets.tolist())
+        ]
+    return json_loads_each(shapely.to_geojson(geometries))

@@ -158,6 +158,10 @@ class Classification:
         ``records`` are :attr:`records`' rows; ``obstacles`` is the same list under its old
         name, deprecated (removed in 0.3).
         """
+        with gc_paused():  # a row per record: the collector would only rescan them
+            return self._plain_data()
+
+    def _plain_data(self) -> dict[str, Any]:
         rows = [
             {key: (list(value) if key == "ids" else value) for key, value in record.items()}
             for record in self.records.drop(columns="features").to_dict("records")
@@ -184,28 +188,34 @@ class Classification:
         (:attr:`placements`) and the collection's ``obstacle_counts`` member counts them.
         Coordinates are the map's own (its units and CRS, ``terrain.frame``).
         """
+        with gc_paused():  # millions of small objects: the collector would only rescan them
+            return self._geojson()
+
+    def _geojson(self) -> dict[str, Any]:
         document = self.terrain.to_geojson()
         features = document.pop("features")
         document["obstacle_counts"] = self.obstacle_counts
         document["features"] = features
-        placements = dict(zip(self.terrain.indices, self.placements, strict=True))
         by_feature: dict[int, list[dict[str, Any]]] = {}
         for row in self.records.to_dict("records"):
             record = {k: row[k] for k in ("side", "class", "length")} | {"ids": list(row["ids"])}
             for feature_index in row["features"]:
                 by_feature.setdefault(feature_index, []).append(record)
-        for feature_index in self.terrain.indices:
-            properties = features[feature_index].get("properties") or {}
-            features[feature_index]["properties"] = properties
-            records = by_feature.get(feature_index, [])
-            sides = sorted({r["side"] for r in records})
-            properties["class"] = (
-                max((r["class"] for r in records), key=CLASSES.index) if records else None
-            )
-            properties["side"] = None if not sides else sides[0] if len(sides) == 1 else "both"
-            properties["length"] = max((r["length"] for r in records), default=None)
-            properties["records"] = records
-            properties["placement"] = placements[feature_index]
+        severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
+        for feature_index, placement in zip(self.terrain.indices, self.placements, strict=True):
+            feature = features[feature_index]
+            properties = feature["properties"] = feature.get("properties") or {}
+            records = by_feature.get(feature_index)
+            if records is None:  # off the path: most obstacles of a large map
+                properties.update(_OFF_PATH)
+                properties["records"] = []
+            else:
+                sides = {r["side"] for r in records}
+                properties["class"] = max((r["class"] for r in records), key=severity)
+                properties["side"] = sides.pop() if len(sides) == 1 else "both"
+                properties["length"] = max(r["length"] for r in records)
+                properties["records"] = records
+            properties["placement"] = placement
         features.extend(self._lane_features())
         return document
 
@@ -238,6 +248,9 @@ class Classification:
             )
         return lanes
 
+
+#: The properties :meth:`Classification.to_geojson` gives an obstacle on no record.
+_OFF_PATH = {"class": None, "side": None, "length": None}
 
 # --------------------------------------------------------------------------------------------
 

@@ -11,11 +11,12 @@ from types import MappingProxyType
 
 import numpy as np
 import pytest
+import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from terrainkit import _io
-from terrainkit._io import json_bytes, plain_json
+from terrainkit._io import geojson_geometries, json_bytes, json_copy, plain_json
 
 
 def reference(value: object, indent: int | None) -> bytes | type[BaseException]:
@@ -127,3 +128,60 @@ def test_what_neither_writes_is_refused_alike() -> None:
 def test_an_indent_orjson_lacks_is_the_reference_s() -> None:
     value = {"a": [1e16, {"b": "\u00e9"}]}
     assert json_bytes(value, indent=4) == reference(value, 4)
+
+
+POLYGONS = st.lists(
+    st.tuples(
+        st.floats(-1e6, 1e6),
+        st.floats(-1e6, 1e6),
+        st.floats(1e-3, 1e3),
+        st.integers(3, 9),
+        st.booleans(),
+        st.booleans(),
+    ),
+    min_size=1,
+    max_size=8,
+)
+
+
+def shapes_of(specs: list[tuple[float, float, float, int, bool, bool]]) -> np.ndarray:
+    """Regular polygons, some with a hole, some as MultiPolygons of one part."""
+    out = []
+    for x, y, radius, corners, hole, multi in specs:
+        polygon = shapely.Point(x, y).buffer(radius, quad_segs=corners)
+        if hole:
+            polygon = polygon.difference(shapely.Point(x, y).buffer(radius / 3, quad_segs=2))
+        out.append(shapely.MultiPolygon([polygon]) if multi else polygon)
+    return np.array(out, dtype=object)
+
+
+@settings(max_examples=100, deadline=None)
+@given(POLYGONS, st.booleans())
+def test_geometries_as_geojson_equal_shapely_s_text_parsed(
+    specs: list, polygons_only: bool
+) -> None:
+    geometries = shapes_of([(*s[:5], s[5] and not polygons_only) for s in specs])
+    expected = [json.loads(text) for text in shapely.to_geojson(geometries)]
+    got = geojson_geometries(geometries)
+    assert got == expected
+    assert json_bytes(got) == json_bytes(expected)  # -0.0 and 1.0 spelt alike too
+
+
+@pytest.mark.parametrize(
+    "value",
+    [
+        [{"type": "Feature", "id": 3, "properties": {"h": 1.0, "n": None, "b": True}}],
+        [{"a": (1, 2)}],  # a tuple: json makes it a list
+        [{"x": math.inf}, {"y": math.nan}],  # orjson would write null
+        [{"big": 2**70}],  # orjson refuses past 64 bits
+        [{"s": "\ud800"}],  # orjson refuses a lone surrogate
+        [{"z": -0.0, "one": 1, "onef": 1.0}],
+    ],
+)
+def test_json_copy_is_json_s_round_trip(value: list) -> None:
+    copied = json_copy(value)
+    expected = json.loads(json.dumps(value))
+    assert json.dumps(copied) == json.dumps(expected)
+    assert [type(v) for d in copied for v in d.values()] == [
+        type(v) for d in expected for v in d.values()
+    ]
