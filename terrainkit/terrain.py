@@ -7,7 +7,6 @@ feature walker (:mod:`terrainkit._reader`) has found nothing wrong with it by th
 
 from __future__ import annotations
 
-import json
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -16,6 +15,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from terrainkit._io import geojson_geometries, json_copy
 from terrainkit.frame import LOCAL, Frame
 
 __all__ = ["KINDS", "Start", "Terrain"]
@@ -97,11 +97,11 @@ class Terrain:
         document |= {k: v for k, v in self.document.items() if k not in ("features", "type")}
         for key, value in self.frame.members().items():
             document.setdefault(key, value)
-        features = [json.loads(json.dumps(f)) for f in self.features]
+        features = json_copy(list(self.features))  # json.loads(json.dumps(...)), at C speed
         geometries = self.to_map(self.geometries)
-        shapes = shapely.to_geojson(geometries) if len(geometries) else []
+        shapes = geojson_geometries(geometries)  # = json.loads(shapely.to_geojson(g)) each
         for index, shape in zip(self.indices, shapes, strict=True):
-            features[index]["geometry"] = json.loads(shape)
+            features[index]["geometry"] = shape
         document["features"] = features
         return document
 
