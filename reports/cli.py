@@ -18,7 +18,8 @@ __all__ = ["report", "summary"]
     "--output",
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
-    help="The HTML file (default OUT/report.html); its numbers go beside it as .json.",
+    help="The HTML file (default OUT/report.html); its numbers go beside it as .json. `-`: "
+    "the page on standard output (its numbers are embedded in it).",
 )
 @click.option(
     "--format",
@@ -42,6 +43,9 @@ def report(folder: Path, output: Path | None, fmt: str) -> None:
     """
     from reports import build_report
 
+    if output is not None and str(output) == "-":
+        _page_to_stdout(folder, fmt)
+        return
     written = build_report(folder, output)
     if fmt == "json":
         from terrainkit.cli._common import dumps_json
@@ -49,6 +53,23 @@ def report(folder: Path, output: Path | None, fmt: str) -> None:
         click.echo(dumps_json(summary(written.html, written.json, written.numbers), indent=2))
         return
     click.echo(f"report: {written.html} (numbers: {written.json})")
+
+
+def _page_to_stdout(folder: Path, fmt: str) -> None:
+    """``-o -``: the page written in a temporary folder, then its bytes on standard output."""
+    import sys
+    import tempfile
+
+    from reports import build_report
+    from terrainkit.errors import ParameterError
+
+    if fmt == "json":
+        raise ParameterError("-o - puts the page on standard output; --format json cannot go there")
+    with tempfile.TemporaryDirectory(prefix="terrainkit-report-") as tmp:
+        written = build_report(folder, Path(tmp) / "report.html")
+        page = written.html.read_bytes()
+    sys.stdout.buffer.write(page)
+    sys.stdout.flush()
 
 
 def summary(html: Path, numbers_path: Path, numbers: Mapping[str, Any]) -> dict[str, Any]:

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -241,3 +242,15 @@ def test_the_schemas_are_in_the_wheel_data() -> None:
     pyproject = (ROOT / "pyproject.toml").read_text("utf-8")
     assert '"data" = "terrainkit/_bundled"' in pyproject
     assert data.root().joinpath("schema", "classify.schema.json").is_file()
+
+
+def test_report_dash_is_the_page_on_standard_output(study_folder: Path, tmp_path: Path) -> None:
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    argv = [sys.executable, "-m", "terrainkit", "report", study_folder, "-o", "-"]
+    proc = subprocess.run(argv, capture_output=True, cwd=tmp_path, env=env, timeout=600)
+    assert proc.returncode == 0, proc.stderr.decode()
+    assert proc.stdout.startswith(b"<!DOCTYPE html>") and proc.stdout.rstrip().endswith(b"</html>")
+    assert list(tmp_path.iterdir()) == []  # no file named '-' (nor '-.json')
+    both = subprocess.run([*argv, "--format", "json"], capture_output=True, cwd=tmp_path, env=env)
+    assert both.returncode == 2 and both.stdout == b""
+    assert both.stderr.decode().count("\n") == 1 and "--format json" in both.stderr.decode()
