@@ -27,11 +27,9 @@ __all__ = ["polygon_rings", "read_plain_bytes", "split_coordinates"]
 
 #: Polygons whose coordinates are decoded at once (bounds the Python objects alive).
 _POLYGONS_AT_ONCE = 4096
-#: A ``"coordinates"`` member whose value is an array: where the fast path cuts.
-_COORDINATES = re.compile(rb'"coordinates"[ \t\n\r]*:[ \t\n\r]*\[')
-#: The first byte after an array of numbers (what an array of numbers cannot hold).
-_PAST_NUMBERS = re.compile(rb"[^-+.0-9eE\[\], \t\n\r]")
-_BLANK = b" \t\n\r"
+#: A ``"coordinates"`` member and its value, an array of numbers: the longest run of the bytes
+#: such arrays are made of, back to its last ``]`` (a member that follows is left out).
+_COORDINATES = re.compile(rb'"coordinates"[ \t\n\r]*:[ \t\n\r]*(\[[-+.0-9eE\[\], \t\n\r]*\])')
 
 
 def read_plain_bytes(
@@ -101,8 +99,9 @@ def split_coordinates(raw: bytes) -> tuple[bytes, list[bytes]] | None:
     each array replaced by its number (0, 1, ...), and the arrays' bytes.
 
     ``None`` when an array holds anything but numbers, brackets and commas (a string, a
-    ``NaN``, ``true``). Whether each cut is a geometry's coordinates is for the caller to check
-    on the parsed rest.
+    ``NaN``, ``true``): its brackets do not balance, or it is not cut at all, which the caller
+    sees by the count of ``"coordinates"`` keys. Whether each cut is a geometry's coordinates
+    is for the caller to check on the parsed rest.
 
     Examples
     --------
@@ -113,16 +112,7 @@ def split_coordinates(raw: bytes) -> tuple[bytes, list[bytes]] | None:
     spans: list[bytes] = []
     last = 0
     for match in _COORDINATES.finditer(raw):
-        begin = match.end() - 1
-        past = _PAST_NUMBERS.search(raw, begin)
-        stop = len(raw) if past is None else past.start()
-        end = _stripped_end(raw, begin, stop)
-        if stop < len(raw) and raw[stop] == ord('"'):  # another member follows
-            if raw[end - 1] != ord(","):
-                return None
-            end = _stripped_end(raw, begin, end - 1)
-        elif stop == len(raw) or raw[stop] != ord("}"):
-            return None
+        begin, end = match.span(1)
         span = raw[begin:end]
         if span.count(b"[") != span.count(b"]"):  # cut short by a string or a literal
             return None
@@ -131,12 +121,6 @@ def split_coordinates(raw: bytes) -> tuple[bytes, list[bytes]] | None:
         last = end
     pieces.append(raw[last:])
     return b"".join(pieces), spans
-
-
-def _stripped_end(raw: bytes, begin: int, end: int) -> int:
-    while end > begin and raw[end - 1] in _BLANK:
-        end -= 1
-    return end
 
 
 def decode_spans(spans: list[bytes]) -> list[Any]:
@@ -164,7 +148,8 @@ def polygon_rings(values: list[Any]) -> list[list[np.ndarray]] | None:
     counts = list(map(len, values))
     if 0 in counts:
         return None
-    sizes = np.fromiter(map(len, rings), np.int64, len(rings))
-    arrays = np.split(flat.reshape(-1, 2), np.cumsum(sizes)[:-1]) if len(rings) else []
+    ends = np.cumsum(np.fromiter(map(len, rings), np.int64, len(rings))).tolist()
+    points = flat.reshape(-1, 2)
+    arrays = [points[a:b] for a, b in pairwise([0, *ends])]
     bounds = np.cumsum([0, *counts]).tolist()
     return [arrays[a:b] for a, b in pairwise(bounds)]

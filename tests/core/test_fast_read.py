@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import terrainkit.io as tio
-from terrainkit._plain import polygon_rings, split_coordinates
+from terrainkit._plain import polygon_rings, read_plain_bytes, split_coordinates
 from terrainkit.io import Reading, read_terrain
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -173,8 +173,11 @@ def test_split_cuts_only_arrays_of_numbers() -> None:
         b'{"a": {"coordinates" : 0 , "b": 1}, "c": {"coordinates": 1}}',
         [b"[1, 2]", b"[[3]]"],
     )
-    assert split_coordinates(b'{"coordinates": [1, "x"]}') is None
-    assert split_coordinates(b'{"coordinates": [1, 2] true}') is None
+    # an array with a string is not cut; one cut short does not balance
+    assert split_coordinates(b'{"coordinates": [1, "x"]}') == (b'{"coordinates": [1, "x"]}', [])
+    assert split_coordinates(b'{"coordinates": [[1], "x"]}') is None
+    for raw in (b'{"coordinates": [1, "x"]}', b'{"coordinates": [[1]] true}'):
+        assert read_plain_bytes(raw, "map") is None
 
 
 def test_polygon_rings_view_one_array_of_the_positions() -> None:
