@@ -239,6 +239,14 @@ def check_run(record: Any, expected: Mapping[str, Any] | None = None) -> str | N
     wrong = _check_walk(result, len(actions))
     if wrong is not None:
         return wrong
+    available = result.get("available")
+    if available is not None and not (
+        isinstance(available, list)
+        and len(available) == len(actions) + 1
+        and set(map(type, available)) <= {int}
+        and min(available) >= 0
+    ):
+        return "result.available: not one whole number >= 0 per state of the walk (or null)"
     for member, value in (expected or {}).items():
         found = record.get(member) if member in ("key", "config_hash") else result.get(member)
         if found != value:

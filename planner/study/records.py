@@ -242,6 +242,9 @@ class RunRecord:
     params: Mapping[str, Any] = field(default_factory=dict)
     config_hash: str = ""
     walk_error: str | None = None
+    #: How many actions the walking model offers in each state of the walk (``available[k]``:
+    #: the start, then after action ``k``); None in a run file written before it was recorded.
+    available: tuple[int, ...] | None = None
 
     @property
     def learning_curve(self) -> tuple[float, ...] | None:
@@ -277,6 +280,7 @@ class RunRecord:
             if self.walk_error is not None
             else [c.to_json() for c in self.crossings],
             "walk_error": self.walk_error,
+            "available": None if self.available is None else list(self.available),
         }
         return {
             "config_hash": self.config_hash,
@@ -335,6 +339,9 @@ class RunRecord:
             params=dict(result.get("params") or {}),
             config_hash=data["config_hash"],
             walk_error=result.get("walk_error"),
+            available=None
+            if result.get("available") is None
+            else tuple(int(a) for a in result["available"]),
         )
 
     @classmethod
