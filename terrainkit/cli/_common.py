@@ -18,7 +18,7 @@ import click
 
 from terrainkit._io import encode_text, plain_json, write_atomic
 from terrainkit.context import MapContext
-from terrainkit.errors import OutputError, ParameterError, TerrainkitError
+from terrainkit.errors import OutputError, ParameterError, TerrainFileError, TerrainkitError
 from terrainkit.io import describe
 from terrainkit.robot import load_robot
 from terrainkit.terrain import Terrain
@@ -120,7 +120,17 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
     """
     context = MapContext() if context is None else context
     reading = context.read(bundled(path, "terrains"))
-    terrain = reading.checked_terrain()
+    try:
+        terrain = reading.checked_terrain()
+    except TerrainFileError as exc:
+        if exc.code != "file-missing" or any(c in str(path) for c in "/\\") or path == "-":
+            raise
+        raise TerrainFileError(  # a bare name: say that it is no bundled terrain either
+            exc.source,
+            f"{exc.reason}, nor a bundled terrain's name (paper-1, paper-2, paper-3, ...: "
+            "terrainkit.data.listing())",
+            code=exc.code,
+        ) from None
     for problem in reading.problems:  # no error: these are warnings
         echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
     return terrain
