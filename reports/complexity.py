@@ -70,6 +70,7 @@ __all__ = [
     "REPEATED_SPLITS",
     "Outcome",
     "answer",
+    "available_actions",
     "binned",
     "chosen_on_training",
     "correlations",
@@ -189,6 +190,38 @@ def outcomes(results: pd.DataFrame, complexity: pd.DataFrame, learner: str | Non
     out["share_at_optimum"] = out["runs_at_optimum"] / out["runs"]
     out["cycles_to_optimum_censored"] = out["cycles_to_optimum_censored"].fillna(False).astype(bool)
     return out
+
+
+def available_actions(data: Any, learner: str | None) -> pd.DataFrame:
+    """Per (terrain, m), the mean number of actions the walking model offered in each state of
+    the learner's best walk (the farthest run, ties: the lowest run), the start and the state
+    after every action included, as its run file records it (``available``); NaN where the run
+    file holds none (written before it was recorded) or does not read. Indexed by
+    ``terrain, m``."""
+    from reports.feet import RecordedWalks
+
+    index = pd.MultiIndex.from_tuples([], names=["terrain", "m"])
+    empty = pd.DataFrame({"available_actions": pd.Series(dtype=float)}, index=index)
+    results = data.results
+    if learner is None or results.empty:
+        return empty
+    rows = results[results["evaluator"] == learner]
+    if rows.empty:
+        return empty
+    best = rows.sort_values(
+        ["terrain", "m", "distance", "run"], ascending=[True, True, False, True]
+    )
+    best = best.drop_duplicates(["terrain", "m"])
+    recorded = RecordedWalks(data.folder)
+    values = []
+    for terrain, m, run in zip(best["terrain"], best["m"], best["run"], strict=True):
+        found = recorded.record(terrain, learner, int(m), int(run))
+        counts = None if isinstance(found, str) else getattr(found, "available", None)
+        values.append(float(np.mean(counts)) if counts else np.nan)
+    keys = pd.MultiIndex.from_arrays(
+        [best["terrain"].to_numpy(), best["m"].astype(int).to_numpy()], names=["terrain", "m"]
+    )
+    return pd.DataFrame({"available_actions": values}, index=keys)
 
 
 def _advancing(text: Any) -> float:
@@ -497,8 +530,10 @@ def answer(data: Any, learner: str | None, resamples: int = RESAMPLES) -> dict[s
         return None
     measures = [x.name for x in MEASURES if x.name in table.columns]
     frame = outcomes(data.results, table, learner)
+    frame = frame.join(available_actions(data, learner), on=["terrain", "m"])
     names = [o.name for o in OUTCOMES if frame[o.name].notna().any()]
-    extra = [c for c in ("best_distance", "advancing_actions") if frame[c].notna().any()]
+    extra = ("best_distance", "advancing_actions", "available_actions")
+    extra = [c for c in extra if frame[c].notna().any()]
     corr = correlations(frame, measures, [*names, *extra], resamples)
     models = held_out_models(frame, measures, names)
     shown = corr[corr["outcome"].isin(names)]

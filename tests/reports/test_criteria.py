@@ -222,3 +222,37 @@ def test_study_replicates_must_divide_the_runs(tmp_path) -> None:
     assert "study.replicates: must divide study.runs = 10; got 3" in line
     assert "s.toml" in line
     assert not (tmp_path / "out").exists()
+
+
+# -- actions available per state, recorded by the study ---------------------------------------
+
+
+def test_the_study_records_the_actions_available_in_each_state(real_out) -> None:
+    import json
+
+    from reports import complexity as cx
+    from reports.data import load_study_output
+
+    data = load_study_output(real_out)
+    flat = [p for p in (real_out / "runs").glob("paper-1__*.json")]
+    assert flat
+    for path in flat:
+        result = json.loads(path.read_text())["result"]
+        available = result["available"]
+        # one count per state: the start and after each action
+        assert len(available) == len(result["actions"]) + 1
+        # from the start posture (every foot at the rear) on flat ground every one of the 16
+        # swing sets in which no two neighbouring legs swing is possible
+        assert available[0] == 16
+        # an action was taken in every state but the last: at least one was available there
+        assert min(available[:-1]) >= 1
+    # the complexity section's measure: the mean over the best walk's states, per (terrain, m)
+    means = cx.available_actions(data, "qlearning")
+    results = data.results[data.results["evaluator"] == "qlearning"]
+    for (terrain, m), row in means.iterrows():
+        cell = results[(results["terrain"] == terrain) & (results["m"] == m)]
+        best = cell.sort_values(["distance", "run"], ascending=[False, True]).iloc[0]
+        name = f"{terrain}__qlearning__m{m}__r{int(best['run'])}-"
+        (path,) = [p for p in (real_out / "runs").glob(f"{name}*.json")]
+        counts = json.loads(path.read_text())["result"]["available"]
+        assert row["available_actions"] == pytest.approx(sum(counts) / len(counts))
