@@ -18,6 +18,7 @@ batches running); rerunning it ends with exactly the results of an uninterrupted
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import threading
@@ -29,22 +30,25 @@ from pathlib import Path
 from typing import Any
 
 from planner.evaluation import call_evaluator, shared_model, stop_of, stop_reason
+from planner.guest import run_guarded
 from planner.study import results as folder
 from planner.study.batches import Batch, plan_batches
-from planner.study.config import Study
+from planner.study.config import RUN_TIMEOUT, Study
 from planner.study.executors import DaskExecutor, LocalExecutor
 from planner.study.records import crossings_of, runs_of
 from planner.study.results import COUNT_COLUMNS, robot_from_record
 from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
-from terrainkit.errors import StudyConfigError, TerrainkitError
+from terrainkit.errors import EvaluatorError, StudyConfigError, TerrainkitError
 
 __all__ = [
+    "FAILED",
     "StudyOutcome",
     "StudyProgress",
     "complexity_rows",
     "execute_batch",
     "execute_task",
+    "failed_result",
     "flat_distances",
     "run_study",
 ]
@@ -98,10 +102,14 @@ def _described(description: Any) -> tuple[dict[str, int], int, tuple[Any, ...]]:
     return counts, len(description.violations), obstacles
 
 
-def execute_task(task: Task) -> dict[str, Any]:
+def execute_task(task: Task, timeout: float = RUN_TIMEOUT) -> dict[str, Any]:
     """Run one task and return its record: ``{"key", "result", "timing"}`` (plain JSON data).
 
-    Runs in a worker process; terrains and evaluators are cached per process.
+    Runs in a worker process; terrains and evaluators are cached per process. A plugin (an
+    evaluator from outside ``planner``) runs as a guest (:func:`planner.guest.run_guarded`,
+    ended after ``timeout`` seconds with its processes); a plugin that fails there gives a
+    *failed run*: a record of no actions whose ``walk_error`` and ``stop_reason`` say what it
+    did (:func:`failed_result`), and the study goes on.
 
     Raises
     ------
@@ -110,14 +118,19 @@ def execute_task(task: Task) -> dict[str, Any]:
         names the run.
     """
     try:
-        return _execute(task)
+        return _execute(task, timeout)
     except TerrainkitError as exc:
         # Re-raised as a plain StudyConfigError: it names the run, and it survives the trip back
         # from a worker process (pickling), which not every error class with a richer __init__ does.
         raise StudyConfigError(f"run {task.key}: {exc}") from None
 
 
-def _execute(task: Task) -> dict[str, Any]:
+def _is_guest(evaluator: Any) -> bool:
+    """Whether ``evaluator`` comes from outside the planner (a plugin: run as a guest)."""
+    return not type(evaluator).__module__.startswith("planner.")
+
+
+def _execute(task: Task, timeout: float = RUN_TIMEOUT) -> dict[str, Any]:
     from terrainkit.classify import survey
 
     start = time.perf_counter()
@@ -131,16 +144,28 @@ def _execute(task: Task) -> dict[str, Any]:
     params = plain_json(task.params, nonfinite="repr")
     # a variant is its base evaluator with its own parameters: cached by what it creates
     evaluator_key = task.registered + json.dumps(params, sort_keys=True)
-    evaluator = _cached(
-        _EVALUATORS, evaluator_key, lambda: task.source.create(task.registered, task.params)
-    )
+    try:
+        evaluator = _cached(
+            _EVALUATORS, evaluator_key, lambda: task.source.create(task.registered, task.params)
+        )
+    except EvaluatorError as exc:  # a plugin that fails at import or in __init__
+        return _failed_record(task, str(exc), start)
     # the one way every host calls an evaluator (planner.evaluation.call_evaluator)
     model = shared_model(terrain, robot)
     # (check=False: a study keeps what an evaluator returns, a walk the model cannot take with
     # its walk_error below, instead of refusing the run)
-    evaluation = call_evaluator(
-        evaluator, terrain, robot, task.m, seed=task.seed, model=model, check=False
-    )
+    if _is_guest(evaluator):
+        try:
+            evaluation = run_guarded(
+                evaluator, terrain, robot, task.m, seed=task.seed, model=model,
+                timeout=timeout, check=False,
+            )  # fmt: skip
+        except EvaluatorError as exc:  # raised, returned junk, timed out, died: a failed run
+            return _failed_record(task, str(exc), start)
+    else:
+        evaluation = call_evaluator(
+            evaluator, terrain, robot, task.m, seed=task.seed, model=model, check=False
+        )
     # the walk's one rollout on the model: its states give the footholds the record keeps
     # (an evaluator's walk that the model cannot take is stored without it, and its error)
     try:
@@ -200,7 +225,48 @@ def _execute(task: Task) -> dict[str, Any]:
     }
 
 
-def execute_batch(batch: Batch) -> list[dict[str, Any]]:
+#: The ``stop_reason`` of a failed run starts so: what the report shows of it.
+FAILED = "the evaluator failed: "
+
+
+def failed_result(task: Task, error: str) -> dict[str, Any]:
+    """The result of a run whose evaluator failed (``error``, its one line): no actions, no
+    distance, ``stopped_at`` 0, ``stop_reason`` :data:`FAILED` + ``error`` and ``walk_error``
+    ``error`` (no walk is recorded). A study keeps it so that it is reported, and goes on."""
+    return {
+        "terrain": task.terrain.name,
+        "evaluator": task.evaluator,
+        "m": task.m,
+        "run": task.run,
+        "seed": task.seed,
+        "distance": 0.0,
+        "cycles": None,
+        "cycles_to_max": None,
+        **dict.fromkeys(COUNT_COLUMNS, 0),
+        "violations": 0,
+        "actions": [],
+        "advances": [],
+        "stopped_at": 0,
+        "stop_reason": FAILED + error,
+        "blockage": None,
+        "learning_curve": None,
+        "params": plain_json(task.params, nonfinite="repr"),
+        "trunk": None,
+        "feet": None,
+        "crossings": None,
+        "walk_error": error,
+    }
+
+
+def _failed_record(task: Task, error: str, start: float) -> dict[str, Any]:
+    return {
+        "key": task.key,
+        "result": failed_result(task, error),
+        "timing": {"wall_s": time.perf_counter() - start},
+    }
+
+
+def execute_batch(batch: Batch, timeout: float = RUN_TIMEOUT) -> list[dict[str, Any]]:
     """Run the tasks of ``batch`` one after another; their records, in the batch's order.
 
     Each record is :func:`execute_task`'s, its ``wall_s`` the time of that run alone. The
@@ -212,7 +278,7 @@ def execute_batch(batch: Batch) -> list[dict[str, Any]]:
     StudyConfigError
         As :func:`execute_task`, for the first run that fails.
     """
-    return [execute_task(task) for task in batch.tasks]
+    return [execute_task(task, timeout) for task in batch.tasks]
 
 
 # --------------------------------------------------------------------------------------------
@@ -221,8 +287,9 @@ def execute_batch(batch: Batch) -> list[dict[str, Any]]:
 
 @dataclass(frozen=True)
 class StudyOutcome:
-    """What :func:`run_study` did: where, how many runs in all, how many it ran now, and how
-    many of all got stuck before m actions (their rows have ``stopped_at``)."""
+    """What :func:`run_study` did: where, how many runs in all, how many it ran now, how many
+    of all got stuck before m actions (their rows have ``stopped_at``) and how many of those it
+    ran now failed (their evaluator raised, returned junk, ran past ``run_timeout`` or died)."""
 
     out: Path
     config_hash: str
@@ -230,6 +297,8 @@ class StudyOutcome:
     ran: int
     reused: int
     stuck: int = 0
+    #: Runs of this invocation whose evaluator failed (recorded as failed runs, stuck at 0).
+    failed: int = 0
 
 
 #: ``progress(done, total, record)``: called after each stored run, and with None at the start
@@ -320,12 +389,19 @@ def _run(
             complexity_rows, plan, threaded=isinstance(executor, LocalExecutor | DaskExecutor)
         )
         stored_now: dict[str, Mapping[str, Any]] = {}
+        failed = 0
         if pending:
             # Costliest first, so that no long batch starts last and idles the other workers;
             # the grouping and order of execution change nothing in the results.
             batches = plan_batches(pending, plan.specs, _capacity(executor))
-            for batch, records in executor.map_unordered(execute_batch, batches):
+            run = functools.partial(execute_batch, timeout=plan.study.run_timeout)
+            for batch, records in executor.map_unordered(run, batches):
                 for task, record in zip(batch.tasks, records, strict=True):
+                    error = record["result"]["walk_error"]
+                    if error is not None and not record["result"]["actions"]:
+                        failed += 1  # a failed run: said once, stored like any other
+                        if warn is not None:
+                            warn(f"run {task.key}: {error}")
                     if folder.store_run(out, task, record, plan.config_hash):
                         stored_now[task.key] = _row_record(record, plan.config_hash)
                     done += 1
@@ -340,6 +416,7 @@ def _run(
         ran=len(pending),
         reused=total - len(pending),
         stuck=stuck,
+        failed=failed,
     )
 
 

@@ -1,0 +1,165 @@
+"""Plugins are guests in a study (issue 22 item 5): a plugin that raises, returns junk, fails
+in ``__init__`` or never returns gives failed runs — recorded, said in one warning line each,
+shown in results.csv — while the other runs go on; a run past ``study.run_timeout`` is ended
+with its processes. The study runs as a real process with plugins registered at run time."""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from planner.study.run import FAILED
+
+ROOT = Path(__file__).resolve().parents[2]
+PAPER_1 = ROOT / "data" / "terrains" / "paper-1.geojson"
+
+PLUGINS = """
+import os, subprocess, time
+
+from planner import get_evaluator
+
+
+class Raiser:
+    name = "raiser"
+    params = {}
+    deterministic = True
+
+    def evaluate(self, terrain, robot, m, seed=None):
+        raise KeyError("no such thing")
+
+
+class Junk(Raiser):
+    name = "junk"
+
+    def evaluate(self, terrain, robot, m, seed=None):
+        return {"distance": 1e9}
+
+
+class BadInit(Raiser):
+    name = "badinit"
+
+    def __init__(self):
+        raise RuntimeError("cannot start")
+
+
+class Hanger(Raiser):
+    name = "hanger"
+
+    def evaluate(self, terrain, robot, m, seed=None):
+        child = subprocess.Popen(["sleep", "1000"])
+        with open(os.path.join(os.environ["GUEST_PIDS"], f"{m}-{child.pid}"), "w"):
+            pass
+        time.sleep(1000)
+"""
+
+ENTRY_POINTS = """\
+[terrainkit.evaluators]
+raiser = study_guests:Raiser
+junk = study_guests:Junk
+badinit = study_guests:BadInit
+hanger = study_guests:Hanger
+"""
+
+
+def _site(tmp_path: Path) -> Path:
+    """A folder on PYTHONPATH holding the plugins and their entry points (a dist-info), so that
+    the study's worker processes find them the way an installed package is found."""
+    site = tmp_path / "site"
+    info = site / "study_guests-0.1.dist-info"
+    info.mkdir(parents=True)
+    (site / "study_guests.py").write_text(PLUGINS)
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: study-guests\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(ENTRY_POINTS)
+    return site
+
+
+def terrainkit(site: Path, *args: str, env=None) -> subprocess.CompletedProcess[str]:
+    path = os.pathsep.join([str(site), str(ROOT), os.environ.get("PYTHONPATH", "")])
+    return subprocess.run(
+        [sys.executable, "-m", "terrainkit", *args],
+        capture_output=True,
+        text=True,
+        cwd=ROOT,
+        timeout=300,
+        env={**os.environ, "PYTHONPATH": path, **(env or {})},
+    )
+
+
+def _alive(pid: int) -> bool:
+    try:
+        state = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (FileNotFoundError, ProcessLookupError):
+        return False
+    return state != "Z"
+
+
+def test_a_plugin_that_cannot_be_made_is_refused_before_any_run(tmp_path):
+    study = tmp_path / "bad.toml"
+    study.write_text(
+        f"[study]\nterrains = [{str(PAPER_1)!r}]\nactions = [3]\n"
+        'evaluators = ["tripod", "badinit"]\n'
+    )
+    done = terrainkit(_site(tmp_path), "study", str(study), "-o", str(tmp_path / "out"))
+    assert done.returncode == 2
+    assert done.stderr.splitlines() == [
+        "terrainkit: error: evaluator 'badinit' (study_guests:BadInit) failed in __init__: "
+        "RuntimeError: cannot start"
+    ]
+    assert not (tmp_path / "out" / "runs").exists() or not any(
+        (tmp_path / "out" / "runs").iterdir()
+    )
+
+
+def test_failing_plugins_are_failed_runs_and_the_study_goes_on(tmp_path):
+    site = _site(tmp_path)
+    pids = tmp_path / "pids"
+    pids.mkdir()
+    study = tmp_path / "guests.toml"
+    study.write_text(
+        f"[study]\nterrains = [{str(PAPER_1)!r}]\nactions = [3, 6]\nrun_timeout = 3\n"
+        'evaluators = ["tripod", "raiser", "junk", "hanger"]\n'
+    )
+    out = tmp_path / "out"
+    began = time.monotonic()
+    done = terrainkit(
+        site, "study", str(study), "-o", str(out), "--workers", "2", env={"GUEST_PIDS": str(pids)}
+    )
+    took = time.monotonic() - began
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    assert took < 200
+    with open(out / "results.csv", newline="") as handle:
+        rows = {(r["evaluator"], int(r["m"])): r for r in csv.DictReader(handle)}
+    assert len(rows) == 10  # and the optimum, run once per (terrain, m)
+    for m in (3, 6):
+        tripod = rows[("tripod", m)]
+        assert float(tripod["distance"]) == 12 * (m - 1) and tripod["stop_reason"] == ""
+    expected = {
+        "raiser": "evaluator 'raiser' (study_guests:Raiser) raised KeyError: 'no such thing'",
+        "junk": "evaluator 'junk' (study_guests:Junk) returned a bad result: dict, not a "
+        "planner.Evaluation",
+        "hanger": "evaluator 'hanger' (study_guests:Hanger) did not return within 3 s (ended, "
+        "with its processes)",
+    }
+    warnings = [line for line in done.stderr.splitlines() if "warning" in line]
+    for name, said in expected.items():
+        for m in (3, 6):
+            row = rows[(name, m)]
+            assert row["stop_reason"] == FAILED + said
+            assert float(row["distance"]) == 0.0 and row["actions"] == ""
+            assert int(row["stopped_at"]) == 0
+            record = json.loads(next((out / "runs").glob(f"paper-1__{name}__m{m}__*")).read_text())
+            assert record["result"]["walk_error"] == said
+            assert sum(said in line for line in warnings) >= 1
+    # the hanging runs' children were ended with them
+    started = [int(p.name.split("-")[1]) for p in pids.iterdir()]
+    assert len(started) == 2
+    end = time.monotonic() + 10
+    while any(_alive(p) for p in started) and time.monotonic() < end:
+        time.sleep(0.1)
+    assert not any(_alive(p) for p in started)
