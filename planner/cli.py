@@ -17,7 +17,9 @@ from terrainkit.cli._common import (
     load_map,
     map_context,
     output_members,
+    read_start_layer,
     robot_option,
+    start_layer_option,
     start_option,
 )
 from terrainkit.errors import EvaluatorError, ParameterError
@@ -71,6 +73,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @robot_option
 @start_option
 @layer_option
+@start_layer_option
 @click.option(
     "--actions",
     "sequence",
@@ -105,6 +108,7 @@ def plan(
     robot_path: str | None,
     start: tuple[float, float, float] | None,
     layer: str | None,
+    start_layer: str | None,
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
@@ -160,6 +164,7 @@ def plan(
         evaluator = get_evaluator(name, **params)
     except EvaluatorError as exc:  # exit 1: the plugin failed in __init__
         _failed(exc)
+    start = read_start_layer(map_path, start_layer, start)  # --start-layer NAME
     context = map_context(robot_path, start, layer)
     terrain = load_map(map_path, context)
     robot = context.robot
