@@ -282,3 +282,15 @@ def test_id_columns_are_matched_in_any_case(cli, tmp_path: Path) -> None:
     ids = [i for record in json.loads(result.stdout)["records"] for i in record["ids"]]
     assert ids and set(ids) <= {f["id"] for f in rocks}
     assert list(load_terrain(frame).ids) == [f["id"] for f in rocks]  # a GeoDataFrame's ID
+
+
+def test_plan_takes_the_start_layer_too(cli, tmp_path: Path) -> None:
+    shapely = pytest.importorskip("shapely")
+    path = tmp_path / "survey.gpkg"
+    _two_layer_gpkg(path, shapely.MultiPoint([(0, 0)]))
+    args = ("-m", "6", "--evaluator", "optimal", "--format", "json")
+    layered = cli("plan", path, "--layer", "rocks", "--start-layer", "start", *args)
+    direct = cli("plan", PAPER_3, *args)
+    assert layered.exit_code == direct.exit_code == 0, layered.stderr
+    a, b = json.loads(layered.stdout), json.loads(direct.stdout)
+    assert (a["distance"], a["actions"]) == (b["distance"], b["actions"])
