@@ -405,9 +405,10 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
             "cycles_to_optimum": "a run that walked the exact optimum reached it at its "
             "cycles_to_max; a run that never did is censored (> the cycles it ran); statistics "
             "that depend on a censored run are lower bounds",
-            "regression_bands": f"seaborn.regplot: {RESAMPLES} bootstrap resamples of the runs "
-            f"of each m (seed {REGRESSION_BANDS.seed}), the band between the 2.5th and 97.5th "
-            "percentiles of the resampled lines",
+            "regression_bands": f"least squares per m; the band as seaborn's regplot draws it: "
+            f"{RESAMPLES} bootstrap resamples of the runs of each m (seed "
+            f"{REGRESSION_BANDS.seed}), between the 2.5th and 97.5th percentiles of the "
+            "resampled lines",
             "bootstrap": f"{RESAMPLES} resamples (seed {CLAIMS_SEED}) of the runs of each cell, "
             "with replacement, for the claims on every run's cycles (5, 6) only: the share of "
             "resamples in which the claim holds measures the sampling uncertainty of the medians "

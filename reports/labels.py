@@ -73,8 +73,10 @@ class Placer:
 
     def free(self, box: Box) -> bool:
         """Whether ``box``, grown by the padding, touches no box drawn so far."""
-        grown = Box(box.x0 - self.pad, box.y0 - self.pad, box.x1 + self.pad, box.y1 + self.pad)
-        return all(grown.overlap(b) == 0 for b in self.boxes)
+        x0, y0 = box.x0 - self.pad, box.y0 - self.pad
+        x1, y1 = box.x1 + self.pad, box.y1 + self.pad
+        # Box.overlap(b) > 0, inlined: a strip's hundreds of labels check every box drawn
+        return not any(b.x0 < x1 and x0 < b.x1 and b.y0 < y1 and y0 < b.y1 for b in self.boxes)
 
     def place(
         self,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import re
@@ -104,10 +105,23 @@ def _p_value(value: Any) -> str:
     return f"{value:.2g}" if value < 0.001 else f"{value:.3f}"
 
 
+@functools.cache
+def _bytecode_cache() -> jinja2.BytecodeCache | None:
+    """jinja2's own per-user cache of compiled templates (a private directory it creates and
+    checks, in the system's temporary directory): compiling the report's templates is about a
+    third of a second of every report, loading them a few milliseconds. None where jinja2
+    cannot make or trust that directory: the templates are then compiled each time."""
+    try:
+        return jinja2.FileSystemBytecodeCache()
+    except (OSError, RuntimeError):
+        return None
+
+
 def environment() -> jinja2.Environment:
     """The report's template environment (autoescape on, undefined names are errors)."""
     env = jinja2.Environment(
         loader=jinja2.FileSystemLoader(TEMPLATES),
+        bytecode_cache=_bytecode_cache(),
         autoescape=True,  # every template, whatever its file name
         undefined=jinja2.StrictUndefined,
         trim_blocks=True,
