@@ -3,12 +3,15 @@ Kaplan–Meier median, the Jarque–Bera test, and the one policy for random num
 
 :mod:`reports.analysis` (the paper's tables), :mod:`reports.support` (the claims' bootstrap),
 :mod:`reports.complexity` (the complexity study) and :mod:`reports.figures` (jittered dots) take
-their statistics from here. ``scipy.stats`` does the work where it has the statistic (ranks,
-Spearman, Jarque–Bera, Kaplan–Meier through :func:`scipy.stats.ecdf`); it is imported inside
-the functions, so that building a report imports it only when a statistic is computed. What
-``scipy.stats`` has no batched form for — Spearman's ρ in 1000 resamples at once, from how often
-each resample drew each value; the Jarque–Bera statistic of every resample of a cell; a ridge
-with a grouped cross-validated penalty — is a few lines of numpy here.
+their statistics from here. ``scipy.stats`` does the work where it has the statistic: ranks
+(``rankdata``), Spearman's ρ and its matrix (``spearmanr``), ρ of many rows of ranks at once
+(``pearsonr`` along an axis), Jarque–Bera of one sample or of every row (``jarque_bera``), the
+Kaplan–Meier median (``ecdf`` of right-censored data) and the percentile bootstrap of a mean
+(``bootstrap``, drawing from the purpose's generator). It is imported inside the functions, so
+that building a report imports it only when a statistic is computed. What ``scipy.stats`` has no
+batched form for — Spearman's ρ in 1000 resamples at once, from how often each resample drew each
+value; least squares over resampled groups; a ridge with a grouped cross-validated penalty — is a
+few lines of numpy here.
 
 **Random numbers.** Every random choice of a report comes from :func:`generator`:
 ``numpy.random.default_rng(SeedSequence([seed, *words, *keys]))``, where a :class:`Purpose`
