@@ -380,26 +380,6 @@ class _PlainReading(Reading):
         return self.__dict__["_data"]
 
 
-class _PlainReading(Reading):
-    """A :class:`Reading` of bytes the fast path read (:mod:`terrainkit._plain`) without a
-    problem: its ``data``, the parsed JSON, is made from the bytes when first asked for (by
-    ``validate``'s checks, ``--fix``), so that a large map's coordinates are no Python objects
-    for a command that needs only the terrain."""
-
-    def __init__(self, source: str, raw: bytes, terrain: Terrain) -> None:
-        fields = {"source": source, "raw": raw, "parsed": True, "terrain": terrain}
-        for name, value in (fields | {"problems": ()}).items():
-            object.__setattr__(self, name, value)
-
-    @property
-    def data(self) -> Any:  # type: ignore[override]
-        if "_data" not in self.__dict__:
-            with gc_paused():
-                data, _ = parse_json(decode_text(self.raw)[1])
-            object.__setattr__(self, "_data", data)
-        return self.__dict__["_data"]
-
-
 def _read_data(
     source: str,
     raw: bytes | None,
