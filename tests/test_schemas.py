@@ -254,3 +254,19 @@ def test_report_dash_is_the_page_on_standard_output(study_folder: Path, tmp_path
     both = subprocess.run([*argv, "--format", "json"], capture_output=True, cwd=tmp_path, env=env)
     assert both.returncode == 2 and both.stdout == b""
     assert both.stderr.decode().count("\n") == 1 and "--format json" in both.stderr.decode()
+
+
+def test_generate_and_study_summaries(study_folder: Path, tmp_path: Path) -> None:
+    one = _json("generate", "-o", tmp_path / "one.geojson", "--small-left", "2", "--seed", "5",
+                "--format", "json")  # fmt: skip
+    assert _errors("generate", one) == [] and one["files"][0]["counts"]["small_left"] == 2
+    many = _json("generate", "-o", tmp_path / "many", "--count", "2", "--large-right", "1",
+                 "--seed", "5", "--format", "json")  # fmt: skip
+    assert _errors("generate", many) == [] and len(many["files"]) == 2
+    # the study again into its folder: every run reused, and the summary says so
+    if b"--format" not in run("study", "--help").stdout:  # the study engineer's, in progress
+        pytest.skip("study --format json is not in this tree yet")
+    config = study_folder.parent / "small.toml"
+    again = _json("study", config, "-o", study_folder, "--workers", "1", "--format", "json")
+    assert _errors("study-summary", again) == []
+    assert again["runs"] == len(list((study_folder / "runs").glob("*.json")))
