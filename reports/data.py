@@ -16,7 +16,7 @@ from planner.study.records import StudyMeta
 from terrainkit._data import data_path
 from terrainkit._io import plain_json
 
-__all__ = ["StudyData", "load_reference", "load_study_output"]
+__all__ = ["StudyData", "load_paper_parameters", "load_reference", "load_study_output"]
 
 
 @dataclass(frozen=True, eq=False)
@@ -121,3 +121,13 @@ def load_reference() -> dict[str, pd.DataFrame]:
             pd.read_csv(path, dtype={"terrain": str}) if path.is_file() else pd.DataFrame()
         )
     return tables
+
+
+def load_paper_parameters() -> dict[str, float]:
+    """The learner's parameters the paper states beside its Table 1 and eqs. 1-3
+    (``data/reference/table1.csv``: ``parameter, value``); empty when the file is absent."""
+    path = data_path("reference", "table1.csv")
+    if not path.is_file():
+        return {}
+    table = pd.read_csv(path)
+    return {str(k): float(v) for k, v in zip(table["parameter"], table["value"], strict=True)}

@@ -32,7 +32,6 @@ from reports.analysis import best_runs, cycle_stats
 from reports.claims import check_claims
 from reports.claims.replicates import replicate_index
 from reports.feet import RecordedWalks
-from terrainkit._data import data_path
 from terrainkit._io import plain_json
 
 __all__ = [
@@ -62,12 +61,11 @@ LITERAL_READING = {"temperature_schedule": "cycle", "reward_unit": "mm"}
 
 
 def paper_parameters() -> dict[str, float]:
-    """The learner's parameters the paper states (``data/reference/table1.csv``)."""
-    path = data_path("reference", "table1.csv")
-    if not path.is_file():
-        return {}
-    table = pd.read_csv(path)
-    return {str(k): float(v) for k, v in zip(table["parameter"], table["value"], strict=True)}
+    """The learner's parameters the paper states (:func:`reports.data.load_paper_parameters`,
+    ``data/reference/table1.csv``)."""
+    from reports.data import load_paper_parameters
+
+    return load_paper_parameters()
 
 
 def is_literal(params: Mapping[str, Any], paper: Mapping[str, float]) -> bool:

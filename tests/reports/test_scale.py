@@ -258,4 +258,5 @@ def test_claim_4_names_at_most_shown_failures_cyclic_gaits() -> None:
     assert claim.verdict == "does not hold"
     assert claim.reason.count("(cyclic (period 2))") == SHOWN_FAILURES
     assert claim.reason.endswith(", and 2 more (numbers: gait_by_m)")
-    assert all(v["m_with_large_obstacles_overcome"] == [9] for v in claim.numbers.values())
+    terrains = [v for k, v in claim.numbers.items() if k in kinds]  # not the readings' notes
+    assert all(v["m_with_large_obstacles_overcome"] == [9] for v in terrains)
