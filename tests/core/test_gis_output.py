@@ -222,10 +222,11 @@ def _two_layer_gpkg(path: Path, start_geometry) -> None:
     geopandas = pytest.importorskip("geopandas")
     terrain = json.loads(PAPER_3.read_text("utf-8"))
     rocks = [f for f in terrain["features"] if f["properties"]["kind"] == "obstacle"]
-    frame = geopandas.GeoDataFrame.from_features(rocks)
+    local = pyogrio.read_info(PAPER_3)["crs"]  # the bundled map's local mm
+    frame = geopandas.GeoDataFrame.from_features(rocks, crs=local)
     frame.insert(0, "ID", [f["id"] for f in rocks])
     frame.to_file(path, layer="rocks", driver="GPKG")
-    start = geopandas.GeoDataFrame({"Heading": [0.0]}, geometry=[start_geometry])
+    start = geopandas.GeoDataFrame({"Heading": [0.0]}, geometry=[start_geometry], crs=local)
     start.to_file(path, layer="start", driver="GPKG")
 
 
