@@ -23,7 +23,7 @@ from terrainkit._json import decode_text, parse_json, within_nesting
 from terrainkit._reader import read_document
 from terrainkit.terrain import Terrain
 
-__all__ = ["polygon_rings", "read_plain_bytes", "split_coordinates"]
+__all__ = ["decode_spans", "polygon_rings", "read_plain_bytes", "split_coordinates"]
 
 #: Polygons whose coordinates are decoded at once (bounds the Python objects alive).
 _POLYGONS_AT_ONCE = 4096
@@ -41,7 +41,7 @@ def read_plain_bytes(
 ) -> Terrain | None:
     """The fast path for bytes: the terrain read with every polygon's coordinates decoded by a C
     parser straight into arrays, a few thousand polygons at a time
-    (:func:`terrainkit._json.split_coordinates`), the rest of the document the exact way.
+    (:func:`split_coordinates`), the rest of the document the exact way.
 
     ``None`` for a file with anything this path does not read (a coordinates array holding
     more than numbers, a lane feature, a number past a double's range) or with any problem at
@@ -50,12 +50,15 @@ def read_plain_bytes(
     split = split_coordinates(raw)
     if split is None or raw.count(b'"coordinates"') != len(split[1]):
         return None  # a "coordinates" member not cut: where each cut lies is then unsure
-    skeleton, spans = split
+    skeleton, where = split
     problems, text = decode_text(skeleton)
     if problems or not within_nesting(skeleton, problems):
         return None
+    del skeleton
     data, problems = parse_json(text)
-    geometries = _cut_geometries(data, len(spans)) if not problems else None
+    booleans = "true" in text or "false" in text
+    del text
+    geometries = _cut_geometries(data, len(where)) if not problems else None
     if geometries is None:
         return None
     polygons = [k for k, geometry in enumerate(geometries) if geometry.get("type") == "Polygon"]
@@ -63,17 +66,15 @@ def read_plain_bytes(
     try:
         for k, geometry in enumerate(geometries):
             if geometry.get("type") != "Polygon":
-                geometry["coordinates"] = decode_spans([spans[k]])[0]
+                geometry["coordinates"] = decode_spans(raw, where[k : k + 1])[0]
         for begin in range(0, len(polygons), _POLYGONS_AT_ONCE):
             chunk = polygons[begin : begin + _POLYGONS_AT_ONCE]
-            decoded = polygon_rings(decode_spans([spans[k] for k in chunk]))
+            decoded = polygon_rings(decode_spans(raw, where[chunk]))
             if decoded is None:
                 return None
             rings.update(zip(chunk, decoded, strict=True))
     except orjson.JSONDecodeError:
         return None
-    del spans
-    booleans = "true" in text or "false" in text
     terrain, problems = read_document(
         data, source, start=start, crs=crs, _booleans=booleans, _rings=rings
     )
@@ -94,9 +95,10 @@ def _cut_geometries(data: Any, count: int) -> list[dict[str, Any]] | None:
     return found if len(found) == count else None
 
 
-def split_coordinates(raw: bytes) -> tuple[bytes, list[bytes]] | None:
+def split_coordinates(raw: bytes) -> tuple[bytes, np.ndarray] | None:
     """Every ``"coordinates"`` array of numbers cut out of JSON bytes: the rest of the bytes,
-    each array replaced by its number (0, 1, ...), and the arrays' bytes.
+    each array replaced by its number (0, 1, ...), and where the arrays lie in ``raw`` (an
+    ``(n, 2)`` array of begin and end offsets: no object per array is kept).
 
     ``None`` when an array holds anything but numbers, brackets and commas (a string, a
     ``NaN``, ``true``): its brackets do not balance, or it is not cut at all, which the caller
@@ -105,29 +107,33 @@ def split_coordinates(raw: bytes) -> tuple[bytes, list[bytes]] | None:
 
     Examples
     --------
-    >>> split_coordinates(b'{"coordinates": [[1, 2]], "type": "Point"}')
-    (b'{"coordinates": 0, "type": "Point"}', [b'[[1, 2]]'])
+    >>> skeleton, where = split_coordinates(b'{"coordinates": [[1, 2]], "type": "Point"}')
+    >>> skeleton, where.tolist()
+    (b'{"coordinates": 0, "type": "Point"}', [[16, 24]])
     """
-    pieces: list[bytes] = []
-    spans: list[bytes] = []
+    skeleton = bytearray()
+    offsets: list[int] = []
     last = 0
     for match in _COORDINATES.finditer(raw):
         begin, end = match.span(1)
-        span = raw[begin:end]
-        if span.count(b"[") != span.count(b"]"):  # cut short by a string or a literal
+        if raw.count(b"[", begin, end) != raw.count(b"]", begin, end):  # cut short
             return None
-        pieces += [raw[last:begin], b"%d" % len(spans)]
-        spans.append(span)
+        skeleton += raw[last:begin]
+        skeleton += b"%d" % (len(offsets) // 2)
+        offsets += (begin, end)
         last = end
-    pieces.append(raw[last:])
-    return b"".join(pieces), spans
+    skeleton += raw[last:]
+    return bytes(skeleton), np.array(offsets, dtype=np.int64).reshape(-1, 2)
 
 
-def decode_spans(spans: list[bytes]) -> list[Any]:
-    """The JSON values of arrays cut by :func:`split_coordinates` (orjson: RFC 8259 numbers,
-    correctly rounded); raises ``orjson.JSONDecodeError`` on bad syntax or a number past a
-    double's range, which the exact path words (or reads as infinite)."""
-    return orjson.loads(b"[" + b",".join(spans) + b"]") if spans else []
+def decode_spans(raw: bytes, where: np.ndarray) -> list[Any]:
+    """The JSON values of the arrays at ``where`` in ``raw`` (:func:`split_coordinates`), by
+    orjson (RFC 8259 numbers, correctly rounded); raises ``orjson.JSONDecodeError`` on bad
+    syntax or a number past a double's range, which the exact path words (or reads as
+    infinite)."""
+    if not len(where):
+        return []
+    return orjson.loads(b"[" + b",".join([raw[b:e] for b, e in where.tolist()]) + b"]")
 
 
 def polygon_rings(values: list[Any]) -> list[list[np.ndarray]] | None:

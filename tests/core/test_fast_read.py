@@ -16,7 +16,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 import terrainkit.io as tio
-from terrainkit._plain import polygon_rings, read_plain_bytes, split_coordinates
+from terrainkit._plain import decode_spans, polygon_rings, read_plain_bytes, split_coordinates
 from terrainkit.io import Reading, read_terrain
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -169,12 +169,13 @@ def test_plain_obstacles_take_the_fast_path_and_others_do_not() -> None:
 
 def test_split_cuts_only_arrays_of_numbers() -> None:
     raw = b'{"a": {"coordinates" : [1, 2] , "b": 1}, "c": {"coordinates": [[3]]}}'
-    assert split_coordinates(raw) == (
-        b'{"a": {"coordinates" : 0 , "b": 1}, "c": {"coordinates": 1}}',
-        [b"[1, 2]", b"[[3]]"],
-    )
+    skeleton, where = split_coordinates(raw)
+    assert skeleton == b'{"a": {"coordinates" : 0 , "b": 1}, "c": {"coordinates": 1}}'
+    assert [raw[b:e] for b, e in where.tolist()] == [b"[1, 2]", b"[[3]]"]
+    assert decode_spans(raw, where) == [[1, 2], [[3]]]
     # an array with a string is not cut; one cut short does not balance
-    assert split_coordinates(b'{"coordinates": [1, "x"]}') == (b'{"coordinates": [1, "x"]}', [])
+    skeleton, where = split_coordinates(b'{"coordinates": [1, "x"]}')
+    assert skeleton == b'{"coordinates": [1, "x"]}' and not len(where)
     assert split_coordinates(b'{"coordinates": [[1], "x"]}') is None
     for raw in (b'{"coordinates": [1, "x"]}', b'{"coordinates": [[1]] true}'):
         assert read_plain_bytes(raw, "map") is None
