@@ -23,10 +23,13 @@ from terrainkit._json import decode_text, parse_json, within_nesting
 from terrainkit._reader import read_document
 from terrainkit.terrain import Terrain
 
-__all__ = ["decode_spans", "polygon_rings", "read_plain_bytes", "split_coordinates"]
+__all__ = ["MIN_BYTES", "decode_spans", "polygon_rings", "read_plain_bytes", "split_coordinates"]
 
 #: Polygons whose coordinates are decoded at once (bounds the Python objects alive).
 _POLYGONS_AT_ONCE = 4096
+#: Smaller files are read the exact way: their parsed JSON costs little to keep, and ``validate``
+#: (which needs it) would otherwise parse a file twice.
+MIN_BYTES = 1 << 20
 #: A ``"coordinates"`` member and its value, an array of numbers: the longest run of the bytes
 #: such arrays are made of, back to its last ``]`` (a member that follows is left out).
 _COORDINATES = re.compile(rb'"coordinates"[ \t\n\r]*:[ \t\n\r]*(\[[-+.0-9eE\[\], \t\n\r]*\])')
@@ -43,11 +46,12 @@ def read_plain_bytes(
     parser straight into arrays, a few thousand polygons at a time
     (:func:`split_coordinates`), the rest of the document the exact way.
 
-    ``None`` for a file with anything this path does not read (a coordinates array holding
-    more than numbers, a lane feature, a number past a double's range) or with any problem at
-    all: the exact path then reads it, and words every problem as always.
+    ``None`` for a file under :data:`MIN_BYTES`, or with anything this path does not read (a
+    coordinates array holding more than numbers, a lane feature, a number past a double's
+    range), or with any problem at all: the exact path then reads it, and words every problem
+    as always.
     """
-    split = split_coordinates(raw)
+    split = split_coordinates(raw) if len(raw) >= MIN_BYTES else None
     if split is None or raw.count(b'"coordinates"') != len(split[1]):
         return None  # a "coordinates" member not cut: where each cut lies is then unsure
     skeleton, where = split

@@ -15,6 +15,7 @@ import shapely
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import terrainkit._plain
 import terrainkit.io as tio
 from terrainkit._plain import decode_spans, polygon_rings, read_plain_bytes, split_coordinates
 from terrainkit.io import Reading, read_terrain
@@ -25,6 +26,12 @@ MAPS = [
     ROOT / "tests" / "data" / "barrier.geojson",
     *sorted((ROOT / "data" / "terrains").glob("paper-*.geojson")),
 ]
+
+
+@pytest.fixture(autouse=True)
+def fast_path_for_every_size(monkeypatch: pytest.MonkeyPatch) -> None:
+    """These small files take the fast path (by default only files of 1 MiB and more do)."""
+    monkeypatch.setattr(terrainkit._plain, "MIN_BYTES", 0)
 
 
 def exact(raw: bytes, **options: Any) -> Reading:
@@ -196,3 +203,11 @@ def test_the_parsed_json_is_made_on_demand_and_kept() -> None:
     reading = read_terrain(raw, name="map")
     assert "_data" not in reading.__dict__
     assert reading.data == json.loads(raw) and reading.data is reading.data
+
+
+def test_small_files_are_read_the_exact_way_by_default(monkeypatch: pytest.MonkeyPatch) -> None:
+    raw = MAPS[0].read_bytes()
+    monkeypatch.setattr(terrainkit._plain, "MIN_BYTES", len(raw) + 1)
+    assert not took_fast_path(raw)
+    monkeypatch.setattr(terrainkit._plain, "MIN_BYTES", len(raw))
+    assert took_fast_path(raw)
