@@ -3,7 +3,8 @@
 - :func:`write_ogr`: a classified (or plain) terrain document in any vector format GDAL writes
   (GeoPackage, FlatGeobuf, Shapefile, GeoParquet where GDAL has it, ...), one layer per kind
   (``obstacles``, ``start``, ``lanes``) in the map's CRS; a format of one layer a file gets one
-  file (set) per layer. GeoPackages are version 1.2 unless asked (``VERSION=1.4``): GDAL 3.6,
+  file (set) per layer; GeoParquet through geopandas and pyarrow where GDAL has no Parquet
+  driver. GeoPackages are version 1.2 unless asked (``VERSION=1.4``): GDAL 3.6,
   Debian stable's, warns on every open of a 1.4 file.
 - :func:`flat_properties`: the document with no list-valued property (``records`` as JSON
   text), what OGR fields and ``fio load`` take.
@@ -202,6 +203,8 @@ def write_ogr(
     """
     pyogrio = _pyogrio(f"writing {driver}")
     writers = pyogrio.list_drivers(write=True)
+    if driver == "Parquet" and driver not in writers and _has_pyarrow():
+        return _write_geoparquet(document, path, crs)
     if driver not in writers:
         near = sorted(writers, key=lambda name: name.lower() != driver.lower())[:1]
         hint = f"; did you mean {near[0]}?" if near and near[0].lower() == driver.lower() else ""
@@ -237,6 +240,41 @@ def write_ogr(
             if not file.is_file():
                 raise OutputError(f"{path}: {driver} writes a folder; give a driver of files")
             written.append(write_atomic(Path(path).with_name(file.name), file.read_bytes()))
+    return written
+
+
+def _has_pyarrow() -> bool:
+    try:
+        import geopandas  # noqa: F401
+        import pyarrow  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _write_geoparquet(
+    document: Mapping[str, Any], path: str | os.PathLike[str], crs: str
+) -> list[Path]:
+    """GeoParquet through geopandas and pyarrow, where GDAL has no Parquet driver: one file per
+    layer (``x.parquet``, ``x-start.parquet``, ``x-lanes.parquet``), each atomically."""
+    flat = flat_properties(document)
+    groups: dict[str, list[dict[str, Any]]] = {name: [] for name in LAYERS}
+    for feature in flat.get("features", []):
+        kind = (feature.get("properties") or {}).get("kind", "obstacle")
+        groups["lanes" if kind == "lane" else "start" if kind == "start" else "obstacles"].append(
+            feature
+        )
+    written = []
+    with tempfile.TemporaryDirectory(prefix="terrainkit-parquet-") as folder:
+        for name, target in layer_files(path, "Parquet").items():
+            if not groups[name] and name != "obstacles":
+                continue
+            temporary = Path(folder) / target.name
+            try:
+                to_geodataframe({"features": groups[name]}, crs).to_parquet(temporary)
+            except Exception as exc:  # pyarrow's and geopandas' errors are their own
+                raise OutputError(f"{path}: cannot write GeoParquet: {_one_line(exc)}") from None
+            written.append(write_atomic(target, temporary.read_bytes()))
     return written
 
 

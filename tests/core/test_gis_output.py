@@ -109,11 +109,30 @@ def test_dash_is_standard_output_for_text(tmp_path: Path) -> None:
 
 
 def test_a_driver_gdal_lacks_is_one_line_naming_it(tmp_path: Path) -> None:
-    writers = pyogrio.list_drivers(write=True)
-    missing = "Parquet" if "Parquet" not in writers else "NoSuchDriver"
-    suffix = ".parquet" if missing == "Parquet" else ".xyz"
-    line = one_process_error_line(run("classify", PAPER_3, "-f", missing, "-o", f"x{suffix}"))
-    assert f"cannot write {missing!r}" in line and "FlatGeobuf" in line
+    line = one_process_error_line(run("classify", PAPER_3, "-f", "NoSuchDriver", "-o", "x.xyz"))
+    assert "cannot write 'NoSuchDriver'" in line and "FlatGeobuf" in line
+
+
+def test_geoparquet_through_gdal_or_pyarrow(cli, tmp_path: Path, expected) -> None:
+    if "Parquet" not in pyogrio.list_drivers(write=True):
+        pytest.importorskip("pyarrow", reason="GeoParquet needs GDAL's Parquet driver or pyarrow")
+    geopandas = pytest.importorskip("geopandas")
+    out = tmp_path / "classified.parquet"
+    assert cli("classify", PAPER_3, "-o", out).exit_code == 0
+    assert {p.name for p in tmp_path.glob("*.parquet")} == {
+        "classified.parquet",
+        "classified-start.parquet",
+        "classified-lanes.parquet",
+    }
+    frame = geopandas.read_parquet(out)
+    assert frame.crs is not None and frame.crs.axis_info[0].unit_name == "millimetre"
+    pairs = zip(frame["id"], frame["class"], strict=True)
+    got = {k: (v if isinstance(v, str) else None) for k, v in pairs}
+    assert got == expected["class_of"]
+    assert sorted(geopandas.read_parquet(tmp_path / "classified-lanes.parquet")["side"]) == [
+        "left",
+        "right",
+    ]
 
 
 def test_gpkg_is_version_1_2_unless_asked(cli, tmp_path: Path) -> None:
