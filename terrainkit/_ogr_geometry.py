@@ -23,6 +23,7 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
+import orjson
 import shapely
 
 from terrainkit.problems import Problem
@@ -165,8 +166,15 @@ def _geojson(parsed: np.ndarray, refuse: Any) -> list[dict[str, Any] | None]:
     except (shapely.errors.GEOSException, ValueError):
         texts = [_one_geojson(parsed[row], row, refuse) for row in rows]
     for row, text in zip(rows, texts, strict=True):
-        shapes[row] = json.loads(text) if text is not None else None
+        shapes[row] = _loads(text) if text is not None else None
     return shapes
+
+
+def _loads(text: str) -> Any:
+    try:
+        return orjson.loads(text)  # C speed: a layer's 100k geometries
+    except orjson.JSONDecodeError:  # NaN, which GEOS writes and orjson refuses
+        return json.loads(text)
 
 
 def _one_geojson(geometry: Any, row: int, refuse: Any) -> str | None:

@@ -93,6 +93,8 @@ class OgrReading:
     document: dict[str, Any]
     crs: str | None
     problems: tuple[Problem, ...]
+    #: whether any property holds a list or an object (else no nesting is left to check)
+    nested: bool = True
 
 
 def read_ogr(path: str | os.PathLike[str], layer: str | None = None) -> OgrReading:
@@ -162,7 +164,12 @@ def _read_ogr(path: str | os.PathLike[str], layer: str | None) -> OgrReading:
         features += found
         problems += geometries.problems
     document = {"type": "FeatureCollection", "features": features}
-    return OgrReading(document, crs, tuple(problems))
+    nested = any(
+        isinstance(value, list | dict)
+        for feature in features
+        for value in feature["properties"].values()
+    )
+    return OgrReading(document, crs, tuple(problems), nested)
 
 
 class _Budget:

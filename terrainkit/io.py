@@ -252,10 +252,14 @@ def _read_source(
 def _has_geo_interface(source: Any) -> bool:
     if isinstance(source, str | bytes | bytearray | memoryview | os.PathLike):
         return False
-    try:
-        return hasattr(source, "__geo_interface__")
-    except Exception:  # a property that raises: from_geo_interface reports what it raised
+    # looked up on the class (and the instance's own attributes), not evaluated: a
+    # GeoDataFrame's __geo_interface__ builds every feature, and from_geo_interface asks once
+    if hasattr(type(source), "__geo_interface__"):
         return True
+    try:
+        return "__geo_interface__" in vars(source)
+    except TypeError:  # no __dict__
+        return False
 
 
 def check_start_pose(start: Any, owner: str) -> StartPose | None:
@@ -315,7 +319,14 @@ def _with_geometry_problems(label: str, source: gis.OgrReading, start: StartPose
     """The reading of an OGR layer's (or GeoDataFrame's) document, with the problems of the
     geometries GeoJSON could not hold (:func:`terrainkit.gis.read_ogr`)."""
     reading = _read_data(
-        label, None, source.document, [], booleans=True, start=start, crs=source.crs
+        label,
+        None,
+        source.document,
+        [],
+        booleans=True,
+        start=start,
+        crs=source.crs,
+        nested=source.nested,
     )
     if not source.problems:
         return reading
@@ -389,6 +400,7 @@ def _read_data(
     booleans: bool,
     start: StartPose | None = None,
     crs: str | None = None,
+    nested: bool = True,
 ) -> Reading:
     try:
         terrain, found = read_document(data, source, start=start, crs=crs, _booleans=booleans)
@@ -398,7 +410,7 @@ def _read_data(
     except Exception as exc:  # a bug must not hide the file's other problems
         found = [internal_error(exc, "terrainkit._reader.read_document")]
         terrain = None
-    if terrain is not None and not within_nesting(raw, problems):
+    if terrain is not None and nested and not within_nesting(raw, problems):
         found += nesting_problems(data)
     problems = problems + found
     if terrain is not None and first_error(problems) is not None:
