@@ -42,12 +42,15 @@ class Claim:
 
     @property
     def how_sure(self) -> str:
-        """How sure, in words: ``holds in 6 of 10 replicate studies`` (with more than one), and
-        the bootstrap's ``93% of 1000 resamples of each cell's runs`` where there is one."""
+        """How sure, in words: ``holds in 6 of 10 replicate studies`` (with more than one; with
+        one, that there are none), and the bootstrap's ``93% of 1000 resamples of each cell's
+        runs`` where there is one."""
         parts = []
         n = self.replicates
         if n and n.get("studies", 0) > 1:
             parts.append(f"holds in {n['holds']} of {n['studies']} replicate studies")
+        elif n and self.verdict != "not testable":
+            parts.append("one study, no replicates (data/studies/replicates.toml has ten)")
         if self.support is not None:
             parts.append(
                 f"holds in {_percent(self.support)} of {self.resamples} resamples of each "

@@ -420,7 +420,7 @@ def test_a_best_walk_claim_is_not_bootstrapped() -> None:
     claims = check_claims(best, runs.iloc[0:0][["terrain", "m"]], pd.DataFrame(), kinds, runs=runs)
     claim = claims[2]
     assert claim.verdict == "does not hold"
-    assert claim.support is None and claim.how_sure == ""
+    assert claim.support is None and claim.how_sure == ""  # no replicates counted either
 
 
 def test_vectorised_supports_agree_with_deciding_each_resample() -> None:
@@ -496,8 +496,9 @@ def test_the_report_shows_support_crossings_and_censoring(real_out, tmp_path) ->
             if claim["verdict"] != "not testable":
                 assert 0.0 <= claim["support"] <= 1.0 and claim["resamples"] == 1000
                 assert str(escape(claim["how_sure"])) in html
-        else:  # a best-walk claim is not resampled
-            assert claim["support"] is None and claim["how_sure"] == ""
+        else:  # a best-walk claim is not resampled; one study has no replicates
+            assert claim["support"] is None
+            assert claim["how_sure"].startswith("one study, no replicates")
     # cycles to the optimum: reached + censored = runs, censored = runs short of the optimum
     for row in numbers["table4"]:
         cell = q[(q.terrain == row["terrain"]) & (q.m == row["m"])]

@@ -207,7 +207,8 @@ def test_a_claim_that_holds_in_one_replicate_and_fails_in_the_other_is_inconclus
     # one replicate: the study itself, counted from its own verdict
     (alone,) = with_replicates(pooled, runs, "q", kinds, 1, 6)
     assert alone.verdict == "does not hold" and alone.replicates["studies"] == 1
-    assert alone.replicates["holds"] == 0 and alone.how_sure == ""
+    assert alone.replicates["holds"] == 0
+    assert alone.how_sure == "one study, no replicates (data/studies/replicates.toml has ten)"
 
 
 def test_study_replicates_must_divide_the_runs(tmp_path) -> None:
