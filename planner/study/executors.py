@@ -27,6 +27,7 @@ import time
 import uuid
 from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
 from typing import Any, Protocol, TypeVar
 
 from terrainkit.errors import ParameterError, StudyConfigError
@@ -35,6 +36,21 @@ __all__ = ["EXECUTORS", "DaskExecutor", "Executor", "LocalExecutor", "make_execu
 
 T = TypeVar("T")
 R = TypeVar("R")
+
+#: Seconds a study waits for a ``--scheduler`` without workers to get one before it refuses
+#: (the environment variable :data:`WORKER_WAIT_ENV` sets another number of seconds).
+WORKER_WAIT = 30.0
+WORKER_WAIT_ENV = "TERRAINKIT_DASK_WORKER_WAIT"
+
+
+def _seconds(raw: str | None, default: float) -> float:
+    """``raw`` as seconds in (0, 1e6], else ``default``."""
+    try:
+        value = float(raw) if raw is not None else default
+    except ValueError:
+        return default
+    return value if 0 < value <= 1e6 else default
+
 
 #: Names accepted by ``terrainkit study --executor``.
 EXECUTORS: tuple[str, ...] = ("local", "dask")
@@ -187,7 +203,14 @@ class LocalExecutor:
             while pending:
                 finished, pending = wait(pending, return_when=FIRST_COMPLETED)
                 for future in finished:
-                    yield futures[future], future.result()
+                    try:
+                        result = future.result()
+                    except BrokenProcessPool:
+                        raise StudyConfigError(
+                            "a worker process died (killed, or out of memory); the runs stored "
+                            "so far are kept: run the same command again to continue"
+                        ) from None
+                    yield futures[future], result
         except BaseException:
             self.close(abandon=True)
             raise
@@ -217,7 +240,9 @@ class DaskExecutor:
         Workers of the local cluster (one thread each); default ``os.cpu_count()``. Ignored with
         ``scheduler``.
     timeout
-        Seconds to wait for ``scheduler`` to answer.
+        Seconds to wait for ``scheduler`` to accept a connection and answer (a listener that
+        does not begin Dask's handshake in that time is refused); then up to
+        :data:`WORKER_WAIT` seconds for its first worker.
     """
 
     def __init__(
@@ -269,13 +294,29 @@ class DaskExecutor:
                 self._client = distributed.Client(self._cluster)
             else:
                 _check_address(self.scheduler)
+                _check_reachable(self.scheduler, self.timeout)
                 try:
                     self._client = distributed.Client(self.scheduler, timeout=f"{self.timeout}s")
-                except (OSError, ValueError, TypeError) as exc:
+                except Exception as exc:  # Dask's own errors for an address it cannot use
                     raise StudyConfigError(
-                        f"--scheduler: cannot reach a Dask scheduler at {self.scheduler} ({exc})"
+                        f"--scheduler: cannot reach a Dask scheduler at {self.scheduler} "
+                        f"({_one_line(exc)})"
                     ) from None
+                self._wait_for_workers()
         return self._client
+
+    def _wait_for_workers(self) -> None:
+        """Refuse a scheduler that has no worker within :data:`WORKER_WAIT` seconds (or
+        ``TERRAINKIT_DASK_WORKER_WAIT``)."""
+        wait = _seconds(os.environ.get(WORKER_WAIT_ENV), WORKER_WAIT)
+        try:
+            self._client.wait_for_workers(1, timeout=wait)
+        except Exception:  # distributed's TimeoutError (its class moved between versions)
+            self.close()
+            raise StudyConfigError(
+                f"--scheduler: the Dask scheduler at {self.scheduler} has no workers (waited "
+                f"{wait:g} s); start some with: dask worker {self.scheduler}"
+            ) from None
 
     def map_unordered(self, fn: Callable[[T], R], tasks: Sequence[T]) -> Iterator[tuple[T, R]]:
         """Yield ``(task, fn(task))`` as each finishes; Dask reruns tasks of lost workers."""
@@ -289,7 +330,15 @@ class DaskExecutor:
         }
         try:
             for future in distributed.as_completed(futures):
-                yield futures[future], future.result()
+                try:
+                    result = future.result()
+                except distributed.KilledWorker as exc:  # Dask gave up on a task's workers
+                    raise StudyConfigError(
+                        "Dask workers died running a study task as often as Dask allows "
+                        f"(distributed.scheduler.allowed-failures; {_one_line(exc)}); the runs "
+                        "stored so far are kept: run the same command again to continue"
+                    ) from None
+                yield futures[future], result
         finally:
             client.cancel(list(futures))
 
@@ -309,12 +358,15 @@ _ADDRESS = re.compile(
 
 
 def _check_address(address: str) -> None:
-    """Refuse a scheduler address that is not ``[PROTOCOL://]HOST:PORT``.
+    """Refuse a scheduler address that is not ``[PROTOCOL://]HOST:PORT``, or whose protocol
+    cannot work here: ``inproc://`` (a scheduler inside this process: none runs here),
+    ``ucx://`` without ucx-py, ``tls://``/``wss://`` without a TLS configuration in Dask's
+    config (``distributed.comm.tls``: terrainkit passes no certificates of its own).
 
     Raises
     ------
     ParameterError
-        The address names no host and port (``"not a url"``).
+        The address names no host and port (``"not a url"``), or its protocol cannot be used.
     """
     match = _ADDRESS.fullmatch(address.strip()) if isinstance(address, str) else None
     if match is None or not 0 < int(match.group(3)) < 65536:
@@ -323,6 +375,75 @@ def _check_address(address: str) -> None:
             "(e.g. tcp://10.0.0.5:8786)",
             parameter="scheduler",
         )
+    problem = _protocol_problem(match.group(1) or "tcp")
+    if problem is not None:
+        raise ParameterError(f"--scheduler {address!r}: {problem}", parameter="scheduler")
+
+
+def _protocol_problem(protocol: str) -> str | None:
+    import importlib.util
+
+    if protocol == "inproc":
+        return (
+            "inproc:// reaches a scheduler inside the same process, and none runs in terrainkit "
+            "study; leave out --scheduler for a local cluster, or give a tcp:// address"
+        )
+    if protocol == "ucx" and importlib.util.find_spec("ucp") is None:
+        return "ucx:// needs ucx-py (the ucp module), which is not installed; use tcp://"
+    if protocol in ("tls", "wss"):
+        import dask.config
+
+        tls = dask.config.get("distributed.comm.tls", default={}) or {}
+        if not (tls.get("ca-file") and (tls.get("client") or {}).get("cert")):
+            return (
+                f"{protocol}:// needs TLS certificates in Dask's configuration "
+                "(distributed.comm.tls.ca-file and distributed.comm.tls.client.cert); none is "
+                "set, so it cannot connect"
+            )
+    return None
+
+
+def _check_reachable(address: str, timeout: float) -> None:
+    """Refuse a scheduler that does not accept a connection within ``timeout`` seconds, or
+    (``tcp://``) a listener that does not begin Dask's handshake within that time: a Dask
+    scheduler writes first, so a silent listener is not one (Dask would wait forever).
+
+    Raises
+    ------
+    StudyConfigError
+        Nothing listens there, it does not answer, or it does not speak first.
+    """
+    import socket
+
+    match = _ADDRESS.fullmatch(address.strip())
+    assert match is not None  # _check_address came first
+    protocol, host, port = match.group(1) or "tcp", match.group(2).strip("[]"), match.group(3)
+    if protocol == "ucx":
+        return  # not a socket Python can open
+    where = f"--scheduler: cannot reach a Dask scheduler at {address}"
+    try:
+        connection = socket.create_connection((host, int(port)), timeout=timeout)
+    except OSError as exc:
+        said = f"no answer within {timeout:g} s" if isinstance(exc, TimeoutError) else None
+        raise StudyConfigError(f"{where} ({said or _one_line(exc)})") from None
+    with connection:
+        if protocol != "tcp":
+            return
+        connection.settimeout(timeout)
+        try:
+            first = connection.recv(1)
+        except OSError:
+            first = b""
+    if not first:
+        raise StudyConfigError(
+            f"{where}: something listens there but does not answer as a Dask scheduler "
+            f"within {timeout:g} s"
+        )
+
+
+def _one_line(exc: BaseException) -> str:
+    text = " ".join(str(exc).split()) or type(exc).__name__
+    return text if len(text) <= 300 else text[:297] + "..."
 
 
 def make_executor(
