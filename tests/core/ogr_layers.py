@@ -113,7 +113,7 @@ def write_layer(
     return path
 
 
-def _bounded() -> None:
+def _address_space() -> None:
     resource.setrlimit(resource.RLIMIT_AS, (MEMORY, MEMORY))
 
 
@@ -122,26 +122,22 @@ def bounded_run(
 ) -> subprocess.CompletedProcess:
     """``python -m terrainkit ARGS`` as a real process within :data:`TIMEOUT` and
     :data:`MEMORY`; text output."""
-    return subprocess.run(
-        [sys.executable, "-m", "terrainkit", *map(str, args)],
-        capture_output=True,
-        text=True,
-        env={**os.environ, **(env or {})},
-        timeout=TIMEOUT,
-        preexec_fn=_bounded,
-        check=False,
-    )
+    return _bounded(["-m", "terrainkit", *map(str, args)], env)
 
 
 def bounded_python(code: str, *, env: dict[str, str] | None = None) -> subprocess.CompletedProcess:
     """``python -c CODE`` within the same bounds (a Python object that would hang or grow)."""
+    return _bounded(["-c", code], env)
+
+
+def _bounded(argv: list[str], env: dict[str, str] | None) -> subprocess.CompletedProcess:
     return subprocess.run(
-        [sys.executable, "-c", code],
+        [sys.executable, *argv],
         capture_output=True,
         text=True,
         env={**os.environ, **(env or {})},
         timeout=TIMEOUT,
-        preexec_fn=_bounded,
+        preexec_fn=_address_space,
         check=False,
     )
 
