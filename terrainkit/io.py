@@ -236,6 +236,9 @@ def _read_source(
         except OSError as exc:
             message = f"cannot read: {exc.strerror or exc}"
             return _unreadable(label, None, Problem.of("file-unreadable", message))
+        except ValueError:  # a NUL in the path: no file can have that name
+            message = "the path holds a NUL character"
+            return _unreadable(label, None, Problem.of("file-unreadable", message))
         if gis.is_ogr_source(source, raw[:16]):
             if label == "<stdin>" or source == "-":
                 message = "an OGR format (GeoPackage, FlatGeobuf) on standard input; give a file"

@@ -213,7 +213,15 @@ def load_robot(path: str | os.PathLike[str] | None = None) -> Robot:
     RobotConfigError
         The file is missing, is not TOML, has unknown keys or breaks a geometry rule.
     """
+    if path is not None and not isinstance(path, str | os.PathLike):
+        raise ParameterError(
+            "The 'path' parameter of load_robot must be None or a path; got "
+            f"{type(path).__name__} instead.",
+            parameter="path",
+        )
     source = Path(path) if path is not None else data_path("robots", "default.toml")
+    if "\x00" in str(source):
+        raise RobotConfigError(f"{str(source)!r}: the path holds a NUL character")
     raw = read_toml(source, RobotConfigError, "robot file")
     try:
         return _robot_from_mapping(raw)

@@ -537,3 +537,33 @@ def test_the_robots_shortest_length_is_far_above_the_methods_tolerance() -> None
     from terrainkit.robot import MIN_LENGTH
 
     assert MIN_LENGTH >= 100 * terrainkit.TOLERANCE
+
+
+def test_paths_the_os_cannot_name_are_errors_of_the_hierarchy() -> None:
+    with pytest.raises(ParameterError, match=r"The 'path' parameter of load_robot"):
+        terrainkit.load_robot(123)
+    with pytest.raises(RobotConfigError, match="the path holds a NUL character"):
+        terrainkit.load_robot("robot\x00.toml")
+    reading = read_terrain("map\x00.geojson")
+    assert [(p.code, p.message) for p in reading.problems] == [
+        ("file-unreadable", "the path holds a NUL character")
+    ]
+    reading = read_terrain("map\x00.gpkg")
+    assert [(p.code, p.message) for p in reading.problems] == [
+        ("file-unreadable", "the path holds a NUL character")
+    ]
+
+
+def test_a_gzip_stream_is_bounded_by_its_inflated_size(tmp_path) -> None:
+    import gzip
+
+    path = tmp_path / "map.geojson.gz"
+    body = b'{"type": "FeatureCollection", "features": []}' + b" " * 200_000
+    path.write_bytes(gzip.compress(body))
+    assert path.stat().st_size < 100_000 < len(body)
+    source = f"/vsigzip/{path}"
+    line = error_line(bounded_run("classify", source, env={"TERRAINKIT_MAX_INPUT_BYTES": "100000"}))
+    assert line == (
+        f"terrainkit: error: {source}: decompressed, larger than the limit of 100,000 bytes "
+        "(input-bytes); raise it with TERRAINKIT_MAX_INPUT_BYTES=N"
+    )
