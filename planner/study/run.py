@@ -156,10 +156,11 @@ def _execute(task: Task, timeout: float = RUN_TIMEOUT) -> dict[str, Any]:
     # its walk_error below, instead of refusing the run)
     if _is_guest(evaluator):
         try:
+            # checked by the host (a legal walk whose advances and distance replay: never
+            # beyond the optimum); a bad result is a failed run, like a raise
             evaluation = run_guarded(
-                evaluator, terrain, robot, task.m, seed=task.seed, model=model,
-                timeout=timeout, check=False,
-            )  # fmt: skip
+                evaluator, terrain, robot, task.m, seed=task.seed, model=model, timeout=timeout
+            )
         except EvaluatorError as exc:  # raised, returned junk, timed out, died: a failed run
             return _failed_record(task, str(exc), start)
     else:

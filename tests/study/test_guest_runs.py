@@ -47,6 +47,18 @@ class BadInit(Raiser):
         raise RuntimeError("cannot start")
 
 
+class Cheater(Raiser):
+    # walks the tripod gait and reports more than it walked
+
+    name = "cheater"
+
+    def evaluate(self, terrain, robot, m, seed=None):
+        import dataclasses
+
+        walk = get_evaluator("tripod").evaluate(terrain, robot, m, seed)
+        return dataclasses.replace(walk, evaluator=self.name, distance=9999.0)
+
+
 class Hanger(Raiser):
     name = "hanger"
 
@@ -63,6 +75,7 @@ raiser = study_guests:Raiser
 junk = study_guests:Junk
 badinit = study_guests:BadInit
 hanger = study_guests:Hanger
+cheater = study_guests:Cheater
 """
 
 
@@ -122,7 +135,7 @@ def test_failing_plugins_are_failed_runs_and_the_study_goes_on(tmp_path):
     study = tmp_path / "guests.toml"
     study.write_text(
         f"[study]\nterrains = [{str(PAPER_1)!r}]\nactions = [3, 6]\nrun_timeout = 3\n"
-        'evaluators = ["tripod", "raiser", "junk", "hanger"]\n'
+        'evaluators = ["tripod", "raiser", "junk", "hanger", "cheater"]\n'
     )
     out = tmp_path / "out"
     began = time.monotonic()
@@ -135,7 +148,7 @@ def test_failing_plugins_are_failed_runs_and_the_study_goes_on(tmp_path):
     assert took < 200
     with open(out / "results.csv", newline="") as handle:
         rows = {(r["evaluator"], int(r["m"])): r for r in csv.DictReader(handle)}
-    assert len(rows) == 10  # and the optimum, run once per (terrain, m)
+    assert len(rows) == 12  # and the optimum, run once per (terrain, m)
     for m in (3, 6):
         tripod = rows[("tripod", m)]
         assert float(tripod["distance"]) == 12 * (m - 1) and tripod["stop_reason"] == ""
@@ -156,6 +169,15 @@ def test_failing_plugins_are_failed_runs_and_the_study_goes_on(tmp_path):
             record = json.loads(next((out / "runs").glob(f"paper-1__{name}__m{m}__*")).read_text())
             assert record["result"]["walk_error"] == said
             assert sum(said in line for line in warnings) >= 1
+    for m in (3, 6):  # a legal walk reported longer than it is: never beyond the optimum
+        row = rows[("cheater", m)]
+        walked = float(rows[("tripod", m)]["distance"])
+        assert walked <= float(rows[("optimal", m)]["distance"])
+        assert row["stop_reason"] == (
+            f"{FAILED}evaluator 'cheater' (study_guests:Cheater) returned a bad result: "
+            f"advances sum to {walked}, distance is 9999.0"
+        )
+        assert float(row["distance"]) == 0.0
     # the hanging runs' children were ended with them
     started = [int(p.name.split("-")[1]) for p in pids.iterdir()]
     assert len(started) == 2
