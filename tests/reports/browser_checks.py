@@ -103,12 +103,13 @@ LAYOUT = r"""() => {
       if (r.right > right + 0.5 || r.left < left - 0.5) visibleLines.push(line);
     }
     const text = node.textContent;
-    // a word may break after its own hyphen ("paper-" / "3"), as typesetting does; a word
+    // a word may break after its own hyphen or en dash ("paper-" / "3", "80–" / "95"), as
+    // typesetting does (and browsers: both are break opportunities); a word
     // longer than its line (a hash, a path) must break somewhere and is not counted
     const blocks = 'td, th, dd, dt, li, p, pre, div, summary, h1, h2, h3';
     const block = node.parentElement.closest(blocks);
     const width = (block || document.querySelector('main')).clientWidth;
-    for (const m of text.matchAll(/[^\s-]+-?/g)) {
+    for (const m of text.matchAll(/[^\s\-\u2013]+[\-\u2013]?/g)) {
       range.setStart(node, m.index);
       range.setEnd(node, m.index + m[0].length);
       const rects = [...range.getClientRects()].filter(r => r.width >= 0.5);

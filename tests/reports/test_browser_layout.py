@@ -12,6 +12,7 @@ from pathlib import Path
 
 import pytest
 from browser_checks import LAYOUT, LEGENDS, cue_pixels, open_page
+from test_html import SECTIONS as HTML_SECTIONS
 
 from reports import build_report
 from terrainkit._data import data_path
@@ -29,20 +30,8 @@ cycles = 150
 evaluators = ["qlearning", "tripod", "optimal"]
 seed = 5
 """
-#: Sections every report has (the user's adds its summary first).
-SECTIONS = [
-    "claims",
-    "setup",
-    "terrains",
-    "walks",
-    "table2",
-    "table3",
-    "table4",
-    "fig4",
-    "fig5",
-    "complexity",
-    "gaits",
-]
+#: Sections every report has (the user's adds its summary first): test_html's, and the walks.
+SECTIONS = (*HTML_SECTIONS, "walks")
 
 
 def _study(folder: Path, study: Path, files: dict[str, bytes]) -> Path:
