@@ -7,7 +7,6 @@ core never imports them.
 
 from __future__ import annotations
 
-import json
 import math
 import os
 import re
@@ -16,7 +15,7 @@ from typing import Any
 
 import click
 
-from terrainkit._io import encode_text, plain_json, write_atomic
+from terrainkit._io import encode_text, json_bytes, write_atomic
 from terrainkit.context import MapContext
 from terrainkit.errors import OutputError, ParameterError, TerrainFileError, TerrainkitError
 from terrainkit.io import describe
@@ -63,10 +62,11 @@ def echo(text: str, *, err: bool = False, nl: bool = True) -> None:
     click.echo(encode_text(text + ("\n" if nl else "")), err=err, nl=False)
 
 
-def dumps_json(data: Any, **kwargs: Any) -> str:
+def dumps_json(data: Any, *, indent: int | None = None) -> str:
     """RFC 8259 JSON of ``data``: a NaN or infinite number is written as ``null``, never as the
-    ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse."""
-    return json.dumps(plain_json(data), allow_nan=False, **kwargs)
+    ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse. Made by a C encoder,
+    the same text as ``json.dumps`` (:func:`terrainkit._io.json_bytes`)."""
+    return json_bytes(data, indent=indent).decode("ascii")
 
 
 def check_not_input(
