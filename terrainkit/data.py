@@ -18,14 +18,14 @@ Every command that takes a terrain, study or robot file takes a bundled name ins
 real file of that name wins (:func:`resolve`). ``terrainkit.data`` imports nothing heavy.
 
 The JSON Schemas (draft 2020-12) of every JSON output are bundled too, by name: ``classify``,
-``plan``, ``validate``, ``evaluators``, ``report``, ``report-summary``, ``run-record``,
-``study`` and the input's ``terrain``. Their ``$id`` is relative (``classify.schema.json``),
-resolved against where the files are (``root() / "schema"``): :func:`schema_registry` holds
-them all, so a ``$ref`` from one to another resolves offline; :func:`validator` checks a
-document::
+``plan``, ``validate``, ``evaluators``, ``generate``, ``report``, ``report-summary``,
+``run-record``, ``study``, ``study-summary`` and the input's ``terrain``. Their ``$id`` is
+relative (``classify.schema.json``), resolved against where the files are
+(``root() / "schema"``): :func:`schema_registry` holds them all, so a ``$ref`` from one to
+another resolves offline; :func:`validator` checks a document::
 
-    >>> sorted(schema_names())[:3]
-    ['classify', 'evaluators', 'plan']
+    >>> {"classify", "plan", "run-record", "terrain"} <= set(schema_names())
+    True
     >>> validator("validate").is_valid({"files": [], "summary": {}})
     False
 """
