@@ -7,7 +7,9 @@ from __future__ import annotations
 import csv
 import io
 import json
+import shutil
 import sqlite3
+import subprocess
 import warnings
 import xml.etree.ElementTree as ET
 from pathlib import Path
@@ -145,6 +147,10 @@ def test_gpkg_is_version_1_2_unless_asked(cli, tmp_path: Path) -> None:
         warnings.simplefilter("always")
         pyogrio.read_dataframe(plain, layer="obstacles")
     assert [str(w.message) for w in caught] == []
+    ogrinfo = shutil.which("ogrinfo")  # GDAL's own tool, where installed (Debian: gdal-bin)
+    if ogrinfo is not None:
+        done = subprocess.run([ogrinfo, "-so", "-al", plain], capture_output=True, text=True)
+        assert done.returncode == 0 and "warning" not in done.stderr.lower(), done.stderr
     line = one_error_line(cli("classify", PAPER_3, "--format", "json", "--co", "VERSION=1.4"))
     assert "--co" in line
 
