@@ -35,7 +35,7 @@ from terrainkit.errors import EvaluatorError, TerrainkitError
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["DEFAULT_TIMEOUT", "descendants", "run_guarded"]
+__all__ = ["DEFAULT_TIMEOUT", "descendants", "run_guarded", "said"]
 
 #: Seconds a guarded run may take when nobody says (``plan --timeout``, ``run_timeout`` of a
 #: study): far beyond what the built-in evaluators need within their limits.
@@ -54,7 +54,8 @@ def _failure(evaluator: Any, what: str) -> EvaluatorError:
     return error
 
 
-def _said(exc: BaseException) -> str:
+def said(exc: BaseException) -> str:
+    """``Type: message`` of an exception, on one line (at most 300 characters of message)."""
     text = " ".join(str(exc).split())
     if len(text) > 300:
         text = text[:297] + "..."
@@ -121,11 +122,11 @@ def _child(
     except TerrainkitError as exc:  # the host's own verdicts (limits, parameters) stay theirs
         payload = ("raise", exc)
     except BaseException as exc:  # whatever a guest raises is reported
-        payload = ("failed", f"raised {_said(exc)}")
+        payload = ("failed", f"raised {said(exc)}")
     try:
         data = pickle.dumps(payload)
     except Exception as exc:  # the guest's fault: reported, never raised
-        data = pickle.dumps(("failed", f"returned what cannot be sent back ({_said(exc)})"))
+        data = pickle.dumps(("failed", f"returned what cannot be sent back ({said(exc)})"))
     _kill_all(descendants(os.getpid()))
     view = memoryview(data)
     while view:
@@ -228,7 +229,7 @@ def run_guarded(
     try:
         kind, value = pickle.loads(data)
     except Exception as exc:  # e.g. an exception class that cannot be rebuilt
-        raise _failure(evaluator, f"sent back what cannot be read ({_said(exc)})") from None
+        raise _failure(evaluator, f"sent back what cannot be read ({said(exc)})") from None
     if kind == "raise":
         raise value
     if kind == "failed":

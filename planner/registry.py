@@ -38,6 +38,7 @@ from importlib.metadata import entry_points
 from typing import Any
 
 from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator, protocol_problem
+from planner.guest import said as _said
 from terrainkit import _validation
 from terrainkit.errors import EvaluatorError, EvaluatorNotFound, ParameterError, TerrainkitError
 
@@ -332,13 +333,6 @@ def _create(name: str, params: dict[str, Any]) -> Evaluator:
             f"evaluator {name!r} ({spec.entry_point}) failed in __init__: {_said(exc)}"
         ) from None
     return evaluator
-
-
-def _said(exc: BaseException) -> str:
-    """``Type: message`` of an exception, on one line (at most 300 characters)."""
-    text = " ".join(str(exc).split())
-    text = text if len(text) <= 300 else text[:297] + "..."
-    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
 class _RegisterEnvOnImport(importlib.abc.MetaPathFinder):
