@@ -25,6 +25,7 @@ from concurrent.futures import ProcessPoolExecutor
 from functools import partial
 from pathlib import Path
 
+from terrainkit._workers import start_worker
 from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.io import internal_error
@@ -136,5 +137,5 @@ def validate_paths(
         return
     chunk = max(1, min(64, len(items) // (workers * 8)))
     warm_up()  # before the workers fork: each inherits it instead of doing it again
-    with ProcessPoolExecutor(max_workers=workers) as pool:
+    with ProcessPoolExecutor(max_workers=workers, initializer=start_worker) as pool:
         yield from pool.map(one, items, chunksize=chunk)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from terrainkit._workers import start_worker
 from terrainkit.robot import Robot
 
 __all__ = ["Drawn", "Request", "drawn_terrains"]
@@ -84,7 +85,7 @@ def drawn_terrains(request: Request, count: int, jobs: int | None = None) -> Ite
             yield _draw(request, number)
         return
     blocks = (range(low, min(low + _BLOCK, count)) for low in range(0, count, _BLOCK))
-    pool = ProcessPoolExecutor(max_workers=workers)
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=start_worker)
     try:
         pending: deque[Future[list[Drawn]]] = deque()
         for block in blocks:

@@ -4,9 +4,10 @@
 into place: 3-20 ms a file on the development machine, most of ``generate --count``'s time. A
 :class:`BatchWriter` writes a batch of files to temporary names in their folders, flushes the
 whole batch with one ``syncfs`` of the file system (``os.sync`` where there is no ``syncfs``),
-then renames each into place. The guarantee stays write_atomic's: a reader sees no file or the
-whole file under its name, and a crash leaves no partial file under a final name; interrupted,
-the batch's temporary files are removed.
+then renames each into place; a batch is flushed at 256 files, 16 MiB or, at the next file,
+half a second after its first, whichever comes first. The guarantee stays write_atomic's: a
+reader sees no file or the whole file under its name, and a crash leaves no partial file under
+a final name; interrupted, the batch's temporary files are removed.
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import os
 import secrets
 import stat
 import sys
+import time
 from functools import lru_cache
 from pathlib import Path
 from types import TracebackType
@@ -30,6 +32,8 @@ __all__ = ["BatchWriter"]
 BATCH_FILES = 256
 #: Bytes written before one flush of the batch.
 BATCH_BYTES = 16 * 2**20
+#: Seconds a batch waits at most: the first files of a long run appear at once.
+BATCH_SECONDS = 0.5
 
 
 def _syncfs(folder: Path) -> None:
@@ -70,10 +74,13 @@ class BatchWriter:
     (['0.txt', '1.txt', '2.txt'], 'file 2\\n')
     """
 
-    def __init__(self, files: int = BATCH_FILES, size: int = BATCH_BYTES) -> None:
-        self._files, self._size = files, size
+    def __init__(
+        self, files: int = BATCH_FILES, size: int = BATCH_BYTES, seconds: float = BATCH_SECONDS
+    ) -> None:
+        self._files, self._size, self._seconds = files, size, seconds
         self._pending: list[tuple[Path, Path]] = []  # (temporary, target)
         self._bytes = 0
+        self._since = 0.0  # when the batch's first file was written
 
     def write(self, path: str | os.PathLike[str], data: str | bytes) -> None:
         """Write ``data`` to ``path`` (made visible, whole, at the latest when the batch is
@@ -92,13 +99,16 @@ class BatchWriter:
         try:
             target.parent.mkdir(parents=True, exist_ok=True)
             fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+            if not self._pending:
+                self._since = time.monotonic()
             self._pending.append((tmp, target))
             with os.fdopen(fd, "wb") as handle:
                 handle.write(raw)
         except OSError as exc:
             raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
         self._bytes += len(raw)
-        if len(self._pending) >= self._files or self._bytes >= self._size:
+        full = len(self._pending) >= self._files or self._bytes >= self._size
+        if full or time.monotonic() - self._since >= self._seconds:
             self.flush()
 
     def flush(self) -> None:

@@ -9,6 +9,7 @@ import json
 import os
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -163,7 +164,7 @@ def test_the_library_checks_the_limits_too() -> None:
 def test_batch_writer_files_are_whole_and_an_interruption_leaves_none_partial(
     tmp_path: Path,
 ) -> None:
-    with BatchWriter(files=3) as writer:
+    with BatchWriter(files=3, seconds=3600) as writer:
         for k in range(7):
             writer.write(tmp_path / f"{k}.txt", f"{k}" * 1000)
             # flushed three at a time: the files of a full batch are there, whole
@@ -188,3 +189,45 @@ def test_batch_writer_refuses_a_folder_and_streams_into_a_fifo(tmp_path: Path) -
         writer.write(fifo, "through the pipe")
     assert reader.communicate(timeout=10)[0] == b"through the pipe"
     assert fifo.exists() and not fifo.is_file()
+
+
+def test_batch_writer_flushes_a_slow_batch_at_the_next_file(tmp_path: Path) -> None:
+    with BatchWriter(files=1000, seconds=0.0) as writer:
+        writer.write(tmp_path / "a.txt", "a")
+        assert (tmp_path / "a.txt").read_text() == "a"  # half a second is 0 here
+
+
+def children_of(pid: int) -> set[int]:
+    found = set()
+    for task in Path(f"/proc/{pid}/task").iterdir():
+        found |= {int(c) for c in (task / "children").read_text().split()}
+    return found
+
+
+@pytest.mark.skipif(not Path("/proc/self/task").exists(), reason="needs Linux /proc")
+def test_workers_end_with_a_killed_parent(tmp_path: Path) -> None:
+    out = tmp_path / "many"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "terrainkit", "generate", "-o", str(out), "--count", "100000",
+         "-j", "2", "--seed", "1"],
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and len(list(out.glob("*.geojson"))) < 3:
+            time.sleep(0.2)
+        workers = children_of(proc.pid)
+        assert len(list(out.glob("*.geojson"))) >= 3 and workers
+    finally:
+        proc.kill()
+        proc.wait()
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and any(Path(f"/proc/{w}").exists() for w in workers):
+        time.sleep(0.1)
+    alive = [w for w in workers if Path(f"/proc/{w}").exists()]
+    for pid in alive:  # do not leave them behind even when the test fails
+        os.kill(pid, 9)
+    assert alive == []
