@@ -98,10 +98,11 @@ class BatchWriter:
         tmp = target.with_name(f".tk-{secrets.token_hex(8)}.tmp")
         try:
             target.parent.mkdir(parents=True, exist_ok=True)
-            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
             if not self._pending:
                 self._since = time.monotonic()
+            # pending before it exists: an interruption at any point leaves nothing behind
             self._pending.append((tmp, target))
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
             with os.fdopen(fd, "wb") as handle:
                 handle.write(raw)
         except OSError as exc:

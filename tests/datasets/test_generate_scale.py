@@ -7,6 +7,7 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -231,3 +232,33 @@ def test_workers_end_with_a_killed_parent(tmp_path: Path) -> None:
     for pid in alive:  # do not leave them behind even when the test fails
         os.kill(pid, 9)
     assert alive == []
+
+
+@pytest.mark.parametrize("delay", [0.0, 0.13, 0.37])
+def test_ctrl_c_leaves_whole_files_only(tmp_path: Path, delay: float) -> None:
+    out = tmp_path / "many"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "terrainkit", "generate", "-o", str(out), "--count", "100000",
+         "--seed", "3", "--small-left", "0-2"],
+        cwd=ROOT,
+        env={**os.environ, "PYTHONPATH": str(ROOT)},
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+    )  # fmt: skip
+    try:
+        deadline = time.monotonic() + 120
+        while time.monotonic() < deadline and len(list(out.glob("*.geojson"))) < 3:
+            time.sleep(0.05)
+        time.sleep(delay)
+        proc.send_signal(signal.SIGINT)
+        stderr = proc.communicate(timeout=60)[1].decode()
+    finally:
+        proc.kill()
+        proc.wait()
+    assert "Traceback" not in stderr and proc.returncode != 0
+    assert list(out.glob(".tk-*")) == []  # no temporary file left
+    written = sorted(out.glob("*.geojson"))
+    assert written == [out / f"terrain-{k:06d}.geojson" for k in range(1, len(written) + 1)]
+    expected = generate_terrains(len(written), counts={"small_left": (0, 2)}, seed=3)
+    for path, data in zip(written, expected, strict=True):  # each file whole
+        assert path.read_text("utf-8") == dumps_terrain(data)
