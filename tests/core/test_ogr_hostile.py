@@ -567,3 +567,13 @@ def test_a_gzip_stream_is_bounded_by_its_inflated_size(tmp_path) -> None:
         f"terrainkit: error: {source}: decompressed, larger than the limit of 100,000 bytes "
         "(input-bytes); raise it with TERRAINKIT_MAX_INPUT_BYTES=N"
     )
+
+
+def test_a_robot_file_with_a_step_of_1e300_is_one_line(tmp_path) -> None:
+    robot = tmp_path / "tiny.toml"
+    robot.write_text("max_step = 1e-300\nmax_crossing = 2e-300\n")
+    line = error_line(bounded_run("classify", "--robot", robot, PAPER))
+    assert line == (
+        f"terrainkit: error: {robot}: max_step: shorter than 0.1 mm, the shortest robot length "
+        "(lengths are decided within 1e-3 mm); got 1e-300"
+    )
