@@ -70,6 +70,8 @@ def read_plain_bytes(
     try:
         for k, geometry in enumerate(geometries):
             if geometry.get("type") != "Polygon":
+                if _depth(raw[where[k, 0] : where[k, 1]]) > _DEEPEST:
+                    return None  # the exact path words it (json-too-deep, json-invalid)
                 geometry["coordinates"] = decode_spans(raw, where[k : k + 1])[0]
         for begin in range(0, len(polygons), _POLYGONS_AT_ONCE):
             chunk = polygons[begin : begin + _POLYGONS_AT_ONCE]
@@ -79,10 +81,24 @@ def read_plain_bytes(
             rings.update(zip(chunk, decoded, strict=True))
     except orjson.JSONDecodeError:
         return None
-    terrain, problems = read_document(
-        data, source, start=start, crs=crs, _booleans=booleans, _rings=rings
-    )
+    try:
+        terrain, problems = read_document(
+            data, source, start=start, crs=crs, _booleans=booleans, _rings=rings
+        )
+    except RecursionError:  # the exact path words it
+        return None
     return terrain if not problems and not rings else None  # rings left: a feature not plain
+
+
+#: Brackets deep a geometry's coordinates may be (a MultiPolygon's) for the fast path.
+_DEEPEST = 4
+
+
+def _depth(span: bytes) -> int:
+    """How deep the arrays of an array of numbers go."""
+    step = np.frombuffer(span, dtype=np.uint8)
+    step = (step == ord("[")).astype(np.int32) - (step == ord("]"))
+    return int(np.cumsum(step).max()) if len(step) else 0
 
 
 def _cut_geometries(data: Any, count: int) -> list[dict[str, Any]] | None:
