@@ -577,3 +577,21 @@ def test_a_robot_file_with_a_step_of_1e300_is_one_line(tmp_path) -> None:
         f"terrainkit: error: {robot}: max_step: shorter than 0.1 mm, the shortest robot length "
         "(lengths are decided within 1e-3 mm); got 1e-300"
     )
+
+
+def test_a_layer_whose_driver_cannot_count_is_bounded_while_read(tmp_path, monkeypatch) -> None:
+    import pyogrio
+
+    path = L.write_layer(tmp_path / "map.gpkg", [L.polygon()] * 6)
+    monkeypatch.setenv("TERRAINKIT_MAX_FEATURES", "5")
+    monkeypatch.setattr(pyogrio, "read_info", lambda *a, **k: {"features": -1})  # GML, KML...
+    reading = read_terrain(path)
+    assert [(p.code, p.message) for p in reading.problems] == [
+        (
+            "file-too-large",
+            "layer 'map' has more than 5 features: over the limit of 5 features (features); "
+            "raise it with TERRAINKIT_MAX_FEATURES=N",
+        )
+    ]
+    monkeypatch.setenv("TERRAINKIT_MAX_FEATURES", "6")
+    assert len(load_terrain(path)) == 6
