@@ -11,6 +11,12 @@ walking model; only the search differs), and checks that both return the same wa
 is printed beside the figures: the load average of the machine (others may share it) and the
 time this process takes to import the planner and build the model, which every run pays.
 A benchmark, not a timed test: it prints what it measures and asserts nothing.
+
+Measured on 2026-12-18 against 5886f53 (the search before the terrain-aware bound), on the
+shared 2-core machine under a load average of 7-14 (times are inflated; states and memory are
+not): m = 30: 103,301 -> 74,733 states, 291 -> 258 MB; m = 60: 393,294 -> 337,714 states,
+825 -> 585 MB; m = 100: 485 s -> 188 s, 524,810 -> 417,684 states, 1,506 -> 855 MB; the same
+walks. m = 150 passes the optimal-states limit (500,000) and is refused in one line.
 """
 
 from __future__ import annotations
