@@ -43,6 +43,7 @@ __all__ = [
     "dumps",
     "dumps_plain",
     "entry_kind",
+    "holds",
     "json_or_none",
     "list_folder",
     "load_json",
@@ -93,8 +94,8 @@ def _kind(mode: int) -> str:
 
 def _refuse_entry(path: Path, mode: int, wanted: str) -> FolderRefused:
     return FolderRefused(
-        f"{path}: is {_kind(mode)}, where a study folder keeps {wanted}; a study folder is "
-        "read without following links (remove it, or use another folder)"
+        f"{path}: not {wanted}: it is {_kind(mode)}; a study folder holds regular files only "
+        "and is read without following links (remove it, or use another folder)"
     )
 
 
@@ -119,7 +120,7 @@ def _folder_fd(out: Path, parts: list[str], *, create: bool = False) -> Iterator
                 if exc.errno not in (errno.ELOOP, errno.ENOTDIR):
                     raise
                 mode = os.stat(part, dir_fd=fd, follow_symlinks=False).st_mode
-                raise _refuse_entry(here, mode, "a folder of its own") from None
+                raise _refuse_entry(here, mode, "a folder a study writes") from None
             os.close(fd)
             fd = child
         yield fd
@@ -161,7 +162,7 @@ def _too_large(path: Path, size: int) -> FolderRefused:
 def _read_fd(fd: int, path: Path) -> bytes:
     info = os.fstat(fd)
     if not stat.S_ISREG(info.st_mode):
-        raise _refuse_entry(path, info.st_mode, "a regular file")
+        raise _refuse_entry(path, info.st_mode, "a file a study writes")
     bound = _bound()
     if info.st_size > bound:  # refused by its size, before a byte is read (a sparse file too)
         raise _too_large(path, info.st_size)
@@ -183,7 +184,7 @@ def _open_file(fd: int, name: str, path: Path) -> int:
     except OSError as exc:
         if exc.errno != errno.ELOOP:
             raise
-        raise _refuse_entry(path, stat.S_IFLNK, "a regular file") from None
+        raise _refuse_entry(path, stat.S_IFLNK, "a file a study writes") from None
 
 
 def read_bytes(out: str | Path, relative: str) -> bytes:
@@ -206,6 +207,25 @@ def read_bytes(out: str | Path, relative: str) -> bytes:
             return _read_fd(fd, path)
         finally:
             os.close(fd)
+
+
+def holds(out: str | Path, relative: str, data: bytes) -> bool:
+    """Whether the regular file ``out/relative`` (reached without following a link) holds
+    exactly ``data``: compared by size first, so a sparse giant is told apart by one
+    ``fstat``."""
+    out, parts = Path(out), _parts(relative)
+    try:
+        with _folder_fd(out, parts[:-1]) as folder:
+            fd = _open_file(folder, parts[-1], out.joinpath(*parts))
+            try:
+                info = os.fstat(fd)
+                if not stat.S_ISREG(info.st_mode) or info.st_size != len(data):
+                    return False
+                return _read_fd(fd, out.joinpath(*parts)) == data
+            finally:
+                os.close(fd)
+    except (OSError, FolderRefused):
+        return False
 
 
 def list_folder(out: str | Path, relative: str) -> list[str]:
@@ -246,7 +266,7 @@ def write_file(out: str | Path, relative: str, data: str | bytes) -> Path:
             with contextlib.suppress(FileNotFoundError):
                 mode = os.stat(name, dir_fd=fd, follow_symlinks=False).st_mode
                 if not stat.S_ISREG(mode):
-                    raise _refuse_entry(path, mode, "a file the study writes")
+                    raise _refuse_entry(path, mode, "a file a study writes")
             tmp = f".tk-{secrets.token_hex(8)}.tmp"
             handle = os.open(
                 tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL | _NOFOLLOW | _CLOEXEC, 0o666, dir_fd=fd

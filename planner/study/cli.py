@@ -54,6 +54,22 @@ __all__ = ["study"]
     is_flag=True,
     help="Discard results in OUT that a different study made, instead of refusing.",
 )
+@click.option(
+    "--actions",
+    "actions_table",
+    is_flag=True,
+    help="Also write OUT/actions.csv: one row per action of every run (rerun on a finished "
+    "study to write it from the stored runs).",
+)
+@click.option(
+    "--format",
+    "fmt",
+    type=click.Choice(["table", "json"]),
+    default="table",
+    show_default=True,
+    help="table: one summary line; json: a JSON summary on stdout (folder, runs, stuck, "
+    "failed, time).",
+)
 def study(
     study_file: Path,
     out: Path,
@@ -61,6 +77,8 @@ def study(
     scheduler: str | None,
     workers: int | None,
     force: bool,
+    actions_table: bool,
+    fmt: str,
 ) -> None:
     """Run every (terrain, m, evaluator, run) of STUDY.toml into OUT/results.csv.
 
@@ -97,16 +115,50 @@ def study(
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
     reporter.finish()
+    actions = None
+    if actions_table:
+        from planner.study.results import write_actions
+
+        actions = write_actions(out)
     elapsed = time.perf_counter() - started
+    if fmt == "json":
+        click.echo(_json_summary(spec.name, out, outcome, elapsed, actions))
+        return
     stuck = (
         f"; {outcome.stuck} of them stuck before m actions (stopped_at, stop_reason)"
         if outcome.stuck
         else ""
     )
+    failed = getattr(outcome, "failed", 0)
+    failures = f"; {failed} failed (see results.csv)" if failed else ""
+    also = f" and {out / 'actions.csv'} ({actions:,} actions)" if actions is not None else ""
     click.echo(
         f"study {spec.name}: {outcome.total} runs ({outcome.ran} run now, {outcome.reused} "
-        f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}{stuck}"
+        f"already stored) in {elapsed:.1f} s -> {out / 'results.csv'}{also}{stuck}{failures}"
     )
+
+
+def _json_summary(name: str, out: Path, outcome: Any, elapsed: float, actions: int | None) -> str:
+    """The study's summary as one JSON object (``--format json``; docs/study.md)."""
+    from planner.study._files import dumps
+    from terrainkit import __version__
+
+    summary = {
+        "study": name,
+        "folder": str(out),
+        "results": str(out / "results.csv"),
+        "actions": None if actions is None else str(out / "actions.csv"),
+        "action_rows": actions,
+        "runs": outcome.total,
+        "ran": outcome.ran,
+        "reused": outcome.reused,
+        "stuck": outcome.stuck,
+        "failed": int(getattr(outcome, "failed", 0)),
+        "time_s": round(elapsed, 3),
+        "config_hash": outcome.config_hash,
+        "terrainkit_version": __version__,
+    }
+    return dumps(summary, indent=2).rstrip("\n")
 
 
 class _Terminated(Exception):

@@ -23,6 +23,7 @@ from planner.study._files import (
     decode_json,
     dumps,
     entry_kind,
+    holds,
     json_or_none,
     list_folder,
     read_bytes,
@@ -73,7 +74,7 @@ ACTIONS_FILE = "actions.csv"
 _TERRAIN_FILE = re.compile(r"terrains/(generated/)?[^/]+\.geojson")
 _RUN_FILE = re.compile(r"[A-Za-z0-9._-]+-[0-9a-f]{8}\.json")
 #: The temporary files of a write cut short (:func:`planner.study._files.write_file`).
-_TEMPORARY = re.compile(r"\.tk-[0-9a-f]{16}\.tmp")
+_TEMPORARY = re.compile(r"\..+\.tmp")
 
 
 def _terrain_files(plan: StudyPlan) -> list[str]:
@@ -135,7 +136,7 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
                 f"{out / 'study.json'}: is {kind}, where the study keeps a file of its own; "
                 "remove it, or write to another folder with -o"
             )
-        raw, meta = _raw_meta(out)
+        raw, meta, why = _raw_meta(out)
         old_hash = meta.get("config_hash") if isinstance(meta, dict) else None
         resume = old_hash == plan.config_hash
         old_format = study_format(meta)
@@ -150,7 +151,7 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
                 what = (
                     f"config hash {old_hash[:12]}"
                     if isinstance(old_hash, str)
-                    else "its study.json is damaged"
+                    else f"its study.json is damaged: {why or 'no config hash'}"
                 )
                 raise StudyConfigError(
                     f"{out}: holds results of a different study ({what}, this study "
@@ -188,6 +189,12 @@ def prepare(out: Path, plan: StudyPlan, force: bool) -> None:
     for relative, data in copies.items():
         if entry_kind(out, relative) is None:
             write_file(out, relative, data)
+        elif not holds(out, relative, data):  # resumed: the copy must be what the study wrote
+            raise StudyConfigError(
+                f"{out / relative}: is not the file this study wrote there (its bytes changed "
+                "since); remove it and run the same command again to have it written again, "
+                "or use another folder"
+            )
 
 
 def _copies(plan: StudyPlan) -> dict[str, bytes]:
@@ -204,19 +211,23 @@ def _copies(plan: StudyPlan) -> dict[str, bytes]:
     return copies
 
 
-def _raw_meta(out: Path) -> tuple[bytes | None, Any]:
-    """``study.json``'s bytes and JSON value (None for what does not read or decode)."""
+def _raw_meta(out: Path) -> tuple[bytes | None, Any, str | None]:
+    """``study.json``'s bytes and JSON value (None for what does not read or decode), and why
+    not."""
     try:
         raw = read_bytes(out, "study.json")
-    except (OSError, StudyConfigError):
-        return None, None
-    return raw, decode_json(raw)[0]
+    except StudyConfigError as exc:
+        return None, None, str(exc)
+    except OSError as exc:
+        return None, None, f"cannot read: {exc.strerror or exc}"
+    value, why = decode_json(raw)
+    return raw, value, why
 
 
 def record_written(out: Path, written: Mapping[str, bytes]) -> None:
     """Record in ``study.json`` the files the study just wrote (relative path -> bytes), with
     their SHA-256: what ``--force`` may remove later (call it holding :func:`lock`)."""
-    _, meta = _raw_meta(out)
+    _, meta, _ = _raw_meta(out)
     if not isinstance(meta, dict):
         return  # no study.json of this study: nothing records (prepare wrote one)
     files = list(meta.get("files") or [])

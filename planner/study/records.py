@@ -526,7 +526,7 @@ def stored_keys(out: Path, plan: StudyPlan, warn: Callable[[str], None] | None =
             reason = wrong or "config_hash: another study's"
             warn(f"{path}: not a stored run of this study ({reason}); running it again")
     for name in names:  # a write cut short by kill -9: a temporary file of ours
-        if name.startswith(".tk-") and name.endswith(".tmp"):
+        if name.startswith(".") and name.endswith(".tmp"):
             remove_file(out, f"runs/{name}")
     return stored
 

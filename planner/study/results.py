@@ -15,7 +15,9 @@ A study's output folder holds:
 - ``results.csv``: one tidy row per run, assembled from the run files at the end
   (:func:`read_results`);
 - ``complexity.csv``: one row per terrain × m, the complexity measures of the section a walk of
-  m actions sweeps on flat ground (:func:`write_complexity`, :func:`read_complexity`).
+  m actions sweeps on flat ground (:func:`write_complexity`, :func:`read_complexity`);
+- ``actions.csv`` (on demand, ``terrainkit study --actions``): one row per action of every run,
+  the long format of ``results.csv``'s ``actions`` and ``advances`` (:func:`write_actions`).
 
 Actions are written in the syntax of ``plan --actions`` (:func:`planner.actions.format_actions`).
 
@@ -65,6 +67,7 @@ from planner.study._records import (
 from planner.study._verify import check_rows_against_meta, check_rows_against_runs
 from planner.study.config import OPTIMUM
 from planner.study.meta import (
+    ACTIONS_FILE,
     STUDY_PACKAGES,
     classified_geojson,
     classified_terrain,
@@ -86,6 +89,8 @@ from terrainkit._io import encode_text
 from terrainkit.errors import StudyConfigError
 
 __all__ = [
+    "ACTIONS_FILE",
+    "ACTION_COLUMNS",
     "COMPLEXITY_COLUMNS",
     "COUNT_COLUMNS",
     "LOCK_NAME",
@@ -109,6 +114,7 @@ __all__ = [
     "stored_keys",
     "verify_results",
     "versions",
+    "write_actions",
     "write_complexity",
     "write_results",
 ]
@@ -169,6 +175,60 @@ def _write_own(out: Path, relative: str, text: str) -> None:
     data = encode_text(text)
     write_file(out, relative, data)
     record_written(out, {relative: data})
+
+
+#: The columns of ``actions.csv``: one row per action of every run (:func:`write_actions`).
+ACTION_COLUMNS: tuple[str, ...] = (
+    "terrain",
+    "evaluator",
+    "m",
+    "run",
+    "step",
+    "action",
+    "advance",
+    "distance",
+)
+
+
+def write_actions(out: str | Path) -> int:
+    """Write ``OUT/actions.csv`` from the study's ``results.csv``: the long format of its
+    ``actions`` and ``advances`` cells, one row per action of every run (``terrain, evaluator,
+    m, run``; ``step`` 1 to the walk's length, ``action`` as ``plan --actions`` writes it,
+    ``advance`` and ``distance`` — the advance so far — in mm), in the table's order. A stuck
+    walk has as many rows as actions it took (none when it could not start). Written
+    atomically, never through a link, under the folder's lock, and recorded in ``study.json``
+    as the study's own (``--force`` removes it). Returns the number of rows.
+
+    Raises
+    ------
+    StudyConfigError
+        The folder holds no results table a study could have written (:func:`read_results`),
+        or another study is writing into it.
+    """
+    import pandas as pd
+
+    from planner.actions import parse_actions
+
+    folder = Path(out)
+    frame = read_results(folder)
+    rows: list[tuple[Any, ...]] = []
+    columns = ("terrain", "evaluator", "m", "run", "actions", "advances")
+    for terrain, evaluator, m, run, actions, advances in zip(
+        *(frame[c].tolist() for c in columns), strict=True
+    ):
+        steps = parse_actions(actions) if actions else ()
+        walked = 0.0
+        for step, (action, advance) in enumerate(
+            zip(steps, (advances.split(",") if advances else []), strict=True), start=1
+        ):
+            walked += float(advance)
+            rows.append(
+                (terrain, evaluator, m, run, step, format_actions([action]), float(advance), walked)
+            )
+    table = neutralise_frame(pd.DataFrame(rows, columns=list(ACTION_COLUMNS)))
+    with lock(folder):
+        _write_own(folder, ACTIONS_FILE, table.to_csv(index=False, lineterminator="\n"))
+    return len(rows)
 
 
 def write_complexity(out: Path, rows: Iterable[Mapping[str, Any]]) -> None:
