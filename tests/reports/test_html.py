@@ -11,6 +11,7 @@ import pandas as pd
 import pytest
 from report_cases import HOSTILE_ID, HOSTILE_NAME, HOSTILE_STUDY
 
+from planner.study.tasks import run_filename
 from reports import build_report
 from reports.analysis import cycle_stats
 
@@ -146,6 +147,10 @@ def test_degenerate_study_reports_undefined_tests(real_out: Path, copy_out) -> N
     learner = results.evaluator == "qlearning"
     results.loc[learner, "cycles_to_max"] = 17  # every run needed 17 cycles: JB is 0/0
     results.to_csv(folder / "results.csv", index=False)
+    for run in (folder / "runs").glob("*__qlearning__*"):  # the run files say so too
+        record = json.loads(run.read_text())
+        record["result"]["cycles_to_max"] = 17
+        run.write_text(json.dumps(record))
     report = build_report(folder)
     numbers = json.loads(report.json.read_text())
     assert {r["ours"]["jb_note"] for r in numbers["table4"]} == {
@@ -162,6 +167,11 @@ def test_a_study_without_learner_or_paper_terrains_still_reports(real_out: Path,
     results = results[results.evaluator != "qlearning"]
     results.loc[results.terrain == "paper-2", "terrain"] = "my-map"
     results.to_csv(folder / "results.csv", index=False)
+    for run in (folder / "runs").glob("paper-2__*"):  # the run files name it too
+        record = json.loads(run.read_text())
+        record["key"] = record["key"].replace("paper-2/", "my-map/", 1)
+        record["result"]["terrain"] = "my-map"
+        (folder / "runs" / run_filename(record["key"])).write_text(json.dumps(record))
     (folder / "terrains" / "paper-2.geojson").rename(folder / "terrains" / "my-map.geojson")
     meta = json.loads((folder / "study.json").read_text())
     meta["config"]["evaluators"] = ["tripod", "optimal"]
