@@ -96,16 +96,19 @@ def load_study_output(folder: str | Path) -> StudyData:
     """Read a study folder (``study.json``, ``results.csv``, ``terrains/*.geojson``).
 
     The folder is read through :mod:`planner.study.results`, the one module that knows its
-    layout; the paper's reference tables are added.
+    layout, as data from a stranger: without following links, bounded, and ``results.csv``
+    checked against ``study.json`` and the run files before anything is built of it
+    (:func:`planner.study.results.verify_results`); the paper's reference tables are added.
 
     Raises
     ------
     StudyConfigError
-        The folder is not a finished study's output.
+        The folder is not a finished study's output, or holds what no study writes.
     """
     folder = Path(folder)
     results = study_folder.read_results(folder)
     meta = study_folder.read_study_meta(folder)
+    study_folder.verify_results(folder, results, meta)
     terrains = study_folder.read_terrains(folder)
     complexity = study_folder.read_complexity(folder)
     return StudyData(folder, meta, results, terrains, load_reference(), complexity)
