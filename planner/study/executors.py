@@ -289,7 +289,7 @@ class DaskExecutor:
                     n_workers=self.workers,
                     threads_per_worker=1,
                     processes=True,
-                    silence_logs=logging.ERROR,
+                    silence_logs=logging.CRITICAL,  # failures reach the study as one line
                 )
                 self._client = distributed.Client(self._cluster)
             else:
@@ -332,11 +332,11 @@ class DaskExecutor:
             for future in distributed.as_completed(futures):
                 try:
                     result = future.result()
-                except distributed.KilledWorker as exc:  # Dask gave up on a task's workers
+                except distributed.KilledWorker:  # Dask gave up on a task's workers
                     raise StudyConfigError(
                         "Dask workers died running a study task as often as Dask allows "
-                        f"(distributed.scheduler.allowed-failures; {_one_line(exc)}); the runs "
-                        "stored so far are kept: run the same command again to continue"
+                        "(distributed.scheduler.allowed-failures); the runs stored so far are "
+                        "kept: run the same command again to continue"
                     ) from None
                 yield futures[future], result
         finally:

@@ -160,3 +160,20 @@ def test_a_dying_local_worker_is_one_line(tmp_path):
         "terrainkit: error: a worker process died (killed, or out of memory); the runs stored so "
         "far are kept: run the same command again to continue"
     )
+
+
+@pytest.mark.skipif(importlib.util.find_spec("distributed") is None, reason="needs dask")
+def test_dask_workers_that_die_are_one_line(tmp_path):
+    site = _site(tmp_path)
+    plugins = site / "study_guests.py"
+    plugins.write_text(plugins.read_text() + KILLER)
+    entry = site / "study_guests-0.1.dist-info" / "entry_points.txt"
+    entry.write_text(entry.read_text() + "worker-killer = study_guests:WorkerKiller\n")
+    study = _study(tmp_path, '"worker-killer"')
+    out = str(tmp_path / "out")
+    done = terrainkit(site, "study", str(study), "-o", out, "--executor", "dask", "--workers", "1")
+    assert _one_line(done) == (
+        "terrainkit: error: Dask workers died running a study task as often as Dask allows "
+        "(distributed.scheduler.allowed-failures); the runs stored so far are kept: run the same "
+        "command again to continue"
+    )
