@@ -97,6 +97,20 @@ def _cell(value: float | None) -> str:
     return _number(value, 2)
 
 
+def _p(value: float | None) -> str:
+    """A p-value as the page prints it: three decimals, two significant digits below 0.001."""
+    if value is None:
+        return "–"
+    return f"{value:.2g}" if value < 0.001 else f"{value:.3f}"
+
+
+def _repeated(split: dict | None) -> str:
+    """The held-out R² over repeated splits as the model table shows it: median [interval]."""
+    if split is None:
+        return "–"
+    return f"{_cell(split['r2'])} [{_cell(split['low'])}, {_cell(split['high'])}]"
+
+
 @pytest.mark.parametrize("width", [1400, 390])
 def test_complexity_section_reads_in_chromium(browser, complexity_report, width: int) -> None:
     report, _ = complexity_report
@@ -136,6 +150,7 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
 
         # held-out scores per outcome, pooled and per m
         models = page.evaluate(TABLE, "complexity-model-table")
+        repeated = {h["outcome"]: h for h in cxs["heldout_r2"]}
         assert models == [
             [
                 m["outcome"],
@@ -145,6 +160,7 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
                 *(_cell(m["rho_by_m"].get(str(a))) for a in cxs["actions"]),
                 f"{m['single'][0]['measure']} ({_cell(m['single'][0]['r2'])})",
                 str(m["test_rows"]),
+                _repeated(repeated.get(m["outcome"])),
             ]
             for m in cxs["models"]["models"]
         ]
@@ -163,6 +179,7 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
                 defined = c is not None and c["rho"] is not None
                 cells.append(
                     f"{_cell(c['rho'])} [{_cell(c['low'])}, {_cell(c['high'])}]"
+                    f" padj {_p(c['p_adjusted'])}"
                     if defined
                     else "undefined"
                 )

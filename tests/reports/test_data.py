@@ -13,8 +13,9 @@ from reports import load_study_output
 REPORTS = Path(__file__).resolve().parents[2] / "reports"
 #: Calls that would read a file (or parse one's text) behind the study folder's back.
 READERS = {"load", "loads", "read_text", "read_bytes", "open", "glob", "load_terrain"}
-#: The one reading reports do themselves: the paper's reference tables (data/reference).
-ALLOWED = {("data.py", "read_csv")}
+#: The readings reports do themselves: the paper's reference tables (data/reference), and
+#: ``report -o -`` reading back the page it has just written into its own temporary folder.
+ALLOWED = {("data.py", "read_csv"), ("cli.py", "read_bytes")}
 
 
 def _calls(path: Path) -> set[str]:

@@ -145,7 +145,9 @@ def test_bundled_sensitivity_study_is_every_reading_of_the_model() -> None:
 
     study = load_study(data_path("studies", "sensitivity.toml"))
     assert [p.stem for p in study.terrains] == ["paper-1", "paper-2", "paper-3"]
-    assert study.actions == (3, 6, 9, 12, 15) and (study.runs, study.cycles) == (10, 2500)
+    assert study.actions == (3, 6, 9, 12, 15) and (study.runs, study.cycles) == (30, 2500)
+    # three seed blocks of 10 runs: the default chosen on block 0, reported on blocks 1-2
+    assert study.replicates == 3
     variants = [name for name in study.evaluators if name != "optimal"]
     assert {study.base(name) for name in variants} == {"qlearning"}
     readings = {
