@@ -336,7 +336,13 @@ def _clear(out: Path, meta: Any, raw: bytes | None) -> None:
         recorded = [*OWN_FILES]
         for name in names:
             recorded += [f"terrains/{name}.geojson", f"terrains/generated/{name}.geojson"]
-    hashes = meta.get("written") if isinstance(meta.get("written"), dict) else {}
+    hashes = dict(meta.get("written")) if isinstance(meta.get("written"), dict) else {}
+    config = meta.get("config") if isinstance(meta.get("config"), dict) else {}
+    for entry in config.get("terrains") if isinstance(config.get("terrains"), list) else []:
+        if isinstance(entry, dict) and isinstance(entry.get("name"), str):
+            # a generated terrain's bytes are what the config hash counts (before 'written')
+            generated = f"terrains/generated/{entry['name']}.geojson"
+            hashes.setdefault(generated, entry.get("sha256"))
     for relative in recorded:
         if not _is_own_name(relative) or relative == "study.json":
             continue

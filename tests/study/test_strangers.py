@@ -450,3 +450,34 @@ def test_the_json_summary_and_the_actions_table(cli, write_study, tmp_path: Path
     assert json.loads(again.stdout)["ran"] == 0
     assert pd.read_csv(out / "actions.csv").equals(actions)
     assert "actions.csv" in json.loads((out / "study.json").read_text())["written"]
+
+
+def test_force_on_a_folder_from_before_the_hashes(cli, write_study, tmp_path: Path) -> None:
+    """A folder written before study.json recorded 'written': its copies go by what the study
+    writes there (a generated terrain by the SHA-256 its config records), a user's file stays."""
+    text = '[study]\nactions = [3]\nevaluators = ["tripod"]\n'
+    text += "[[study.generated]]\nname = 'g'\ncount = 2\nseed = 5\nsmall_left = [0, 2]\n"
+    out = tmp_path / "out"
+    assert cli("study", write_study(text), "-o", out).exit_code == 0
+    meta = json.loads((out / "study.json").read_text())
+    generated = sorted((out / "terrains" / "generated").iterdir())
+    assert [t["sha256"] for t in meta["config"]["terrains"]] == [
+        hashlib.sha256(p.read_bytes()).hexdigest() for p in generated
+    ]
+    del meta["written"]
+    (out / "study.json").write_text(json.dumps(meta))
+    mine = out / "terrains" / "generated" / "mine.geojson"
+    mine.write_text("{}")
+    changed = write_study(text.replace("seed = 5", "seed = 6"), "changed.toml")
+    result = cli("study", changed, "-o", out, "--force")
+    assert result.exit_code == 0, result.stderr
+    assert mine.read_text() == "{}"
+    new = json.loads((out / "study.json").read_text())
+    assert (
+        [t["sha256"] for t in new["config"]["terrains"]]
+        == [
+            hashlib.sha256(p.read_bytes()).hexdigest()
+            for p in generated  # the new set's bytes
+        ]
+        != [t["sha256"] for t in meta["config"]["terrains"]]
+    )
