@@ -33,13 +33,13 @@ from planner.evaluation import call_evaluator, shared_model, stop_of, stop_reaso
 from planner.guest import run_guarded
 from planner.study import results as folder
 from planner.study.batches import Batch, plan_batches
-from planner.study.config import RUN_TIMEOUT, Study
+from planner.study.config import OPTIMUM, RUN_TIMEOUT, Study
 from planner.study.executors import DaskExecutor, LocalExecutor
 from planner.study.records import crossings_of, runs_of
 from planner.study.results import COUNT_COLUMNS, robot_from_record
 from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
-from terrainkit.errors import EvaluatorError, StudyConfigError, TerrainkitError
+from terrainkit.errors import EvaluatorError, ParameterError, StudyConfigError, TerrainkitError
 
 __all__ = [
     "FAILED",
@@ -164,9 +164,16 @@ def _execute(task: Task, timeout: float = RUN_TIMEOUT) -> dict[str, Any]:
         except EvaluatorError as exc:  # raised, returned junk, timed out, died: a failed run
             return _failed_record(task, str(exc), start)
     else:
-        evaluation = call_evaluator(
-            evaluator, terrain, robot, task.m, seed=task.seed, model=model, check=False
-        )
+        try:
+            evaluation = call_evaluator(
+                evaluator, terrain, robot, task.m, seed=task.seed, model=model, check=False
+            )
+        except ParameterError as exc:
+            # a learner's work limit at this m (learning-updates): a failed run, the others go
+            # on; the optimum's bound stays the study's error (it fills optimal_distance)
+            if task.registered == OPTIMUM:
+                raise
+            return _failed_record(task, f"evaluator {task.evaluator!r}: {exc}", start)
     # the walk's one rollout on the model: its states give the footholds the record keeps
     # (an evaluator's walk that the model cannot take is stored without it, and its error)
     try:

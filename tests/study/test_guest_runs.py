@@ -185,3 +185,29 @@ def test_failing_plugins_are_failed_runs_and_the_study_goes_on(tmp_path):
     while any(_alive(p) for p in started) and time.monotonic() < end:
         time.sleep(0.1)
     assert not any(_alive(p) for p in started)
+
+
+def test_a_learner_over_its_work_limit_at_one_m_is_a_failed_run(tmp_path):
+    # cycles × m × repetitions = 50 × 3 × 2 = 300 fits a limit of 1,000; 50 × 15 × 2 does not
+    study = tmp_path / "work.toml"
+    study.write_text(
+        f"[study]\nterrains = [{str(PAPER_1)!r}]\nactions = [3, 15]\ncycles = 50\n"
+        'evaluators = ["qlearning"]\n[evaluators.qlearning]\nrepetitions = 2\n'
+    )
+    out = tmp_path / "out"
+    done = terrainkit(
+        tmp_path, "study", str(study), "-o", str(out), env={"TERRAINKIT_MAX_UPDATES": "1000"}
+    )
+    assert done.returncode == 0, done.stderr
+    assert "Traceback" not in done.stderr
+    with open(out / "results.csv", newline="") as handle:
+        rows = {(r["evaluator"], int(r["m"])): r for r in csv.DictReader(handle)}
+    assert rows[("qlearning", 3)]["stop_reason"] == "" and float(rows[("qlearning", 3)]["distance"])
+    said = (
+        "evaluator 'qlearning': qlearning: cycles × m × repetitions = 50 × 15 × 2 = 1,500 "
+        "Q-updates: over the learning-updates limit of 1,000 updates; raise it with "
+        "TERRAINKIT_MAX_UPDATES=N"
+    )
+    assert rows[("qlearning", 15)]["stop_reason"] == FAILED + said
+    assert float(rows[("optimal", 15)]["distance"]) > 0  # the optimum ran as usual
+    assert sum(said in line for line in done.stderr.splitlines()) == 1
