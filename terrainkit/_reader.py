@@ -210,6 +210,11 @@ class _Reader:
             self.error("geometry-invalid", '"geometry" must be an object or null', index, fid)
             return
         gtype = geometry.get("type")
+        if gtype == "MultiPoint" and feature_kind(properties, gtype) == "start":
+            geometry = self.one_point(index, fid, geometry)
+            if geometry is None:
+                return
+            gtype = "Point"
         if gtype not in ("Point", *POLYGONAL):
             what = "unsupported" if gtype in GEOMETRY_TYPES else "unknown"
             self.error(
@@ -251,6 +256,16 @@ class _Reader:
             self.error(
                 "kind-unknown", f"unknown kind {show(kind)} (allowed: {allowed})", index, fid
             )
+
+    def one_point(self, index: int, fid: Any, geometry: dict) -> dict | None:
+        """A start written as a MultiPoint (as GIS tools write point layers) as the Point it
+        holds; an error unless it holds exactly one point."""
+        points = geometry.get("coordinates")
+        if type(points) is list and len(points) == 1:
+            return {"type": "Point", "coordinates": points[0]}
+        held = f"{len(points)} points" if type(points) is list else "no list of points"
+        self.error("kind-geometry", f"a MultiPoint start must hold one point ({held})", index, fid)
+        return None
 
     def read_start(self, index: int, fid: Any, geometry: dict, properties: dict) -> None:
         position = read_position(geometry.get("coordinates"))
