@@ -6,6 +6,10 @@ study and clearing, with ``--force``, only what another study recorded as its ow
 :class:`~planner.study.records.StudyMeta`, :func:`read_terrains` the classified copies (as
 GeoJSON, through the core's reader), :func:`classified_terrain` one of them as a terrain,
 :func:`read_robot` the robot the study ran with.
+
+A little over 500 lines: what a study owns in its folder and how ``--force`` proves a file is
+its own before removing it (hashes, names, run records) stay beside the code that writes those
+files, so that what is written and what may be removed read side by side.
 """
 
 from __future__ import annotations
