@@ -48,7 +48,7 @@ from reports.feet import RecordedWalks
 from reports.page import render_html, report_json_text
 from reports.reproduction import ensemble_of, reproduction
 from reports.sensitivity import sensitivity
-from reports.summary import OPTIMUM, paper_terrains, study_summary
+from reports.summary import OPTIMUM, failed_runs, paper_terrains, study_summary
 from reports.table4 import table4_section
 from terrainkit._io import plain_json, write_atomic
 from terrainkit.errors import OutputError
@@ -434,6 +434,8 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
         "figures": figures_record,
         # held-out terrains drawn like the paper's (data/studies/reproduction.toml); else None
         "reproduction": _reproduction(data, primary),
+        # runs whose evaluator failed, shown whatever the terrains (they count as 0 mm walks)
+        "failed_runs": failed_runs(results),
         # a study of the user's own terrains opens with its results on them (None: the paper's)
         "summary": study_summary(
             results,

@@ -15,7 +15,9 @@ from typing import Any
 
 import pandas as pd
 
-__all__ = ["OPTIMUM", "SHOWN_STOPS", "paper_terrains", "study_summary"]
+from planner.study.records import FAILED_RUN
+
+__all__ = ["OPTIMUM", "SHOWN_STOPS", "failed_runs", "paper_terrains", "study_summary"]
 
 #: The evaluator whose distance is the reference (it fills ``optimal_distance``).
 OPTIMUM = "optimal"
@@ -248,6 +250,39 @@ def _stop_findings(cells: Sequence[Mapping[str, Any]]) -> list[str]:
             "(summary.cells)."
         )
     return sentences
+
+
+def failed_runs(results: pd.DataFrame) -> list[dict[str, Any]]:
+    """The runs whose evaluator failed (a plugin that raised, returned junk or ran past the
+    study's ``run_timeout``), grouped by evaluator and reason: they stand in the tables as 0 mm
+    walks, so every report says which they are, on the paper's terrains as on the user's.
+
+    >>> rows = pd.DataFrame({"terrain": ["a", "a", "b"], "m": [3, 6, 3],
+    ...     "evaluator": ["p", "p", "q"], "stop_reason": [FAILED_RUN + "raised KeyError", None,
+    ...     FAILED_RUN + "raised KeyError"]})
+    >>> [(f["evaluator"], f["runs"], f["terrains"], f["actions"]) for f in failed_runs(rows)]
+    [('p', 1, ['a'], [3]), ('q', 1, ['b'], [3])]
+    >>> failed_runs(rows)[0]["reason"]
+    'raised KeyError'
+    """
+    if "stop_reason" not in results.columns or results.empty:
+        return []
+    reasons = results["stop_reason"].fillna("").astype(str)
+    failed = results[reasons.str.startswith(FAILED_RUN)]
+    groups = []
+    for (evaluator, reason), part in failed.groupby(
+        [failed["evaluator"], reasons[failed.index].str.slice(len(FAILED_RUN))], sort=False
+    ):
+        groups.append(
+            {
+                "evaluator": str(evaluator),
+                "reason": str(reason),
+                "runs": len(part),
+                "terrains": list(dict.fromkeys(str(t) for t in part["terrain"])),
+                "actions": sorted({int(m) for m in part["m"]}),
+            }
+        )
+    return groups
 
 
 def study_summary(

@@ -33,6 +33,7 @@ from terrainkit.errors import StudyConfigError
 from terrainkit.robot import LEG_NAMES
 
 __all__ = [
+    "FAILED_RUN",
     "Crossing",
     "RunRecord",
     "StudyMeta",
@@ -42,6 +43,12 @@ __all__ = [
     "store_run",
     "stored_keys",
 ]
+
+
+#: The ``stop_reason`` of a run whose evaluator failed starts so (the rest is the one line of
+#: what it did): the study writes it (:func:`planner.study.run.failed_result`), the report shows
+#: every such run (``failed_runs`` in report.json), whatever the terrains.
+FAILED_RUN = "the evaluator failed: "
 
 
 # --------------------------------------------------------------------------------------------

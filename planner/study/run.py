@@ -35,7 +35,7 @@ from planner.study import results as folder
 from planner.study.batches import Batch, plan_batches
 from planner.study.config import OPTIMUM, RUN_TIMEOUT, Study
 from planner.study.executors import DaskExecutor, LocalExecutor
-from planner.study.records import crossings_of, runs_of
+from planner.study.records import FAILED_RUN, crossings_of, runs_of
 from planner.study.results import COUNT_COLUMNS, robot_from_record
 from planner.study.tasks import EvaluatorSource, StudyPlan, Task, plan_tasks, read_terrain_bytes
 from terrainkit._io import plain_json
@@ -234,7 +234,7 @@ def _execute(task: Task, timeout: float = RUN_TIMEOUT) -> dict[str, Any]:
 
 
 #: The ``stop_reason`` of a failed run starts so: what the report shows of it.
-FAILED = "the evaluator failed: "
+FAILED = FAILED_RUN
 
 
 def failed_result(task: Task, error: str) -> dict[str, Any]:

@@ -14,6 +14,7 @@ import time
 from pathlib import Path
 
 from planner.study.run import FAILED
+from terrainkit import data
 
 ROOT = Path(__file__).resolve().parents[2]
 PAPER_1 = ROOT / "data" / "terrains" / "paper-1.geojson"
@@ -178,6 +179,25 @@ def test_failing_plugins_are_failed_runs_and_the_study_goes_on(tmp_path):
             f"advances sum to {walked}, distance is 9999.0"
         )
         assert float(row["distance"]) == 0.0
+    # the report names every failed run, on the paper's own terrain too (no user summary there)
+    reported = terrainkit(site, "report", str(out))
+    assert reported.returncode == 0, reported.stderr
+    numbers = json.loads((out / "report.json").read_text())
+    assert numbers["summary"] is None  # paper-1 is the paper's terrain
+    data.validator("report").validate(numbers)
+    failed = {f["evaluator"]: f for f in numbers["failed_runs"]}
+    assert set(failed) == {*expected, "cheater"}
+    for name, said in expected.items():
+        assert failed[name] == {
+            "evaluator": name,
+            "reason": said,
+            "runs": 2,
+            "terrains": ["paper-1"],
+            "actions": [3, 6],
+        }
+    page = (out / "report.html").read_text()
+    assert 'id="failed-runs"' in page and "run_timeout" in page
+    assert "did not return within 3 s" in page
     # the hanging runs' children were ended with them
     started = [int(p.name.split("-")[1]) for p in pids.iterdir()]
     assert len(started) == 2
