@@ -184,7 +184,7 @@ def test_a_start_in_a_one_point_multipoint_layer_is_that_point(tmp_path) -> None
         kinds=["obstacle", "start"],
     )
     line = error_line(bounded_run("classify", path))
-    assert 'feature 1 ("start"): unsupported geometry type "MultiPoint"' in line
+    assert 'feature 1 ("start"): a MultiPoint start must hold one point (2 points)' in line
 
 
 def test_a_text_of_100000_brackets_is_text_not_a_recursion_error(tmp_path) -> None:
