@@ -8,6 +8,8 @@ from typing import Any
 
 import click
 
+from terrainkit.cli._common import summary_format_option
+
 __all__ = ["report", "summary"]
 
 
@@ -21,15 +23,10 @@ __all__ = ["report", "summary"]
     help="The HTML file (default OUT/report.html); its numbers go beside it as .json. `-`: "
     "the page on standard output (its numbers are embedded in it).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(["table", "json"]),
-    default="table",
-    show_default=True,
-    help="What is printed once the page is written: table, one line naming the files; json, a "
+@summary_format_option(
+    "What is printed once the page is written: table, one line naming the files; json, a "
     "summary (the files, each claim's verdict, each terrain and m's best walk per evaluator; "
-    "data/schema/report-summary.schema.json).",
+    "data/schema/report-summary.schema.json)."
 )
 def report(folder: Path, output: Path | None, fmt: str) -> None:
     """Write the report of the study in OUT: setup, terrains, the paper's Tables 2-4 and

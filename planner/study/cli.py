@@ -16,7 +16,7 @@ from typing import Any
 
 import click
 
-from terrainkit.cli._common import bundled
+from terrainkit.cli._common import bundled, summary_format_option
 
 __all__ = ["study"]
 
@@ -61,14 +61,8 @@ __all__ = ["study"]
     help="Also write OUT/actions.csv: one row per action of every run (rerun on a finished "
     "study to write it from the stored runs).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(["table", "json"]),
-    default="table",
-    show_default=True,
-    help="table: one summary line; json: a JSON summary on stdout (folder, runs, stuck, "
-    "failed, time).",
+@summary_format_option(
+    "table: one summary line; json: a JSON summary on stdout (folder, runs, stuck, failed, time)."
 )
 def study(
     study_file: Path,

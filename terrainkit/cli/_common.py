@@ -232,6 +232,32 @@ start_option = click.option(
     "that has none.",
 )
 
+
+def summary_format_option(help: str) -> Any:
+    """``--format table|json`` of a command whose output is a summary (study, generate, report):
+    ``table`` the human lines, ``json`` a JSON summary on stdout; ``help`` says what each holds."""
+    return click.option(
+        "--format",
+        "fmt",
+        type=click.Choice(["table", "json"]),
+        default="table",
+        show_default=True,
+        help=help,
+    )
+
+
+def jobs_option(what: str) -> Any:
+    """``-j/--jobs N`` of a command that works on many ``what`` (files, terrains) at once."""
+    return click.option(
+        "-j",
+        "--jobs",
+        type=click.IntRange(min=0),
+        default=0,
+        show_default=True,
+        help=f"Worker processes; 0 = one per CPU for 64 {what} or more.",
+    )
+
+
 layer_option = click.option(
     "--layer",
     default=None,

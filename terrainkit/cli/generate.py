@@ -9,7 +9,14 @@ import click
 
 from terrainkit import _validation
 from terrainkit._io import write_atomic
-from terrainkit.cli._common import check_not_input, dumps_json, echo, robot_option
+from terrainkit.cli._common import (
+    check_not_input,
+    dumps_json,
+    echo,
+    jobs_option,
+    robot_option,
+    summary_format_option,
+)
 from terrainkit.errors import OutputError
 from terrainkit.generate import COUNT_KEYS, SHAPES, _prepare
 from terrainkit.generate._batch import Request, drawn_terrains
@@ -92,23 +99,11 @@ def _count_option(key: str) -> Any:
     metavar="K",
     help="Write K terrains into the folder -o (terrain-0001.geojson, ...).",
 )
-@click.option(
-    "--format",
-    "fmt",
-    type=click.Choice(["table", "json"]),
-    default="table",
-    show_default=True,
-    help="table: one line on stderr saying what was written; json: a summary on stdout (files, "
-    "seeds, counts).",
+@summary_format_option(
+    "table: one line on stderr saying what was written; json: a summary on stdout (files, "
+    "seeds, counts)."
 )
-@click.option(
-    "-j",
-    "--jobs",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Worker processes; 0 = one per CPU for 64 terrains or more.",
-)
+@jobs_option("terrains")
 def generate(
     output: str,
     small_left: int | tuple[int, int],

@@ -14,6 +14,7 @@ from terrainkit.cli._common import (
     bundled,
     dumps_json,
     echo,
+    jobs_option,
     layer_option,
     map_context,
     robot_option,
@@ -82,14 +83,7 @@ class _FormatChoice(click.Choice):  # type: ignore[type-arg]
     help="Also walk each map: where the exact optimum gets stuck before the path's end, and "
     "why (walk-blocked; a check the planner registers).",
 )
-@click.option(
-    "-j",
-    "--jobs",
-    type=click.IntRange(min=0),
-    default=0,
-    show_default=True,
-    help="Worker processes; 0 = one per CPU for 64 files or more.",
-)
+@jobs_option("files")
 def validate(
     paths: tuple[str, ...],
     robot_path: str | None,
