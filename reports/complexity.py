@@ -9,9 +9,10 @@ terrain × m: ``terrain, m, section, flat_distance`` and one column per measure 
   the optimum (Kaplan–Meier median, runs that never reach it censored at their ``cycles``);
 - :func:`correlations`: Spearman's ρ of every measure with every outcome **per m**, with
   percentile bootstrap intervals over terrains (seeded);
-- :func:`held_out_models`: per outcome, a ridge model on the standardized measures and m fitted
-  on part of the terrains and scored on the rest (:func:`reports._stats.split_terrains`: no
-  terrain in both);
+- :func:`~reports.heldout.held_out_models`: per outcome, a ridge model on the standardized
+  measures and m fitted on part of the terrains and scored on the rest
+  (:func:`reports._stats.split_terrains`: no terrain in both), and its held-out R² over
+  repeated splits (:func:`~reports.heldout.heldout_r2`);
 - :func:`binned`: outcome means over quantile bins of a measure, per m, with bootstrap intervals;
 - :func:`reports.expectations.verdicts`: the paper's expectations in words whose wording follows
   the numbers.
@@ -48,19 +49,14 @@ from reports._stats import (
     bootstrap_spearman,
     draw_counts,
     draws,
-    fit_ridge,
     generator,
     kaplan_meier_median,
     nan_percentiles,
     percentile_tails,
-    predict,
-    r2,
-    rank_correlation,
-    ridge,
     spearman_matrix,
-    split_terrains,
 )
 from reports.expectations import COMPLEXITY_MEASURE, NEGLIGIBLE_RHO, verdicts
+from reports.heldout import REPEATED_SPLITS, held_out_models, heldout_r2
 from terrainkit._io import plain_json
 
 __all__ = [
@@ -309,117 +305,6 @@ def with_p_values(table: pd.DataFrame) -> pd.DataFrame:
     if defined.any():
         adjusted[defined] = stats.false_discovery_control(p[defined], method="bh")
     return table.assign(p=p, p_adjusted=adjusted)
-
-
-# --------------------------------------------------------------------------------------------
-# Held-out models
-
-
-def held_out_models(
-    frame: pd.DataFrame,
-    measures: Sequence[str],
-    outcome_names: Sequence[str],
-    test_share: float = TEST_SHARE,
-    seed: int = COMPLEXITY_SEED,
-) -> dict[str, Any]:
-    """Per outcome: ridge on m and the measures, fitted on the training terrains of
-    :func:`split_terrains` and scored on the test terrains.
-
-    Each outcome gets its held-out R² (``r2``), Spearman ρ of predictions and values pooled
-    (``rho``) and per m (``rho_by_m``); the same with m alone (``r2_m_only``), and per measure the
-    held-out R² of m and that measure alone (``single``), so one sees what each measure adds.
-    """
-    train_names, test_names = split_terrains(frame["terrain"], test_share, seed)
-    train = frame["terrain"].astype(str).isin(train_names).to_numpy()
-    test = frame["terrain"].astype(str).isin(test_names).to_numpy()
-    groups = frame["terrain"].astype(str).to_numpy()
-    m = frame["m"].to_numpy(float)
-    models = []
-    for outcome in outcome_names:
-        y = frame[outcome].to_numpy(float)
-        x_all = np.column_stack([m, frame[list(measures)].to_numpy(float)])
-        ok = np.isfinite(y) & np.isfinite(x_all).all(axis=1)
-        tr, te = train & ok, test & ok
-        if tr.sum() < 3 or te.sum() < 3:
-            continue
-        model, penalty = fit_ridge(x_all[tr], y[tr], groups[tr])
-        predicted = predict(model, x_all[te])
-        baseline = predict(ridge(x_all[tr][:, :1], y[tr], 0.0), x_all[te][:, :1])
-        by_m = {}
-        for value in np.unique(m[te]):
-            at = m[te] == value
-            by_m[int(value)] = rank_correlation(predicted[at], y[te][at])
-        single = []
-        for i, measure in enumerate(measures, start=1):
-            columns = [0, i]
-            fitted = predict(ridge(x_all[tr][:, columns], y[tr], 0.0), x_all[te][:, columns])
-            single.append({"measure": measure, "r2": r2(y[te], fitted)})
-        single.sort(key=lambda s: -np.nan_to_num(s["r2"], nan=-np.inf))
-        models.append(
-            {
-                "outcome": outcome,
-                "penalty": penalty,
-                "train_rows": int(tr.sum()),
-                "test_rows": int(te.sum()),
-                "r2": r2(y[te], predicted),
-                "r2_m_only": r2(y[te], baseline),
-                "rho": rank_correlation(predicted, y[te]),
-                "rho_by_m": by_m,
-                "single": single,
-            }
-        )
-    return {"train": train_names, "test": test_names, "models": models}
-
-
-#: How many seeded splits by terrain the held-out R²'s interval is taken over.
-REPEATED_SPLITS = 20
-
-
-def heldout_r2(
-    frame: pd.DataFrame,
-    measures: Sequence[str],
-    outcome_names: Sequence[str],
-    splits: int = REPEATED_SPLITS,
-    test_share: float = TEST_SHARE,
-    seed: int = COMPLEXITY_SEED,
-    confidence: float = CONFIDENCE,
-) -> list[dict[str, Any]]:
-    """Per outcome, the held-out R² of the ridge on m and every measure over ``splits`` seeded
-    splits by terrain (:func:`reports._stats.split_terrains` with seeds ``seed ... seed +
-    splits - 1``; no terrain in both halves of a split): ``outcome, r2`` (the median over the
-    splits), ``low, high`` (the ``confidence`` percentile interval over them), ``splits`` (how
-    many scored) -- how much the score depends on which terrains were held out.
-    """
-    groups = frame["terrain"].astype(str).to_numpy()
-    x_all = np.column_stack([frame["m"].to_numpy(float), frame[list(measures)].to_numpy(float)])
-    names = frame["terrain"].astype(str)
-    cuts = [split_terrains(frame["terrain"], test_share, seed + k) for k in range(splits)]
-    halves = [(names.isin(a).to_numpy(), names.isin(b).to_numpy()) for a, b in cuts]
-    low_q, high_q = percentile_tails(confidence)
-    out = []
-    for outcome in outcome_names:
-        y = frame[outcome].to_numpy(float)
-        ok = np.isfinite(y) & np.isfinite(x_all).all(axis=1)
-        scores = []
-        for train, test in halves:
-            tr, te = train & ok, test & ok
-            if tr.sum() < 3 or te.sum() < 3:
-                continue
-            model, _ = fit_ridge(x_all[tr], y[tr], groups[tr])
-            scores.append(r2(y[te], predict(model, x_all[te])))
-        values = np.asarray([v for v in scores if np.isfinite(v)])
-        if not len(values):
-            continue
-        out.append(
-            {
-                "outcome": outcome,
-                "r2": float(np.median(values)),
-                "low": float(np.percentile(values, low_q)),
-                "high": float(np.percentile(values, high_q)),
-                "splits": len(values),
-            }
-        )
-    return out
 
 
 def chosen_on_training(

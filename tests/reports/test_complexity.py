@@ -14,6 +14,7 @@ from scipy import stats
 from reports import _stats as st
 from reports import complexity as cx
 from reports import expectations as ex
+from reports import heldout
 from reports.figures import complexity_study_figure
 from terrainkit.complexity import MEASURES
 
@@ -235,11 +236,11 @@ def test_no_test_terrain_reaches_a_fit(monkeypatch) -> None:
     test_values = set().union(*(values_of[t] for t in test))
     fitted, scored = [], []
     ridge, r2 = st.ridge, st.r2
-    for module in (cx, st):  # the models of complexity and the folds of st.fit_ridge
+    for module in (heldout, st):  # the held-out models and the folds of st.fit_ridge
         monkeypatch.setattr(
             module, "ridge", lambda x, y, p: fitted.append(set(y)) or ridge(x, y, p)
         )
-    monkeypatch.setattr(cx, "r2", lambda y, f: scored.append(set(y)) or r2(y, f))
+    monkeypatch.setattr(heldout, "r2", lambda y, f: scored.append(set(y)) or r2(y, f))
     result = cx.held_out_models(frame, ["small", "large"], ["deficit"])
     assert (result["train"], result["test"]) == (train, test)
     assert fitted and all(values <= train_values for values in fitted)
