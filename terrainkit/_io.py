@@ -214,7 +214,7 @@ def plain_json(value: Any, *, nonfinite: Literal["null", "repr"] = "null") -> An
     return value
 
 
-def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
+def json_bytes(value: Any, *, indent: int | None = None, arrays: bool = False) -> bytes:
     """``json.dumps(plain_json(value), allow_nan=False, indent=indent)`` as ASCII bytes, byte for
     byte, made by a C encoder (orjson) instead of a walk of every value in Python.
 
@@ -223,6 +223,11 @@ def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
     ``1e-05``). What orjson cannot write the same way (an integer past 64 bits, a key that is
     not a string, a lone surrogate, an ``indent`` other than ``None`` or 2) is written by the
     reference itself; so is what neither can write (the same ``TypeError``).
+
+    ``arrays``: float64 and integer NumPy arrays in ``value`` are written by orjson itself, as
+    it writes their ``tolist()`` (rings of a large map, without a Python float per number); only
+    for values whose other numbers are Python's own (orjson would write a NumPy ``float32``
+    scalar by its own digits).
 
     Examples
     --------
@@ -234,13 +239,26 @@ def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
     option = orjson.OPT_PASSTHROUGH_DATACLASS | orjson.OPT_PASSTHROUGH_DATETIME
     if indent == 2:
         option |= orjson.OPT_INDENT_2
+    if arrays:
+        option |= orjson.OPT_SERIALIZE_NUMPY
     try:
         out = orjson.dumps(value, default=_plain_default, option=option)
     except (TypeError, ValueError):  # orjson.JSONEncodeError is a TypeError
-        return _reference_json(value, indent)
+        return _reference_json(_listed(value) if arrays else value, indent)
     if not out.isascii() or b"\x7f" in out:
         out = _NON_ASCII.sub(_escape_char, out.decode("utf-8")).encode("ascii")
     return _python_spelling(out, spaced=indent is None)
+
+
+def _listed(value: Any) -> Any:
+    """``value`` with each NumPy array as its ``tolist()`` (for the reference writer)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Mapping):
+        return {k: _listed(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_listed(v) for v in value]
+    return value
 
 
 def _reference_json(value: Any, indent: int | None) -> bytes:
@@ -278,7 +296,6 @@ def _escape_char(match: re.Match[str]) -> str:
 
 #: Bytes per block of :func:`_python_spelling`, which bounds its working memory.
 _BLOCK = 1 << 22
-_ESCAPED_QUOTE = re.compile(rb'\\+"')
 _DIGIT = np.zeros(256, dtype=bool)
 _DIGIT[list(b"0123456789")] = True
 _NUMBER_BYTE = np.zeros(256, dtype=bool)
@@ -305,11 +322,25 @@ def _outside(block: bytes, inside: bool) -> np.ndarray:
     text = np.frombuffer(block, dtype=np.uint8)
     quote = text == ord('"')
     if b"\\" in block:  # a quote after an odd run of backslashes is part of the string
-        for match in _ESCAPED_QUOTE.finditer(block):
-            if (match.end() - match.start()) % 2 == 0:
-                quote[match.end() - 1] = False
+        quote[_escaped_quotes(text, quote)] = False
     within = np.logical_xor.accumulate(quote)
     return within if inside else ~within
+
+
+def _escaped_quotes(text: np.ndarray, quote: np.ndarray) -> np.ndarray:
+    """Where the quotes of ``text`` follow an odd run of backslashes (escaped): the runs are
+    counted back from the quotes, all at once, one step per backslash of the longest run."""
+    where = np.flatnonzero(quote[1:]) + 1
+    backslash = text == ord("\\")
+    run = np.zeros(len(where), dtype=np.int64)
+    active = np.flatnonzero(backslash[where - 1])  # quotes still in a run of backslashes
+    step = 1
+    while len(active):
+        run[active] += 1
+        step += 1
+        before = where[active] - step
+        active = active[(before >= 0) & backslash[np.maximum(before, 0)]]
+    return where[run % 2 == 1]
 
 
 def _respell_block(block: bytes, inside: bool, spaced: bool) -> tuple[bytes, bool]:

@@ -91,11 +91,18 @@ def check_not_input(
 
 
 def emit(
-    text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str] | None, ...] = ()
+    text: str | bytes,
+    output: str | None,
+    *,
+    inputs: tuple[str | os.PathLike[str] | None, ...] = (),
 ) -> None:
-    """Print ``text``, or write it atomically to ``output`` (never over one of ``inputs``)."""
+    """Print ``text``, or write it atomically to ``output`` (never over one of ``inputs``);
+    ``bytes`` are written as they are (a large output, not decoded and encoded again)."""
     if output is None or output == "-":
-        echo(text, nl=not text.endswith("\n"))
+        if isinstance(text, bytes):
+            click.echo(text, nl=False)
+        else:
+            echo(text, nl=not text.endswith("\n"))
         return
     check_not_input(output, inputs)
     write_atomic(output, text)

@@ -11,9 +11,10 @@ import numpy as np
 import pandas as pd
 import shapely
 
+from terrainkit._classified_geojson import classified_geojson
 from terrainkit._csv_cells import neutralise_frame
 from terrainkit._io import write_atomic
-from terrainkit._ogr_write import DRIVER_OF_FORMAT, flat_properties, output_format
+from terrainkit._ogr_write import DRIVER_OF_FORMAT, output_format
 from terrainkit._qgis_style import layer_styles, qml
 from terrainkit.classify import Classification
 from terrainkit.classify import classify as classify_terrain
@@ -124,8 +125,8 @@ def classify(
         raise SystemExit(_status(result))
     if fmt == "json":
         text = dumps_json(result.to_dict() | output_members(terrain), indent=2) + "\n"
-    elif fmt == "geojson":
-        text = dumps_json(flat_properties(result.to_geojson())) + "\n"
+    elif fmt == "geojson":  # flat_properties(result.to_geojson()), without a dict per number
+        text = classified_geojson(result) + b"\n"
     elif fmt == "csv":
         text = _csv(result)
     else:

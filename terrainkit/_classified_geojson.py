@@ -1,0 +1,128 @@
+"""``terrainkit classify --format geojson`` at the speed of a C encoder (issue 18 item 2): the
+bytes of ``json_bytes(flat_properties(result.to_geojson()))``, byte for byte, built without a
+Python object per coordinate.
+
+:meth:`Classification.to_geojson` (the public document) copies every input feature and turns
+every coordinate into a Python float; this writer takes each obstacle's stored feature as it is
+(never modified: a shallow copy gets the new members), its rings as views of one NumPy array
+that orjson writes itself, and each feature's path records as JSON text at once (the flattening
+``flat_properties`` does for OGR fields and ``fio load``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from itertools import pairwise
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+
+from terrainkit._io import geojson_geometries, json_bytes
+
+#: json's own escaping of a string (``ensure_ascii``), quotes included.
+_escape = json.encoder.encode_basestring_ascii
+
+if TYPE_CHECKING:
+    from terrainkit.classify import Classification
+
+__all__ = ["classified_geojson"]
+
+#: Off the path: the properties :meth:`Classification.to_geojson` sets, in its order.
+_OFF_PATH = {"class": None, "side": None, "length": None}
+
+
+def classified_geojson(result: Classification) -> bytes:
+    """The classified terrain as ``terrainkit classify --format geojson`` writes it (without the
+    final newline): :meth:`Classification.to_geojson` with every list or object property as
+    its JSON text (:func:`terrainkit._ogr_write.flat_properties`), by :func:`json_bytes`."""
+    from terrainkit.classify import CLASSES  # the core module imports this one's callers
+
+    terrain = result.terrain
+    document: dict[str, Any] = {"type": "FeatureCollection"}
+    document |= {k: v for k, v in terrain.document.items() if k not in ("features", "type")}
+    for key, value in terrain.frame.members().items():
+        document.setdefault(key, value)
+    document["obstacle_counts"] = result.obstacle_counts
+    features: list[Any] = list(terrain.features)
+    by_feature: dict[int, list[tuple[str, str, float, str]]] = {}
+    records = result.records
+    columns = [records[k].tolist() for k in ("side", "class", "length", "ids", "features")]
+    for side, cls, length, ids, indices in zip(*columns, strict=True):
+        record = (side, cls, length, _record_text(side, cls, length, ids))
+        for feature_index in indices:
+            by_feature.setdefault(feature_index, []).append(record)
+    severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
+    obstacles = set(terrain.indices)
+    for index, feature in enumerate(features):
+        if index not in obstacles:
+            features[index] = _flat(feature)
+    shapes = _geometries(terrain.to_map(terrain.geometries))
+    for feature_index, placement, shape in zip(
+        terrain.indices, result.placements, shapes, strict=True
+    ):
+        feature = dict(features[feature_index])  # the terrain's own feature stays as it is
+        feature["geometry"] = shape
+        properties = feature.get("properties") or {}
+        properties = feature["properties"] = dict(properties) if properties else {}
+        found = by_feature.get(feature_index)
+        if found is None:  # off the path: most obstacles of a large map
+            properties.update(_OFF_PATH)
+            properties["records"] = "[]"
+        else:
+            sides = {r[0] for r in found}
+            properties["class"] = max((r[1] for r in found), key=severity)
+            properties["side"] = sides.pop() if len(sides) == 1 else "both"
+            properties["length"] = max(r[2] for r in found)
+            properties["records"] = "[" + ", ".join([r[3] for r in found]) + "]"
+        properties["placement"] = placement
+        if len(properties) > 5:  # the input's own properties: flattened as flat_properties does
+            for key, value in properties.items():
+                if isinstance(value, list | tuple | dict):
+                    properties[key] = json.dumps(value, allow_nan=False)
+        features[feature_index] = feature
+    features.extend(_flat(lane) for lane in result._lane_features())
+    document["features"] = features
+    return json_bytes(document, arrays=True)
+
+
+def _record_text(side: Any, cls: Any, length: Any, ids: Any) -> str:
+    """``json.dumps({"side": side, "class": cls, "length": length, "ids": list(ids)},
+    allow_nan=False)``, spelled directly for the usual values (plain text side and class, a
+    finite float, string and integer ids) with json's own string escaping."""
+    plain = type(side) is str and type(cls) is str and type(length) is float
+    if plain and math.isfinite(length) and all(type(i) in (str, int) for i in ids):
+        names = ", ".join([_escape(i) if type(i) is str else int.__repr__(i) for i in ids])
+        return (
+            f'{{"side": {_escape(side)}, "class": {_escape(cls)}, '
+            f'"length": {float.__repr__(length)}, "ids": [{names}]}}'
+        )
+    record = {"side": side, "class": cls, "length": length, "ids": list(ids)}
+    return json.dumps(record, allow_nan=False)
+
+
+def _flat(feature: Any) -> Any:
+    """``feature`` with each list or object property as its JSON text (a copy when one is)."""
+    properties = feature.get("properties") or {} if isinstance(feature, dict) else {}
+    if not any(isinstance(v, list | tuple | dict) for v in properties.values()):
+        return feature
+    return dict(feature) | {
+        "properties": {
+            k: json.dumps(v, allow_nan=False) if isinstance(v, list | tuple | dict) else v
+            for k, v in properties.items()
+        }
+    }
+
+
+def _geometries(geometries: np.ndarray) -> list[Any]:
+    """Each obstacle's GeoJSON geometry; a 2-D polygon's rings as ``(n, 2)`` views of one float
+    array (orjson writes them as it writes their lists: :func:`geojson_geometries`)."""
+    if not len(geometries) or not (shapely.get_type_id(geometries) == 3).all():
+        return geojson_geometries(geometries)
+    if shapely.has_z(geometries).any():
+        return geojson_geometries(geometries)
+    _, coords, (ring_offsets, offsets) = shapely.to_ragged_array(geometries)
+    coords = np.ascontiguousarray(coords, dtype=np.float64)
+    rings = [coords[a:b] for a, b in pairwise(ring_offsets.tolist())]
+    return [{"type": "Polygon", "coordinates": rings[a:b]} for a, b in pairwise(offsets.tolist())]
