@@ -13,7 +13,10 @@ process per run, imports included, each output format written with ``-o``) besid
 parse floor* as a process of its own (``json.load`` of the file and its polygons built with
 shapely, nothing else), in the same run: the ratio of their wall times (target <= 1.0) and each
 child's peak RSS from ``os.wait4`` (target <= 5x the file size). The load average is printed: the
-machine is shared.
+machine is shared. A process of imports alone is measured beside each (``import
+terrainkit.cli.classify``; numpy and shapely for the floor): the RSS *growth* above it is what
+reading and writing the map cost, which the imports (pandas is most of them) do not blur. A map
+past the ``input-bytes`` limit (``--sizes 1000000``: about 245 MB) is read with the limit raised.
 
 Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3] [--process]``.
 """
@@ -35,6 +38,7 @@ import numpy as np
 import shapely
 
 import terrainkit
+import terrainkit.limits
 from terrainkit.robot import Robot
 
 
@@ -133,6 +137,11 @@ shapely.polygons(shapely.linearrings(np.concatenate(rings), indices=index))
 """
 
 
+#: The imports of each side alone: the RSS baseline of the growth columns.
+FLOOR_IMPORTS = "import json, sys; import numpy, shapely"
+OUR_IMPORTS = "import terrainkit.cli.classify"
+
+
 #: Runs one command and prints its wall seconds and peak RSS (KiB) from
 #: ``resource.getrusage(RUSAGE_CHILDREN)``. A launcher of its own, small (``python -S``): a child
 #: forked from this process would count this process's pages in its peak.
@@ -160,7 +169,11 @@ def processes(path: Path, repeat: int, formats: list[str]) -> None:
     """``terrainkit classify`` and the floor as processes, interleaved run by run so that both
     see the same load; best of ``repeat``."""
     size = path.stat().st_size
+    if size > terrainkit.limits.LIMITS["input-bytes"].value():
+        os.environ["TERRAINKIT_MAX_INPUT_BYTES"] = str(size)
     floor_runs, ours = [], {fmt: [] for fmt in formats}
+    floor_base = max(child([sys.executable, "-c", FLOOR_IMPORTS])[1] for _ in range(repeat))
+    our_base = max(child([sys.executable, "-c", OUR_IMPORTS])[1] for _ in range(repeat))
     for _ in range(repeat):
         floor_runs.append(child([sys.executable, "-c", FLOOR_PROCESS, str(path)]))
         for fmt in formats:
@@ -171,14 +184,17 @@ def processes(path: Path, repeat: int, formats: list[str]) -> None:
     base_rss = max(r for _, r in floor_runs)
     print(
         f"  {path.name}: {size / 1e6:.1f} MB; floor process {base:.2f} s, "
-        f"peak RSS {base_rss / 1e6:.0f} MB ({base_rss / size:.1f}x the file)"
+        f"peak RSS {base_rss / 1e6:.0f} MB ({base_rss / size:.1f}x the file; "
+        f"{(base_rss - floor_base) / size:.1f}x above its imports' {floor_base / 1e6:.0f} MB)"
     )
+    print(f"  terrainkit's imports alone: peak RSS {our_base / 1e6:.0f} MB")
     for fmt, runs in ours.items():
         best = min(t for t, _ in runs)
         rss = max(r for _, r in runs)
         print(
             f"  classify --format {fmt:8} {best:7.2f} s  {best / base:5.2f}x floor  "
-            f"peak RSS {rss / 1e6:5.0f} MB  {rss / size:5.1f}x the file"
+            f"peak RSS {rss / 1e6:5.0f} MB  {rss / size:5.1f}x the file, "
+            f"{(rss - our_base) / size:5.1f}x above the imports"
         )
 
 

@@ -99,9 +99,15 @@ def _may_repeat_keys(text: str, data: Any) -> bool:
     is accounted for by a member of the parsed objects (a repeated key loses one)."""
     if type(data) not in _NESTED:
         return ":" in text
+    members = _members(data)
+    # Every member has its colon outside strings, so colons outside >= members, and all colons
+    # >= colons outside: when all colons are as many as the members, none is repeated (the
+    # usual case, decided without the scan and its arrays, several times the text's size).
+    if text.count(":") == members:
+        return False
     kinds, outside = _outside_strings(text.encode("utf-8", "surrogatepass"))
     colons = int(np.count_nonzero((kinds == ord(":")) & outside))
-    return colons != _members(data)
+    return colons != members
 
 
 def _escaped(raw: bytes, index: int) -> bool:

@@ -360,10 +360,6 @@ def _read_bytes(
         terrain = read_plain_bytes(raw, source, start=start, crs=crs)
     if terrain is not None:
         return _PlainReading(source, raw, terrain)
-    with gc_paused():  # the fast path: no problem at all, and the parsed JSON made on demand
-        terrain = read_plain_bytes(raw, source, start=start, crs=crs)
-    if terrain is not None:
-        return _PlainReading(source, raw, terrain)
     problems, text = decode_text(raw)
     with gc_paused():  # one pause for parsing and reading: see gc_paused
         data, json_problems = parse_json(text)
