@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Iterator
 from itertools import pairwise
 from typing import TYPE_CHECKING, Any
 
@@ -27,7 +28,10 @@ _escape = json.encoder.encode_basestring_ascii
 if TYPE_CHECKING:
     from terrainkit.classify import Classification
 
-__all__ = ["classified_geojson"]
+__all__ = ["FEATURES_AT_ONCE", "classified_geojson", "geojson_chunks"]
+
+#: Features made into dicts and encoded at once (bounds the Python objects alive).
+FEATURES_AT_ONCE = 4096
 
 #: Off the path: the properties :meth:`Classification.to_geojson` sets, in its order.
 _OFF_PATH = {"class": None, "side": None, "length": None}
@@ -37,6 +41,12 @@ def classified_geojson(result: Classification) -> bytes:
     """The classified terrain as ``terrainkit classify --format geojson`` writes it (without the
     final newline): :meth:`Classification.to_geojson` with every list or object property as
     its JSON text (:func:`terrainkit._ogr_write.flat_properties`), by :func:`json_bytes`."""
+    return b"".join(geojson_chunks(result))
+
+
+def geojson_chunks(result: Classification) -> Iterator[bytes]:
+    """:func:`classified_geojson` in pieces, made :data:`FEATURES_AT_ONCE` features at a time:
+    no more feature dicts are alive at once, and the pieces go to the file as they come."""
     from terrainkit.classify import CLASSES  # the core module imports this one's callers
 
     terrain = result.terrain
@@ -45,7 +55,10 @@ def classified_geojson(result: Classification) -> bytes:
     for key, value in terrain.frame.members().items():
         document.setdefault(key, value)
     document["obstacle_counts"] = result.obstacle_counts
-    features: list[Any] = list(terrain.features)
+    document["features"] = []
+    head = json_bytes(document)  # json.dumps writes a list as "[" + ", ".join(items) + "]"
+    assert head.endswith(b"[]}"), head[-8:]
+    yield head[:-2]
     by_feature: dict[int, list[tuple[str, str, float, str]]] = {}
     records = result.records
     columns = [records[k].tolist() for k in ("side", "class", "length", "ids", "features")]
@@ -54,37 +67,44 @@ def classified_geojson(result: Classification) -> bytes:
         for feature_index in indices:
             by_feature.setdefault(feature_index, []).append(record)
     severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
-    obstacles = set(terrain.indices)
-    for index, feature in enumerate(features):
-        if index not in obstacles:
-            features[index] = _flat(feature)
-    shapes = _geometries(terrain.to_map(terrain.geometries))
-    for feature_index, placement, shape in zip(
-        terrain.indices, result.placements, shapes, strict=True
-    ):
-        feature = dict(features[feature_index])  # the terrain's own feature stays as it is
-        feature["geometry"] = shape
-        properties = feature.get("properties") or {}
-        properties = feature["properties"] = dict(properties) if properties else {}
-        found = by_feature.get(feature_index)
-        if found is None:  # off the path: most obstacles of a large map
-            properties.update(_OFF_PATH)
-            properties["records"] = "[]"
-        else:
-            sides = {r[0] for r in found}
-            properties["class"] = max((r[1] for r in found), key=severity)
-            properties["side"] = sides.pop() if len(sides) == 1 else "both"
-            properties["length"] = max(r[2] for r in found)
-            properties["records"] = "[" + ", ".join([r[3] for r in found]) + "]"
-        properties["placement"] = placement
-        if len(properties) > 5:  # the input's own properties: flattened as flat_properties does
-            for key, value in properties.items():
-                if isinstance(value, list | tuple | dict):
-                    properties[key] = json.dumps(value, allow_nan=False)
-        features[feature_index] = feature
-    features.extend(_flat(lane) for lane in result._lane_features())
-    document["features"] = features
-    return json_bytes(document, arrays=True)
+    placements = result.placements
+    indices = np.asarray(terrain.indices, dtype=np.int64)
+    count = len(terrain.features)
+    step = FEATURES_AT_ONCE if bool(np.all(indices[1:] > indices[:-1])) else max(count, 1)
+    separator = b""
+    for begin in range(0, count, step):
+        end = min(begin + step, count)
+        lo, hi = np.searchsorted(indices, [begin, end]).tolist()
+        if step == count:  # indices out of order (never from the reader): all at once
+            lo, hi = 0, len(indices)
+        features: list[Any] = [_flat(f) for f in terrain.features[begin:end]]
+        shapes = _geometries(terrain.to_map(terrain.geometries[lo:hi]))
+        for k, shape in zip(range(lo, hi), shapes, strict=True):
+            at = int(indices[k])
+            feature = dict(terrain.features[at])  # the terrain's own feature stays as it is
+            feature["geometry"] = shape
+            properties = feature.get("properties") or {}
+            properties = feature["properties"] = dict(properties) if properties else {}
+            found = by_feature.get(at)
+            if found is None:  # off the path: most obstacles of a large map
+                properties.update(_OFF_PATH)
+                properties["records"] = "[]"
+            else:
+                sides = {r[0] for r in found}
+                properties["class"] = max((r[1] for r in found), key=severity)
+                properties["side"] = sides.pop() if len(sides) == 1 else "both"
+                properties["length"] = max(r[2] for r in found)
+                properties["records"] = "[" + ", ".join([r[3] for r in found]) + "]"
+            properties["placement"] = placements[k]
+            if len(properties) > 5:  # the input's own properties, flattened as flat_properties
+                for key, value in properties.items():
+                    if isinstance(value, list | tuple | dict):
+                        properties[key] = json.dumps(value, allow_nan=False)
+            features[at - begin] = feature
+        yield separator + json_bytes(features, arrays=True)[1:-1]
+        separator = b", "
+    lanes = [_flat(lane) for lane in result._lane_features()]
+    yield (separator + json_bytes(lanes)[1:-1] if lanes else b"") + b"]}"
 
 
 def _record_text(side: Any, cls: Any, length: Any, ids: Any) -> str:

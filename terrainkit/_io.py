@@ -12,7 +12,7 @@ import secrets
 import stat
 import sys
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from itertools import pairwise
 from pathlib import Path
 from typing import Any, Literal
@@ -140,8 +140,9 @@ def encode_text(text: str) -> bytes:
     return text.encode("utf-8", errors="backslashreplace")
 
 
-def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` so that readers see the old file or the whole new one.
+def write_atomic(path: str | os.PathLike[str], data: str | bytes | Iterable[bytes]) -> Path:
+    """Write ``data`` to ``path`` so that readers see the old file or the whole new one;
+    ``data`` may be pieces of bytes, written as they come (a large output never joined).
 
     The file gets the usual permissions (0666 less the umask), as with ``open(path, "w")``.
     An existing special file (a FIFO, a character device such as ``/dev/stdout``) is written to
@@ -150,6 +151,7 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     """
     target = Path(path)
     raw = encode_text(data) if isinstance(data, str) else data
+    pieces = (raw,) if isinstance(raw, bytes | bytearray | memoryview) else raw
     try:
         mode = target.stat().st_mode
     except OSError:
@@ -159,22 +161,24 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
             raise OutputError(f"{target}: is a directory; give a file name")
         if mode is not None and not stat.S_ISREG(mode):
             with open(target, "wb") as stream:  # a FIFO or device: its reader gets the bytes
-                stream.write(raw)
+                for piece in pieces:
+                    stream.write(piece)
             return target
         target.parent.mkdir(parents=True, exist_ok=True)
-        _replace_with(target, raw)
+        _replace_with(target, pieces)
     except OSError as exc:
         raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
     return target
 
 
-def _replace_with(target: Path, raw: bytes) -> None:
+def _replace_with(target: Path, pieces: Iterable[bytes]) -> None:
     # A short temporary name, so that a target name near the file-system limit still works.
     tmp = target.with_name(f".tk-{secrets.token_hex(8)}.tmp")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as handle:
-            handle.write(raw)
+            for piece in pieces:
+                handle.write(piece)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)

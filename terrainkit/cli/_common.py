@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
@@ -91,18 +92,20 @@ def check_not_input(
 
 
 def emit(
-    text: str | bytes,
+    text: str | bytes | Iterable[bytes],
     output: str | None,
     *,
     inputs: tuple[str | os.PathLike[str] | None, ...] = (),
 ) -> None:
     """Print ``text``, or write it atomically to ``output`` (never over one of ``inputs``);
-    ``bytes`` are written as they are (a large output, not decoded and encoded again)."""
+    bytes, or pieces of bytes, are written as they are (a large output, never joined, decoded
+    and encoded again)."""
     if output is None or output == "-":
-        if isinstance(text, bytes):
-            click.echo(text, nl=False)
-        else:
+        if isinstance(text, str):
             echo(text, nl=not text.endswith("\n"))
+            return
+        for piece in (text,) if isinstance(text, bytes) else text:
+            click.echo(piece, nl=False)
         return
     check_not_input(output, inputs)
     write_atomic(output, text)

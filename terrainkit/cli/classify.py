@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import io
+from itertools import chain
 from pathlib import Path
 
 import click
@@ -11,7 +12,7 @@ import numpy as np
 import pandas as pd
 import shapely
 
-from terrainkit._classified_geojson import classified_geojson
+from terrainkit._classified_geojson import geojson_chunks
 from terrainkit._csv_cells import neutralise_frame
 from terrainkit._io import write_atomic
 from terrainkit._ogr_write import DRIVER_OF_FORMAT, output_format
@@ -125,8 +126,8 @@ def classify(
         raise SystemExit(_status(result))
     if fmt == "json":
         text = dumps_json(result.to_dict() | output_members(terrain), indent=2) + "\n"
-    elif fmt == "geojson":  # flat_properties(result.to_geojson()), without a dict per number
-        text = classified_geojson(result) + b"\n"
+    elif fmt == "geojson":  # flat_properties(result.to_geojson()), in pieces, no dict per number
+        text = chain(geojson_chunks(result), [b"\n"])
     elif fmt == "csv":
         text = _csv(result)
     else:

@@ -150,6 +150,26 @@ def test_a_large_map_on_the_fast_path(tmp_path: Path) -> None:
     assert on_path and all(json.loads(f["properties"]["records"]) for f in on_path)
 
 
+def test_pieces_of_a_few_features_each(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Made a few features at a time, the pieces join to the same bytes."""
+    import terrainkit._classified_geojson as writer
+
+    result = classify(load_terrain(_odd_map()), load_robot(), None)
+    whole = writer.classified_geojson(result)
+    for at_once in (1, 2, 3, 100):
+        monkeypatch.setattr(writer, "FEATURES_AT_ONCE", at_once)
+        pieces = list(writer.geojson_chunks(result))
+        assert b"".join(pieces) == whole == _reference(result)
+        assert len(pieces) == 2 + -(-len(result.terrain.features) // at_once)
+
+
+def test_write_atomic_takes_pieces(tmp_path: Path) -> None:
+    from terrainkit._io import write_atomic
+
+    target = write_atomic(tmp_path / "out.json", iter([b"[1, ", b"2", b"]\n"]))
+    assert target.read_bytes() == b"[1, 2]\n"
+
+
 def test_a_map_in_metres_with_a_crs(tmp_path: Path) -> None:
     data = _odd_map()
     data["terrainkit"] = {"units": "m"}
