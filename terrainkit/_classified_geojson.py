@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+from bisect import bisect_left
 from collections.abc import Iterator
 from itertools import pairwise
 from typing import TYPE_CHECKING, Any
@@ -68,34 +69,48 @@ def geojson_chunks(result: Classification) -> Iterator[bytes]:
             by_feature.setdefault(feature_index, []).append(record)
     severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
     placements = result.placements
-    indices = np.asarray(terrain.indices, dtype=np.int64)
-    count = len(terrain.features)
-    step = FEATURES_AT_ONCE if bool(np.all(indices[1:] > indices[:-1])) else max(count, 1)
+    stored = terrain.features
+    indices = terrain.indices
+    count = len(stored)
+    ordered = all(a < b for a, b in pairwise(indices))
+    step = FEATURES_AT_ONCE if ordered else max(count, 1)
+    others = sorted(set(range(count)).difference(indices))  # starts, lanes read back
+    starts = np.asarray(indices, dtype=np.int64)
     separator = b""
     for begin in range(0, count, step):
         end = min(begin + step, count)
-        lo, hi = np.searchsorted(indices, [begin, end]).tolist()
-        if step == count:  # indices out of order (never from the reader): all at once
-            lo, hi = 0, len(indices)
-        features: list[Any] = [_flat(f) for f in terrain.features[begin:end]]
+        lo, hi = np.searchsorted(starts, [begin, end]).tolist() if ordered else (0, len(indices))
+        features: list[Any] = list(stored[begin:end])
+        for at in others[bisect_left(others, begin) : bisect_left(others, end)]:
+            features[at - begin] = _flat(stored[at])
         shapes = _geometries(terrain.to_map(terrain.geometries[lo:hi]))
-        for k, shape in zip(range(lo, hi), shapes, strict=True):
-            at = int(indices[k])
-            feature = dict(terrain.features[at])  # the terrain's own feature stays as it is
+        for at, placement, shape in zip(indices[lo:hi], placements[lo:hi], shapes, strict=True):
+            feature = dict(stored[at])  # the terrain's own feature stays as it is
             feature["geometry"] = shape
-            properties = feature.get("properties") or {}
-            properties = feature["properties"] = dict(properties) if properties else {}
+            given = feature.get("properties")
             found = by_feature.get(at)
-            if found is None:  # off the path: most obstacles of a large map
+            if not given and found is None:  # off the path: most obstacles of a large map
+                feature["properties"] = {**_OFF_PATH, "records": "[]", "placement": placement}
+                features[at - begin] = feature
+                continue
+            properties = feature["properties"] = dict(given) if given else {}
+            if found is None:
                 properties.update(_OFF_PATH)
                 properties["records"] = "[]"
+            elif len(found) == 1:
+                side, cls, length, text = found[0]
+                severity(cls)  # as max(..., key=severity) checks a single class too
+                properties["class"] = cls
+                properties["side"] = side
+                properties["length"] = length
+                properties["records"] = "[" + text + "]"
             else:
                 sides = {r[0] for r in found}
                 properties["class"] = max((r[1] for r in found), key=severity)
                 properties["side"] = sides.pop() if len(sides) == 1 else "both"
                 properties["length"] = max(r[2] for r in found)
                 properties["records"] = "[" + ", ".join([r[3] for r in found]) + "]"
-            properties["placement"] = placements[k]
+            properties["placement"] = placement
             if len(properties) > 5:  # the input's own properties, flattened as flat_properties
                 for key, value in properties.items():
                     if isinstance(value, list | tuple | dict):
