@@ -13,8 +13,9 @@ The bundled data (the paper's terrains, the studies, the robot, the JSON Schemas
 :mod:`terrainkit.data`, by name: ``terrainkit.data.path("paper-3")``.
 
 What is exported here is what a user needs: reading a map (:func:`load_terrain`, which raises,
-and :func:`read_terrain`, which reports; :class:`MapContext` carries the robot, start and layer
-a command reads a map with), the robot, the method (:func:`classify`, :func:`survey`, their
+and :func:`read_terrain`, which reports; :class:`MapContext` carries the robot, start, layer
+and :class:`HeightmapOptions` a command reads a map with; :func:`read_heightmap` reads an
+elevation raster or array), the robot, the method (:func:`classify`, :func:`survey`, their
 results, :data:`TOLERANCE`) and the errors. The rest (lanes and intervals, the leg table, the
 planner's errors) lives in its module.
 """
@@ -37,7 +38,7 @@ if TYPE_CHECKING:  # for type checkers; at run time each name is imported on fir
         obstacle_class,
         survey,
     )
-    from terrainkit.context import MapContext
+    from terrainkit.context import HeightmapOptions, MapContext
     from terrainkit.errors import (
         OutputError,
         ParameterError,
@@ -45,6 +46,7 @@ if TYPE_CHECKING:  # for type checkers; at run time each name is imported on fir
         TerrainFileError,
         TerrainkitError,
     )
+    from terrainkit.heights import read_heightmap
     from terrainkit.io import Reading, load_terrain, read_terrain
     from terrainkit.lanes import TOLERANCE
     from terrainkit.problems import Problem
@@ -71,7 +73,7 @@ _EXPORTS: dict[str, str] = {
         ],
         "terrainkit.classify",
     ),
-    "MapContext": "terrainkit.context",
+    **dict.fromkeys(["HeightmapOptions", "MapContext"], "terrainkit.context"),
     **dict.fromkeys(
         [
             "OutputError",
@@ -83,6 +85,7 @@ _EXPORTS: dict[str, str] = {
         "terrainkit.errors",
     ),
     **dict.fromkeys(["Reading", "load_terrain", "read_terrain"], "terrainkit.io"),
+    "read_heightmap": "terrainkit.heights",
     "TOLERANCE": "terrainkit.lanes",
     "Problem": "terrainkit.problems",
     **dict.fromkeys(["Robot", "default_robot", "load_robot"], "terrainkit.robot"),
@@ -127,6 +130,7 @@ __all__ = [
     "CLASSES",
     "TOLERANCE",
     "Classification",
+    "HeightmapOptions",
     "MapContext",
     "OutputError",
     "ParameterError",
@@ -145,6 +149,7 @@ __all__ = [
     "load_robot",
     "load_terrain",
     "obstacle_class",
+    "read_heightmap",
     "read_terrain",
     "survey",
 ]

@@ -23,14 +23,68 @@ Examples
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, replace
 
 from terrainkit.errors import ParameterError
 from terrainkit.io import Reading, Source, StartPose, check_start_pose, read_terrain
+from terrainkit.limits import check_at_most
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["MapContext"]
+__all__ = ["GROUND_WINDOW_FACTOR", "HeightmapOptions", "MapContext"]
+
+#: A heightmap's default ground window is this many times the robot's ``max_crossing`` (l_max)
+#: wide: an obstacle the method can pass covers at most a quarter of it along the walk.
+GROUND_WINDOW_FACTOR = 4.0
+
+
+@dataclass(frozen=True)
+class HeightmapOptions:
+    """How a heightmap (an elevation raster, docs/heightmaps.md) becomes obstacles.
+
+    Attributes
+    ----------
+    step_height
+        A cell more than this above or below the local ground is an obstacle (mm; over 0, at
+        most the ``step-height`` limit): ``--step-height``.
+    cell_size
+        The side of a cell (mm) of a ``.npy`` heightmap, which has no geotransform
+        (``--cell-size``); a GeoTIFF or ESRI ASCII grid has its own and is refused one.
+    ground_window
+        The width (mm) of the window the local ground is the median over (``--ground-window``);
+        ``None``: :data:`GROUND_WINDOW_FACTOR` times the robot's ``max_crossing``.
+    """
+
+    step_height: float
+    cell_size: float | None = None
+    ground_window: float | None = None
+
+    def __post_init__(self) -> None:
+        for name in ("step_height", "cell_size", "ground_window"):
+            value = getattr(self, name)
+            if value is None and name != "step_height":
+                continue
+            number = value if isinstance(value, int | float) and value is not True else None
+            if number is None or value is False or not math.isfinite(number) or number <= 0:
+                raise ParameterError(
+                    f"The {name!r} parameter of HeightmapOptions must be a finite number > 0 "
+                    f"(mm); got {value!r} instead.",
+                    parameter=name,
+                )
+            object.__setattr__(self, name, float(number))
+        check_at_most(
+            "step-height",
+            self.step_height,
+            f"step height {self.step_height:g} mm",
+            parameter="step_height",
+        )
+
+    def window(self, robot: Robot) -> float:
+        """The ground window (mm) for ``robot``: the given one, else the default."""
+        if self.ground_window is not None:
+            return self.ground_window
+        return GROUND_WINDOW_FACTOR * robot.max_crossing
 
 
 @dataclass(frozen=True)
@@ -47,11 +101,15 @@ class MapContext:
         map's: the start is given in them and every output goes back to them.
     layer
         The layer of an OGR source with several (``--layer``); ``None`` for GeoJSON.
+    heights
+        How a heightmap source becomes obstacles (``--step-height``, ``--cell-size``,
+        ``--ground-window``); a raster read without it is refused. Vector maps ignore it.
     """
 
     robot: Robot = field(default_factory=default_robot)
     start: StartPose | None = None
     layer: str | None = None
+    heights: HeightmapOptions | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, Robot):
@@ -67,11 +125,21 @@ class MapContext:
                 f"{type(self.layer).__name__} instead.",
                 parameter="layer",
             )
+        if self.heights is not None and not isinstance(self.heights, HeightmapOptions):
+            raise ParameterError(
+                "The 'heights' parameter of MapContext must be None or a HeightmapOptions; got "
+                f"{type(self.heights).__name__} instead.",
+                parameter="heights",
+            )
 
     def read(self, source: Source, *, name: str | None = None) -> Reading:
         """Everything the reader learns of ``source`` read in this context (never raises for
-        its content): :func:`terrainkit.io.read_terrain` with this start and layer."""
-        return read_terrain(source, name=name, start=self.start, layer=self.layer)
+        its content): :func:`terrainkit.io.read_terrain` with this start, layer and heightmap
+        options (their ground window defaulting to this robot's)."""
+        heights = self.heights
+        if heights is not None and heights.ground_window is None:
+            heights = replace(heights, ground_window=heights.window(self.robot))
+        return read_terrain(source, name=name, start=self.start, layer=self.layer, heights=heights)
 
     def load(self, source: Source, *, name: str | None = None) -> Terrain:
         """The terrain of ``source`` read in this context; raises its first error

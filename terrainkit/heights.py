@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -37,14 +38,18 @@ import shapely
 from scipy import ndimage
 
 from terrainkit import _validation
+from terrainkit.context import GROUND_WINDOW_FACTOR
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import Terrain
 
-__all__ = ["GROUND_CELLS", "GROUND_WINDOW_FACTOR", "ground_height", "heightmap_features"]
-
-#: The default ground window is this many times the robot's ``max_crossing`` (l_max) wide: an
-#: obstacle the method can pass covers at most a quarter of it along the walk.
-GROUND_WINDOW_FACTOR = 4.0
+__all__ = [
+    "GROUND_CELLS",
+    "GROUND_WINDOW_FACTOR",
+    "ground_height",
+    "heightmap_features",
+    "read_heightmap",
+]
 #: Cells across a ground window on the coarse grid the median is taken on.
 GROUND_CELLS = 9
 #: The id prefix of the polygons, numbered in raster order from 1.
@@ -127,24 +132,105 @@ def heightmap_features(
     missing = ~np.isfinite(grid)
     if nodata is not None:
         missing |= grid == nodata
-    grid = np.where(missing, np.nan, grid)
     robot = default_robot() if robot is None else robot
     window = GROUND_WINDOW_FACTOR * robot.max_crossing if ground_window is None else ground_window
-    window = max(float(window), 3.0 * cell_size)
-    ground = ground_height(grid, cell_size, window)
-    with np.errstate(invalid="ignore"):
-        mask = missing | (np.abs(grid - ground) > step_height)
-    labels, count = ndimage.label(mask)  # 4-neighbourhood, numbered in raster order
+    labels, count, grid = _labelled(grid, missing, cell_size, step_height, float(window))
     return {
         "type": "FeatureCollection",
         "features": _polygons(labels, count, grid, cell_size, origin),
     }
 
 
+def read_heightmap(
+    source: str | os.PathLike[str] | np.ndarray | Sequence[Sequence[float]],
+    *,
+    step_height: float,
+    cell_size: float | None = None,
+    origin: tuple[float, float] | None = None,
+    crs: str | None = None,
+    ground_window: float | None = None,
+    start: tuple[float, float, float] | None = None,
+    robot: Robot | None = None,
+    name: str | None = None,
+) -> Terrain:
+    """A heightmap as a :class:`~terrainkit.terrain.Terrain` (docs/heightmaps.md).
+
+    ``source`` is a raster file (GeoTIFF or any GDAL raster with the ``gis`` extra, an ESRI
+    ASCII grid ``.asc``, a ``.npy`` with ``cell_size``) or a 2-D array of heights, row 0 the
+    north edge, with ``cell_size`` and optionally ``origin`` (the north-west corner of cell
+    (0, 0); default: the middle of the west edge at (0, 0)) and ``crs`` (default: none, mm).
+    ``step_height``, ``cell_size`` and ``ground_window`` are as for
+    :class:`~terrainkit.context.HeightmapOptions` (mm), ``start`` and ``name`` as for
+    :func:`~terrainkit.io.load_terrain`, ``robot`` gives the default ground window.
+
+    Raises
+    ------
+    TerrainFileError
+        The heightmap cannot be read, or its terrain has an error (no start for a raster in a
+        projected CRS, say).
+    ParameterError
+        A parameter is out of its range.
+    """
+    from terrainkit import _raster
+    from terrainkit.context import HeightmapOptions, MapContext
+    from terrainkit.io import check_start_pose, read_raster
+
+    robot = default_robot() if robot is None else robot
+    options = HeightmapOptions(step_height, cell_size, ground_window)
+    context = MapContext(robot, start, heights=options)
+    if isinstance(source, str | os.PathLike):
+        if crs is not None or origin is not None:
+            raise ParameterError(
+                "The 'crs' and 'origin' parameters of read_heightmap are for an array; a file "
+                "has its own",
+                parameter="crs" if crs is not None else "origin",
+            )
+        return context.load(source, name=name)
+    if cell_size is None:
+        raise ParameterError(
+            "The 'cell_size' parameter of read_heightmap is needed for an array (mm).",
+            parameter="cell_size",
+        )
+    try:
+        grid = _raster.array_grid(source, cell_size, origin)
+    except _raster.RasterRefused as exc:
+        raise ParameterError(
+            _validation.message("read_heightmap", "source", "a 2-D array of heights", str(exc)),
+            parameter="source",
+        ) from None
+    if crs is not None:
+        grid = _raster.Grid(grid.heights, grid.cell, grid.origin, crs)
+    heights = HeightmapOptions(step_height, None, options.window(robot))
+    start = check_start_pose(start, "read_heightmap")
+    label = "<heightmap>" if name is None else name
+    return read_raster(label, None, start, heights, grid=grid).checked_terrain()
+
+
+def _labelled(
+    grid: np.ndarray, missing: np.ndarray, cell_size: float, step_height: float, window: float
+) -> tuple[np.ndarray, int, np.ndarray]:
+    """The obstacle regions of ``grid`` (NaN where ``missing``): labels (raster order), their
+    count and the grid with NoData as NaN."""
+    grid = np.where(missing, np.nan, grid) if missing.any() else grid
+    window = max(window, 3.0 * cell_size)
+    ground = ground_height(grid, cell_size, window)
+    with np.errstate(invalid="ignore"):
+        mask = missing | (np.abs(grid - ground) > step_height)
+    labels, count = ndimage.label(mask)  # 4-neighbourhood, numbered in raster order
+    return labels, int(count), grid
+
+
 def _polygons(
-    labels: np.ndarray, count: int, grid: np.ndarray, cell_size: float, origin: tuple[float, float]
+    labels: np.ndarray,
+    count: int,
+    grid: np.ndarray,
+    cell_size: float,
+    origin: tuple[float, float],
+    cell_area: float | None = None,
 ) -> list[dict[str, Any]]:
-    """One Feature per label: the union of its cells' rows of runs, exact cell edges."""
+    """One Feature per label: the union of its cells' rows of runs, exact cell edges
+    (``cell_size`` and ``origin`` in the coordinates' units; ``cell_area`` in mm², default
+    ``cell_size`` squared)."""
     if count == 0:
         return []
     x0, y0 = float(origin[0]), float(origin[1])
@@ -193,7 +279,9 @@ def _polygons(
                     "kind": "obstacle",
                     "height_max": float(high[k]) if math.isfinite(high[k]) else None,
                     "height_min": float(low[k]) if math.isfinite(low[k]) else None,
-                    "area": float(cells[k]) * cell_size * cell_size,
+                    "area": float(cells[k]) * cell_size * cell_size
+                    if cell_area is None
+                    else float(cells[k]) * cell_area,
                 },
                 "geometry": shapely.geometry.mapping(polygon),
             }

@@ -51,7 +51,7 @@ import math
 import os
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
@@ -71,6 +71,9 @@ from terrainkit._util import gc_paused
 from terrainkit.errors import ParameterError
 from terrainkit.problems import Problem, first_error
 from terrainkit.terrain import Terrain
+
+if TYPE_CHECKING:
+    from terrainkit.context import HeightmapOptions
 
 __all__ = [
     "Reading",
@@ -125,6 +128,7 @@ def read_terrain(
     name: str | None = None,
     start: StartPose | None = None,
     layer: str | None = None,
+    heights: HeightmapOptions | None = None,
 ) -> Reading:
     """Read a terrain from any source and tell everything learnt on the way; never raises for
     its content. For tools that report on files (``validate``, ``--fix``): the terrain, or
@@ -144,11 +148,15 @@ def read_terrain(
         feature (``--start``). A map in a CRS or in metres needs one of the two.
     layer
         The layer of an OGR source with several (``--layer``; docs/gis.md).
+    heights
+        How a heightmap (a path to a GeoTIFF, ESRI ASCII grid ``.asc``, ``.npy``, any GDAL
+        raster; docs/heightmaps.md) becomes obstacles: a
+        :class:`~terrainkit.context.HeightmapOptions`. A raster without it is refused.
 
-    A command passes ``start`` and ``layer`` with the robot as one value,
+    A command passes ``start``, ``layer`` and ``heights`` with the robot as one value,
     :class:`terrainkit.context.MapContext`, whose ``read`` calls this.
     """
-    return _read_source(source, name=name, start=start, layer=layer)
+    return _read_source(source, name=name, start=start, layer=layer, heights=heights)
 
 
 def load_terrain(
@@ -157,9 +165,11 @@ def load_terrain(
     name: str | None = None,
     start: StartPose | None = None,
     layer: str | None = None,
+    heights: HeightmapOptions | None = None,
 ) -> Terrain:
     """Read a terrain from any source; raise its first error. For programs that need a
-    terrain: ``source``, ``name``, ``start`` and ``layer`` are as for :func:`read_terrain`.
+    terrain: ``source``, ``name``, ``start``, ``layer`` and ``heights`` are as for
+    :func:`read_terrain`.
 
     Raises
     ------
@@ -173,7 +183,8 @@ def load_terrain(
     >>> terrain.start.distance
     140.0
     """
-    return read_terrain(source, name=name, start=start, layer=layer).checked_terrain()
+    reading = read_terrain(source, name=name, start=start, layer=layer, heights=heights)
+    return reading.checked_terrain()
 
 
 def describe(problem: Problem, source: str) -> str:
@@ -188,9 +199,11 @@ def _read_source(
     name: str | None = None,
     start: StartPose | None = None,
     layer: str | None = None,
+    heights: HeightmapOptions | None = None,
 ) -> Reading:
     """Read ``source`` and keep what was read on the way (see :class:`Reading`)."""
     start = check_start_pose(start, "read_terrain")
+    _check_heights(heights)
     for key, value in (("name", name), ("layer", layer)):
         if value is not None and not isinstance(value, str):
             raise ParameterError(
@@ -222,6 +235,8 @@ def _read_source(
         label = str(source) if name is None else name
         if isinstance(source, str) and source == "-":
             label = "<stdin>" if name is None else name
+        elif _is_raster(source):
+            return read_raster(label, source, start, heights)
         elif layer is not None or gis.is_ogr_source(source) or os.path.isdir(source):
             return _read_ogr(label, source, layer, start)
         try:
@@ -239,6 +254,8 @@ def _read_source(
         except ValueError:  # a NUL in the path: no file can have that name
             message = "the path holds a NUL character"
             return _unreadable(label, None, Problem.of("file-unreadable", message))
+        if source != "-" and _is_raster(source, raw[:16]):
+            return read_raster(label, source, start, heights)
         if gis.is_ogr_source(source, raw[:16]):
             if label == "<stdin>" or source == "-":
                 message = "an OGR format (GeoPackage, FlatGeobuf) on standard input; give a file"
@@ -249,6 +266,57 @@ def _read_source(
         "The 'source' parameter of read_terrain must be a path, '-', bytes, a mapping or an "
         f"object with __geo_interface__; got {type(source).__name__} instead.",
         parameter="source",
+    )
+
+
+def _check_heights(heights: Any) -> None:
+    from terrainkit.context import HeightmapOptions
+
+    if heights is not None and not isinstance(heights, HeightmapOptions):
+        raise ParameterError(
+            "The 'heights' parameter of read_terrain must be None or a HeightmapOptions; got "
+            f"{type(heights).__name__} instead.",
+            parameter="heights",
+        )
+
+
+def _is_raster(source: str | os.PathLike[str], head: bytes = b"") -> bool:
+    from terrainkit._raster import is_raster_source
+
+    return is_raster_source(source, head)
+
+
+def read_raster(
+    label: str,
+    source: Any,
+    start: StartPose | None,
+    heights: HeightmapOptions | None,
+    grid: Any = None,
+) -> Reading:
+    """A heightmap (a path, or an already read :class:`terrainkit._raster.Grid`) read as a
+    terrain with ``heights`` (:mod:`terrainkit._raster`)."""
+    from terrainkit import _raster
+    from terrainkit.context import GROUND_WINDOW_FACTOR
+    from terrainkit.robot import default_robot
+
+    if heights is None:
+        return _unreadable(label, None, Problem.of("file-unreadable", _raster.NEEDS_STEP))
+    window = heights.ground_window
+    if window is None:
+        window = GROUND_WINDOW_FACTOR * default_robot().max_crossing
+    try:
+        if grid is None:
+            grid = _raster.read_grid(source, heights.cell_size)
+        document, problems = _raster.heightmap_document(grid, heights, window)
+    except _raster.RasterRefused as exc:
+        return _unreadable(label, None, Problem.of(exc.code, str(exc)))
+    except MemoryError:
+        message = "not enough memory for this heightmap (see the raster-cells limit)"
+        return _unreadable(label, None, Problem.of("file-too-large", message))
+    if problems:
+        return _unreadable(label, None, *(Problem.of(code, text) for code, text in problems))
+    return _read_data(
+        label, None, document, [], booleans=False, start=start, crs=grid.crs, nested=False
     )
 
 
