@@ -9,11 +9,12 @@ height of 2 mm (the boxes are 3 to 5 mm high) it classifies as the polygon map d
 
 The grid: 0.5 mm cells (every box edge of the map but rock-03's slanted ones falls on a cell
 edge), west edge x = -30 mm, north edge y = 85 mm, 330 rows × 510 columns; heights in mm,
-rounded to 0.01 mm. It is written as an ESRI ASCII grid (``paper-3-heights.asc``: the cell size
-and the corner are in its header, so no option has to say them) and as a NumPy array
-(``paper-3-heights.npy``, float32, row 0 the north edge; read with ``--cell-size 0.5``).
+rounded to 0.01 mm. It is written as an ESRI ASCII grid, ``data/terrains/paper-3-heights.asc``:
+the cell size and the corner are in its header (no option has to say them), it has no CRS (so
+it is in mm) and the default install reads it (terrainkit reads the format itself; QGIS and
+GDAL read it too). The start is the default one, (0, 0) heading east, as in the polygon map.
 
-Run: ``python tools/paper_heightmap.py`` (rewrites both files in data/terrains/).
+Run: ``python tools/paper_heightmap.py`` (rewrites the file; ``--out DIR`` writes elsewhere).
 """
 
 from __future__ import annotations
@@ -91,7 +92,6 @@ def main() -> None:
     grid = heights(document)
     args.out.mkdir(parents=True, exist_ok=True)
     write_asc(grid, args.out / f"{STEM}.asc")
-    np.save(args.out / f"{STEM}.npy", grid.astype(np.float32))
 
 
 if __name__ == "__main__":
