@@ -81,7 +81,9 @@ def test_each_obstacle_is_its_box_within_a_cell():
     terrain = MapContext(heights=HeightmapOptions(STEP)).load(HEIGHTMAP)
     raster = terrain.to_geojson()["features"]
     boxes = [
-        f for f in json.loads(POLYGONS.read_text())["features"] if f["properties"]["kind"] != "start"
+        f
+        for f in json.loads(POLYGONS.read_text())["features"]
+        if f["properties"]["kind"] != "start"
     ]
     shapes = [shapely.geometry.shape(f["geometry"]) for f in boxes]
     matched = set()
