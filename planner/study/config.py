@@ -11,6 +11,7 @@ with the result is in :mod:`planner.study.tasks` (expansion into runs), :mod:`pl
 from __future__ import annotations
 
 import glob
+import math
 import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -38,6 +39,7 @@ _STUDY_KEYS = (
     "seed",
     "replicates",
     "run_timeout",
+    *("step_height", "cell_size", "ground_window"),
 )
 #: Seconds a run of a plugin may take before it is ended with its processes and recorded as
 #: failed (``study.run_timeout``; planner.guest).
@@ -156,6 +158,9 @@ class Study:
     #: Seconds a plugin's run may take (``study.run_timeout``): past it, the run is ended with
     #: its processes and recorded as failed. Not part of the config hash (results are the same).
     run_timeout: float = RUN_TIMEOUT
+    #: How heightmap terrains become obstacles (``study.step_height``, ``study.cell_size``,
+    #: ``study.ground_window``; a ``terrainkit.context.HeightmapOptions``), None without them.
+    heights: Any = None
 
     def base(self, name: str) -> str:
         """The registered evaluator that runs under ``name`` (``name`` itself unless a variant).
@@ -268,6 +273,7 @@ def parse_study(
     seed = table.get("seed", 0)
     if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
         raise fail("study.seed", f"must be an integer >= 0; got {seed!r}")
+    heights = _heightmap_options(table, terrains, fail)
 
     evaluators = table.get("evaluators")
     if evaluators is None:
@@ -332,7 +338,39 @@ def parse_study(
         bases=bases,
         replicates=replicates,
         run_timeout=float(run_timeout),
+        heights=heights,
     )
+
+
+def _heightmap_options(table: Mapping[str, Any], terrains: tuple[Path, ...], fail: Callable) -> Any:
+    """The study's ``HeightmapOptions`` (``study.step_height``, ``study.cell_size``,
+    ``study.ground_window``, mm), or None; a heightmap terrain needs a step height."""
+    keys = ("step_height", "cell_size", "ground_window")
+    given = {key: table[key] for key in keys if key in table}
+    if not given:
+        from terrainkit._raster import RASTER_SUFFIXES
+
+        rasters = [p for p in terrains if p.suffix.lower() in RASTER_SUFFIXES]
+        if rasters:
+            raise fail(
+                "study.step_height",
+                f"missing: {rasters[0].name} is a heightmap; name the step height (mm) its "
+                "obstacles stand out of the ground by, e.g. step_height = 2.0",
+            )
+        return None
+    if "step_height" not in given:
+        other = next(iter(given))
+        raise fail("study.step_height", f"missing: study.{other} is for heightmaps, which need it")
+    for key, value in given.items():
+        number = not isinstance(value, bool) and isinstance(value, int | float)
+        if not number or not math.isfinite(value) or value <= 0:
+            raise fail(f"study.{key}", f"must be a number of mm > 0; got {value!r}")
+    from terrainkit.context import HeightmapOptions
+
+    try:
+        return HeightmapOptions(**given)
+    except ParameterError as exc:  # past a limit: the line names it
+        raise fail(f"study.{exc.parameter or 'step_height'}", str(exc)) from None
 
 
 def _generated_sets(table: Mapping[str, Any], fail: Callable) -> tuple[GeneratedSet, ...]:

@@ -208,7 +208,9 @@ def _copies(plan: StudyPlan) -> dict[str, bytes]:
     for terrain in plan.terrains:
         if terrain.generated is not None:
             copies[f"terrains/generated/{terrain.name}.geojson"] = terrain.content
-        document = classified_geojson(plan.parsed[terrain.name], plan.robot)
+        document = classified_geojson(
+            plan.parsed[terrain.name], plan.robot, heightmap=_heightmap_of(plan, terrain.source)
+        )
         copies[f"terrains/{terrain.name}.geojson"] = encode_text(
             dumps(document, separators=(",", ":"))
         )
@@ -405,12 +407,26 @@ def is_study_file(out: str | Path, path: str | Path) -> bool:
     )
 
 
-def classified_geojson(terrain: Terrain, robot: Robot) -> dict[str, Any]:
+def _heightmap_of(plan: StudyPlan, source: str) -> dict[str, Any] | None:
+    """How a heightmap terrain's obstacles were found (the raster's file name and the study's
+    ``config["heightmap"]``), or None for a vector map."""
+    from terrainkit._raster import RASTER_SUFFIXES
+
+    options = plan.config.get("heightmap")
+    if options is None or Path(source).suffix.lower() not in RASTER_SUFFIXES:
+        return None
+    return {"raster": Path(source).name, **options}
+
+
+def classified_geojson(
+    terrain: Terrain, robot: Robot, *, heightmap: Mapping[str, Any] | None = None
+) -> dict[str, Any]:
     """The terrain classified at its default distance, as the folder keeps it.
 
     ``Classification.to_geojson`` (each obstacle's class, side and records per side; both
     lanes), plus the start as a feature and a ``terrainkit`` member with the distance and
-    counts. The report draws terrains from this.
+    counts, and for a heightmap how its obstacles were found (``heightmap``: the raster's name,
+    step height, cell size, ground window). The report draws terrains from this.
     """
     from terrainkit.classify import survey
 
@@ -437,6 +453,8 @@ def classified_geojson(terrain: Terrain, robot: Robot) -> dict[str, Any]:
         "violations": len(description.violations),
         "robot": robot.to_dict(),
     }
+    if heightmap is not None:
+        document["terrainkit"]["heightmap"] = dict(heightmap)
     return plain_json(document)
 
 

@@ -25,6 +25,7 @@ import numpy as np
 
 from planner.study.config import OPTIMUM, GeneratedSet, Study
 from terrainkit._io import encode_text, plain_json
+from terrainkit.context import MapContext
 from terrainkit.errors import (
     EvaluatorNotFound,
     ParameterError,
@@ -322,6 +323,12 @@ def plan_tasks(study: Study, source: EvaluatorSource | None = None) -> StudyPlan
         config["generated"] = [generated.to_config() for generated in study.generated]
     if study.replicates > 1:
         config["replicates"] = study.replicates
+    if study.heights is not None:  # how the heightmaps were read (the window: its effective mm)
+        config["heightmap"] = {
+            "step_height": study.heights.step_height,
+            "cell_size": study.heights.cell_size,
+            "ground_window": study.heights.window(robot),
+        }
     return StudyPlan(
         study=study,
         robot=robot,
@@ -365,8 +372,9 @@ def _terrain_inputs(
     study: Study, robot: Robot
 ) -> Iterator[tuple[TerrainInput, Terrain, list[str]]]:
     """Every terrain of the study, read by the core's reader: the files, then the generated sets."""
+    context = MapContext(robot=robot, heights=study.heights)  # heightmaps as classify reads them
     for path in study.terrains:
-        yield _read_terrain_input(path)
+        yield _read_terrain_input(path, context)
     for index, generated in enumerate(study.generated):
         yield from _generated_inputs(study, index, generated, robot)
 
@@ -435,12 +443,19 @@ def _read_back(content: bytes, source: str) -> Terrain:
     return reading.terrain
 
 
-def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:
+def _read_terrain_input(
+    path: Path, context: MapContext | None = None
+) -> tuple[TerrainInput, Terrain, list[str]]:
     """One terrain file read once, through the core's reader and its limits (``input-bytes``,
-    and those of OGR sources: a map ``classify`` refuses is refused here in the same line, and
-    one it reads is studied); its bytes travel to the workers (an OGR source's terrain as
+    and those of OGR sources and heightmaps: a map ``classify`` refuses is refused here in the
+    same line, and one it reads is studied), in ``context`` (the study's robot and heightmap
+    options); its bytes travel to the workers (an OGR source's or a heightmap's terrain as
     GeoJSON)."""
-    reading = read_terrain(path, name=str(path))
+    reading = (
+        read_terrain(path, name=str(path))
+        if context is None
+        else context.read(path, name=str(path))
+    )
     error = first_error(reading.problems)
     if error is not None:
         raise error.to_error(reading.source)
@@ -449,7 +464,8 @@ def _read_terrain_input(path: Path) -> tuple[TerrainInput, Terrain, list[str]]:
         raise StudyConfigError(f"{path}: not a terrain")
     content = reading.raw
     if content is None:
-        # An OGR source (a GeoPackage, a Shapefile, ...): the terrain as the reader read it, in
+        # An OGR source (a GeoPackage, a Shapefile, ...) or a heightmap (its obstacle
+        # polygons, found with the study's step height): the terrain as the reader read it, in
         # GeoJSON with its frame (units, CRS, start), is what travels to the workers and what
         # the config hash counts; the workers read it by the same reader.
         content = encode_text(json.dumps(terrain.to_geojson(), separators=(",", ":")))
