@@ -13,6 +13,8 @@ import click
 
 from terrainkit._io import plain_json
 from terrainkit.cli._common import (
+    heightmap_context,
+    heightmap_options,
     layer_option,
     load_map,
     map_context,
@@ -73,6 +75,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @robot_option
 @start_option
 @layer_option
+@heightmap_options
 @start_layer_option
 @click.option(
     "--actions",
@@ -109,6 +112,9 @@ def plan(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    step_height: float | None,
+    cell_size: float | None,
+    ground_window: float | None,
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
@@ -165,7 +171,8 @@ def plan(
     except EvaluatorError as exc:  # exit 1: the plugin failed in __init__
         _failed(exc)
     start = read_start_layer(map_path, start_layer, start)  # --start-layer NAME
-    context = map_context(robot_path, start, layer)
+    heights = heightmap_context(step_height, cell_size, ground_window)
+    context = map_context(robot_path, start, layer, heights)
     terrain = load_map(map_path, context)
     robot = context.robot
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)

@@ -76,7 +76,7 @@ class HeightmapOptions:
         check_at_most(
             "step-height",
             self.step_height,
-            f"step height {self.step_height:g} mm",
+            f"{self.step_height:g} mm",
             parameter="step_height",
         )
 

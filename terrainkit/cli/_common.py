@@ -16,7 +16,7 @@ from typing import Any
 import click
 
 from terrainkit._io import encode_text, json_bytes, write_atomic
-from terrainkit.context import MapContext
+from terrainkit.context import HeightmapOptions, MapContext
 from terrainkit.errors import OutputError, ParameterError, TerrainFileError, TerrainkitError
 from terrainkit.io import describe
 from terrainkit.robot import load_robot
@@ -30,6 +30,7 @@ __all__ = [
     "echo",
     "emit",
     "error_line",
+    "heightmap_options",
     "layer_option",
     "load_map",
     "map_context",
@@ -105,10 +106,12 @@ def map_context(
     robot_path: str | None,
     start: tuple[float, float, float] | None = None,
     layer: str | None = None,
+    heights: HeightmapOptions | None = None,
 ) -> MapContext:
-    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``
-    and ``--layer`` options, built once and passed whole to whatever reads a map."""
-    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer)
+    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``,
+    ``--layer`` and heightmap options (:func:`heightmap_context`), built once and passed whole
+    to whatever reads a map."""
+    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer, heights)
 
 
 def load_map(path: str, context: MapContext | None = None) -> Terrain:
@@ -256,6 +259,62 @@ def jobs_option(what: str) -> Any:
         show_default=True,
         help=f"Worker processes; 0 = one per CPU for 64 {what} or more.",
     )
+
+
+def heightmap_options(function: Any) -> Any:
+    """``--step-height H``, ``--cell-size MM`` and ``--ground-window MM``: how a heightmap MAP
+    becomes obstacles (docs/heightmaps.md). The command takes ``step_height``, ``cell_size``
+    and ``ground_window`` and passes :func:`heightmap_context` of them to :func:`map_context`."""
+    for option in reversed(
+        [
+            click.option(
+                "--step-height",
+                type=float,
+                default=None,
+                metavar="H",
+                help="A heightmap MAP (GeoTIFF, .asc, .npy, any GDAL raster): cells more than H "
+                "mm above or below the local ground are obstacles. Needed for a heightmap.",
+            ),
+            click.option(
+                "--cell-size",
+                type=float,
+                default=None,
+                metavar="MM",
+                help="The cell side of a .npy heightmap (mm; row 0 the north edge); a GeoTIFF "
+                "or .asc has its own.",
+            ),
+            click.option(
+                "--ground-window",
+                type=float,
+                default=None,
+                metavar="MM",
+                help="Width of the window the local ground of a heightmap is the median over "
+                "(mm). Default: 4 × the robot's max_crossing.",
+            ),
+        ]
+    ):
+        function = option(function)
+    return function
+
+
+def heightmap_context(
+    step_height: float | None, cell_size: float | None, ground_window: float | None
+) -> HeightmapOptions | None:
+    """The :class:`~terrainkit.context.HeightmapOptions` of the three heightmap options, or
+    ``None`` when none is given.
+
+    Raises
+    ------
+    ParameterError
+        ``--cell-size`` or ``--ground-window`` without ``--step-height``, or a value out of
+        its range (naming the flag).
+    """
+    if step_height is None:
+        if cell_size is not None or ground_window is not None:
+            given = "--cell-size" if cell_size is not None else "--ground-window"
+            raise ParameterError(f"{given} is for a heightmap, which needs --step-height H (mm)")
+        return None
+    return HeightmapOptions(step_height, cell_size, ground_window)
 
 
 layer_option = click.option(

@@ -21,6 +21,8 @@ from terrainkit.cli._common import (
     check_not_input,
     dumps_json,
     emit,
+    heightmap_context,
+    heightmap_options,
     layer_option,
     load_map,
     map_context,
@@ -44,6 +46,7 @@ _FORMATS = ["table", "json", "csv", "geojson", *DRIVER_OF_FORMAT]
 @robot_option
 @start_option
 @layer_option
+@heightmap_options
 @start_layer_option
 @click.option(
     "--distance",
@@ -94,6 +97,9 @@ def classify(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    step_height: float | None,
+    cell_size: float | None,
+    ground_window: float | None,
     distance: float | None,
     fmt: str | None,
     driver: str | None,
@@ -113,7 +119,8 @@ def classify(
     if options and fmt != "ogr":
         raise ParameterError(f"--co: creation options are for GDAL output, not --format {fmt}")
     start = read_start_layer(map_path, start_layer, start)
-    context = map_context(robot_path, start, layer)
+    heights = heightmap_context(step_height, cell_size, ground_window)
+    context = map_context(robot_path, start, layer, heights)
     terrain = load_map(map_path, context)
     result = classify_terrain(terrain, context.robot, distance)
     inputs = (map_path,) + ((robot_path,) if robot_path else ())

@@ -14,6 +14,8 @@ from terrainkit.cli._common import (
     bundled,
     dumps_json,
     echo,
+    heightmap_context,
+    heightmap_options,
     jobs_option,
     layer_option,
     map_context,
@@ -53,6 +55,7 @@ class _FormatChoice(click.Choice):  # type: ignore[type-arg]
 @robot_option
 @start_option
 @layer_option
+@heightmap_options
 @click.option(
     "--distance",
     type=float,
@@ -89,6 +92,9 @@ def validate(
     robot_path: str | None,
     start: tuple[float, float, float] | None,
     layer: str | None,
+    step_height: float | None,
+    cell_size: float | None,
+    ground_window: float | None,
     distance: float | None,
     fmt: str,
     fix_dir: str | None,
@@ -111,7 +117,8 @@ def validate(
             f"--walk: no walk check is registered (entry-point group {WALK_CHECKS!r}); "
             "install the planner (pip install terrainkit)"
         )
-    context = map_context(robot_path, start, layer)
+    heights = heightmap_context(step_height, cell_size, ground_window)
+    context = map_context(robot_path, start, layer, heights)
     files = find_terrain_files([bundled(p, "terrains") for p in paths])  # paper-3 too
     if not files:
         raise ParameterError(
