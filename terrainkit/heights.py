@@ -270,7 +270,8 @@ def _polygons(
     for k in range(count):
         parts = boxes[order[bounds[k] : bounds[k + 1]]]
         polygon = shapely.union_all(parts, grid_size=None)
-        polygon = shapely.normalize(polygon)
+        # the runs' corners along a straight edge are collinear: dropped (exactly, tolerance 0)
+        polygon = shapely.normalize(shapely.simplify(polygon, 0.0))
         features.append(
             {
                 "type": "Feature",
