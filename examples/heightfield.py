@@ -24,7 +24,6 @@ from dataclasses import asdict, dataclass
 import numpy as np
 
 import terrainkit
-from terrainkit.heights import heightmap_features
 
 #: Grid scales: one cell is 1 mm across; one height unit is 0.5 mm (legged_gym stores int16).
 HORIZONTAL_SCALE = 1.0
@@ -145,23 +144,14 @@ def heights_mm(raw: np.ndarray) -> np.ndarray:
 
 def classify(raw: np.ndarray, distance: float = 260.0) -> terrainkit.Classification:
     """The heightfield's obstacles classified for the default robot, from ``(0, 0)`` along +x."""
-    document = heightmap_features(
+    terrain = terrainkit.read_heightmap(
         heights_mm(raw),
-        HORIZONTAL_SCALE,
-        origin=(X0, Y0 + NY * HORIZONTAL_SCALE),  # the north-west corner
         step_height=STEP_HEIGHT,
+        cell_size=HORIZONTAL_SCALE,
+        origin=(X0, Y0 + NY * HORIZONTAL_SCALE),  # the north-west corner
+        start=(0.0, 0.0, 0.0),
+        name="heightfield",
     )
-    start = {"kind": "start", "heading": 0.0}
-    document["features"].insert(
-        0,
-        {
-            "type": "Feature",
-            "id": "start",
-            "properties": start,
-            "geometry": {"type": "Point", "coordinates": [0.0, 0.0]},
-        },
-    )
-    terrain = terrainkit.load_terrain(document, name="heightfield")
     return terrainkit.classify(terrain, terrainkit.default_robot(), distance=distance)
 
 
