@@ -15,7 +15,9 @@ source checkout it is the repository's ``data/`` folder. Either way a name finds
 
 Every command that takes a terrain, study or robot file takes a bundled name instead
 (``terrainkit classify paper-3``, ``terrainkit study paper -o out``, ``--robot default``): a
-real file of that name wins (:func:`resolve`). ``terrainkit.data`` imports nothing heavy.
+real file of that name wins (:func:`resolve`). The bundled heightmap of paper terrain 3 is a
+terrain of its own name (``terrainkit classify paper-3-heights --step-height 2``;
+:data:`MORE_SUFFIXES`). ``terrainkit.data`` imports nothing heavy.
 
 The JSON Schemas (draft 2020-12) of every JSON output are bundled too, by name: ``classify``,
 ``plan``, ``validate``, ``evaluators``, ``generate``, ``report``, ``report-summary``,
@@ -42,6 +44,7 @@ from terrainkit.errors import ParameterError
 
 __all__ = [
     "KINDS",
+    "MORE_SUFFIXES",
     "listing",
     "names",
     "path",
@@ -55,6 +58,8 @@ __all__ = [
 
 #: The kinds of bundled data a name can stand for, and the suffix of their files.
 KINDS: dict[str, str] = {"terrains": ".geojson", "studies": ".toml", "robots": ".toml"}
+#: A kind's other suffixes: the bundled heightmaps (``paper-3-heights``; docs/heightmaps.md).
+MORE_SUFFIXES: dict[str, tuple[str, ...]] = {"terrains": (".asc",)}
 
 
 def root() -> Path:
@@ -62,13 +67,25 @@ def root() -> Path:
     return _data_root()
 
 
+def _suffixes(kind: str) -> tuple[str, ...]:
+    return (KINDS[kind], *MORE_SUFFIXES.get(kind, ()))
+
+
+def _stem(name: str, kind: str) -> str:
+    """``name`` without the suffix of ``kind`` it ends with (unchanged if none)."""
+    for suffix in _suffixes(kind):
+        if name.endswith(suffix):
+            return name[: -len(suffix)]
+    return name
+
+
 def _files(kind: str) -> dict[str, Path]:
     folder = root() / kind
-    suffix = KINDS[kind]
+    files = [file for suffix in _suffixes(kind) for file in folder.rglob(f"*{suffix}")]
     found: dict[str, Path] = {}
     # the folder's own files first, then subfolders (data/terrains/reproduction/paper-2-01...)
-    for file in sorted(folder.rglob(f"*{suffix}"), key=lambda p: (len(p.parts), p.as_posix())):
-        found.setdefault(file.name[: -len(suffix)], file)
+    for file in sorted(files, key=lambda p: (len(p.parts), p.as_posix())):
+        found.setdefault(_stem(file.name, kind), file)
     return found
 
 
@@ -93,8 +110,9 @@ def listing() -> dict[str, list[str]]:
 
 
 def path(name: str, kind: str | None = None) -> Path:
-    """The file of the bundled ``name`` (``"paper-3"``, ``"paper"``, ``"default"``; with or
-    without its suffix), of ``kind`` or of the one kind that has it.
+    """The file of the bundled ``name`` (``"paper-3"``, ``"paper"``, ``"default"``, the
+    heightmap ``"paper-3-heights"``; with or without its suffix), of ``kind`` or of the one
+    kind that has it.
 
     Raises
     ------
@@ -106,8 +124,7 @@ def path(name: str, kind: str | None = None) -> Path:
     kinds = [kind] if kind is not None else list(KINDS)
     hits = []
     for k in kinds:
-        stem = name[: -len(KINDS[k])] if name.endswith(KINDS[k]) else name
-        file = _files(k).get(stem)
+        file = _files(k).get(_stem(name, k))
         if file is not None:
             hits.append((k, file))
     if len(hits) == 1:
@@ -126,8 +143,9 @@ def path(name: str, kind: str | None = None) -> Path:
 
 
 def _shown(kind: str) -> str:
-    every = sorted(_files(kind))
-    top = [n for n in every if (root() / kind / f"{n}{KINDS[kind]}").exists()]
+    files = _files(kind)
+    every = sorted(files)
+    top = [n for n in every if files[n].parent == root() / kind]
     more = len(every) - len(top)
     return f"{kind} {' '.join(top)}" + (f" and {more} more" if more else "")
 
@@ -146,8 +164,7 @@ def resolve(given: str | os.PathLike[str], kind: str) -> str | Path:
     text = os.fspath(given)
     if text == "-" or os.path.lexists(text) or os.sep in text or "/" in text:
         return given
-    stem = text[: -len(KINDS[kind])] if text.endswith(KINDS[kind]) else text
-    return _files(kind).get(stem, given)
+    return _files(kind).get(_stem(text, kind), given)
 
 
 def schema_names() -> list[str]:

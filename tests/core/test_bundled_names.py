@@ -15,7 +15,7 @@ import pytest
 
 from terrainkit import data, load_terrain
 from terrainkit.errors import ParameterError
-from tests.core.cli_checks import one_error_line, run
+from tests.core.cli_checks import one_error_line, one_process_error_line, run
 
 REPO_DATA = Path(__file__).resolve().parents[2] / "data"
 
@@ -33,11 +33,31 @@ def test_path_finds_each_kind_by_name_with_or_without_suffix() -> None:
 def test_listing_is_every_file_of_each_folder() -> None:
     listing = data.listing()
     assert set(listing) == {"terrains", "studies", "robots"}
-    for kind, suffix in (("terrains", ".geojson"), ("studies", ".toml"), ("robots", ".toml")):
-        on_disk = sorted(p.name[: -len(suffix)] for p in (REPO_DATA / kind).rglob(f"*{suffix}"))
+    kinds = (("terrains", (".geojson", ".asc")), ("studies", (".toml",)), ("robots", (".toml",)))
+    for kind, suffixes in kinds:
+        on_disk = sorted(
+            p.name[: -len(suffix)]
+            for suffix in suffixes
+            for p in (REPO_DATA / kind).rglob(f"*{suffix}")
+        )
         assert listing[kind] == on_disk
         assert data.names(kind) == on_disk
     assert "paper-3" in data.names() and "paper" in data.names()
+    assert "paper-3-heights" in data.names("terrains")  # the bundled heightmap
+
+
+def test_the_bundled_heightmap_is_found_by_name(tmp_path, monkeypatch) -> None:
+    heightmap = REPO_DATA / "terrains" / "paper-3-heights.asc"
+    assert data.path("paper-3-heights").samefile(heightmap)
+    assert data.path("paper-3-heights.asc").samefile(heightmap)
+    monkeypatch.chdir(tmp_path)
+    assert Path(data.resolve("paper-3-heights", "terrains")).samefile(heightmap)
+    proc = run("classify", "paper-3-heights", "--step-height", "2", "--format", "json")
+    assert proc.returncode == 0, proc.stderr
+    assert json.loads(proc.stdout)["terrain"] == str(data.path("paper-3-heights"))
+    # without a step height: the reader's one line, naming the bundled file
+    line = one_process_error_line(run("classify", "paper-3-heights"))
+    assert "paper-3-heights.asc: a heightmap needs a step height" in line
 
 
 def test_an_unknown_name_or_kind_is_one_error_listing_what_there_is() -> None:
