@@ -7,8 +7,8 @@ largest obstacle the method passes (default :data:`GROUND_WINDOW_FACTOR` times `
 so that a sloping ground with sensor noise well under ``step_height`` yields no obstacle, while a
 rock, a box or a pit narrower than half the window stands out of it. For speed the median is taken
 on a grid a few cells coarse (about :data:`GROUND_CELLS` cells a window) and interpolated back
-bilinearly: a planar slope is reproduced exactly, a curved one to within its curvature over a
-window.
+bilinearly: a planar slope is reproduced exactly, to the raster's edges (extended
+point-symmetrically), a curved one to within its curvature over a window.
 
 Each region becomes one polygon with exact cell edges (the union of its cells, holes kept), with
 the properties ``height_max`` and ``height_min`` (of the cells' heights, NoData left out; ``null``
@@ -68,10 +68,12 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     step = max(1, round(window / cell_size / GROUND_CELLS))
     rows, cols = heights.shape
     pad_r, pad_c = (-rows) % step, (-cols) % step
-    padded = np.pad(heights, ((0, pad_r), (0, pad_c)), constant_values=np.nan)
+    # the last, partial blocks are filled point-symmetrically too: their median sits at their
+    # centre on a slope (NaN padding would shift it by up to half a block)
+    padded = np.pad(heights, ((0, pad_r), (0, pad_c)), mode="reflect", reflect_type="odd")
     blocks = padded.reshape(padded.shape[0] // step, step, padded.shape[1] // step, step)
     blocks = blocks.transpose(0, 2, 1, 3).reshape(blocks.shape[0], blocks.shape[2], step * step)
-    if finite.all() and not (pad_r or pad_c):
+    if finite.all():
         coarse = np.median(blocks, axis=2)
     else:
         with np.errstate(all="ignore"), warnings.catch_warnings():
@@ -79,10 +81,14 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
             coarse = np.nanmedian(blocks, axis=2)
     coarse = np.where(np.isfinite(coarse), coarse, overall)
     size = max(3, round(window / (cell_size * step)) | 1)
+    # the edges are extended point-symmetrically (2 f(edge) - f(inside)): a planar ground stays
+    # planar to the raster's edge and corner, where a repeated edge would bend the median
+    pad = size // 2 + 1
+    coarse = np.pad(coarse, pad, mode="reflect", reflect_type="odd")
     coarse = ndimage.median_filter(coarse, size=size, mode="nearest")
     # block centres sit at (i + 0.5) * step - 0.5 cells: map every cell onto that grid
-    r = (np.arange(rows) + 0.5) / step - 0.5
-    c = (np.arange(cols) + 0.5) / step - 0.5
+    r = (np.arange(rows) + 0.5) / step - 0.5 + pad
+    c = (np.arange(cols) + 0.5) / step - 0.5 + pad
     rr, cc = np.meshgrid(r, c, indexing="ij")
     return ndimage.map_coordinates(coarse, [rr, cc], order=1, mode="nearest")
 
