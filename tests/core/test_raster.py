@@ -180,7 +180,8 @@ def test_classify_reads_a_utm_geotiff_with_start(files, reference) -> None:
 def test_obstacles_writes_a_gpkg_that_classifies_the_same(files, reference, tmp_path) -> None:
     gpd = pytest.importorskip("geopandas")
     out = tmp_path / "boxes.gpkg"
-    proc = run("obstacles", files["utm"], "--step-height", "3", "--start", f"{E0},{N0},0", "-o", out)
+    start = f"{E0},{N0},0"
+    proc = run("obstacles", files["utm"], "--step-height", "3", "--start", start, "-o", out)
     assert proc.returncode == 0 and proc.stderr == b"", proc.stderr
     frame = gpd.read_file(out, layer="obstacles")
     assert frame.crs.to_epsg() == 32633
@@ -217,11 +218,10 @@ def test_validate_and_plan_read_a_heightmap(files, tmp_path) -> None:
     assert codes(files["mm"], files["asc"]) == [expected, expected]
 
 
-
 def test_plan_finds_the_same_exact_optimum_on_the_heightmap(tmp_path) -> None:
     boxes = tmp_path / "walkable.geojson"
     boxes.write_text(json.dumps(rs.polygon_map(rs.WALKABLE)), "utf-8")
-    west, _, _, north = rs.extent()
+    west = rs.extent()[0]
     heights = rs.grid(boxes=rs.WALKABLE)[:, round(-west) :]  # the west edge's middle at (0, 0)
     np.save(tmp_path / "walkable.npy", heights)
     common = ("-m", "8", "--evaluator", "optimal", "--format", "json")
