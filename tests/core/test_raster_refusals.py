@@ -79,9 +79,11 @@ CASES = {
         ["--step-height", "3"],
         {"TERRAINKIT_MAX_RASTER_CELLS": "2000"},
         "mm",
-        ["40 × 60 = 2,400 cells: over the raster-cells limit of 2,000 cells",
-         "TERRAINKIT_MAX_RASTER_CELLS=N"],
-    ),  # fmt: skip
+        [
+            "40 × 60 = 2,400 cells: over the raster-cells limit of 2,000 cells",
+            "TERRAINKIT_MAX_RASTER_CELLS=N",
+        ],
+    ),
     "over raster-bytes": (
         ["--step-height", "3"],
         {"TERRAINKIT_MAX_RASTER_BYTES": "1000"},
