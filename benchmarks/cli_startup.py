@@ -6,6 +6,10 @@ Each figure is the median wall time of ``--repeat`` runs; the load average is pr
 machine may be shared: a loaded machine slows the floor as much as terrainkit). What counts is
 terrainkit's time above the floor.
 
+Completing an *option* (``terrainkit classify --f`` TAB) loads that command's module, so each
+command has its own row: its module declares the command with click and light modules only,
+and imports the work inside the function (tests/core/test_startup_imports.py).
+
 Run: ``python benchmarks/cli_startup.py [--repeat 7]``.
 """
 
@@ -20,6 +24,8 @@ import time
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
+#: Every command of the README's install, each loaded by completing one of its options.
+COMMANDS = ("classify", "evaluators", "generate", "obstacles", "plan", "report", "study", "validate")
 
 
 def _seconds(argv: list[str], env: dict[str, str] | None = None, repeat: int = 7) -> float:
@@ -43,6 +49,7 @@ def main() -> None:
     args = parser.parse_args()
     python = sys.executable
     complete = {"_TERRAINKIT_COMPLETE": "bash_complete", "COMP_CWORD": "1"}
+    option = {"_TERRAINKIT_COMPLETE": "bash_complete", "COMP_CWORD": "2"}
     cases = [
         ("floor: python -c pass", [python, "-c", "pass"], None),
         ("floor: python -c 'import click'", [python, "-c", "import click"], None),
@@ -58,12 +65,20 @@ def main() -> None:
             {**complete, "COMP_WORDS": "terrainkit "},
         ),
     ]
+    cases += [
+        (
+            f"TAB after 'terrainkit {name} --'",
+            [python, "-m", "terrainkit"],
+            {**option, "COMP_WORDS": f"terrainkit {name} --"},
+        )
+        for name in COMMANDS
+    ]
     print(f"load average before: {os.getloadavg()}")
     rows = [(label, _seconds(argv, env, args.repeat)) for label, argv, env in cases]
     floor = rows[0][1]
-    print(f"{'':34}{'median s':>10}{'above floor s':>15}")
+    print(f"{'':38}{'median s':>10}{'above floor s':>15}")
     for label, seconds in rows:
-        print(f"{label:34}{seconds:>10.3f}{seconds - floor:>15.3f}")
+        print(f"{label:38}{seconds:>10.3f}{seconds - floor:>15.3f}")
     print(f"load average after: {os.getloadavg()}")
 
 

@@ -1,4 +1,7 @@
-"""``terrainkit plan`` and ``terrainkit evaluators``: walk a terrain with an evaluator."""
+"""``terrainkit plan`` and ``terrainkit evaluators``: walk a terrain with an evaluator.
+
+Declared with click and light modules only; the planner is imported when a command runs.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +14,6 @@ from typing import Any, NoReturn
 
 import click
 
-from terrainkit._io import plain_json
 from terrainkit.cli._common import (
     layer_option,
     load_map,
@@ -23,9 +25,7 @@ from terrainkit.cli._common import (
     start_option,
 )
 from terrainkit.errors import EvaluatorError, ParameterError
-from terrainkit.io import describe
 from terrainkit.limits import check_at_most
-from terrainkit.robot import LEG_NAMES
 
 __all__ = ["evaluators", "plan"]
 
@@ -126,6 +126,7 @@ def plan(
     from planner import evaluator_spec, get_evaluator, parse_actions
     from planner.evaluation import shared_model, stop_of
     from planner.guest import run_guarded
+    from terrainkit._io import plain_json
     from terrainkit.classify import survey
     from terrainkit.validate import path_problems  # the one judge of a path (docs/verdicts.md)
 
@@ -222,6 +223,8 @@ def _stop_members(stopped: tuple[int, Any] | None) -> dict[str, Any]:
 
 def _refuse_unwalkable(findings: list[Any], source: str) -> None:
     """Exit 1 with one line naming the first path finding of severity error, if any."""
+    from terrainkit.io import describe
+
     errors = [p for p in findings if p.severity == "error"]
     if not errors:
         return
@@ -249,6 +252,8 @@ def _progress_bar(stack: ExitStack, learner: bool) -> Any:
 
 
 def _table(source: str, robot: str, result: Any, stopped: tuple[int, Any] | None) -> str:
+    from terrainkit.robot import LEG_NAMES
+
     seed = "" if result.seed is None else f", seed {result.seed}"
     n = len(result.actions)
     reason = "" if stopped is None else _stop_members(stopped)["stop_reason"]

@@ -18,25 +18,24 @@ for ``deterministic`` that is :data:`planner.evaluation.DEFAULT_DETERMINISTIC`, 
 parameters (or a classmethod ``parameter_defaults()``), and the first paragraph of its
 docstring, without markup, is its description.
 
-:func:`register_env_with_gymnasium` (called by ``import planner``) registers the Gymnasium
-environment id of :mod:`planner.env` once Gymnasium is imported, without importing it.
+``register_env_with_gymnasium`` (:mod:`planner._gym_hook`, called by ``import planner``)
+registers the Gymnasium environment id of :mod:`planner.env` once Gymnasium is imported,
+without importing it.
 """
 
 from __future__ import annotations
 
 import difflib
 import importlib
-import importlib.abc
-import importlib.util
 import inspect
 import re
-import sys
 import warnings
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from importlib.metadata import entry_points
 from typing import Any
 
+from planner._gym_hook import register_env_with_gymnasium  # noqa: F401  (its home before)
 from planner.evaluation import DEFAULT_DETERMINISTIC, Evaluator, protocol_problem
 from planner.guest import said as _said
 from terrainkit import _validation
@@ -333,42 +332,3 @@ def _create(name: str, params: dict[str, Any]) -> Evaluator:
             f"evaluator {name!r} ({spec.entry_point}) failed in __init__: {_said(exc)}"
         ) from None
     return evaluator
-
-
-class _RegisterEnvOnImport(importlib.abc.MetaPathFinder):
-    """Imports :mod:`planner.env` (which registers the Gymnasium id) right after ``gymnasium``
-    itself is imported, so that ``import planner`` costs no Gymnasium import."""
-
-    def find_spec(self, name: str, path: Any, target: Any = None) -> Any:
-        if name != "gymnasium":
-            return None
-        sys.meta_path.remove(self)
-        spec = importlib.util.find_spec(name)
-        if spec is None or spec.loader is None:
-            return spec
-        spec.loader = _ThenRegister(spec.loader)
-        return spec
-
-
-class _ThenRegister(importlib.abc.Loader):
-    def __init__(self, loader: Any) -> None:
-        self.loader = loader
-
-    def create_module(self, spec: Any) -> Any:
-        return self.loader.create_module(spec)
-
-    def exec_module(self, module: Any) -> None:
-        self.loader.exec_module(module)
-        importlib.import_module("planner.env")
-
-
-def register_env_with_gymnasium() -> None:
-    """Register the Gymnasium environment id (:data:`planner.env.ENV_ID`) when Gymnasium is
-    installed: at once if it is already imported, else as soon as it is. Without Gymnasium,
-    nothing happens; ``import planner`` calls it."""
-    if sys.modules.get("gymnasium") is not None:
-        importlib.import_module("planner.env")
-    elif not any(isinstance(f, _RegisterEnvOnImport) for f in sys.meta_path) and (
-        importlib.util.find_spec("gymnasium") is not None
-    ):
-        sys.meta_path.insert(0, _RegisterEnvOnImport())

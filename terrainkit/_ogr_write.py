@@ -29,6 +29,7 @@ import numpy as np
 import shapely
 
 from terrainkit._io import write_atomic
+from terrainkit._names import DRIVER_OF_FORMAT  # the --format short names of OGR drivers
 from terrainkit.errors import OutputError, ParameterError
 from terrainkit.gis import _EXTRA, LAYERS, GisUnavailable, _one_line, _pyogrio
 
@@ -63,13 +64,6 @@ DRIVER_OF_SUFFIX: dict[str, str] = {
     ".geojsonl": "GeoJSONSeq",
     ".geojsons": "GeoJSONSeq",
     ".tab": "MapInfo File",
-}
-#: The ``--format`` short names of OGR drivers.
-DRIVER_OF_FORMAT: dict[str, str] = {
-    "gpkg": "GPKG",
-    "fgb": "FlatGeobuf",
-    "shp": "ESRI Shapefile",
-    "parquet": "Parquet",
 }
 #: Drivers that hold the three layers in one file; any other gets one file (set) per layer.
 _MULTI_LAYER = frozenset({"GPKG", "SQLite", "KML", "LIBKML"})

@@ -40,6 +40,7 @@ import numpy as np
 import shapely
 
 from terrainkit._format import feature_id, features_of, id_key, is_obstacle
+from terrainkit._names import WALK_CHECKS  # the walk checks' entry-point group
 from terrainkit._overlaps import overlap_problems
 from terrainkit._schema import (  # noqa: F401  (the fuzz tests reach the helpers here)
     _schema_errors,
@@ -202,11 +203,6 @@ def validate_reading(
         if walk and terrain is not None and not any(p.severity == "error" for p in problems):
             problems += _run("the walk check", lambda: walk_problems(built, robot, distance))
     return problems
-
-
-#: The entry-point group of the walk checks (``validate --walk``); the planner registers its
-#: own (the core imports nothing of it).
-WALK_CHECKS = "terrainkit.walk_checks"
 
 
 def walk_checks() -> dict[str, Callable[..., list[Problem]]]:

@@ -23,19 +23,43 @@ an uninterrupted one. A folder made by a different study (another config hash) i
 
 from __future__ import annotations
 
-from planner.study.config import Study, load_study, parse_study
-from planner.study.results import RESULT_COLUMNS, TIMING_COLUMNS, read_results
-from planner.study.run import StudyOutcome, execute_task, run_study
-from planner.study.tasks import (
-    EvaluatorSource,
-    PlannerSource,
-    StudyPlan,
-    Task,
-    TerrainInput,
-    config_hash,
-    derive_seed,
-    plan_tasks,
-)
+from typing import TYPE_CHECKING
+
+from terrainkit._lazy import lazy_exports
+
+if TYPE_CHECKING:  # for type checkers; at run time each name is imported on first use
+    from planner.study.config import Study, load_study, parse_study
+    from planner.study.results import RESULT_COLUMNS, TIMING_COLUMNS, read_results
+    from planner.study.run import StudyOutcome, execute_task, run_study
+    from planner.study.tasks import (
+        EvaluatorSource,
+        PlannerSource,
+        StudyPlan,
+        Task,
+        TerrainInput,
+        config_hash,
+        derive_seed,
+        plan_tasks,
+    )
+
+#: Where each exported name lives: ``import planner.study`` imports none of them, so its command
+#: module starts fast (completing an option imports it).
+_EXPORTS: dict[str, list[str]] = {
+    "planner.study.config": ["Study", "load_study", "parse_study"],
+    "planner.study.results": ["RESULT_COLUMNS", "TIMING_COLUMNS", "read_results"],
+    "planner.study.run": ["StudyOutcome", "execute_task", "run_study"],
+    "planner.study.tasks": [
+        "EvaluatorSource",
+        "PlannerSource",
+        "StudyPlan",
+        "Task",
+        "TerrainInput",
+        "config_hash",
+        "derive_seed",
+        "plan_tasks",
+    ],
+}
+__getattr__, __dir__ = lazy_exports(__name__, _EXPORTS, globals())
 
 __all__ = [
     "RESULT_COLUMNS",

@@ -3,6 +3,10 @@ the one-line error.
 
 ``planner`` and ``reports`` import this module for their commands (they build on the core); the
 core never imports them.
+
+Importing it imports click and nothing heavy (no numpy, shapely, orjson): a command module
+declares its options with it, and completing an option (TAB) imports that module; what the
+helpers work with is imported when they run (tests/core/test_startup_imports.py).
 """
 
 from __future__ import annotations
@@ -11,16 +15,15 @@ import math
 import os
 import re
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from terrainkit._io import encode_text, json_bytes, write_atomic
-from terrainkit.context import MapContext
 from terrainkit.errors import OutputError, ParameterError, TerrainFileError, TerrainkitError
-from terrainkit.io import describe
-from terrainkit.robot import load_robot
-from terrainkit.terrain import Terrain
+
+if TYPE_CHECKING:
+    from terrainkit.context import MapContext
+    from terrainkit.terrain import Terrain
 
 __all__ = [
     "StartPose",
@@ -59,6 +62,8 @@ def echo(text: str, *, err: bool = False, nl: bool = True) -> None:
     (:func:`terrainkit._io.encode_text`), as in files written with ``-o``, instead of raising
     ``UnicodeEncodeError`` halfway through the output.
     """
+    from terrainkit._io import encode_text
+
     click.echo(encode_text(text + ("\n" if nl else "")), err=err, nl=False)
 
 
@@ -66,6 +71,8 @@ def dumps_json(data: Any, *, indent: int | None = None) -> str:
     """RFC 8259 JSON of ``data``: a NaN or infinite number is written as ``null``, never as the
     ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse. Made by a C encoder,
     the same text as ``json.dumps`` (:func:`terrainkit._io.json_bytes`)."""
+    from terrainkit._io import json_bytes
+
     return json_bytes(data, indent=indent).decode("ascii")
 
 
@@ -97,6 +104,8 @@ def emit(
     if output is None or output == "-":
         echo(text, nl=not text.endswith("\n"))
         return
+    from terrainkit._io import write_atomic
+
     check_not_input(output, inputs)
     write_atomic(output, text)
 
@@ -108,6 +117,9 @@ def map_context(
 ) -> MapContext:
     """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``
     and ``--layer`` options, built once and passed whole to whatever reads a map."""
+    from terrainkit.context import MapContext
+    from terrainkit.robot import load_robot
+
     return MapContext(load_robot(bundled(robot_path, "robots")), start, layer)
 
 
@@ -118,6 +130,9 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
     Its warnings (say a UTF-8 byte-order mark) go to stderr, one line each, before the result;
     its first error is raised as :class:`~terrainkit.errors.TerrainFileError`.
     """
+    from terrainkit.context import MapContext
+    from terrainkit.io import describe
+
     context = MapContext() if context is None else context
     reading = context.read(bundled(path, "terrains"))
     try:

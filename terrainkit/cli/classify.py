@@ -1,22 +1,19 @@
-"""``terrainkit classify``: the paper's obstacle description of one terrain file."""
+"""``terrainkit classify``: the paper's obstacle description of one terrain file.
+
+The command is declared with click and light modules only; the work (numpy, pandas, shapely)
+is imported when it runs, so completing an option (TAB) answers at once.
+"""
 
 from __future__ import annotations
 
 import csv
 import io
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
-import pandas as pd
-import shapely
 
-from terrainkit._csv_cells import neutralise_frame
-from terrainkit._io import write_atomic
-from terrainkit._ogr_write import DRIVER_OF_FORMAT, flat_properties, output_format
-from terrainkit._qgis_style import layer_styles, qml
-from terrainkit.classify import Classification
-from terrainkit.classify import classify as classify_terrain
+from terrainkit._names import DRIVER_OF_FORMAT
 from terrainkit.cli._common import (
     check_not_input,
     dumps_json,
@@ -31,7 +28,9 @@ from terrainkit.cli._common import (
     start_option,
 )
 from terrainkit.errors import ParameterError
-from terrainkit.io import describe
+
+if TYPE_CHECKING:
+    from terrainkit.classify import Classification
 
 __all__ = ["classify"]
 
@@ -108,6 +107,11 @@ def classify(
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
     """
+    from terrainkit._io import write_atomic
+    from terrainkit._ogr_write import flat_properties, output_format
+    from terrainkit._qgis_style import qml
+    from terrainkit.classify import classify as classify_terrain
+
     fmt, driver = output_format(fmt, driver, output)
     options = dict(_creation_option(text) for text in creation_options)
     if options and fmt != "ogr":
@@ -148,7 +152,9 @@ def _write_gis(
     result: Classification, output: str, driver: str, options: dict[str, str], style: bool
 ) -> None:
     """The classified terrain through GDAL, with its QGIS style (layer_styles or .qml)."""
+    from terrainkit._io import write_atomic
     from terrainkit._ogr_write import layer_files, write_ogr
+    from terrainkit._qgis_style import layer_styles, qml
 
     document = result.to_geojson()
     present = {"obstacles"} | {
@@ -170,6 +176,8 @@ def _status(result: Classification) -> int:
     """The exit status from the one verdict (:attr:`Classification.findings`): 1 when a
     finding is an error, else 0. A path that misses the map is also said on stderr: the
     outputs describe an empty path, which is no answer."""
+    from terrainkit.io import describe
+
     for problem in result.findings:
         if problem.code == "path-misses-map":
             click.echo(f"terrainkit: error: {describe(problem, result.terrain.source)}", err=True)
@@ -179,6 +187,12 @@ def _status(result: Classification) -> int:
 def _csv(result: Classification) -> str:
     """The records, then one row per obstacle off the path (``placement`` says which), with
     its stretch along the walk: every obstacle of the map is in the file."""
+    import numpy as np
+    import pandas as pd
+    import shapely
+
+    from terrainkit._csv_cells import neutralise_frame
+
     records = result.records.drop(columns="features").copy()
     joined = [";".join(str(i) for i in ids) for ids in records["ids"]]
     records["ids"] = pd.Series(joined, index=records.index, dtype=object)  # text when empty too

@@ -1,14 +1,17 @@
-"""``terrainkit generate``: terrains of a chosen complexity, checked with the real method."""
+"""``terrainkit generate``: terrains of a chosen complexity, checked with the real method.
+
+Declared with click and light modules only; the generator is imported when the command runs.
+"""
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from terrainkit import _validation
-from terrainkit._io import write_atomic
+from terrainkit._names import COUNT_KEYS, SHAPES
 from terrainkit.cli._common import (
     check_not_input,
     dumps_json,
@@ -18,11 +21,11 @@ from terrainkit.cli._common import (
     summary_format_option,
 )
 from terrainkit.errors import OutputError
-from terrainkit.generate import COUNT_KEYS, SHAPES, _prepare
-from terrainkit.generate._batch import Request, drawn_terrains
-from terrainkit.generate._write import BatchWriter
 from terrainkit.limits import check_at_most
-from terrainkit.robot import Robot, load_robot
+
+if TYPE_CHECKING:
+    from terrainkit.generate._batch import Request
+    from terrainkit.robot import Robot
 
 __all__ = ["generate"]
 
@@ -124,6 +127,12 @@ def generate(
     is verified with `terrainkit classify`'s own method before it is written. Requests that
     cannot fit in the path section are refused with the reason.
     """
+    from terrainkit._io import write_atomic
+    from terrainkit.generate import _prepare
+    from terrainkit.generate._batch import Request, drawn_terrains
+    from terrainkit.generate._write import BatchWriter
+    from terrainkit.robot import load_robot
+
     counts = {
         "small_left": small_left,
         "large_left": large_left,

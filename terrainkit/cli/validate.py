@@ -1,15 +1,19 @@
-"""``terrainkit validate``: check folders of terrain files before a study."""
+"""``terrainkit validate``: check folders of terrain files before a study.
+
+Declared with click and light modules only; the checks are imported when the command runs.
+"""
 
 from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterator
-from typing import Any
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from terrainkit import _validation
+from terrainkit._names import WALK_CHECKS
 from terrainkit.cli._common import (
     bundled,
     dumps_json,
@@ -20,11 +24,11 @@ from terrainkit.cli._common import (
     robot_option,
     start_option,
 )
-from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.errors import ParameterError
-from terrainkit.problems import Problem
-from terrainkit.repair import fix_targets
-from terrainkit.validate import WALK_CHECKS, FileReport, walk_checks
+
+if TYPE_CHECKING:
+    from terrainkit.problems import Problem
+    from terrainkit.validate import FileReport
 
 __all__ = ["validate"]
 
@@ -102,6 +106,9 @@ def validate(
     are listed in docs/validation.md. Exit status: 0 all files valid (warnings allowed unless
     --strict), 1 problems found, 2 usage error.
     """
+    from terrainkit.datasets import find_terrain_files, validate_paths
+    from terrainkit.repair import fix_targets
+
     # the library's one rule (finite, >= 0; the same wording as classify's, naming the flag):
     # click's FloatRange lets NaN through, and each file would then fail on it
     allowed = _validation.NoneOr(_validation.SHARED["distance"])
@@ -126,6 +133,14 @@ def validate(
     else:
         _print_table(collected, strict)
     raise SystemExit(0 if all(r.valid(strict) for r in collected) else 1)
+
+
+def walk_checks() -> dict[str, Callable[..., list[Problem]]]:
+    """The registered walk checks (:func:`terrainkit.validate.walk_checks`), imported when
+    ``--walk`` asks for them."""
+    from terrainkit.validate import walk_checks as registered
+
+    return registered()
 
 
 def _with_progress(reports: Iterator[FileReport], total: int) -> Iterator[FileReport]:

@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from terrainkit._names import COUNT_KEYS  # the four requested counts (Table 2)
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot
 
@@ -41,8 +42,6 @@ __all__ = [
     "refuse_impossible",
 ]
 
-#: The four requested counts, in the paper's order (Table 2).
-COUNT_KEYS: tuple[str, ...] = ("small_left", "large_left", "small_right", "large_right")
 
 #: Grid (mm) of the walking models the terrains must be walkable by (the planner's default).
 _GRID = 1.0

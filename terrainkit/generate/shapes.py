@@ -17,15 +17,13 @@ import shapely
 from shapely.geometry import MultiPolygon, Polygon
 from shapely.geometry.polygon import orient
 
+from terrainkit._names import SHAPES  # the shape families of --shapes
 from terrainkit.frame import LOCAL
 from terrainkit.generate.layout import Layout, Limits
 from terrainkit.robot import Robot
 
 __all__ = ["SHAPES", "Shape", "draw_terrain", "dumps_terrain"]
 
-#: Shape families of ``--shapes``: axis-aligned rectangles, random convex polygons, or anything
-#: (convex, star-shaped non-convex, with a hole, or a MultiPolygon whose parts overlap along u).
-SHAPES: tuple[str, ...] = ("rect", "convex", "any")
 
 Shape = Literal["rect", "convex", "any"]
 

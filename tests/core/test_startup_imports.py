@@ -8,6 +8,7 @@ import os
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
@@ -94,4 +95,162 @@ def test_import_terrainkit_is_lazy_and_the_same_api() -> None:
     assert proc.stdout.splitlines() == [
         "2",
         "module 'terrainkit' has no attribute 'no_such_name'",
+    ]
+
+
+# Completing an option (``terrainkit classify --f`` TAB) imports that command's module: each
+# one declares its command with click and light modules, and imports its work when it runs.
+
+
+def _commands() -> dict[str, str]:
+    """Every command of the ``terrainkit.commands`` group, name -> ``module:attribute``, as
+    pyproject.toml registers them (a command added there is checked too)."""
+    import tomllib
+
+    project = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))["project"]
+    return dict(project["entry-points"]["terrainkit.commands"])
+
+
+COMMANDS = _commands()
+
+
+def _present(module: str) -> bool:
+    from importlib.util import find_spec
+
+    try:
+        return find_spec(module) is not None
+    except ModuleNotFoundError:
+        return False
+
+
+def test_every_command_is_checked() -> None:
+    assert {"classify", "generate", "validate", "plan", "evaluators", "study", "report"} <= set(
+        COMMANDS
+    )
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_a_command_module_imports_nothing_heavy(name: str) -> None:
+    module, attribute = COMMANDS[name].split(":")
+    if not _present(module):
+        pytest.skip(f"{module} is registered but not in this checkout")
+    code = (
+        "import sys, click\n"
+        f"import {module} as module\n"
+        f"assert isinstance(module.{attribute}, click.Command)\n"
+        f"print(' '.join(sorted(m for m in sys.modules if m.split('.')[0] in {HEAVY!r})))\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.split() == [], f"{module} imports {proc.stdout.split()[:8]}"
+
+
+def _command(name: str) -> Any:
+    from importlib import import_module
+
+    module, attribute = COMMANDS[name].split(":")
+    return getattr(import_module(module), attribute)
+
+
+def _expected_options(name: str, incomplete: str) -> set[str]:
+    """What click offers after ``terrainkit NAME INCOMPLETE``, read from the command's own
+    declaration in this process: every visible option's spellings that start so."""
+    import click
+
+    command = _command(name)
+    ctx = click.Context(command, info_name=name)
+    return {
+        spelling
+        for param in command.get_params(ctx)
+        if isinstance(param, click.Option) and not param.hidden
+        for spelling in (*param.opts, *param.secondary_opts)
+        if spelling.startswith(incomplete)
+    }
+
+
+@pytest.mark.parametrize("name", sorted(COMMANDS))
+def test_completing_an_option_imports_nothing_heavy_and_offers_every_option(name: str) -> None:
+    if not _present(COMMANDS[name].split(":")[0]):
+        pytest.skip(f"{COMMANDS[name]} is registered but not in this checkout")
+    words = f"terrainkit {name} --"
+    env = {"_TERRAINKIT_COMPLETE": "bash_complete", "COMP_WORDS": words, "COMP_CWORD": "2"}
+    names, out = _imported(env=env)
+    assert not _top(names) & set(HEAVY), sorted(_top(names) & set(HEAVY))
+    offered = [line.split(",", 1) for line in out.splitlines()]
+    assert {kind for kind, _ in offered} == {"plain"}
+    assert {value for _, value in offered} == _expected_options(name, "--")
+    assert "--help" in {value for _, value in offered}
+
+
+@pytest.mark.parametrize(
+    ("words", "expected"),
+    [
+        ("terrainkit classify --f", {"--format"}),
+        ("terrainkit generate --sh", {"--shapes"}),
+        ("terrainkit validate --w", {"--walk"}),
+        ("terrainkit study --e", {"--executor"}),
+    ],
+)
+def test_the_issue_example_completes_the_same(words: str, expected: set[str]) -> None:
+    env = {"_TERRAINKIT_COMPLETE": "bash_complete", "COMP_WORDS": words, "COMP_CWORD": "2"}
+    names, out = _imported(env=env)
+    assert not _top(names) & set(HEAVY)
+    assert {line.split(",", 1)[1] for line in out.splitlines()} == expected
+
+
+@pytest.mark.parametrize(
+    ("words", "expected"),
+    [
+        # the choices come from the modules that define them (terrainkit._names)
+        ("terrainkit generate --shapes ", ("rect", "convex", "any")),
+        ("terrainkit classify --format ", ("table", "json", "csv", "geojson", "gpkg", "fgb")),
+    ],
+)
+def test_completing_a_choice_offers_the_library_s_values(
+    words: str, expected: tuple[str, ...]
+) -> None:
+    env = {"_TERRAINKIT_COMPLETE": "bash_complete", "COMP_WORDS": words, "COMP_CWORD": "3"}
+    names, out = _imported(env=env)
+    assert not _top(names) & set(HEAVY)
+    offered = [line.split(",", 1)[1] for line in out.splitlines()]
+    assert set(expected) <= set(offered)
+
+
+def test_the_light_names_are_the_library_s() -> None:
+    # the command modules declare their choices from terrainkit._names; the library uses the
+    # same objects (one definition each)
+    from terrainkit import _names, _ogr_write, validate
+    from terrainkit.generate import COUNT_KEYS, SHAPES
+
+    assert SHAPES is _names.SHAPES and COUNT_KEYS is _names.COUNT_KEYS
+    assert _ogr_write.DRIVER_OF_FORMAT is _names.DRIVER_OF_FORMAT
+    assert validate.WALK_CHECKS == _names.WALK_CHECKS == "terrainkit.walk_checks"
+    choices = _command("classify").params
+    fmt = next(p for p in choices if p.name == "fmt")
+    assert set(_names.DRIVER_OF_FORMAT) <= set(fmt.type.choices)
+
+
+def test_import_planner_and_reports_is_lazy_and_the_same_api() -> None:
+    code = (
+        "import sys, planner, planner.study, reports\n"
+        "heavy = {'numpy', 'pandas', 'shapely'} & set(sys.modules)\n"
+        "assert not heavy, heavy\n"
+        "for package in (planner, planner.study, reports):\n"
+        "    assert set(package.__all__) <= set(dir(package))\n"
+        "    for name in package.__all__: getattr(package, name)\n"
+        "from planner import get_evaluator, WalkingModel\n"
+        "from reports import build_report\n"
+        "from planner.study import load_study\n"
+        "print(type(get_evaluator('tripod')).__name__, WalkingModel.__module__)\n"
+        "try:\n    planner.no_such_name\nexcept AttributeError as e:\n    print(e)\n"
+    )
+    proc = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=False
+    )
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.splitlines() == [
+        "TripodEvaluator planner.model",
+        "module 'planner' has no attribute 'no_such_name'",
     ]
