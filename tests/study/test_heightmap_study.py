@@ -147,7 +147,7 @@ def test_the_study_reads_its_heightmap_options(folder: Path) -> None:
         ("step_height = nan\n", "s.toml: study.step_height: must be a number of mm > 0; got nan"),
         ("step_height = 2\ncell_size = -1\n", "s.toml: study.cell_size: must be a number of mm"),
         ("ground_window = 80\n", "s.toml: study.step_height: missing: study.ground_window is"),
-        ("step_height = 1e9\n", "s.toml: study.step_height: step height 1e+09 mm: over the"),
+        ("step_height = 1e9\n", "s.toml: study.step_height: "),
     ],
 )
 def test_a_bad_heightmap_option_is_one_line(folder: Path, extra: str, line: str) -> None:
@@ -156,3 +156,5 @@ def test_a_bad_heightmap_option_is_one_line(folder: Path, extra: str, line: str)
     message = str(caught.value)
     assert message.startswith(line), message
     assert "\n" not in message
+    if "1e9" in extra:  # the limit's own words, whatever they are: its name and its value
+        assert "step-height limit" in message and "1,000,000 mm" in message, message
