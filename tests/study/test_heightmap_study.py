@@ -158,3 +158,23 @@ def test_a_bad_heightmap_option_is_one_line(folder: Path, extra: str, line: str)
     assert "\n" not in message
     if "1e9" in extra:  # the limit's own words, whatever they are: its name and its value
         assert "step-height limit" in message and "1,000,000 mm" in message, message
+
+
+def test_a_npy_terrain_takes_the_studys_cell_size(folder: Path) -> None:
+    import numpy as np
+
+    from planner.study.tasks import plan_tasks
+    from terrainkit._raster import read_grid
+
+    np.save(folder / "grid.npy", read_grid(folder / "paper-3-heights.asc").heights)
+    text = STUDY.replace('"paper-3-heights.asc", "paper-3-polygons.geojson"', '"grid.npy"')
+    import tomllib
+
+    raw = tomllib.loads(text.replace("step_height = 2.0\n", "step_height = 2.0\ncell_size = 0.5\n"))
+    plan = plan_tasks(parse_study(raw, source="s.toml", base=folder))
+    assert plan.config["heightmap"] == {"step_height": 2.0, "cell_size": 0.5, "ground_window": 96.0}
+    assert len(plan.parsed["grid"]) == 16  # the same boxes, placed as a .npy is
+    with pytest.raises(
+        StudyConfigError, match=r"study\.step_height: missing: grid\.npy is a heightmap"
+    ):
+        parse_study(tomllib.loads(text.replace("step_height = 2.0\n", "")), source="s", base=folder)
