@@ -79,7 +79,7 @@ def test_every_command_is_an_entry_point_of_the_group_and_loads():
     # metadata stale? run `python -m pip install -e . --no-deps`
     assert {k: installed.get(k) for k in in_pyproject} == in_pyproject
     assert set(in_pyproject) == {
-        "classify", "validate", "generate", "plan", "evaluators", "study", "report"
+        "classify", "validate", "generate", "obstacles", "plan", "evaluators", "study", "report"
     }  # fmt: skip
     for name, value in in_pyproject.items():
         command = tk_cli.main.get_command(click.Context(tk_cli.main), name)
