@@ -16,11 +16,14 @@ import re
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from terrainkit._io import read_toml
 from terrainkit.errors import ParameterError, StudyConfigError
 from terrainkit.limits import check_at_most, limit
+
+if TYPE_CHECKING:  # imported where built: the study file is read before numpy is needed
+    from terrainkit.context import HeightmapOptions
 
 __all__ = ["COUNT_KEYS", "OPTIMUM", "SHAPES", "GeneratedSet", "Study", "load_study", "parse_study"]
 
@@ -160,7 +163,7 @@ class Study:
     run_timeout: float = RUN_TIMEOUT
     #: How heightmap terrains become obstacles (``study.step_height``, ``study.cell_size``,
     #: ``study.ground_window``; a ``terrainkit.context.HeightmapOptions``), None without them.
-    heights: Any = None
+    heights: HeightmapOptions | None = None
 
     def base(self, name: str) -> str:
         """The registered evaluator that runs under ``name`` (``name`` itself unless a variant).
@@ -342,7 +345,9 @@ def parse_study(
     )
 
 
-def _heightmap_options(table: Mapping[str, Any], terrains: tuple[Path, ...], fail: Callable) -> Any:
+def _heightmap_options(
+    table: Mapping[str, Any], terrains: tuple[Path, ...], fail: Callable
+) -> HeightmapOptions | None:
     """The study's ``HeightmapOptions`` (``study.step_height``, ``study.cell_size``,
     ``study.ground_window``, mm), or None; a heightmap terrain needs a step height."""
     keys = ("step_height", "cell_size", "ground_window")
