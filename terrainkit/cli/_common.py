@@ -3,6 +3,10 @@ the one-line error.
 
 ``planner`` and ``reports`` import this module for their commands (they build on the core); the
 core never imports them.
+
+Importing it imports click and nothing heavy (no numpy, shapely, orjson): a command module
+declares its options with it, and completing an option (TAB) imports that module; what the
+helpers work with is imported when they run (tests/core/test_startup_imports.py).
 """
 
 from __future__ import annotations
@@ -12,16 +16,15 @@ import os
 import re
 from collections.abc import Iterable
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from terrainkit._io import encode_text, json_bytes, write_atomic
-from terrainkit.context import MapContext
 from terrainkit.errors import OutputError, ParameterError, TerrainFileError, TerrainkitError
-from terrainkit.io import describe
-from terrainkit.robot import load_robot
-from terrainkit.terrain import Terrain
+
+if TYPE_CHECKING:
+    from terrainkit.context import HeightmapOptions, MapContext
+    from terrainkit.terrain import Terrain
 
 __all__ = [
     "StartPose",
@@ -31,6 +34,7 @@ __all__ = [
     "echo",
     "emit",
     "error_line",
+    "heightmap_options",
     "layer_option",
     "load_map",
     "map_context",
@@ -60,6 +64,8 @@ def echo(text: str, *, err: bool = False, nl: bool = True) -> None:
     (:func:`terrainkit._io.encode_text`), as in files written with ``-o``, instead of raising
     ``UnicodeEncodeError`` halfway through the output.
     """
+    from terrainkit._io import encode_text
+
     click.echo(encode_text(text + ("\n" if nl else "")), err=err, nl=False)
 
 
@@ -67,6 +73,8 @@ def dumps_json(data: Any, *, indent: int | None = None) -> str:
     """RFC 8259 JSON of ``data``: a NaN or infinite number is written as ``null``, never as the
     ``NaN``/``Infinity`` tokens other readers (and terrainkit's own) refuse. Made by a C encoder,
     the same text as ``json.dumps`` (:func:`terrainkit._io.json_bytes`)."""
+    from terrainkit._io import json_bytes
+
     return json_bytes(data, indent=indent).decode("ascii")
 
 
@@ -107,6 +115,8 @@ def emit(
         for piece in (text,) if isinstance(text, bytes) else text:
             click.echo(piece, nl=False)
         return
+    from terrainkit._io import write_atomic
+
     check_not_input(output, inputs)
     write_atomic(output, text)
 
@@ -115,10 +125,15 @@ def map_context(
     robot_path: str | None,
     start: tuple[float, float, float] | None = None,
     layer: str | None = None,
+    heights: HeightmapOptions | None = None,
 ) -> MapContext:
-    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``
-    and ``--layer`` options, built once and passed whole to whatever reads a map."""
-    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer)
+    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``,
+    ``--layer`` and heightmap options (:func:`heightmap_context`), built once and passed whole
+    to whatever reads a map."""
+    from terrainkit.context import MapContext
+    from terrainkit.robot import load_robot
+
+    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer, heights)
 
 
 def load_map(path: str, context: MapContext | None = None) -> Terrain:
@@ -128,6 +143,9 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
     Its warnings (say a UTF-8 byte-order mark) go to stderr, one line each, before the result;
     its first error is raised as :class:`~terrainkit.errors.TerrainFileError`.
     """
+    from terrainkit.context import MapContext
+    from terrainkit.io import describe
+
     context = MapContext() if context is None else context
     reading = context.read(bundled(path, "terrains"))
     try:
@@ -266,6 +284,64 @@ def jobs_option(what: str) -> Any:
         show_default=True,
         help=f"Worker processes; 0 = one per CPU for 64 {what} or more.",
     )
+
+
+def heightmap_options(function: Any) -> Any:
+    """``--step-height H``, ``--cell-size MM`` and ``--ground-window MM``: how a heightmap MAP
+    becomes obstacles (docs/heightmaps.md). The command takes ``step_height``, ``cell_size``
+    and ``ground_window`` and passes :func:`heightmap_context` of them to :func:`map_context`."""
+    for option in reversed(
+        [
+            click.option(
+                "--step-height",
+                type=float,
+                default=None,
+                metavar="H",
+                help="A heightmap MAP (GeoTIFF, .asc, .npy, any GDAL raster): cells more than H "
+                "mm above or below the local ground are obstacles. Needed for a heightmap.",
+            ),
+            click.option(
+                "--cell-size",
+                type=float,
+                default=None,
+                metavar="MM",
+                help="The cell side of a .npy heightmap (mm; row 0 the north edge); a GeoTIFF "
+                "or .asc has its own.",
+            ),
+            click.option(
+                "--ground-window",
+                type=float,
+                default=None,
+                metavar="MM",
+                help="Width of the window the local ground of a heightmap is the median over "
+                "(mm). Default: 4 × the robot's max_crossing.",
+            ),
+        ]
+    ):
+        function = option(function)
+    return function
+
+
+def heightmap_context(
+    step_height: float | None, cell_size: float | None, ground_window: float | None
+) -> HeightmapOptions | None:
+    """The :class:`~terrainkit.context.HeightmapOptions` of the three heightmap options, or
+    ``None`` when none is given.
+
+    Raises
+    ------
+    ParameterError
+        ``--cell-size`` or ``--ground-window`` without ``--step-height``, or a value out of
+        its range (naming the flag).
+    """
+    if step_height is None:
+        if cell_size is not None or ground_window is not None:
+            given = "--cell-size" if cell_size is not None else "--ground-window"
+            raise ParameterError(f"{given} is for a heightmap, which needs --step-height H (mm)")
+        return None
+    from terrainkit.context import HeightmapOptions
+
+    return HeightmapOptions(step_height, cell_size, ground_window)
 
 
 layer_option = click.option(
