@@ -13,10 +13,11 @@ process per run, imports included, each output format written with ``-o``) besid
 parse floor* as a process of its own (``json.load`` of the file and its polygons built with
 shapely, nothing else), in the same run: the ratio of their wall times (target <= 1.0) and each
 child's peak RSS from ``os.wait4`` (target <= 5x the file size). The load average is printed: the
-machine is shared. A process of imports alone is measured beside each (``import
-terrainkit.cli.classify``; numpy and shapely for the floor): the RSS *growth* above it is what
-reading and writing the map cost, which the imports (pandas is most of them) do not blur. A map
-past the ``input-bytes`` limit (``--sizes 1000000``: about 245 MB) is read with the limit raised.
+machine is shared. A process of imports alone is measured beside each (``terrainkit.classify``
+and the rest the command imports; numpy and shapely for the floor): the RSS *growth* above it is
+what reading and writing the map cost, which the imports (pandas is most of them) do not blur. A
+map past the ``input-bytes`` limit (``--sizes 1000000``: about 245 MB) is read with the limit
+raised.
 
 Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3] [--process]``.
 """
@@ -139,7 +140,12 @@ shapely.polygons(shapely.linearrings(np.concatenate(rings), indices=index))
 
 #: The imports of each side alone: the RSS baseline of the growth columns.
 FLOOR_IMPORTS = "import json, sys; import numpy, shapely"
-OUR_IMPORTS = "import terrainkit.cli.classify"
+#: What ``terrainkit classify`` imports before it reads a byte (the command module itself is light:
+#: its work is imported when it runs).
+OUR_IMPORTS = (
+    "import terrainkit.cli, terrainkit.cli.classify, terrainkit.classify, terrainkit.io, "
+    "terrainkit._classified_geojson, terrainkit._ogr_write, terrainkit._csv_cells"
+)
 
 
 #: Runs one command and prints its wall seconds and peak RSS (KiB) from

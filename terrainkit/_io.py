@@ -300,6 +300,7 @@ def _escape_char(match: re.Match[str]) -> str:
 
 #: Bytes per block of :func:`_python_spelling`, which bounds its working memory.
 _BLOCK = 1 << 22
+_DIGIT_E = re.compile(rb"[0-9]e")
 _DIGIT = np.zeros(256, dtype=bool)
 _DIGIT[list(b"0123456789")] = True
 _NUMBER_BYTE = np.zeros(256, dtype=bool)
@@ -354,7 +355,10 @@ def _respell_block(block: bytes, inside: bool, spaced: bool) -> tuple[bytes, boo
     text = np.frombuffer(block, dtype=np.uint8)
     outside = _outside(block, inside)
     ends_inside = not outside[-1]
-    starts = _odd_float_starts(text, outside)
+    # orjson spells an exponent "e" after a digit and a tiny number "0.0000...": a block with
+    # neither (anywhere, strings included) holds no number to respell, found at C speed
+    odd = _DIGIT_E.search(block) is not None or b"0.0000" in block
+    starts = _odd_float_starts(text, outside) if odd else ()
     if len(starts):
         parts, last = [], 0
         for start in starts.tolist():
