@@ -3,22 +3,30 @@
 
 A terrain from above in its own frame: obstacles coloured by class and side, with their ids
 (placed where no label overlaps another, :class:`reports.labels.Placer`), both lanes, the start,
-the heading and the six leg workspaces at the start. Each SVG carries a
-``viewBox`` and an inline size (:func:`size_style`) so that it scales with the page but never
-below :data:`MIN_SCALE` of its natural size (its figure scrolls instead); text is
-:data:`FONT_PX` px at natural size. Strings from files are escaped with ``markupsafe.escape``.
+the heading and the six leg workspaces at the start. A terrain whose walk follows a curved path
+(a ``kind: "path"`` LineString, ``docs/paths.md``) is drawn in world coordinates too: the path
+with its arc length ``s`` marked every 100 mm, the lanes the classification wrote (curved along
+it) and the workspaces mapped through the core's path frame (:func:`path_terrain`).
+
+Each SVG carries a ``viewBox`` and an inline size (:func:`size_style`) so that it scales with
+the page but never below :data:`MIN_SCALE` of its natural size (its figure scrolls instead);
+text is :data:`FONT_PX` px at natural size. Strings from files are escaped with
+``markupsafe.escape``.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable, Mapping
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from markupsafe import Markup, escape
 
 from reports.labels import Placer, text_box
 from terrainkit.robot import LEGS, Robot
+
+if TYPE_CHECKING:
+    from terrainkit.terrain import Terrain
 
 __all__ = [
     "CATEGORY_COLOURS",
@@ -27,6 +35,7 @@ __all__ = [
     "PAIR_COLOURS",
     "categories",
     "obstacle_category",
+    "path_terrain",
     "size_style",
     "terrain_map",
 ]
@@ -52,6 +61,12 @@ PAIR_COLOURS = ("#1b7837", "#7b3294", "#b35806")
 _LANE_FILL = "#f3f0e6"
 _LANE_EDGE = "#a89f80"
 _FONT = 'font-family="system-ui, sans-serif"'
+_PATH_COLOUR = "#000"
+#: Arc length between two marks of ``s`` on a curved path (mm).
+_S_MARKS = 100.0
+#: Edges of a shape in the path frame are cut this short (mm) before they are mapped to the
+#: world, so that a workspace follows the bend.
+_SEGMENT = 2.0
 
 
 def obstacle_category(properties: Mapping[str, Any]) -> str:
@@ -112,7 +127,7 @@ def _obstacles(document: Mapping[str, Any]) -> list[tuple[str, str, list[list[li
     found = []
     for feature in document.get("features", []):
         properties = feature.get("properties") or {}
-        if properties.get("kind", "obstacle") in ("lane", "start"):
+        if properties.get("kind", "obstacle") in ("lane", "start", "path"):
             continue
         rings = _rings(feature.get("geometry") or {})
         if rings:
@@ -159,14 +174,81 @@ def _workspaces(robot: Mapping[str, Any] | None) -> list[tuple[str, float, float
     return out
 
 
+def path_terrain(document: Mapping[str, Any]) -> Terrain | None:
+    """The terrain of a classified copy whose walk follows a path (a ``kind: "path"``
+    LineString), read by the core's reader so that the report maps ``(s, n)`` through the very
+    frame the classification measured in; ``None`` for a straight walk (no path feature)."""
+    features = document.get("features", [])
+    if not any((f.get("properties") or {}).get("kind") == "path" for f in features):
+        return None
+    from terrainkit.io import load_terrain
+
+    name = str((document.get("terrainkit") or {}).get("name", "terrain"))
+    terrain = load_terrain(dict(document), name=name)
+    return terrain if getattr(terrain, "path", None) is not None else None
+
+
+def path_line(document: Mapping[str, Any]) -> list[tuple[float, float]]:
+    """The vertices of a terrain's path feature, in its document's coordinates (none: ``[]``)."""
+    for feature in document.get("features", []):
+        if (feature.get("properties") or {}).get("kind") == "path":
+            geometry = feature.get("geometry") or {}
+            if geometry.get("type") == "LineString":
+                return [(float(p[0]), float(p[1])) for p in geometry["coordinates"]]
+    return []
+
+
+def world_points(
+    terrain: Terrain, points: Iterable[tuple[float, float]]
+) -> list[tuple[float, float]]:
+    """Points ``(s, n)`` of the path frame in the map's coordinates."""
+    import numpy as np
+    import shapely
+
+    local = shapely.points(np.array(list(points), dtype=float).reshape(-1, 2))
+    world = terrain.to_map(terrain.to_world(local))
+    return [(float(x), float(y)) for x, y in shapely.get_coordinates(world)]
+
+
+def world_ring(
+    terrain: Terrain, u0: float, u1: float, v0: float, v1: float
+) -> list[tuple[float, float]]:
+    """The box ``u0..u1`` x ``v0..v1`` of the path frame in the map's coordinates, its edges cut
+    every :data:`_SEGMENT` mm so that it bends with the path."""
+    import numpy as np
+    import shapely
+
+    box = shapely.box(min(u0, u1), min(v0, v1), max(u0, u1), max(v0, v1))
+    ring = shapely.get_coordinates(shapely.segmentize(box, _SEGMENT))
+    return world_points(terrain, map(tuple, np.asarray(ring)))
+
+
 def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any] | None) -> Markup:
     """A terrain from above in its own frame: obstacles with ids coloured by class and side, the
-    lanes (dashed), the start (dot), the heading (arrow) and the leg workspaces at the start."""
-    x0, y0, heading = _start(document)
-    cos, sin = math.cos(heading), math.sin(heading)
+    lanes (dashed), the start (dot), the heading (arrow) and the leg workspaces at the start; on
+    a curved path also the path (a line, ``s`` marked every :data:`_S_MARKS` mm), with the
+    workspaces bent along it."""
+    terrain = path_terrain(document)
+    line = path_line(document) if terrain is not None else []
+    if terrain is None:
+        x0, y0, heading = _start(document)
+        cos, sin = math.cos(heading), math.sin(heading)
 
-    def frame(u: float, v: float) -> tuple[float, float]:
-        return x0 + u * cos - v * sin, y0 + u * sin + v * cos
+        def frame(u: float, v: float) -> tuple[float, float]:
+            return x0 + u * cos - v * sin, y0 + u * sin + v * cos
+
+        spaces = [
+            (leg, [frame(u, v) for u, v in ((a, c), (b, c), (b, d), (a, d))])
+            for leg, a, b, c, d in _workspaces(robot)
+        ]
+    else:
+        walking = terrain
+
+        def frame(u: float, v: float) -> tuple[float, float]:
+            return world_points(walking, [(u, v)])[0]
+
+        x0, y0 = frame(0.0, 0.0)
+        spaces = [(leg, world_ring(terrain, a, b, c, d)) for leg, a, b, c, d in _workspaces(robot)]
 
     obstacles = _obstacles(document)
     lanes = [
@@ -175,11 +257,8 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
         if (feature.get("properties") or {}).get("kind") == "lane"
         for ring in _rings(feature.get("geometry") or {})
     ]
-    spaces = [
-        (leg, [frame(u, v) for u, v in ((a, c), (b, c), (b, d), (a, d))])
-        for leg, a, b, c, d in _workspaces(robot)
-    ]
     points = [tuple(p[:2]) for _, _, rings in obstacles for ring in rings for p in ring]
+    points += line
     points += [tuple(p[:2]) for ring in lanes for p in ring]
     points += [p for _, corners in spaces for p in corners] + [(x0, y0)]
     xs, ys = [p[0] for p in points], [p[1] for p in points]
@@ -201,6 +280,8 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
             )
         )
     placer = Placer(FONT_PX)
+    if terrain is not None:
+        parts.extend(_path_marks(terrain, line, px, placer, float(_robot(robot).outer)))
     for _, category, rings in obstacles:
         colour = CATEGORY_COLOURS[category]
         for ring in rings:
@@ -247,6 +328,41 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
     parts.extend(_axes(xmin, xmax, ymin, ymax, px, "x [mm]", "y [mm]", width, height))
     parts.append("</svg>")
     return Markup("".join(parts))
+
+
+def _path_marks(
+    terrain: Terrain, line: list[tuple[float, float]], px: Any, placer: Placer, outer: float
+) -> list[str]:
+    """The path as a line, a tick across it every :data:`_S_MARKS` mm of ``s`` and each tick's
+    ``s`` beside it, right of the path beyond the lanes (or left, where that is taken)."""
+    import numpy as np
+    import shapely
+
+    world = terrain.frame.to_local(np.array([shapely.LineString(line)]))[0]
+    length = float(world.length)
+    coordinates = " ".join(f"{x:.1f},{y:.1f}" for x, y in (px(*p) for p in line))
+    parts = [
+        f'<polyline class="path" points="{coordinates}" fill="none" stroke="{_PATH_COLOUR}" '
+        'stroke-width="1.4"/>'
+    ]
+    marks = [k * _S_MARKS for k in range(int(length // _S_MARKS) + 1)]
+    ends = world_points(terrain, [(s, n) for s in marks for n in (-5.0, 5.0)])
+    beside = world_points(terrain, [(s, n) for s in marks for n in (-outer - 9, outer + 9)])
+    for k, s in enumerate(marks):
+        (ax, ay), (bx, by) = px(*ends[2 * k]), px(*ends[2 * k + 1])
+        parts.append(
+            f'<line class="path-mark" x1="{ax:.1f}" y1="{ay:.1f}" x2="{bx:.1f}" y2="{by:.1f}" '
+            f'stroke="{_PATH_COLOUR}" stroke-width="1.4"/>'
+        )
+        text = f"s {s:g}"
+        spots = [px(*beside[2 * k]), px(*beside[2 * k + 1])]
+        spot = placer.place(text, [(x, y + 4) for x, y in spots])
+        if spot is not None:
+            parts.append(
+                f'<text class="path-s" x="{spot[0]:.1f}" y="{spot[1]:.1f}" '
+                f'text-anchor="middle" fill="{_PATH_COLOUR}">{text}</text>'
+            )
+    return parts
 
 
 def _centre(robot: Mapping[str, Any], leg: str) -> tuple[float, float]:

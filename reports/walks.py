@@ -2,7 +2,10 @@
 the walking direction, ``v`` to the left, trunk at ``u = 0`` at the start), with the obstacles
 and their ids, the footholds and the trunk after each action, every label placed where it
 overlaps no other (:class:`reports.labels.Placer`). The terrain's own drawing helpers (colours,
-frame, axes) are :mod:`reports.maps`'s. Strings from files are escaped with
+frame, axes) are :mod:`reports.maps`'s. A walk along a curved path is drawn straightened: ``u``
+is the arc length ``s`` along the path and ``v`` the distance ``n`` to its left, the obstacles
+mapped into that frame by the core's path frame (:func:`reports.maps.path_terrain`), the frame
+in which the walk was planned and measured. Strings from files are escaped with
 ``markupsafe.escape``.
 """
 
@@ -11,7 +14,7 @@ from __future__ import annotations
 import itertools
 import math
 from collections.abc import Iterable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from markupsafe import Markup, escape
 
@@ -29,8 +32,13 @@ from reports.maps import (
     _robot,
     _start,
     _workspaces,
+    obstacle_category,
+    path_terrain,
 )
 from terrainkit.robot import LEG_NAMES
+
+if TYPE_CHECKING:
+    from terrainkit.terrain import Terrain
 
 __all__ = ["walk_figures", "walk_strip"]
 
@@ -43,13 +51,18 @@ def walk_strip(
     robot: Mapping[str, Any],
     walk: Walk,
     u_range: tuple[float, float],
+    terrain: Terrain | None = None,
 ) -> Markup:
     """One best walk over its terrain in the path frame: the obstacles with their ids (in a band
     above the strip for those left of the centre line, below it for those right of it), the
     lanes, every foothold of every leg (numbered by the action after which the foot stood there,
     0 = the start), each swing as a line from take-off to landing, the trunk after each action
     and the leg workspaces at the end of the walk (dashed). No two labels overlap
-    (:class:`reports.labels.Placer`)."""
+    (:class:`reports.labels.Placer`). On a curved path (``terrain``: the document's
+    :func:`~reports.maps.path_terrain`, read here when not given) the strip is the path
+    straightened, ``u`` its arc length."""
+    if terrain is None:
+        terrain = path_terrain(document)
     x0, y0, heading = _start(document)
     cos, sin = math.cos(heading), math.sin(heading)
     outer = float(robot.get("outer", 50.0))
@@ -63,10 +76,13 @@ def walk_strip(
         dx, dy = x - x0, y - y0
         return dx * cos + dy * sin, -dx * sin + dy * cos
 
-    obstacles = [
-        (ident, category, [[path_frame(*p[:2]) for p in ring] for ring in rings])
-        for ident, category, rings in _obstacles(document)
-    ]
+    if terrain is None:
+        obstacles = [
+            (ident, category, [[path_frame(*p[:2]) for p in ring] for ring in rings])
+            for ident, category, rings in _obstacles(document)
+        ]
+    else:
+        obstacles = _local_obstacles(document, terrain)
     bands = _id_bands(obstacles, (umin, umax), (vmin, vmax), lambda u: left + (u - umin) * scale)
     extra = {side: len(rows) * _ROW + (4 if rows else 0) for side, rows in bands.items()}
     v_top, v_bottom = vmax + extra["left"] / scale, vmin - extra["right"] / scale
@@ -127,7 +143,9 @@ def walk_strip(
             v_bottom,
             v_top,
             px,
-            "u [mm] along the walking direction",
+            "u [mm] along the walking direction"
+            if terrain is None
+            else "s [mm] along the path (drawn straightened)",
             None,
             width,
             height,
@@ -135,6 +153,30 @@ def walk_strip(
     )
     parts.append("</svg>")
     return Markup("".join(parts))
+
+
+def _local_obstacles(
+    document: Mapping[str, Any], terrain: Terrain
+) -> list[tuple[str, str, list[list[tuple[float, float]]]]]:
+    """``(id, category, rings)`` of every obstacle in the path frame ``(s, n)``: the terrain's
+    own geometries mapped by its :meth:`~terrainkit.terrain.Terrain.to_local` (points the
+    frame cannot map, far off the path, are left out)."""
+    import numpy as np
+    import shapely
+
+    features = document.get("features", [])
+    found = []
+    for index, geometry in zip(terrain.indices, terrain.to_local(terrain.geometries), strict=True):
+        feature = features[index]
+        rings = []
+        for part in shapely.get_parts(geometry):
+            ring = shapely.get_coordinates(shapely.get_exterior_ring(part))
+            if len(ring) and np.isfinite(ring).all():
+                rings.append([(float(u), float(v)) for u, v in ring])
+        if rings:
+            category = obstacle_category(feature.get("properties") or {})
+            found.append((str(feature.get("id", "")), category, rings))
+    return found
 
 
 #: Height of one row of obstacle ids in a walk strip's bands (px).
@@ -315,11 +357,12 @@ def walk_figures(
             max(max(reach[1] + w.trunk[-1], *w.feet[-1]) for _, _, w in mine) + 8,
         )
         strips = []
+        terrain = path_terrain(data.terrains[name])
         for m, g, walk in mine:
             best = optimum.get((name, m))
             title = f"m = {m}: run {g['run']} walked {g['distance']:g} mm"
             if best is not None:
                 title += f" (exact optimum {best:g} mm)"
-            strips.append(walk_strip(title, data.terrains[name], robot, walk, u_range))
+            strips.append(walk_strip(title, data.terrains[name], robot, walk, u_range, terrain))
         figures.append((name, Markup("".join(strips))))
     return figures, problems
