@@ -151,6 +151,9 @@ def render_html(
         complexity_columns=columns,
         complexity_rows=list(pivot.items()),
         terrain_svgs=terrain_svgs,
+        path_terrains=[
+            n for n in terrains if n in data.terrains and maps.path_line(data.terrains[n])
+        ],
         fig4=fig4,
         fig5=fig5,
         complexity_svg=complexity_svg,
