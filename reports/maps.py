@@ -38,6 +38,7 @@ __all__ = [
     "path_terrain",
     "size_style",
     "terrain_map",
+    "thinned",
 ]
 
 #: Obstacle colours by class and side (on the path at the terrain's described distance).
@@ -201,12 +202,13 @@ def path_line(document: Mapping[str, Any]) -> list[tuple[float, float]]:
 def world_points(
     terrain: Terrain, points: Iterable[tuple[float, float]]
 ) -> list[tuple[float, float]]:
-    """Points ``(s, n)`` of the path frame in the map's coordinates."""
+    """Points ``(s, n)`` of the terrain's path frame (``terrain.path``,
+    :class:`terrainkit.path.PathFrame`) in the map's coordinates."""
     import numpy as np
     import shapely
 
-    local = shapely.points(np.array(list(points), dtype=float).reshape(-1, 2))
-    world = terrain.to_map(terrain.to_world(local))
+    sn = np.array(list(points), dtype=float).reshape(-1, 2)
+    world = terrain.to_map(shapely.points(terrain.path.to_world(sn)))
     return [(float(x), float(y)) for x, y in shapely.get_coordinates(world)]
 
 
@@ -221,6 +223,24 @@ def world_ring(
     box = shapely.box(min(u0, u1), min(v0, v1), max(u0, u1), max(v0, v1))
     ring = shapely.get_coordinates(shapely.segmentize(box, _SEGMENT))
     return world_points(terrain, map(tuple, np.asarray(ring)))
+
+
+#: The largest distance (mm, in the figure's coordinates) a thinned outline strays from the
+#: drawn one: a fifth of a pixel at the largest scale of a map (5 px/mm), a sixth in a strip.
+THIN = 0.04
+
+
+def thinned(ring: Iterable[Iterable[float]]) -> list[list[float]]:
+    """A ring's positions with those dropped that lie within :data:`THIN` of the line through
+    their neighbours (Douglas-Peucker, ``shapely.simplify``): a curved path's geometries are
+    densified far below a pixel (``terrainkit.path.DENSIFY_ERROR``)."""
+    import shapely
+
+    points = [list(p[:2]) for p in ring]
+    if len(points) < 5:
+        return points
+    line = shapely.simplify(shapely.LineString(points), THIN)
+    return [list(p) for p in shapely.get_coordinates(line)]
 
 
 def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any] | None) -> Markup:
@@ -257,8 +277,15 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
         if (feature.get("properties") or {}).get("kind") == "lane"
         for ring in _rings(feature.get("geometry") or {})
     ]
+    if terrain is not None:  # bent outlines come densified far below a pixel: thin them
+        obstacles = [(i, c, [thinned(r) for r in rings]) for i, c, rings in obstacles]
+        lanes = _path_lanes(terrain, document, robot) or [thinned(ring) for ring in lanes]
     points = [tuple(p[:2]) for _, _, rings in obstacles for ring in rings for p in ring]
     points += line
+    if terrain is not None:  # the s labels beside the path
+        outer = _robot(robot).outer + 9
+        marks = _marks(terrain)
+        points += world_points(terrain, [(s, n) for s in marks for n in (-outer, outer)])
     points += [tuple(p[:2]) for ring in lanes for p in ring]
     points += [p for _, corners in spaces for p in corners] + [(x0, y0)]
     xs, ys = [p[0] for p in points], [p[1] for p in points]
@@ -330,22 +357,41 @@ def terrain_map(name: str, document: Mapping[str, Any], robot: Mapping[str, Any]
     return Markup("".join(parts))
 
 
+def _marks(terrain: Terrain) -> list[float]:
+    """The ``s`` marked along a path: every :data:`_S_MARKS` mm after the start, to its end."""
+    length = float(terrain.path.length)
+    return [k * _S_MARKS for k in range(1, int(length // _S_MARKS) + 1)]
+
+
+def _path_lanes(
+    terrain: Terrain, document: Mapping[str, Any], robot: Mapping[str, Any] | None
+) -> list[list[tuple[float, float]]]:
+    """Both lanes' path sections for the distance the copy was classified at, each one outline
+    mapped from the path frame (the classification's lane features are the same bands, written
+    piecewise per path segment); none when the copy says no distance."""
+    distance = (document.get("terrainkit") or {}).get("distance")
+    if not isinstance(distance, int | float):
+        return []
+    model = _robot(robot)
+    rear, front = model.reach
+    return [
+        world_ring(terrain, rear, front + float(distance), lo, hi)
+        for lo, hi in ((model.inner, model.outer), (-model.outer, -model.inner))
+    ]
+
+
 def _path_marks(
     terrain: Terrain, line: list[tuple[float, float]], px: Any, placer: Placer, outer: float
 ) -> list[str]:
     """The path as a line, a tick across it every :data:`_S_MARKS` mm of ``s`` and each tick's
     ``s`` beside it, right of the path beyond the lanes (or left, where that is taken)."""
-    import numpy as np
-    import shapely
 
-    world = terrain.frame.to_local(np.array([shapely.LineString(line)]))[0]
-    length = float(world.length)
     coordinates = " ".join(f"{x:.1f},{y:.1f}" for x, y in (px(*p) for p in line))
     parts = [
         f'<polyline class="path" points="{coordinates}" fill="none" stroke="{_PATH_COLOUR}" '
         'stroke-width="1.4"/>'
     ]
-    marks = [k * _S_MARKS for k in range(int(length // _S_MARKS) + 1)]
+    marks = _marks(terrain)
     ends = world_points(terrain, [(s, n) for s in marks for n in (-5.0, 5.0)])
     beside = world_points(terrain, [(s, n) for s in marks for n in (-outer - 9, outer + 9)])
     for k, s in enumerate(marks):

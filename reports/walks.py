@@ -34,6 +34,7 @@ from reports.maps import (
     _workspaces,
     obstacle_category,
     path_terrain,
+    thinned,
 )
 from terrainkit.robot import LEG_NAMES
 
@@ -155,6 +156,11 @@ def walk_strip(
     return Markup("".join(parts))
 
 
+#: Pieces of an obstacle mapped from neighbouring path segments meet within this (mm): they are
+#: drawn as one outline.
+_SEAM = 1e-4
+
+
 def _local_obstacles(
     document: Mapping[str, Any], terrain: Terrain
 ) -> list[tuple[str, str, list[list[tuple[float, float]]]]]:
@@ -169,10 +175,13 @@ def _local_obstacles(
     for index, geometry in zip(terrain.indices, terrain.to_local(terrain.geometries), strict=True):
         feature = features[index]
         rings = []
-        for part in shapely.get_parts(geometry):
+        parts = shapely.get_parts(geometry)
+        if len(parts) > 1:  # pieces mapped per path segment: their seams are no edges
+            parts = shapely.get_parts(shapely.union_all(parts, grid_size=_SEAM))
+        for part in parts:
             ring = shapely.get_coordinates(shapely.get_exterior_ring(part))
             if len(ring) and np.isfinite(ring).all():
-                rings.append([(float(u), float(v)) for u, v in ring])
+                rings.append([(float(u), float(v)) for u, v in thinned(ring)])
         if rings:
             category = obstacle_category(feature.get("properties") or {})
             found.append((str(feature.get("id", "")), category, rings))
