@@ -4,8 +4,9 @@ Each map holds one ``kind: "path"`` LineString (world mm, local frame) and rocks
 every rock is given by where it lies along the path (``s``, mm of arc length from the first
 vertex) and beside it (``n``, mm to the path's left; negative to its right), its length along
 the path and its width across it, and drawn as a quadrilateral whose edges along the path are
-densified, so that it hugs the bend. The path itself is sampled every :data:`STEP` mm of arc
-length (a chord of a 150 mm bend then strays 0.02 mm from the circle).
+densified, so that it hugs the bend. The path's vertices are the pieces' junctions and points
+at most :data:`STEP` mm of arc length apart between them (a chord of a 150 mm bend then strays
+0.02 mm from the circle).
 
 Run ``python examples/curved-path/make_maps.py`` after changing a map; the files are committed.
 """
@@ -98,9 +99,13 @@ def rock(pieces: list[tuple], ident: str, s: float, n: float, length: float, wid
 
 
 def curved_map(name: str, pieces: list[tuple], rocks: list[tuple], distance: float) -> dict:
-    total = length_of(pieces)
-    count = math.ceil(total / STEP)
-    line = [point(pieces, total * k / count, 0.0) for k in range(count + 1)]
+    line = [point(pieces, 0.0, 0.0)]
+    start = 0.0
+    for piece in pieces:  # every junction of two pieces is a vertex
+        length = length_of([piece])
+        count = math.ceil(length / STEP)
+        line += [point(pieces, start + length * k / count, 0.0) for k in range(1, count + 1)]
+        start += length
     return {
         "type": "FeatureCollection",
         "name": name,

@@ -4,7 +4,9 @@ the path, its s marks, the lanes and workspaces bent along it; the walk strips s
 
 Expected positions come from the exact curves the example maps were laid on
 (``examples/curved-path/make_maps.py``), not from the frame under test: the path's 5 mm chords
-stray 0.02 mm from those curves, so 0.1 mm is the slack.
+stray 0.02 mm from those curves, so 0.1 mm is the slack. The points checked lie away from the
+junctions of a map's pieces (straight to arc): within a chord of one, the frame's lines of
+constant s follow the polyline's bisectors, not the exact curve's normals.
 """
 
 from __future__ import annotations
@@ -65,7 +67,7 @@ def test_path_frame_points_lie_on_the_exact_curve(documents, name: str) -> None:
     terrain = path_terrain(documents[name])
     assert terrain is not None
     pieces = make_maps.MAPS[name][0]
-    grid = [(s, n) for s in (0.0, 37.0, 150.0, 260.0) for n in (-50.0, -20.0, 0.0, 20.0, 50.0)]
+    grid = [(s, n) for s in (0.0, 20.0, 150.0, 200.0) for n in (-50.0, -20.0, 0.0, 20.0, 50.0)]
     drawn = np.array(world_points(terrain, grid))
     exact = np.array([make_maps.point(pieces, s, n) for s, n in grid])
     assert np.abs(drawn - exact).max() < 0.1
