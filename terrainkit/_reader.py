@@ -38,6 +38,7 @@ from terrainkit._format import (
     ring_name,
     show,
 )
+from terrainkit._path_reading import held_path
 from terrainkit.frame import LOCAL, MEMBER, Frame, frame_of
 from terrainkit.problems import Problem
 from terrainkit.terrain import KINDS, Start, Terrain
@@ -82,6 +83,8 @@ def read_document(
                 f'"features" must be a list of Feature objects; got {show(features)}',
             )
         ]
+    held = held_path(features)  # the path feature (terrainkit._path_reading): its own rules
+    start = held.start if start is None else start
     if start is not None:
         data = _with_start(data, start)
         features = data["features"]
@@ -91,10 +94,10 @@ def read_document(
     for code, message in frame_problems:
         reader.problems.append(Problem(code, "error", message))
     for index, feature in enumerate(features):
-        if not reader.read_plain_polygon(index, feature):
+        if index not in held.indices and not reader.read_plain_polygon(index, feature):
             reader.read_feature(index, feature)
     with np.errstate(all="ignore"):  # extreme coordinates are reported, not warned about
-        terrain = reader.finish(data, features)
+        terrain = held.attach(reader.finish(data, features), reader.problems)
     problems = sorted(reader.problems, key=lambda p: (p.feature is None, p.feature or 0))
     return terrain, problems
 
@@ -220,7 +223,7 @@ class _Reader:
             self.error(
                 "geometry-type-unknown",
                 f"{what} geometry type {show(gtype)} "
-                "(obstacles are Polygon or MultiPolygon, the start a Point)",
+                "(obstacles are Polygon or MultiPolygon, the start a Point, the path a LineString)",
                 index,
                 fid,
             )

@@ -34,6 +34,7 @@ from terrainkit._method import (
     violations,
 )
 from terrainkit._util import gc_paused
+from terrainkit.errors import TerrainFileError
 from terrainkit.lanes import SIDES, TOLERANCE, Intervals, IntervalSet, lane_bounds
 from terrainkit.lanes import measure as _measure
 from terrainkit.problems import Problem
@@ -313,7 +314,7 @@ class Survey:
     def default_distance(self) -> float:
         """The distance to describe when none is asked for: the start feature's ``distance``,
         else the trunk travel that brings the farthest obstacle ahead wholly into the front
-        workspace."""
+        workspace (along a path, at most its length)."""
         return _default_distance(self.terrain, self.intervals)
 
     @cached_property
@@ -334,6 +335,16 @@ class Survey:
         """Describe the path section a walk of ``distance`` mm sweeps: :func:`classify`."""
         _validation.check("classify", "distance", distance, _DISTANCE)
         distance = self.default_distance if distance is None else float(distance)
+        path = self.terrain.path
+        if path is not None and distance > path.length + TOLERANCE:
+            raise TerrainFileError(
+                self.terrain.source,
+                f"distance {distance:g} mm runs past the path's end (the path is "
+                f"{path.length:g} mm long)",
+                feature=path.feature,
+                feature_id=path.feature_id,
+                code="path-distance",
+            )
         intervals = self.intervals
         with gc_paused(), np.errstate(all="ignore"):
             records = path_records(self.terrain, self.robot, intervals, distance)
@@ -393,7 +404,9 @@ def _default_distance(terrain: Terrain, intervals: Intervals) -> float:
         return terrain.start.distance
     front = intervals.robot.reach[1]
     ends = np.concatenate([intervals.left.ends, intervals.right.ends])
-    return float(max(0.0, ends.max() - front)) if len(ends) else 0.0
+    found = float(max(0.0, ends.max() - front)) if len(ends) else 0.0
+    # along a path, no farther than its end
+    return found if terrain.path is None else min(found, terrain.path.length)
 
 
 def classify(terrain: Terrain, robot: Robot, distance: float | None = None) -> Classification:

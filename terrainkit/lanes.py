@@ -22,6 +22,7 @@ import numpy as np
 import shapely
 
 from terrainkit._util import gc_paused
+from terrainkit.errors import TerrainFileError
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
@@ -122,9 +123,12 @@ def measure(terrain: Terrain, robot: Robot) -> Intervals:
     measured exactly: the u-extent of the obstacle's part inside the lane.
     """
     with gc_paused(), np.errstate(all="ignore"):
-        local = terrain.to_local(terrain.geometries)
-        if robot.foot_clearance > 0 and len(local):
-            local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
+        if terrain.path is not None:
+            local = _along_path(terrain, robot)
+        else:
+            local = terrain.to_local(terrain.geometries)
+            if robot.foot_clearance > 0 and len(local):
+                local = shapely.buffer(local, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
         bounds = shapely.bounds(local)
         if len(local) < _THREADED_FROM:
             sets = {
@@ -138,6 +142,33 @@ def measure(terrain: Terrain, robot: Robot) -> Intervals:
                 }
             sets = {side: future.result() for side, future in futures.items()}
     return Intervals(robot, sets["left"], sets["right"])
+
+
+def _along_path(terrain: Terrain, robot: Robot) -> np.ndarray:
+    """The obstacles in the path's frame, grown by the foot clearance in the world (a foot's
+    clearance is world millimetres; the frame stretches across a bend).
+
+    Raises
+    ------
+    TerrainFileError
+        The path bends tighter than the workspaces' outer edge, or comes back over itself.
+    """
+    path = terrain.path
+    assert path is not None
+    rear, front = robot.reach
+    problem = path.check(robot.outer + TOLERANCE, rear - TOLERANCE, front + TOLERANCE)
+    if problem is not None:
+        raise TerrainFileError(
+            terrain.source,
+            f"{problem} (robot {robot.name!r})",
+            feature=path.feature,
+            feature_id=path.feature_id,
+            code="path-bend",
+        )
+    world = terrain.geometries
+    if robot.foot_clearance > 0 and len(world):
+        world = shapely.buffer(world, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
+    return terrain.to_local(world)
 
 
 def _side_intervals(

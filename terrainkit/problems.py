@@ -94,6 +94,10 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("units-degrees", "error", "read", "degrees: a geographic CRS, or a map that looks like one"),
     ("frame-invalid", "error", "read", 'a "terrainkit" or "crs" member that names no usable frame'),
     ("start-missing", "error", "read", "a map in a CRS or in metres (or far off) with no start"),
+    ("path-invalid", "error", "read", "a path that is no LineString of 2 distinct points or more"),
+    ("path-multiple", "error", "read", "more than one path feature"),
+    ("path-start-off", "error", "read", "a start off the path's first vertex"),
+    ("path-distance", "error", "read", "a start distance past the path's end"),
     # terrainkit validate only
     ("schema", "error", "dataset", "breaks the terrain JSON Schema where the reader found nothing"),
     ("id-duplicate", "error", "dataset", "two features share an id"),

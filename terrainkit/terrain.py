@@ -17,12 +17,14 @@ import shapely
 
 from terrainkit._io import geojson_geometries, json_copy
 from terrainkit.frame import LOCAL, Frame
+from terrainkit.path import PathFrame
 
 __all__ = ["KINDS", "Start", "Terrain"]
 
 #: The feature kinds a terrain file may hold. ``lane`` features are written by
-#: ``terrainkit classify --format geojson`` and ignored when read back.
-KINDS: tuple[str, ...] = ("obstacle", "start", "lane")
+#: ``terrainkit classify --format geojson`` and ignored when read back; ``path`` is the one
+#: LineString the walk follows (:mod:`terrainkit.path`).
+KINDS: tuple[str, ...] = ("obstacle", "start", "lane", "path")
 
 
 @dataclass(frozen=True)
@@ -50,6 +52,9 @@ class Terrain:
     features in file order, obstacles without their ``geometry`` member (it is ``geometries``, the
     same float64 coordinates); ``document`` is the collection's other top-level members.
     :meth:`to_geojson` puts the two back together.
+
+    ``path`` is the curved path the walk follows (:class:`~terrainkit.path.PathFrame`, in
+    local mm), ``None`` for the straight walk along the start's heading.
     """
 
     source: str
@@ -61,6 +66,7 @@ class Terrain:
     features: tuple[Any, ...] = field(repr=False)
     document: dict[str, Any] = field(repr=False, default_factory=dict)
     frame: Frame = field(repr=False, default=LOCAL)
+    path: PathFrame | None = field(repr=False, default=None)
 
     @property
     def name(self) -> str:
@@ -71,7 +77,11 @@ class Terrain:
         return len(self.ids)
 
     def to_local(self, geometries: np.ndarray) -> np.ndarray:
-        """Geometries in the walking frame: u along the heading from the start, v to its left."""
+        """Geometries in the walking frame: u along the heading from the start, v to its left;
+        along a :attr:`path`, u is the arc length s along it and v the offset n to its left
+        (polygons; each one's part within the frame's band, :meth:`PathFrame.to_local`)."""
+        if self.path is not None:
+            return self.path.to_local(geometries)
         cos, sin = _heading_cos_sin(self.start.heading)
         origin = np.array([self.start.x, self.start.y])
         rotation = np.array([[cos, -sin], [sin, cos]])
@@ -79,6 +89,8 @@ class Terrain:
 
     def to_world(self, geometries: np.ndarray) -> np.ndarray:
         """Inverse of :meth:`to_local`."""
+        if self.path is not None:
+            return self.path.to_world_geometries(geometries)
         cos, sin = _heading_cos_sin(self.start.heading)
         origin = np.array([self.start.x, self.start.y])
         rotation = np.array([[cos, sin], [-sin, cos]])
