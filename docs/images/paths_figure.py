@@ -66,7 +66,7 @@ def main() -> None:
     local = terrain.to_local(terrain.geometries)
 
     fig, (world, flat) = plt.subplots(
-        2, 1, figsize=(9.5, 11.5), gridspec_kw={"height_ratios": [2.6, 1.0]}
+        2, 1, figsize=(9.5, 10.5), gridspec_kw={"height_ratios": [2.6, 1.0]}, layout="constrained"
     )
     for ax, to_xy in ((world, frame.to_world), (flat, lambda sn: np.asarray(sn))):
         for side in ("left", "right"):

@@ -11,12 +11,14 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import math
 import os
 import shutil
 import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import shapely
 
@@ -64,6 +66,13 @@ def _path(document: dict) -> list[list[float]]:
     return path["geometry"]["coordinates"]
 
 
+def _largest_turn(coordinates: list[list[float]]) -> float:
+    """The largest turn (radians) at a vertex of a polyline."""
+    d = np.diff(np.asarray(coordinates, dtype=float), axis=0)
+    heading = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
+    return float(np.abs(np.diff(heading)).max())
+
+
 def test_study_and_report_of_curved_paths_exit_0(study) -> None:
     folder, run = study
     assert run.returncode == 0, run.stderr
@@ -100,10 +109,11 @@ def test_the_copys_lanes_follow_the_path(study, name: str) -> None:
         along = shapely.line_locate_point(line, points)
         inside = (along > 1.0) & (along < line.length - 1.0)  # off the straight extensions
         assert inside.sum() > 50  # bent: many vertices, not a box's four
-        # on a polyline's outside, the nearest point may be a vertex: 0.01 mm of slack
+        # on a polyline's outside, the nearest point of a bisector's point n from the path may
+        # be the vertex, n / cos(turn / 2) away
         distance = shapely.distance(line, points[inside])
-        assert distance.min() >= robot.inner - 0.01
-        assert distance.max() <= robot.outer + 0.01
+        assert distance.min() >= robot.inner - 1e-6
+        assert distance.max() <= robot.outer / math.cos(_largest_turn(_path(copy)) / 2) + 1e-6
 
 
 @pytest.mark.parametrize("name", sorted(ROCKS))
