@@ -119,7 +119,7 @@ def test_the_copys_lanes_follow_the_path(study, name: str) -> None:
 @pytest.mark.parametrize("name", sorted(ROCKS))
 def test_obstacles_are_measured_along_the_path(study, name: str) -> None:
     """Each rock's side, class and interval in s are those it was laid with: a rock ``length``
-    long in s measures that long (the path's chords stray 0.02 mm from the exact curve)."""
+    long in s measures that long, to the chords' departure from the exact curve."""
     folder, run = study
     assert run.returncode == 0, run.stderr
     copy = json.loads((folder / "out" / "terrains" / f"{name}.geojson").read_text())
@@ -138,5 +138,7 @@ def test_obstacles_are_measured_along_the_path(study, name: str) -> None:
         (record,) = properties["records"]
         assert record["side"] == ("left" if n > 0 else "right")
         assert record["class"] == ("small" if length <= robot.max_step else "large")
-        assert record["length"] == pytest.approx(length, abs=0.05)
-        assert starts[ident] == pytest.approx(s - length / 2, abs=0.05)
+        # measured 1.3e-3 and 0.018 mm: the chords' s runs short of the exact curve's (the
+        # s-curve's polyline is 0.021 mm shorter than its two arcs and two lines)
+        assert record["length"] == pytest.approx(length, abs=0.005)
+        assert starts[ident] == pytest.approx(s - length / 2, abs=0.03)
