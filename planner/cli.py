@@ -1,4 +1,7 @@
-"""``terrainkit plan`` and ``terrainkit evaluators``: walk a terrain with an evaluator."""
+"""``terrainkit plan`` and ``terrainkit evaluators``: walk a terrain with an evaluator.
+
+Declared with click and light modules only; the planner is imported when a command runs.
+"""
 
 from __future__ import annotations
 
@@ -11,8 +14,9 @@ from typing import Any, NoReturn
 
 import click
 
-from terrainkit._io import plain_json
 from terrainkit.cli._common import (
+    heightmap_context,
+    heightmap_options,
     layer_option,
     load_map,
     map_context,
@@ -23,9 +27,7 @@ from terrainkit.cli._common import (
     start_option,
 )
 from terrainkit.errors import EvaluatorError, ParameterError
-from terrainkit.io import describe
 from terrainkit.limits import check_at_most
-from terrainkit.robot import LEG_NAMES
 
 __all__ = ["evaluators", "plan"]
 
@@ -73,6 +75,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @robot_option
 @start_option
 @layer_option
+@heightmap_options
 @start_layer_option
 @click.option(
     "--actions",
@@ -109,6 +112,9 @@ def plan(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    step_height: float | None,
+    cell_size: float | None,
+    ground_window: float | None,
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
@@ -126,6 +132,7 @@ def plan(
     from planner import evaluator_spec, get_evaluator, parse_actions
     from planner.evaluation import shared_model, stop_of
     from planner.guest import run_guarded
+    from terrainkit._io import plain_json
     from terrainkit.classify import survey
     from terrainkit.validate import path_problems  # the one judge of a path (docs/verdicts.md)
 
@@ -165,7 +172,8 @@ def plan(
     except EvaluatorError as exc:  # exit 1: the plugin failed in __init__
         _failed(exc)
     start = read_start_layer(map_path, start_layer, start)  # --start-layer NAME
-    context = map_context(robot_path, start, layer)
+    heights = heightmap_context(step_height, cell_size, ground_window)
+    context = map_context(robot_path, start, layer, heights)
     terrain = load_map(map_path, context)
     robot = context.robot
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)
@@ -222,6 +230,8 @@ def _stop_members(stopped: tuple[int, Any] | None) -> dict[str, Any]:
 
 def _refuse_unwalkable(findings: list[Any], source: str) -> None:
     """Exit 1 with one line naming the first path finding of severity error, if any."""
+    from terrainkit.io import describe
+
     errors = [p for p in findings if p.severity == "error"]
     if not errors:
         return
@@ -249,6 +259,8 @@ def _progress_bar(stack: ExitStack, learner: bool) -> Any:
 
 
 def _table(source: str, robot: str, result: Any, stopped: tuple[int, Any] | None) -> str:
+    from terrainkit.robot import LEG_NAMES
+
     seed = "" if result.seed is None else f", seed {result.seed}"
     n = len(result.actions)
     reason = "" if stopped is None else _stop_members(stopped)["stop_reason"]
