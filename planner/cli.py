@@ -17,6 +17,7 @@ from terrainkit.cli._common import (
     load_map,
     map_context,
     output_members,
+    path_option,
     read_start_layer,
     robot_option,
     start_layer_option,
@@ -73,6 +74,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @robot_option
 @start_option
 @layer_option
+@path_option
 @start_layer_option
 @click.option(
     "--actions",
@@ -109,6 +111,7 @@ def plan(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    path_file: str | None,
     sequence: str | None,
     raw_params: tuple[str, ...],
     fmt: str,
@@ -165,7 +168,7 @@ def plan(
     except EvaluatorError as exc:  # exit 1: the plugin failed in __init__
         _failed(exc)
     start = read_start_layer(map_path, start_layer, start)  # --start-layer NAME
-    context = map_context(robot_path, start, layer)
+    context = map_context(robot_path, start, layer, path_file)
     terrain = load_map(map_path, context)
     robot = context.robot
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)

@@ -141,3 +141,55 @@ def with_path(
         return None, Problem("path-distance", "error", message, index, fid)
     pose = dataclasses.replace(start, x=x0, y=y0, heading=frame.start_heading)
     return dataclasses.replace(terrain, start=pose, path=frame), None
+
+
+def read_path_file(path: Any) -> np.ndarray:
+    """The path of ``--path FILE`` (map units): a GeoJSON FeatureCollection, Feature or
+    geometry, or an OGR source (the gis extra), holding one LineString (of kind ``path``, or
+    with no kind).
+
+    Raises
+    ------
+    ParameterError
+        The file cannot be read or holds no single path (the message names it).
+    """
+    from terrainkit import gis
+    from terrainkit._io import InputTooLarge, read_bounded
+    from terrainkit._json import NOT_JSON, parse_json
+    from terrainkit.errors import ParameterError
+
+    where = f"--path {path}"
+    try:
+        if gis.is_ogr_source(path):
+            document: Any = gis.read_ogr(path).document
+        else:
+            document, _ = parse_json(read_bounded(path).decode("utf-8-sig"))
+    except FileNotFoundError:
+        raise ParameterError(f"{where}: no such file", parameter="path") from None
+    except (OSError, UnicodeDecodeError, InputTooLarge, ValueError, gis.OgrReadError) as exc:
+        raise ParameterError(f"{where}: cannot read: {exc}", parameter="path") from None
+    if document is NOT_JSON:
+        raise ParameterError(f"{where}: not JSON, nor an OGR source", parameter="path")
+    if isinstance(document, dict) and document.get("type") == "FeatureCollection":
+        features = document.get("features")
+        features = features if isinstance(features, list) else []
+        lines = [
+            f
+            for f in features
+            if isinstance(f, dict)
+            and (f.get("geometry") or {}).get("type") in ("LineString", "MultiLineString")
+        ]
+        paths = [f for f in lines if (f.get("properties") or {}).get("kind") == "path"]
+        lines = paths or lines
+        if len(lines) != 1:
+            message = f"{where}: holds {len(lines)} LineString features; the path is one"
+            raise ParameterError(message, parameter="path")
+        geometry = lines[0].get("geometry")
+    elif isinstance(document, dict) and document.get("type") == "Feature":
+        geometry = document.get("geometry")
+    else:
+        geometry = document
+    found = path_coordinates(geometry)
+    if isinstance(found, str):
+        raise ParameterError(f"{where}: {found}", parameter="path")
+    return found

@@ -23,10 +23,16 @@ Examples
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, field
+from typing import Any
 
+import numpy as np
+
+from terrainkit._path_reading import read_path_file, start_pose, with_path
 from terrainkit.errors import ParameterError
 from terrainkit.io import Reading, Source, StartPose, check_start_pose, read_terrain
+from terrainkit.problems import Problem
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
@@ -47,11 +53,17 @@ class MapContext:
         map's: the start is given in them and every output goes back to them.
     layer
         The layer of an OGR source with several (``--layer``); ``None`` for GeoJSON.
+    path
+        A file holding the path the walk follows (``--path``; docs/paths.md), in the map's
+        units; read once, here. The walk starts at its first vertex (``start``, when given,
+        must lie on it) and a map that holds a path feature too is refused.
     """
 
     robot: Robot = field(default_factory=default_robot)
     start: StartPose | None = None
     layer: str | None = None
+    path: Any = None
+    _path_xy: np.ndarray | None = field(init=False, repr=False, compare=False, default=None)
 
     def __post_init__(self) -> None:
         if not isinstance(self.robot, Robot):
@@ -67,11 +79,32 @@ class MapContext:
                 f"{type(self.layer).__name__} instead.",
                 parameter="layer",
             )
+        if self.path is not None:
+            object.__setattr__(self, "_path_xy", read_path_file(self.path))
 
     def read(self, source: Source, *, name: str | None = None) -> Reading:
         """Everything the reader learns of ``source`` read in this context (never raises for
         its content): :func:`terrainkit.io.read_terrain` with this start and layer."""
-        return read_terrain(source, name=name, start=self.start, layer=self.layer)
+        if self._path_xy is None:
+            return read_terrain(source, name=name, start=self.start, layer=self.layer)
+        start = start_pose(self._path_xy) if self.start is None else self.start
+        reading = read_terrain(source, name=name, start=start, layer=self.layer)
+        terrain = reading.terrain
+        if terrain is None:
+            return reading
+        if terrain.path is not None:
+            message = (
+                f"the map holds a path (feature {terrain.path.feature}) and --path {self.path} "
+                "gives another; give one"
+            )
+            found, problem = None, Problem("path-multiple", "error", message)
+        else:
+            found, problem = with_path(terrain, self._path_xy)
+        reading = copy.copy(reading)  # a frozen Reading (its raw JSON parsed on demand)
+        object.__setattr__(reading, "terrain", found)
+        if problem is not None:
+            object.__setattr__(reading, "problems", (*reading.problems, problem))
+        return reading
 
     def load(self, source: Source, *, name: str | None = None) -> Terrain:
         """The terrain of ``source`` read in this context; raises its first error

@@ -156,7 +156,7 @@ def _along_path(terrain: Terrain, robot: Robot) -> np.ndarray:
     path = terrain.path
     assert path is not None
     rear, front = robot.reach
-    problem = path.check(robot.outer + TOLERANCE, rear - TOLERANCE, front + TOLERANCE)
+    problem = path.check(robot.outer, rear, front)
     if problem is not None:
         raise TerrainFileError(
             terrain.source,

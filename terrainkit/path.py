@@ -45,6 +45,8 @@ EXTENSION = 10_000.0
 MAX_HALF_WIDTH = 5_000.0
 #: The largest error (mm) densifying allows a mapped edge (a tenth of the method's tolerance).
 DENSIFY_ERROR = 1e-4
+#: The method's tolerance (terrainkit.lanes.TOLERANCE, which imports this module's users).
+_TOLERANCE = 1e-3
 #: A point this close (mm, along the path) to a vertex's bisector is on it.
 _SEAM = 1e-9
 #: Rings of less area (mm^2) left by the union of an obstacle's pieces are seams, not holes.
@@ -167,19 +169,20 @@ class PathFrame:
         at most :data:`MAX_HALF_WIDTH`."""
         return min(MAX_HALF_WIDTH, self.max_offset * (1 - 1e-9))
 
-    def check(self, half_width: float, rear: float = 0.0, front: float = 0.0) -> str | None:
-        """Why the frame cannot carry a walk whose lanes reach ``half_width`` from the path and
-        whose workspaces reach ``rear`` (< 0) behind the start and ``front`` past the end, or
-        ``None`` when it can."""
+    def check(self, outer: float, rear: float = 0.0, front: float = 0.0) -> str | None:
+        """Why the frame cannot carry a walk whose lanes reach ``outer`` from the path and whose
+        workspaces reach ``rear`` (< 0) behind the start and ``front`` past the end (each by
+        the method's tolerance more), or ``None`` when it can."""
         _, _, _, _, lengths, _, c, s = self._segments
+        half_width, rear, front = outer + _TOLERANCE, rear - _TOLERANCE, front + _TOLERANCE
         if half_width >= self.max_offset * (1 - 1e-6):
             with np.errstate(divide="ignore"):
                 radius = np.where(np.abs(c) > 0, lengths / np.abs(c), np.inf)
             k = int(np.argmin(radius))
             return (
-                f"the path bends tighter than the workspaces' outer edge: at segment {k} "
-                f"(s {s[k]:g} to {s[k + 1]:g} mm) its implied radius is {radius[k]:.6g} mm, "
-                f"the outer edge {half_width:g} mm from it (the frame would fold)"
+                f"the path bends tighter than the workspaces' outer edge: between its vertices "
+                f"{k - 1} and {k} (s {s[k]:g} to {s[k + 1]:g} mm) its radius is "
+                f"{radius[k]:.6g} mm, the outer edge {outer:g} mm from it (the frame would fold)"
             )
         if max(-rear, front) > EXTENSION or half_width > MAX_HALF_WIDTH:
             return f"the workspaces reach beyond the path frame's {EXTENSION:g} mm"
@@ -194,7 +197,7 @@ class PathFrame:
                 i, j = sorted((int(a[far][hit[0]]), int(b[far][hit[0]])))
                 return (
                     f"the path comes back within twice the workspaces' outer edge "
-                    f"({half_width:g} mm) of itself: s {s[i]:g} and s {s[j]:g} mm "
+                    f"({outer:g} mm) of itself: near s {max(s[i], 0):g} and s {s[j]:g} mm "
                     "(the frame would overlap)"
                 )
         return None

@@ -113,6 +113,7 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("impassable-on-path", "error", "path", "an obstacle on the path over max_crossing long"),
     ("opposite-workspace", "error", "path", "large obstacles in both LWs of a pair at once"),
     ("path-misses-map", "error", "path", "the path section misses every obstacle's extent"),
+    ("path-bend", "error", "path", "a path bent tighter than the outer edge, or back over itself"),
     # terrainkit itself
     ("internal-error", "error", "internal", "terrainkit itself failed on this file (a bug)"),
 )

@@ -49,9 +49,10 @@ from terrainkit._schema import (  # noqa: F401  (the fuzz tests reach the helper
 )
 from terrainkit.classify import Classification, survey
 from terrainkit.context import MapContext
+from terrainkit.errors import TerrainFileError
 from terrainkit.frame import is_local_marker
 from terrainkit.io import Reading, Source, internal_error
-from terrainkit.problems import Problem
+from terrainkit.problems import CATALOGUE, Problem
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
@@ -232,6 +233,9 @@ def _run(name: str, stage: Callable[[], list[Problem]]) -> list[Problem]:
         return stage()
     except RecursionError:
         return [Problem.of("json-invalid", "nested too deeply to be checked")]
+    except TerrainFileError as exc:  # the map's path cannot carry this robot (path-bend)
+        code = exc.code if exc.code in CATALOGUE else "internal-error"
+        return [Problem(code, "error", exc.reason, exc.feature, exc.feature_id)]
     except Exception as exc:  # reported as internal-error, never raised: the run goes on
         return [internal_error(exc, name)]
 

@@ -36,6 +36,7 @@ __all__ = [
     "one_line",
     "option_flag",
     "output_members",
+    "path_option",
     "read_start_layer",
     "robot_option",
     "start_layer_option",
@@ -105,10 +106,11 @@ def map_context(
     robot_path: str | None,
     start: tuple[float, float, float] | None = None,
     layer: str | None = None,
+    path: str | None = None,
 ) -> MapContext:
-    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``
-    and ``--layer`` options, built once and passed whole to whatever reads a map."""
-    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer)
+    """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``,
+    ``--layer`` and ``--path`` options, built once and passed whole to whatever reads a map."""
+    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer, path)
 
 
 def load_map(path: str, context: MapContext | None = None) -> Terrain:
@@ -257,6 +259,16 @@ def jobs_option(what: str) -> Any:
         help=f"Worker processes; 0 = one per CPU for 64 {what} or more.",
     )
 
+
+path_option = click.option(
+    "--path",
+    "path_file",
+    default=None,
+    metavar="FILE",
+    help="A file (GeoJSON, or an OGR source with the gis extra) holding one LineString, in the "
+    "map's units: the walk follows it from its first vertex (docs/paths.md). A map may hold "
+    'its path itself, as a LineString feature of kind "path".',
+)
 
 layer_option = click.option(
     "--layer",

@@ -25,6 +25,7 @@ from terrainkit.cli._common import (
     load_map,
     map_context,
     output_members,
+    path_option,
     read_start_layer,
     robot_option,
     start_layer_option,
@@ -44,6 +45,7 @@ _FORMATS = ["table", "json", "csv", "geojson", *DRIVER_OF_FORMAT]
 @robot_option
 @start_option
 @layer_option
+@path_option
 @start_layer_option
 @click.option(
     "--distance",
@@ -94,6 +96,7 @@ def classify(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    path_file: str | None,
     distance: float | None,
     fmt: str | None,
     driver: str | None,
@@ -113,7 +116,7 @@ def classify(
     if options and fmt != "ogr":
         raise ParameterError(f"--co: creation options are for GDAL output, not --format {fmt}")
     start = read_start_layer(map_path, start_layer, start)
-    context = map_context(robot_path, start, layer)
+    context = map_context(robot_path, start, layer, path_file)
     terrain = load_map(map_path, context)
     result = classify_terrain(terrain, context.robot, distance)
     inputs = (map_path,) + ((robot_path,) if robot_path else ())

@@ -17,6 +17,7 @@ from terrainkit.cli._common import (
     jobs_option,
     layer_option,
     map_context,
+    path_option,
     robot_option,
     start_option,
 )
@@ -53,6 +54,7 @@ class _FormatChoice(click.Choice):  # type: ignore[type-arg]
 @robot_option
 @start_option
 @layer_option
+@path_option
 @click.option(
     "--distance",
     type=float,
@@ -89,6 +91,7 @@ def validate(
     robot_path: str | None,
     start: tuple[float, float, float] | None,
     layer: str | None,
+    path_file: str | None,
     distance: float | None,
     fmt: str,
     fix_dir: str | None,
@@ -111,7 +114,7 @@ def validate(
             f"--walk: no walk check is registered (entry-point group {WALK_CHECKS!r}); "
             "install the planner (pip install terrainkit)"
         )
-    context = map_context(robot_path, start, layer)
+    context = map_context(robot_path, start, layer, path_file)
     files = find_terrain_files([bundled(p, "terrains") for p in paths])  # paper-3 too
     if not files:
         raise ParameterError(
