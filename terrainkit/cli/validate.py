@@ -1,19 +1,25 @@
-"""``terrainkit validate``: check folders of terrain files before a study."""
+"""``terrainkit validate``: check folders of terrain files before a study.
+
+Declared with click and light modules only; the checks are imported when the command runs.
+"""
 
 from __future__ import annotations
 
 import json
 import sys
-from collections.abc import Iterator
-from typing import Any
+from collections.abc import Callable, Iterator
+from typing import TYPE_CHECKING, Any
 
 import click
 
 from terrainkit import _validation
+from terrainkit._names import WALK_CHECKS
 from terrainkit.cli._common import (
     bundled,
     dumps_json,
     echo,
+    heightmap_context,
+    heightmap_options,
     jobs_option,
     layer_option,
     map_context,
@@ -21,11 +27,11 @@ from terrainkit.cli._common import (
     robot_option,
     start_option,
 )
-from terrainkit.datasets import find_terrain_files, validate_paths
 from terrainkit.errors import ParameterError
-from terrainkit.problems import Problem
-from terrainkit.repair import fix_targets
-from terrainkit.validate import WALK_CHECKS, FileReport, walk_checks
+
+if TYPE_CHECKING:
+    from terrainkit.problems import Problem
+    from terrainkit.validate import FileReport
 
 __all__ = ["validate"]
 
@@ -55,6 +61,7 @@ class _FormatChoice(click.Choice):  # type: ignore[type-arg]
 @start_option
 @layer_option
 @path_option
+@heightmap_options
 @click.option(
     "--distance",
     type=float,
@@ -92,6 +99,9 @@ def validate(
     start: tuple[float, float, float] | None,
     layer: str | None,
     path_file: str | None,
+    step_height: float | None,
+    cell_size: float | None,
+    ground_window: float | None,
     distance: float | None,
     fmt: str,
     fix_dir: str | None,
@@ -105,6 +115,9 @@ def validate(
     are listed in docs/validation.md. Exit status: 0 all files valid (warnings allowed unless
     --strict), 1 problems found, 2 usage error.
     """
+    from terrainkit.datasets import find_terrain_files, validate_paths
+    from terrainkit.repair import fix_targets
+
     # the library's one rule (finite, >= 0; the same wording as classify's, naming the flag):
     # click's FloatRange lets NaN through, and each file would then fail on it
     allowed = _validation.NoneOr(_validation.SHARED["distance"])
@@ -114,7 +127,8 @@ def validate(
             f"--walk: no walk check is registered (entry-point group {WALK_CHECKS!r}); "
             "install the planner (pip install terrainkit)"
         )
-    context = map_context(robot_path, start, layer, path_file)
+    heights = heightmap_context(step_height, cell_size, ground_window)
+    context = map_context(robot_path, start, layer, heights, path_file)
     files = find_terrain_files([bundled(p, "terrains") for p in paths])  # paper-3 too
     if not files:
         raise ParameterError(
@@ -129,6 +143,14 @@ def validate(
     else:
         _print_table(collected, strict)
     raise SystemExit(0 if all(r.valid(strict) for r in collected) else 1)
+
+
+def walk_checks() -> dict[str, Callable[..., list[Problem]]]:
+    """The registered walk checks (:func:`terrainkit.validate.walk_checks`), imported when
+    ``--walk`` asks for them."""
+    from terrainkit.validate import walk_checks as registered
+
+    return registered()
 
 
 def _with_progress(reports: Iterator[FileReport], total: int) -> Iterator[FileReport]:
