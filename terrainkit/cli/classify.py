@@ -24,6 +24,7 @@ from terrainkit.cli._common import (
     load_map,
     map_context,
     output_members,
+    path_option,
     read_start_layer,
     robot_option,
     start_layer_option,
@@ -45,6 +46,7 @@ _FORMATS = ["table", "json", "csv", "geojson", *DRIVER_OF_FORMAT]
 @robot_option
 @start_option
 @layer_option
+@path_option
 @heightmap_options
 @start_layer_option
 @click.option(
@@ -96,6 +98,7 @@ def classify(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    path_file: str | None,
     step_height: float | None,
     cell_size: float | None,
     ground_window: float | None,
@@ -124,7 +127,7 @@ def classify(
         raise ParameterError(f"--co: creation options are for GDAL output, not --format {fmt}")
     start = read_start_layer(map_path, start_layer, start)
     heights = heightmap_context(step_height, cell_size, ground_window)
-    context = map_context(robot_path, start, layer, heights)
+    context = map_context(robot_path, start, layer, heights, path_file)
     terrain = load_map(map_path, context)
     result = classify_terrain(terrain, context.robot, distance)
     inputs = (map_path,) + ((robot_path,) if robot_path else ())

@@ -23,6 +23,7 @@ from terrainkit.cli._common import (
     jobs_option,
     layer_option,
     map_context,
+    path_option,
     robot_option,
     start_option,
 )
@@ -59,6 +60,7 @@ class _FormatChoice(click.Choice):  # type: ignore[type-arg]
 @robot_option
 @start_option
 @layer_option
+@path_option
 @heightmap_options
 @click.option(
     "--distance",
@@ -96,6 +98,7 @@ def validate(
     robot_path: str | None,
     start: tuple[float, float, float] | None,
     layer: str | None,
+    path_file: str | None,
     step_height: float | None,
     cell_size: float | None,
     ground_window: float | None,
@@ -125,7 +128,7 @@ def validate(
             "install the planner (pip install terrainkit)"
         )
     heights = heightmap_context(step_height, cell_size, ground_window)
-    context = map_context(robot_path, start, layer, heights)
+    context = map_context(robot_path, start, layer, heights, path_file)
     files = find_terrain_files([bundled(p, "terrains") for p in paths])  # paper-3 too
     if not files:
         raise ParameterError(
