@@ -149,6 +149,11 @@ def flat_properties(document: Mapping[str, Any]) -> dict[str, Any]:
     return flat
 
 
+#: The layer of each feature kind (any other: ``obstacles``), and the layers not polygonal.
+_LAYER_OF = {"lane": "lanes", "start": "start", "path": "path"}
+_GEOMETRY_OF = {"start": "Point", "path": "LineString"}
+
+
 def layer_files(path: str | os.PathLike[str], driver: str) -> dict[str, Path]:
     """The file each layer goes to: all in ``path`` for a multi-layer driver, else the
     ``obstacles`` in ``path`` and the others beside it (``x.shp``, ``x-start.shp``,
@@ -211,9 +216,7 @@ def write_ogr(
     for feature in flat_properties(document).get("features", []):
         properties = feature.get("properties") or {}
         kind = properties.get("kind", "obstacle")
-        groups["lanes" if kind == "lane" else "start" if kind == "start" else "obstacles"].append(
-            feature
-        )
+        groups[_LAYER_OF.get(kind, "obstacles")].append(feature)
     chosen = {k.upper(): str(v) for k, v in (options or {}).items()}
     given = _DEFAULT_OPTIONS.get(driver, {}) | chosen
     targets = layer_files(path, driver)
@@ -255,9 +258,7 @@ def _write_geoparquet(
     groups: dict[str, list[dict[str, Any]]] = {name: [] for name in LAYERS}
     for feature in flat.get("features", []):
         kind = (feature.get("properties") or {}).get("kind", "obstacle")
-        groups["lanes" if kind == "lane" else "start" if kind == "start" else "obstacles"].append(
-            feature
-        )
+        groups[_LAYER_OF.get(kind, "obstacles")].append(feature)
     written = []
     with tempfile.TemporaryDirectory(prefix="terrainkit-parquet-") as folder:
         for name, target in layer_files(path, "Parquet").items():
@@ -294,8 +295,8 @@ def _write_layers(
             fields,
             layer=name,
             driver=driver,
-            geometry_type="Point" if name == "start" else "MultiPolygon",
-            promote_to_multi=name != "start",
+            geometry_type=_GEOMETRY_OF.get(name, "MultiPolygon"),
+            promote_to_multi=name not in _GEOMETRY_OF,
             crs=crs,
             append=file in started,
             **({} if file in started else options),

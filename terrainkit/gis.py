@@ -49,7 +49,7 @@ OGR_SUFFIXES = (".gpkg", ".shp", ".fgb", ".gml", ".kml", ".sqlite", ".gdb", ".ta
 #: How the bytes of an OGR format start (GeoPackage/SQLite, FlatGeobuf).
 _MAGIC = (b"SQLite format 3\x00", b"fgb\x03")
 #: Layer names terrainkit writes (and reads together when no layer is named).
-LAYERS = ("obstacles", "start", "lanes")
+LAYERS = ("obstacles", "start", "lanes", "path")
 _EXTRA = "pip install terrainkit[gis]"
 
 
@@ -100,8 +100,8 @@ class OgrReading:
 def read_ogr(path: str | os.PathLike[str], layer: str | None = None) -> OgrReading:
     """An OGR source's layer as a GeoJSON-like FeatureCollection, its CRS and its problems.
 
-    Without ``layer``: the only layer; of a GeoPackage terrainkit wrote, its ``obstacles`` and
-    ``start`` layers together. The source is checked before GDAL opens it
+    Without ``layer``: the only layer; of a GeoPackage terrainkit wrote, its ``obstacles``,
+    ``start`` and ``path`` layers together. The source is checked before GDAL opens it
     (:func:`terrainkit._ogr_source.check_source`: local, its bytes within ``input-bytes``);
     its features and vertices are held to the ``features`` and ``vertices`` limits while it is
     read (an SQL view's rows are never counted in full).
@@ -140,7 +140,7 @@ def _read_ogr(path: str | os.PathLike[str], layer: str | None) -> OgrReading:
     elif len(names) == 1:
         chosen = names
     elif "obstacles" in names:
-        chosen = [n for n in ("obstacles", "start") if n in names]
+        chosen = [n for n in ("obstacles", "start", "path") if n in names]
     else:
         raise OgrReadError(
             f"has {len(names)} layers ({', '.join(names)}); choose one with --layer "
