@@ -55,3 +55,12 @@ def test_straight_drawings_are_pinned(name: str) -> None:
     strip = walk_strip("m = 2", document, robot.to_dict(), WALK, (-60.0, 120.0))
     assert (_sha(str(svg)), _sha(str(strip))) == PINS[name]
     assert 'class="path"' not in svg and "along the path" not in strip
+
+
+def test_a_straight_study_page_says_nothing_of_paths(real_out: Path, tmp_path: Path) -> None:
+    from reports import build_report
+
+    page = build_report(real_out, tmp_path / "r.html").html.read_text(encoding="utf-8")
+    assert 'class="path"' not in page and "path-note" not in page
+    assert "path (s: arc length" not in page and "on a curved path" not in page
+    assert "u [mm] along the walking direction" in page  # the strips' own axis
