@@ -367,8 +367,9 @@ def _path_lanes(
     terrain: Terrain, document: Mapping[str, Any], robot: Mapping[str, Any] | None
 ) -> list[list[tuple[float, float]]]:
     """Both lanes' path sections for the distance the copy was classified at, each one outline
-    mapped from the path frame (the classification's lane features are the same bands, written
-    piecewise per path segment); none when the copy says no distance."""
+    mapped from the path frame with its edges cut every :data:`_SEGMENT` mm (the
+    classification's lane features are the same bands, densified to the frame's 1e-4 mm); none
+    when the copy says no distance."""
     distance = (document.get("terrainkit") or {}).get("distance")
     if not isinstance(distance, int | float):
         return []
