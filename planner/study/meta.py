@@ -427,9 +427,16 @@ def classified_geojson(
     lanes), plus the start as a feature and a ``terrainkit`` member with the distance and
     counts, and for a heightmap how its obstacles were found (``heightmap``: the raster's name,
     step height, cell size, ground window). The report draws terrains from this.
+
+    The copy is in the local millimetre frame the study measured in, whatever the map's own
+    frame: a map in metres or a projected CRS is written as its local mm terrain, so that the
+    copy's start and obstacles share one frame and the report reads it as every other copy.
     """
     from terrainkit.classify import survey
+    from terrainkit.frame import LOCAL
 
+    if not terrain.frame.is_identity:
+        terrain = dataclasses.replace(terrain, frame=LOCAL)
     measured = survey(terrain, robot)
     distance = float(measured.default_distance)
     description = measured.classify(distance)
