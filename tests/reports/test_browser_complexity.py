@@ -212,7 +212,7 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
         small = [t for t in texts if t["px"] < MIN_TEXT_PX[width] - 0.05]
         assert not small, f"figure text under {MIN_TEXT_PX[width]} px: {small[:5]}"
 
-        # a phone: the page never scrolls sideways, wide tables scroll in their own box
+        # a phone: the page never scrolls sideways
         overflow = page.evaluate(OVERFLOW)
         assert overflow["scroll"] <= overflow["inner"], f"the page scrolls sideways: {overflow}"
         boxes = page.evaluate(TABLE_BOXES)
@@ -220,8 +220,9 @@ def test_complexity_section_reads_in_chromium(browser, complexity_report, width:
         for table_box in boxes:
             assert table_box["boxed"] and table_box["scrolls"] == "auto", table_box
             assert table_box["box"] <= table_box["inner"], table_box
-        if width == 390:  # at least the model table is wider than a phone: it scrolls, boxed
-            assert any(b["width"] > b["box"] for b in boxes), boxes
+        # on a phone each row is a card, as the claims (issue 21): no table is wider than
+        # its box at either width (tests/reports/test_browser_layout.py measures the words)
+        assert all(b["width"] <= b["box"] + 1 for b in boxes), boxes
     finally:
         page.close()
     assert problems == []

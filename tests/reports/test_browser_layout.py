@@ -183,3 +183,110 @@ def test_the_download_is_report_json_byte_for_byte(measured) -> None:
     assert download.suggested_filename == "report.json"
     assert Path(download.path()).read_bytes() == built.json.read_bytes()
     assert json.loads(Path(download.path()).read_text()) == built.numbers
+
+
+# The issue-19 sections (sensitivity, the complexity study, the held-out reproduction, Table 4 as
+# the paper counts it) on a phone: their tables become cards as the claims do, never a box that
+# scrolls; on a desktop they fit the page. Each measured on a small study that has the section.
+
+#: The tables of each issue-19 section, by the study whose report has them.
+ISSUE19_TABLES = {
+    "sensitivity": (
+        "sensitivity-table",
+        "sensitivity-heldout-table",
+        "sensitivity-settings-table",
+        "table4-paper-table",
+    ),
+    "complexity": (
+        "complexity-verdict-table",
+        "complexity-model-table",
+        "complexity-correlation-table",
+        "complexity-definition-table",
+    ),
+    "reproduction": ("reproduction-table", "table4-paper-table"),
+}
+ISSUE19_SECTIONS = ("sensitivity", "complexity-study", "reproduction", "table4")
+#: Per table at the current width: whether its header rows show, and per body cell whether
+#: the label the card prints before it (its ::before) is that cell's column header's text.
+CARD_LABELS = r"""ids => ids.map(id => {
+  const table = document.getElementById(id);
+  if (!table) return {id, missing: true};
+  const heads = [...table.querySelectorAll('tr.head')];
+  const cells = [...table.querySelectorAll('tr:not(.head) td')];
+  return {id, heads: heads.length,
+          headShown: heads.some(h => getComputedStyle(h).display !== 'none'),
+          cells: cells.length,
+          unlabelled: cells.filter(c => !c.dataset.label).map(c => c.innerText.slice(0, 30)),
+          before: cells.map(c => getComputedStyle(c, '::before').content)};
+})"""
+
+
+@pytest.fixture(scope="module", params=sorted(ISSUE19_TABLES))
+def issue19_report(request, tmp_path_factory: pytest.TempPathFactory):
+    from report_cases import run_study_folder
+    from test_browser_complexity import STUDY as COMPLEXITY
+    from test_browser_sensitivity import STUDY as SENSITIVITY
+    from test_reproduction_page import HELD_OUT
+
+    folder = tmp_path_factory.mktemp(f"issue19-{request.param}")
+    if request.param == "complexity":
+        out = run_study_folder(COMPLEXITY, folder, {})
+    elif request.param == "sensitivity":
+        names = [f"paper-{n}.geojson" for n in (1, 2, 3)]
+        # two seed blocks: a calibration and a held-out one, so both tables are shown
+        study = SENSITIVITY.replace("runs = 3\n", "runs = 4\nreplicates = 2\n")
+        assert study != SENSITIVITY
+        out = run_study_folder(
+            study, folder, {n: data_path("terrains", n).read_bytes() for n in names}
+        )
+    else:
+        names = ["paper-3-01.geojson", "paper-3-02.geojson", "paper-3-03.geojson"]
+        terrains = {n: data_path("terrains", "reproduction", n).read_bytes() for n in names}
+        terrains["paper-3.geojson"] = data_path("terrains", "paper-3.geojson").read_bytes()
+        out = run_study_folder(HELD_OUT, folder, terrains)
+    return request.param, build_report(out)
+
+
+@pytest.mark.parametrize("width", [390, 1400])
+def test_issue19_tables_are_cards_on_a_phone_and_fit_a_desktop(
+    browser, issue19_report, width: int
+) -> None:
+    which, built = issue19_report
+    ids = ISSUE19_TABLES[which]
+    page, problems, requests = open_page(browser, built.html.as_uri(), width)
+    try:
+        # every <details> open: the correlations table is measured too
+        page.evaluate("() => document.querySelectorAll('details').forEach(d => d.open = true)")
+        layout = page.evaluate(LAYOUT)
+        labels = page.evaluate(CARD_LABELS, list(ids))
+        cues = {
+            box["id"]: cue_pixels(page, box["index"]) for box in layout["boxes"] if box["id"] in ids
+        }
+    finally:
+        page.close()
+    assert problems == []  # console errors and warnings, page errors, dialogs
+    assert all(u.startswith(("file://", "data:")) for u in requests)
+    assert layout["scroll"] <= layout["vw"], "the page scrolls sideways"
+    tables = {t["id"]: t for t in layout["tables"] if t["id"] in ids}
+    assert set(tables) == set(ids), f"missing from the {which} report: {set(ids) - set(tables)}"
+    for table in tables.values():
+        assert table["cards"], table
+        assert table["width"] <= table["box"] + 1, table  # never wider than its box
+        assert table["right"] <= layout["vw"], table
+    boxes = [b for b in layout["boxes"] if b["id"] in ids]
+    assert len(boxes) == len(ids)
+    for box in boxes:
+        assert not box["overflows"], box  # nothing to scroll to: the cards fit
+        assert cues[box["id"]] == 0, box  # so no "scroll →" either
+    # in these sections no line of text is off-screen and no word is cut across lines
+    assert [c for c in layout["cut"] if c["section"] in ISSUE19_SECTIONS] == []
+    assert [o for o in layout["offscreen"] if o["section"] in ISSUE19_SECTIONS] == []
+    for table in labels:
+        assert not table.get("missing") and table["cells"] > 0, table
+        assert table["heads"] >= 1 and table["unlabelled"] == [], table
+        if width == 390:  # a card: no header row, each value after its column's name
+            assert not table["headShown"], table
+            assert all(b.endswith(': "') and len(b) > 4 for b in table["before"]), table
+        else:  # a table: its header row, and no label before the values
+            assert table["headShown"], table
+            assert set(table["before"]) <= {"none", "normal"}, table

@@ -124,8 +124,9 @@ def test_sensitivity_section_reads_in_chromium(browser, sensitivity_report, widt
         assert overflow["scroll"] <= overflow["inner"], f"the page scrolls sideways: {overflow}"
         box = page.evaluate(TABLE_BOX)
         assert box["client"] <= width
-        if width == 390:  # the table is wider than a phone: it scrolls in its own box
-            assert box["scroll"] > box["client"] and box["overflow"] in ("auto", "scroll"), box
+        # on a phone each variant is a card, as the claims (issue 21): nothing to scroll to,
+        # at 1400 px the table fits (tests/reports/test_browser_layout.py measures the words)
+        assert box["scroll"] <= box["client"] + 1, box
     finally:
         page.close()
     assert problems == []
