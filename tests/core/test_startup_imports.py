@@ -14,7 +14,18 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
 #: What --version and completion must not import (each costs from 50 ms to a second).
-HEAVY = ("numpy", "pandas", "shapely", "scipy", "matplotlib", "orjson", "pyogrio", "jsonschema")
+HEAVY = (
+    "numpy",
+    "pandas",
+    "shapely",
+    "scipy",
+    "matplotlib",
+    "orjson",
+    "pyogrio",
+    "jsonschema",
+    "rasterio",
+    "jinja2",
+)
 OURS = ("terrainkit.classify", "terrainkit.io", "terrainkit.cli.classify", "planner", "reports")
 
 
