@@ -44,6 +44,9 @@ _SUMMARY_LIMIT = 300
 #: The distribution whose commands win when another one registers the same name.
 _OWN_DISTRIBUTION = "terrainkit"
 
+#: The exit status of a command stopped by Ctrl-C (SIGINT): 128 + 2, as a shell reports it.
+_INTERRUPTED = 130
+
 #: The environment variable of click's shell completion, whatever the program is called.
 COMPLETE_VAR = "_TERRAINKIT_COMPLETE"
 
@@ -155,6 +158,12 @@ class _EntryPointGroup(click.Group):
     def invoke(self, ctx: click.Context):  # type: ignore[no-untyped-def]
         try:
             return super().invoke(ctx)
+        except KeyboardInterrupt:
+            # Ctrl-C: one line and the shell's 130 (128 + SIGINT), not click's "Aborted!" and 1;
+            # what a command wrote is whole (outputs are written atomically)
+            name = ctx.invoked_subcommand or "terrainkit"
+            click.echo(f"terrainkit: interrupted: {name} stopped by Ctrl-C", err=True)
+            ctx.exit(_INTERRUPTED)
         except TerrainkitError as exc:
             from terrainkit.cli._common import error_line
 
