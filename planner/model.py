@@ -46,6 +46,7 @@ from planner.stops import Blockage
 from terrainkit import _validation
 from terrainkit.classify import Intervals, Survey, survey
 from terrainkit.errors import ParameterError, TerrainFileError
+from terrainkit.problems import listed
 from terrainkit.robot import LEG_NAMES, LEGS, Robot
 from terrainkit.terrain import Terrain
 
@@ -230,7 +231,7 @@ class WalkingModel:
                 conflicts.append((leg.name, ids))
         if conflicts:
             leg_name, ids = conflicts[0]
-            names = ", ".join(repr(i) if isinstance(i, str) else str(i) for i in ids)
+            names = listed(repr(i) if isinstance(i, str) else str(i) for i in ids)
             raise TerrainFileError(
                 self.terrain.source,
                 f"start: foot {leg_name} at the rear of its leg workspace stands on obstacle "

@@ -17,7 +17,7 @@ import pandas as pd
 
 from terrainkit._method import Violation
 from terrainkit.lanes import TOLERANCE
-from terrainkit.problems import Problem
+from terrainkit.problems import Problem, listed
 from terrainkit.robot import Robot, leg_named
 from terrainkit.terrain import Terrain
 
@@ -119,4 +119,4 @@ def _misses_map(terrain: Terrain, robot: Robot, distance: float, bounds: np.ndar
 
 
 def _names(ids: Any) -> str:
-    return " + ".join(json.dumps(i) for i in ids)
+    return listed((json.dumps(i) for i in ids), sep=" + ")

@@ -23,12 +23,16 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, Literal
 
 from terrainkit.errors import TerrainFileError
 
-__all__ = ["CATALOGUE", "STAGES", "Code", "Problem", "Severity", "Stage"]
+__all__ = ["CATALOGUE", "LISTED_IDS", "STAGES", "Code", "Problem", "Severity", "Stage", "listed"]
+
+#: How many obstacle ids a message names before it says how many more there are.
+LISTED_IDS = 10
 
 Severity = Literal["error", "warning"]
 Stage = Literal["read", "dataset", "path", "internal"]
@@ -50,6 +54,21 @@ class Code:
     severity: Severity
     stage: Stage
     summary: str
+
+
+def listed(names: Iterable[str], sep: str = ", ", limit: int = LISTED_IDS) -> str:
+    """``names`` (already written: quoted or not) joined by ``sep``, at most ``limit`` of them:
+    the one way a message names many obstacles (a start foot on 500 overlapping rocks).
+
+    >>> listed([f"rock-{n}" for n in range(1, 501)], limit=2)
+    'rock-1, rock-2, … and 498 more'
+    >>> listed(['"a"', '"b"'], sep=" + ")
+    '"a" + "b"'
+    """
+    names = list(names)
+    if len(names) <= limit:
+        return sep.join(names)
+    return sep.join([*names[:limit], f"… and {len(names) - limit:,} more"])
 
 
 def _catalogue(*rows: tuple[str, Severity, Stage, str]) -> dict[str, Code]:

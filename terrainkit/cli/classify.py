@@ -30,6 +30,7 @@ from terrainkit.cli._common import (
     start_option,
 )
 from terrainkit.errors import ParameterError
+from terrainkit.problems import listed
 
 if TYPE_CHECKING:
     from terrainkit.classify import Classification
@@ -277,12 +278,12 @@ def _table(result: Classification) -> str:
     for v in result.violations:
         lines.append(
             f"violation: pair {v.pair} has large obstacles in both workspaces at trunk "
-            f"u = {v.at:g} mm (left {', '.join(map(str, v.left))}; "
-            f"right {', '.join(map(str, v.right))})"
+            f"u = {v.at:g} mm (left {listed(map(str, v.left))}; "
+            f"right {listed(map(str, v.right))})"
         )
     conflicts = result.survey.start_conflicts
     for leg, ids in conflicts:
-        lines.append(f"error: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
+        lines.append(f"error: at the start, foot {leg} stands on {listed(map(str, ids))}")
     lines.append(_verdict(result, bool(conflicts)))
     return "\n".join(lines) + "\n"
 
