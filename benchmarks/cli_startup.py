@@ -25,7 +25,16 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 #: Every command of the README's install, each loaded by completing one of its options.
-COMMANDS = ("classify", "evaluators", "generate", "obstacles", "plan", "report", "study", "validate")
+COMMANDS = (
+    "classify",
+    "evaluators",
+    "generate",
+    "obstacles",
+    "plan",
+    "report",
+    "study",
+    "validate",
+)
 
 
 def _seconds(argv: list[str], env: dict[str, str] | None = None, repeat: int = 7) -> float:
