@@ -21,6 +21,7 @@ from terrainkit.cli._common import (
     load_map,
     map_context,
     output_members,
+    path_option,
     read_start_layer,
     robot_option,
     start_layer_option,
@@ -75,6 +76,7 @@ def _parse_param(text: str) -> tuple[str, Any]:
 @robot_option
 @start_option
 @layer_option
+@path_option
 @heightmap_options
 @start_layer_option
 @click.option(
@@ -112,6 +114,7 @@ def plan(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    path_file: str | None,
     step_height: float | None,
     cell_size: float | None,
     ground_window: float | None,
@@ -173,7 +176,7 @@ def plan(
         _failed(exc)
     start = read_start_layer(map_path, start_layer, start)  # --start-layer NAME
     heights = heightmap_context(step_height, cell_size, ground_window)
-    context = map_context(robot_path, start, layer, heights)
+    context = map_context(robot_path, start, layer, heights, path_file)
     terrain = load_map(map_path, context)
     robot = context.robot
     _refuse_unwalkable(path_problems(survey(terrain, robot).classify()), terrain.source)

@@ -40,6 +40,7 @@ __all__ = [
     "one_line",
     "option_flag",
     "output_members",
+    "path_option",
     "read_start_layer",
     "robot_option",
     "start_layer_option",
@@ -116,14 +117,15 @@ def map_context(
     start: tuple[float, float, float] | None = None,
     layer: str | None = None,
     heights: HeightmapOptions | None = None,
+    path: str | None = None,
 ) -> MapContext:
     """The one :class:`~terrainkit.context.MapContext` of a command's ``--robot``, ``--start``,
-    ``--layer`` and heightmap options (:func:`heightmap_context`), built once and passed whole
-    to whatever reads a map."""
+    ``--layer``, ``--path`` and heightmap options (:func:`heightmap_context`), built once and
+    passed whole to whatever reads a map."""
     from terrainkit.context import MapContext
     from terrainkit.robot import load_robot
 
-    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer, heights)
+    return MapContext(load_robot(bundled(robot_path, "robots")), start, layer, heights, path)
 
 
 def load_map(path: str, context: MapContext | None = None) -> Terrain:
@@ -274,6 +276,17 @@ def jobs_option(what: str) -> Any:
         show_default=True,
         help=f"Worker processes; 0 = one per CPU for 64 {what} or more.",
     )
+
+
+path_option = click.option(
+    "--path",
+    "path_file",
+    default=None,
+    metavar="FILE",
+    help="A file (GeoJSON, or an OGR source with the gis extra) holding one LineString, in the "
+    "map's units: the walk follows it from its first vertex (docs/paths.md). A map may hold "
+    'its path itself, as a LineString feature of kind "path".',
+)
 
 
 def heightmap_options(function: Any) -> Any:
