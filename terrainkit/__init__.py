@@ -38,7 +38,7 @@ if TYPE_CHECKING:  # for type checkers; at run time each name is imported on fir
         obstacle_class,
         survey,
     )
-    from terrainkit.context import HeightmapOptions, MapContext
+    from terrainkit.context import HeightmapOptions, MapContext, read_heightmap
     from terrainkit.errors import (
         OutputError,
         ParameterError,
@@ -46,7 +46,6 @@ if TYPE_CHECKING:  # for type checkers; at run time each name is imported on fir
         TerrainFileError,
         TerrainkitError,
     )
-    from terrainkit.heights import read_heightmap
     from terrainkit.io import Reading, load_terrain, read_terrain
     from terrainkit.lanes import TOLERANCE
     from terrainkit.problems import Problem
@@ -73,7 +72,7 @@ _EXPORTS: dict[str, str] = {
         ],
         "terrainkit.classify",
     ),
-    **dict.fromkeys(["HeightmapOptions", "MapContext"], "terrainkit.context"),
+    **dict.fromkeys(["HeightmapOptions", "MapContext", "read_heightmap"], "terrainkit.context"),
     **dict.fromkeys(
         [
             "OutputError",
@@ -85,7 +84,6 @@ _EXPORTS: dict[str, str] = {
         "terrainkit.errors",
     ),
     **dict.fromkeys(["Reading", "load_terrain", "read_terrain"], "terrainkit.io"),
-    "read_heightmap": "terrainkit.heights",
     "TOLERANCE": "terrainkit.lanes",
     "Problem": "terrainkit.problems",
     **dict.fromkeys(["Robot", "default_robot", "load_robot"], "terrainkit.robot"),

@@ -38,7 +38,7 @@ from terrainkit.frame import Frame, frame_of
 from terrainkit.limits import LIMITS
 
 if TYPE_CHECKING:
-    from terrainkit.context import HeightmapOptions
+    from terrainkit._heightmap import HeightmapOptions
 
 __all__ = [
     "RASTER_SUFFIXES",

@@ -23,68 +23,21 @@ Examples
 
 from __future__ import annotations
 
-import math
+import os
+from collections.abc import Sequence
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
+from terrainkit._heightmap import GROUND_WINDOW_FACTOR, HeightmapOptions
 from terrainkit.errors import ParameterError
 from terrainkit.io import Reading, Source, StartPose, check_start_pose, read_terrain
-from terrainkit.limits import check_at_most
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
-__all__ = ["GROUND_WINDOW_FACTOR", "HeightmapOptions", "MapContext"]
+if TYPE_CHECKING:
+    import numpy as np
 
-#: A heightmap's default ground window is this many times the robot's ``max_crossing`` (l_max)
-#: wide: an obstacle the method can pass covers at most a quarter of it along the walk.
-GROUND_WINDOW_FACTOR = 4.0
-
-
-@dataclass(frozen=True)
-class HeightmapOptions:
-    """How a heightmap (an elevation raster, docs/heightmaps.md) becomes obstacles.
-
-    Attributes
-    ----------
-    step_height
-        A cell more than this above or below the local ground is an obstacle (mm; over 0, at
-        most the ``step-height`` limit): ``--step-height``.
-    cell_size
-        The side of a cell (mm) of a ``.npy`` heightmap, which has no geotransform
-        (``--cell-size``); a GeoTIFF or ESRI ASCII grid has its own and is refused one.
-    ground_window
-        The width (mm) of the window the local ground is the median over (``--ground-window``);
-        ``None``: :data:`GROUND_WINDOW_FACTOR` times the robot's ``max_crossing``.
-    """
-
-    step_height: float
-    cell_size: float | None = None
-    ground_window: float | None = None
-
-    def __post_init__(self) -> None:
-        for name in ("step_height", "cell_size", "ground_window"):
-            value = getattr(self, name)
-            if value is None and name != "step_height":
-                continue
-            number = value if isinstance(value, int | float) and value is not True else None
-            if number is None or value is False or not math.isfinite(number) or number <= 0:
-                raise ParameterError(
-                    f"The {name!r} parameter of HeightmapOptions must be a finite number > 0 "
-                    f"(mm); got {value!r} instead.",
-                    parameter=name,
-                )
-            object.__setattr__(self, name, float(number))
-        check_at_most(
-            "step-height",
-            self.step_height,
-            f"{self.step_height:g} mm",
-            parameter="step_height",
-        )
-
-    def window(self, robot: Robot) -> float:
-        """The ground window (mm) for ``robot``: the given one, else the default."""
-        if self.ground_window is not None:
-            return self.ground_window
-        return GROUND_WINDOW_FACTOR * robot.max_crossing
+__all__ = ["GROUND_WINDOW_FACTOR", "HeightmapOptions", "MapContext", "read_heightmap"]
 
 
 @dataclass(frozen=True)
@@ -145,3 +98,67 @@ class MapContext:
         """The terrain of ``source`` read in this context; raises its first error
         (:class:`~terrainkit.errors.TerrainFileError`), as :func:`terrainkit.io.load_terrain`."""
         return self.read(source, name=name).checked_terrain()
+
+
+def read_heightmap(
+    source: str | os.PathLike[str] | np.ndarray | Sequence[Sequence[float]],
+    *,
+    step_height: float,
+    cell_size: float | None = None,
+    origin: tuple[float, float] | None = None,
+    crs: str | None = None,
+    ground_window: float | None = None,
+    start: tuple[float, float, float] | None = None,
+    robot: Robot | None = None,
+    name: str | None = None,
+) -> Terrain:
+    """A heightmap as a :class:`~terrainkit.terrain.Terrain` (docs/heightmaps.md).
+
+    ``source`` is a raster file (GeoTIFF or any GDAL raster with the ``gis`` extra, an ESRI
+    ASCII grid ``.asc``, a ``.npy`` with ``cell_size``) or a 2-D array of heights, row 0 the
+    north edge, with ``cell_size`` and optionally ``origin`` (the north-west corner of cell
+    (0, 0); default: the middle of the west edge at (0, 0)) and ``crs`` (default: none, mm).
+    ``step_height``, ``cell_size`` and ``ground_window`` are as for
+    :class:`~terrainkit.context.HeightmapOptions` (mm), ``start`` and ``name`` as for
+    :func:`~terrainkit.io.load_terrain`, ``robot`` gives the default ground window.
+
+    Raises
+    ------
+    TerrainFileError
+        The heightmap cannot be read, or its terrain has an error (no start for a raster in a
+        projected CRS, say).
+    ParameterError
+        A parameter is out of its range.
+    """
+    from terrainkit import _raster
+    from terrainkit.io import read_raster
+
+    robot = default_robot() if robot is None else robot
+    options = HeightmapOptions(step_height, cell_size, ground_window)
+    context = MapContext(robot, start, heights=options)
+    if isinstance(source, str | os.PathLike):
+        if crs is not None or origin is not None:
+            raise ParameterError(
+                "The 'crs' and 'origin' parameters of read_heightmap are for an array; a file "
+                "has its own",
+                parameter="crs" if crs is not None else "origin",
+            )
+        return context.load(source, name=name)
+    if cell_size is None:
+        raise ParameterError(
+            "The 'cell_size' parameter of read_heightmap is needed for an array (mm).",
+            parameter="cell_size",
+        )
+    try:
+        grid = _raster.array_grid(source, cell_size, origin)
+    except _raster.RasterRefused as exc:
+        raise ParameterError(
+            f"The 'source' parameter of read_heightmap must be a 2-D array of heights: {exc}",
+            parameter="source",
+        ) from None
+    if crs is not None:
+        grid = _raster.Grid(grid.heights, grid.cell, grid.origin, crs)
+    heights = HeightmapOptions(step_height, None, options.window(robot))
+    start = check_start_pose(start, "read_heightmap")
+    label = "<heightmap>" if name is None else name
+    return read_raster(label, None, start, heights, grid=grid).checked_terrain()

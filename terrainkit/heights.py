@@ -28,7 +28,6 @@ Examples
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -38,17 +37,15 @@ import shapely
 from scipy import ndimage
 
 from terrainkit import _validation
-from terrainkit.context import GROUND_WINDOW_FACTOR
+from terrainkit._heightmap import GROUND_WINDOW_FACTOR
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import Terrain
 
 __all__ = [
     "GROUND_CELLS",
     "GROUND_WINDOW_FACTOR",
     "ground_height",
     "heightmap_features",
-    "read_heightmap",
 ]
 #: Cells across a ground window on the coarse grid the median is taken on.
 GROUND_CELLS = 9
@@ -169,71 +166,6 @@ def heightmap_features(
         "type": "FeatureCollection",
         "features": _polygons(labels, count, grid, cell_size, origin),
     }
-
-
-def read_heightmap(
-    source: str | os.PathLike[str] | np.ndarray | Sequence[Sequence[float]],
-    *,
-    step_height: float,
-    cell_size: float | None = None,
-    origin: tuple[float, float] | None = None,
-    crs: str | None = None,
-    ground_window: float | None = None,
-    start: tuple[float, float, float] | None = None,
-    robot: Robot | None = None,
-    name: str | None = None,
-) -> Terrain:
-    """A heightmap as a :class:`~terrainkit.terrain.Terrain` (docs/heightmaps.md).
-
-    ``source`` is a raster file (GeoTIFF or any GDAL raster with the ``gis`` extra, an ESRI
-    ASCII grid ``.asc``, a ``.npy`` with ``cell_size``) or a 2-D array of heights, row 0 the
-    north edge, with ``cell_size`` and optionally ``origin`` (the north-west corner of cell
-    (0, 0); default: the middle of the west edge at (0, 0)) and ``crs`` (default: none, mm).
-    ``step_height``, ``cell_size`` and ``ground_window`` are as for
-    :class:`~terrainkit.context.HeightmapOptions` (mm), ``start`` and ``name`` as for
-    :func:`~terrainkit.io.load_terrain`, ``robot`` gives the default ground window.
-
-    Raises
-    ------
-    TerrainFileError
-        The heightmap cannot be read, or its terrain has an error (no start for a raster in a
-        projected CRS, say).
-    ParameterError
-        A parameter is out of its range.
-    """
-    from terrainkit import _raster
-    from terrainkit.context import HeightmapOptions, MapContext
-    from terrainkit.io import check_start_pose, read_raster
-
-    robot = default_robot() if robot is None else robot
-    options = HeightmapOptions(step_height, cell_size, ground_window)
-    context = MapContext(robot, start, heights=options)
-    if isinstance(source, str | os.PathLike):
-        if crs is not None or origin is not None:
-            raise ParameterError(
-                "The 'crs' and 'origin' parameters of read_heightmap are for an array; a file "
-                "has its own",
-                parameter="crs" if crs is not None else "origin",
-            )
-        return context.load(source, name=name)
-    if cell_size is None:
-        raise ParameterError(
-            "The 'cell_size' parameter of read_heightmap is needed for an array (mm).",
-            parameter="cell_size",
-        )
-    try:
-        grid = _raster.array_grid(source, cell_size, origin)
-    except _raster.RasterRefused as exc:
-        raise ParameterError(
-            _validation.message("read_heightmap", "source", "a 2-D array of heights", str(exc)),
-            parameter="source",
-        ) from None
-    if crs is not None:
-        grid = _raster.Grid(grid.heights, grid.cell, grid.origin, crs)
-    heights = HeightmapOptions(step_height, None, options.window(robot))
-    start = check_start_pose(start, "read_heightmap")
-    label = "<heightmap>" if name is None else name
-    return read_raster(label, None, start, heights, grid=grid).checked_terrain()
 
 
 def _labelled(

@@ -73,7 +73,7 @@ from terrainkit.problems import Problem, first_error
 from terrainkit.terrain import Terrain
 
 if TYPE_CHECKING:
-    from terrainkit.context import HeightmapOptions
+    from terrainkit._heightmap import HeightmapOptions
 
 __all__ = [
     "Reading",
@@ -270,7 +270,7 @@ def _read_source(
 
 
 def _check_heights(heights: Any) -> None:
-    from terrainkit.context import HeightmapOptions
+    from terrainkit._heightmap import HeightmapOptions
 
     if heights is not None and not isinstance(heights, HeightmapOptions):
         raise ParameterError(
@@ -296,7 +296,7 @@ def read_raster(
     """A heightmap (a path, or an already read :class:`terrainkit._raster.Grid`) read as a
     terrain with ``heights`` (:mod:`terrainkit._raster`)."""
     from terrainkit import _raster
-    from terrainkit.context import GROUND_WINDOW_FACTOR
+    from terrainkit._heightmap import GROUND_WINDOW_FACTOR
     from terrainkit.robot import default_robot
 
     if heights is None:

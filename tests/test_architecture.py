@@ -118,6 +118,7 @@ def test_each_package_registers_its_own_commands():
         "classify": "terrainkit",
         "validate": "terrainkit",
         "generate": "terrainkit",
+        "obstacles": "terrainkit",
         "plan": "planner",
         "evaluators": "planner",
         "study": "planner",
