@@ -36,13 +36,18 @@ __all__ = ["PATTERNS", "find_terrain_files", "validate_paths"]
 
 #: File name patterns searched in folders; ``*.schema.json`` files (JSON Schemas) are skipped.
 PATTERNS: tuple[str, ...] = ("*.geojson", "*.json")
+#: What a folder yields besides, when heightmaps are read (``validate --step-height``).
+RASTER_PATTERNS: tuple[str, ...] = ("*.tif", "*.tiff", "*.asc", "*.npy")
 
 
-def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
+def find_terrain_files(
+    paths: Iterable[str | os.PathLike[str]], *, rasters: bool = False
+) -> list[Path]:
     """The terrain files named by ``paths``: files as given, folders searched recursively.
 
-    Folders yield ``*.geojson`` and ``*.json`` files (not ``*.schema.json``), sorted, without
-    duplicates; the order is the order of ``paths``.
+    Folders yield ``*.geojson`` and ``*.json`` files (not ``*.schema.json``), and with
+    ``rasters`` the heightmaps ``*.tif``, ``*.tiff``, ``*.asc`` and ``*.npy`` too, sorted,
+    without duplicates; the order is the order of ``paths``.
 
     Raises
     ------
@@ -56,7 +61,7 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
             # Dangling links are kept (and reported as file-missing); folders are not files.
             matches = {
                 p
-                for pattern in PATTERNS
+                for pattern in PATTERNS + (RASTER_PATTERNS if rasters else ())
                 for p in path.rglob(pattern)
                 if p.is_file() or (p.is_symlink() and not p.exists())
             }

@@ -126,7 +126,8 @@ def validate(
         )
     heights = heightmap_context(step_height, cell_size, ground_window)
     context = map_context(robot_path, start, layer, heights)
-    files = find_terrain_files([bundled(p, "terrains") for p in paths])  # paper-3 too
+    # paper-3 too; a folder's heightmaps when --step-height says how to read them
+    files = find_terrain_files([bundled(p, "terrains") for p in paths], rasters=heights is not None)
     if not files:
         raise ParameterError(
             f"no terrain files (*.geojson, *.json) in {', '.join(paths)}; nothing to validate"

@@ -232,3 +232,12 @@ def test_plan_finds_the_same_exact_optimum_on_the_heightmap(tmp_path) -> None:
     got, want = json.loads(raster.stdout), json.loads(vector.stdout)
     assert got["distance"] == want["distance"] and got["distance"] > 0
     assert got["actions"] == want["actions"]
+
+
+def test_validate_searches_a_folder_for_heightmaps_given_a_step_height(files) -> None:
+    from terrainkit.datasets import find_terrain_files
+
+    folder = files["mm"].parent
+    assert find_terrain_files([folder]) == []
+    found = {p.name for p in find_terrain_files([folder], rasters=True)}
+    assert found == {"mm.tif", "turned.tif", "utm.tif", "boxes.asc", "boxes.npy"}
