@@ -8,7 +8,8 @@ cells) is written as a float32 GeoTIFF in UTM metres (EPSG:32633). Timed, best o
   one global median (``scipy.ndimage.label``), the least any reader and polygonizer does;
 - ``load_terrain(DEM.tif, heights=..., start=...)`` + ``classify`` in one process;
 - the command a user types, ``terrainkit classify DEM.tif --step-height 3 --start X,Y,0``, as a
-  real process (its imports included).
+  real process (its imports included), wall time and CPU time: on a loaded machine the wall
+  time waits for a core, the CPU time is what it takes on an idle one (it runs on one core).
 
 Run: ``python benchmarks/raster.py [--size 2000] [--obstacles 400] [--repeat 3]``.
 """
@@ -18,6 +19,7 @@ from __future__ import annotations
 import argparse
 import os
 import platform
+import resource
 import subprocess
 import sys
 import tempfile
@@ -69,14 +71,19 @@ def main() -> None:
             terrain = terrainkit.load_terrain(path, heights=options, start=start)
             return terrainkit.classify(terrain, robot), len(terrain)
 
+        cpu: list[float] = []
+
         def command() -> int:
             where = f"{start[0]!r},{start[1]!r},0"
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
             proc = subprocess.run(
                 [sys.executable, "-m", "terrainkit", "classify", str(path), "--step-height", "3",
                  "--start", where],
                 capture_output=True, check=False, env=os.environ.copy(),
             )  # fmt: skip
             assert proc.returncode in (0, 1), proc.stderr
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu.append(after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime)
             return proc.returncode
 
         floor_s, _ = best(floor, args.repeat)
@@ -91,6 +98,9 @@ def main() -> None:
     print(f"{'floor: rasterio read + threshold + label':<44}{floor_s:>9.2f}")
     print(f"{'load_terrain(heights=) + classify':<44}{load_s:>9.2f}  ({load_s / floor_s:.1f}x)")
     print(f"{'terrainkit classify DEM.tif (process)':<44}{command_s:>9.2f}  (target 5 s)")
+    print(
+        f"{'  its CPU time (user + sys), least':<44}{min(cpu):>9.2f}  (~ its wall time on an idle core)"
+    )
     print(f"obstacles on the path: {len(result.records)}")
 
 
