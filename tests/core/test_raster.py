@@ -241,3 +241,43 @@ def test_validate_searches_a_folder_for_heightmaps_given_a_step_height(files) ->
     assert find_terrain_files([folder]) == []
     found = {p.name for p in find_terrain_files([folder], rasters=True)}
     assert found == {"mm.tif", "turned.tif", "utm.tif", "boxes.asc", "boxes.npy"}
+
+
+def test_an_ascii_grid_takes_its_crs_from_the_prj_beside_it(tmp_path, reference) -> None:
+    pyproj = pytest.importorskip("pyproj")
+    west, _, south, _ = rs.extent()
+    heights = rs.grid() / 1000  # metres
+    path = rs.write_asc(tmp_path / "utm.asc", heights, E0 + west / 1000, N0 + south / 1000, 0.001)
+    (tmp_path / "utm.prj").write_text(pyproj.CRS(UTM).to_wkt("WKT1_ESRI"), "utf-8")
+    terrain = load_terrain(path, heights=OPTIONS, start=(E0, N0, 0.0))
+    assert terrain.frame.mm_per_unit == 1000.0 and terrain.frame.crs is not None
+    rs.assert_same_classification(classified(terrain), reference)
+    with pytest.raises(TerrainFileError, match="has no start"):
+        load_terrain(path, heights=OPTIONS)
+
+
+def test_an_array_in_a_crs_is_measured_from_its_start(reference) -> None:
+    west, _, _, north = rs.extent()
+    origin = (E0 + west / 1000, N0 + north / 1000)
+    terrain = read_heightmap(
+        rs.grid() / 1000, step_height=rs.STEP, cell_size=0.001, origin=origin, crs=UTM,
+        start=(E0, N0, 0.0),
+    )  # fmt: skip
+    assert terrain.frame.crs == UTM
+    rs.assert_same_classification(classified(terrain), reference)
+
+
+def test_obstacles_leaves_the_dem_alone_and_writes_stdout_and_file_alike(files, tmp_path) -> None:
+    import hashlib
+
+    dem = files["mm"]
+    before = hashlib.sha256(dem.read_bytes()).hexdigest()
+    out = tmp_path / "map.geojson"
+    to_file = run("obstacles", dem, "--step-height", "3", "-o", out)
+    to_stdout = run("obstacles", dem, "--step-height", "3", "-o", "-")
+    assert to_file.returncode == to_stdout.returncode == 0, to_file.stderr + to_stdout.stderr
+    assert out.read_bytes() == to_stdout.stdout
+    assert hashlib.sha256(dem.read_bytes()).hexdigest() == before
+    onto_dem = run("obstacles", dem, "--step-height", "3", "-o", dem, "-f", "GeoJSON")
+    assert onto_dem.returncode == 2 and b"is an input file" in onto_dem.stderr
+    assert hashlib.sha256(dem.read_bytes()).hexdigest() == before
