@@ -56,6 +56,8 @@ RASTER_SUFFIXES = frozenset(
     | {".grd", ".bt", ".rst", ".sdat", ".ter", ".bag", ".kea"}
 )
 _MAGIC = (b"II*\x00", b"MM\x00*", b"II+\x00", b"MM\x00+", b"\x93NUMPY")
+#: The side of a cell (mm) a heightmap may have: a micrometre to a kilometre.
+CELL_RANGE = (1e-3, 1e6)
 NEEDS_STEP = "a heightmap needs a step height: --step-height H (mm), heights= in Python"
 
 
@@ -130,6 +132,10 @@ def heightmap_document(
         missing |= grid.heights == grid.nodata
     heights = grid.heights * mm if mm != 1.0 else grid.heights
     cell_mm = grid.cell * mm
+    if not CELL_RANGE[0] <= cell_mm <= CELL_RANGE[1]:
+        raise RasterRefused(
+            f"cells of {cell_mm:g} mm; a heightmap's cells are {CELL_RANGE[0]:g} mm to 1 km"
+        )
     labels, count, heights = _labelled(heights, missing, cell_mm, options.step_height, window)
     _check_size("heightmap-polygons", count, f"{count:,} obstacle regions")
     features = _polygons(labels, count, heights, grid.cell, grid.origin, cell_area=cell_mm**2)

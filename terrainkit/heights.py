@@ -63,8 +63,10 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     bilinearly). NaN cells do not count; a window of NaN only takes the overall median."""
     heights = np.asarray(heights, dtype=float)
     finite = np.isfinite(heights)
-    step = max(1, round(window / cell_size / GROUND_CELLS))
     rows, cols = heights.shape
+    # a window wider than the raster is the raster (and a cell of 1e-300 mm no overflow)
+    across = min(window / cell_size, 2.0 * max(rows, cols))
+    step = max(1, round(across / GROUND_CELLS))
     pad_r, pad_c = (-rows) % step, (-cols) % step
     # the last, partial blocks are filled point-symmetrically too: their median sits at their
     # centre on a slope (NaN padding would shift it by up to half a block)
@@ -85,7 +87,7 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     if not np.isfinite(coarse).all():  # blocks of NoData only: the overall median
         overall = float(np.median(heights[finite])) if finite.any() else 0.0
         coarse = np.where(np.isfinite(coarse), coarse, overall)
-    size = max(3, round(window / (cell_size * step)) | 1)
+    size = max(3, round(across / step) | 1)
     # the edges are extended point-symmetrically (2 f(edge) - f(inside)): a planar ground stays
     # planar to the raster's edge and corner, where a repeated edge would bend the median
     pad = size // 2 + 1

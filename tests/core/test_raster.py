@@ -158,6 +158,9 @@ def test_the_python_api_refuses_in_its_parameters_names() -> None:
         HeightmapOptions(1e7)
     with pytest.raises(ParameterError, match="'cell_size'"):
         read_heightmap(np.zeros((3, 3)), step_height=1.0)
+    for tiny_or_huge in (1e-300, 1e7):  # no overflow in the ground window, no empty polygon
+        with pytest.raises(TerrainFileError, match=r"a heightmap's cells are 0\.001 mm to 1 km"):
+            read_heightmap(np.ones((3, 3)), step_height=1.0, cell_size=tiny_or_huge)
     with pytest.raises(ParameterError, match="'heights' parameter of MapContext"):
         MapContext(heights=3.0)
     with pytest.raises(TerrainFileError, match="a heightmap needs a step height"):
