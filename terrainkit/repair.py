@@ -143,7 +143,11 @@ def fix_file(
         return FixResult(source, str(target), False, reason=reason)
     raw = reading.raw
     if raw is None:  # an OGR source (GeoPackage, Shapefile): no GeoJSON text to repair
+        from terrainkit._raster import is_raster_source
+
         reason = "--fix repairs GeoJSON files; this is an OGR source"
+        if is_raster_source(path):
+            reason = "--fix repairs GeoJSON files; this is a heightmap (see terrainkit obstacles)"
         return FixResult(source, str(target), False, reason=reason)
     changes = _decode_changes(raw, reading.problems)
     repaired, repairs = repair_document(reading.data)
