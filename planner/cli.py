@@ -120,7 +120,8 @@ def plan(
     fmt: str,
     timeout: float,
 ) -> None:
-    """Walk MAP (a GeoJSON terrain) with M actions chosen by an evaluator.
+    """Walk MAP (a terrain map, or a heightmap with --step-height) with M actions chosen by an
+    evaluator.
 
     Prints the walked distance, the actions as a gait diagram and, for learners, how many
     learning cycles it took to first reach the run's largest distance. A terrain whose path
