@@ -107,9 +107,9 @@ def classify(
     output: str | None,
 ) -> None:
     """Classify the obstacles on the walking path of MAP: a GeoJSON terrain file, a bundled
-    terrain's name (paper-3), `-` for standard input, with the gis extra any OGR vector
-    source (GeoPackage, Shapefile, ...), or a heightmap with --step-height (a GeoTIFF or any
-    GDAL raster, an ESRI ASCII grid .asc, a .npy with --cell-size).
+    terrain's name (paper-3), `-` for standard input, or with the gis extra any OGR vector
+    source (GeoPackage, Shapefile, ...). MAP may also be a heightmap, with --step-height: a
+    GeoTIFF or any GDAL raster, an ESRI ASCII grid (.asc), a .npy with --cell-size.
 
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.

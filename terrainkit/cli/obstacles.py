@@ -54,10 +54,11 @@ def obstacles(
     creation_options: tuple[str, ...],
     output: str | None,
 ) -> None:
-    """Write the obstacles of the heightmap DEM (a GeoTIFF or any GDAL raster with the gis
-    extra, an ESRI ASCII grid .asc, a .npy with --cell-size) as a terrain map with its start:
-    GeoJSON (stdout, or -o map.geojson) or any OGR format (-o map.gpkg), in DEM's own CRS and
-    units, ready for QGIS and for every terrainkit command.
+    """Write the obstacle polygons of the heightmap DEM, with its start, as a terrain map.
+
+    DEM is a GeoTIFF or any GDAL raster (the gis extra), an ESRI ASCII grid (.asc) or a .npy
+    with --cell-size. The map is GeoJSON (stdout, or -o map.geojson) or any OGR format (-o
+    map.gpkg, -f DRIVER), in DEM's own CRS and units, ready for QGIS and every command.
 
     Exit status: 0 written, 2 bad input.
     """
