@@ -17,10 +17,9 @@ import numpy as np
 import pytest
 import shapely
 
-from terrainkit import classify, default_robot, load_terrain
+from terrainkit import classify, default_robot, load_terrain, read_heightmap
 from terrainkit._data import data_path
 from terrainkit.context import HeightmapOptions, MapContext
-from terrainkit.heights import read_heightmap
 from tests.core.cli_checks import run
 
 HEIGHTMAP = data_path("terrains", "paper-3-heights.asc")
