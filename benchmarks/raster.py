@@ -98,9 +98,8 @@ def main() -> None:
     print(f"{'floor: rasterio read + threshold + label':<44}{floor_s:>9.2f}")
     print(f"{'load_terrain(heights=) + classify':<44}{load_s:>9.2f}  ({load_s / floor_s:.1f}x)")
     print(f"{'terrainkit classify DEM.tif (process)':<44}{command_s:>9.2f}  (target 5 s)")
-    print(
-        f"{'  its CPU time (user + sys), least':<44}{min(cpu):>9.2f}  (~ its wall time on an idle core)"
-    )
+    label = "  its CPU time (user + sys), least"
+    print(f"{label:<44}{min(cpu):>9.2f}  (~ its wall time on an idle core)")
     print(f"obstacles on the path: {len(result.records)}")
 
 
