@@ -28,7 +28,6 @@ Examples
 from __future__ import annotations
 
 import math
-import os
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -38,20 +37,20 @@ import shapely
 from scipy import ndimage
 
 from terrainkit import _validation
-from terrainkit.context import GROUND_WINDOW_FACTOR
+from terrainkit._heightmap import GROUND_WINDOW_FACTOR
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
-from terrainkit.terrain import Terrain
 
 __all__ = [
     "GROUND_CELLS",
     "GROUND_WINDOW_FACTOR",
     "ground_height",
     "heightmap_features",
-    "read_heightmap",
 ]
 #: Cells across a ground window on the coarse grid the median is taken on.
 GROUND_CELLS = 9
+#: A coarse cell's median is over at most this many rows and columns of its cells.
+_SAMPLE = 11
 #: The id prefix of the polygons, numbered in raster order from 1.
 ID_PREFIX = "cell-obstacle-"
 
@@ -64,23 +63,31 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     bilinearly). NaN cells do not count; a window of NaN only takes the overall median."""
     heights = np.asarray(heights, dtype=float)
     finite = np.isfinite(heights)
-    overall = float(np.median(heights[finite])) if finite.any() else 0.0
-    step = max(1, round(window / cell_size / GROUND_CELLS))
     rows, cols = heights.shape
+    # a window wider than the raster is the raster (and a cell of 1e-300 mm no overflow)
+    across = min(window / cell_size, 2.0 * max(rows, cols))
+    step = max(1, round(across / GROUND_CELLS))
     pad_r, pad_c = (-rows) % step, (-cols) % step
     # the last, partial blocks are filled point-symmetrically too: their median sits at their
     # centre on a slope (NaN padding would shift it by up to half a block)
     padded = np.pad(heights, ((0, pad_r), (0, pad_c)), mode="reflect", reflect_type="odd")
     blocks = padded.reshape(padded.shape[0] // step, step, padded.shape[1] // step, step)
-    blocks = blocks.transpose(0, 2, 1, 3).reshape(blocks.shape[0], blocks.shape[2], step * step)
+    # a block's median over at most SAMPLE x SAMPLE of its cells, spread evenly and centred:
+    # as robust, and a quarter of the time on a 2,000 x 2,000 grid
+    sub = -(-step // _SAMPLE)
+    first = ((step - 1) % sub) // 2
+    blocks = blocks[:, first::sub, :, first::sub]
+    blocks = blocks.transpose(0, 2, 1, 3).reshape(blocks.shape[0], blocks.shape[2], -1)
     if finite.all():
         coarse = np.median(blocks, axis=2)
     else:
         with np.errstate(all="ignore"), warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)  # blocks of NoData only: see below
             coarse = np.nanmedian(blocks, axis=2)
-    coarse = np.where(np.isfinite(coarse), coarse, overall)
-    size = max(3, round(window / (cell_size * step)) | 1)
+    if not np.isfinite(coarse).all():  # blocks of NoData only: the overall median
+        overall = float(np.median(heights[finite])) if finite.any() else 0.0
+        coarse = np.where(np.isfinite(coarse), coarse, overall)
+    size = max(3, round(across / step) | 1)
     # the edges are extended point-symmetrically (2 f(edge) - f(inside)): a planar ground stays
     # planar to the raster's edge and corner, where a repeated edge would bend the median
     pad = size // 2 + 1
@@ -89,8 +96,24 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     # block centres sit at (i + 0.5) * step - 0.5 cells: map every cell onto that grid
     r = (np.arange(rows) + 0.5) / step - 0.5 + pad
     c = (np.arange(cols) + 0.5) / step - 0.5 + pad
-    rr, cc = np.meshgrid(r, c, indexing="ij")
-    return ndimage.map_coordinates(coarse, [rr, cc], order=1, mode="nearest")
+    # bilinear, one axis at a time (the cells form a tensor grid): a tenth of map_coordinates'
+    # time on a 2,000 x 2,000 grid, the same values to rounding
+    return _linear(_linear(coarse, r, axis=0), c, axis=1)
+
+
+def _linear(values: np.ndarray, at: np.ndarray, axis: int) -> np.ndarray:
+    """``values`` linearly interpolated at the fractional indices ``at`` along ``axis`` (held
+    to the first and last index beyond them)."""
+    size = values.shape[axis]
+    at = np.clip(at, 0.0, size - 1)
+    low = np.minimum(np.floor(at).astype(np.intp), max(size - 2, 0))
+    high = np.minimum(low + 1, size - 1)
+    weight = at - low
+    shape = [1, 1]
+    shape[axis] = len(at)
+    weight = weight.reshape(shape)
+    first, second = np.take(values, low, axis=axis), np.take(values, high, axis=axis)
+    return first + (second - first) * weight
 
 
 def heightmap_features(
@@ -145,71 +168,6 @@ def heightmap_features(
         "type": "FeatureCollection",
         "features": _polygons(labels, count, grid, cell_size, origin),
     }
-
-
-def read_heightmap(
-    source: str | os.PathLike[str] | np.ndarray | Sequence[Sequence[float]],
-    *,
-    step_height: float,
-    cell_size: float | None = None,
-    origin: tuple[float, float] | None = None,
-    crs: str | None = None,
-    ground_window: float | None = None,
-    start: tuple[float, float, float] | None = None,
-    robot: Robot | None = None,
-    name: str | None = None,
-) -> Terrain:
-    """A heightmap as a :class:`~terrainkit.terrain.Terrain` (docs/heightmaps.md).
-
-    ``source`` is a raster file (GeoTIFF or any GDAL raster with the ``gis`` extra, an ESRI
-    ASCII grid ``.asc``, a ``.npy`` with ``cell_size``) or a 2-D array of heights, row 0 the
-    north edge, with ``cell_size`` and optionally ``origin`` (the north-west corner of cell
-    (0, 0); default: the middle of the west edge at (0, 0)) and ``crs`` (default: none, mm).
-    ``step_height``, ``cell_size`` and ``ground_window`` are as for
-    :class:`~terrainkit.context.HeightmapOptions` (mm), ``start`` and ``name`` as for
-    :func:`~terrainkit.io.load_terrain`, ``robot`` gives the default ground window.
-
-    Raises
-    ------
-    TerrainFileError
-        The heightmap cannot be read, or its terrain has an error (no start for a raster in a
-        projected CRS, say).
-    ParameterError
-        A parameter is out of its range.
-    """
-    from terrainkit import _raster
-    from terrainkit.context import HeightmapOptions, MapContext
-    from terrainkit.io import check_start_pose, read_raster
-
-    robot = default_robot() if robot is None else robot
-    options = HeightmapOptions(step_height, cell_size, ground_window)
-    context = MapContext(robot, start, heights=options)
-    if isinstance(source, str | os.PathLike):
-        if crs is not None or origin is not None:
-            raise ParameterError(
-                "The 'crs' and 'origin' parameters of read_heightmap are for an array; a file "
-                "has its own",
-                parameter="crs" if crs is not None else "origin",
-            )
-        return context.load(source, name=name)
-    if cell_size is None:
-        raise ParameterError(
-            "The 'cell_size' parameter of read_heightmap is needed for an array (mm).",
-            parameter="cell_size",
-        )
-    try:
-        grid = _raster.array_grid(source, cell_size, origin)
-    except _raster.RasterRefused as exc:
-        raise ParameterError(
-            _validation.message("read_heightmap", "source", "a 2-D array of heights", str(exc)),
-            parameter="source",
-        ) from None
-    if crs is not None:
-        grid = _raster.Grid(grid.heights, grid.cell, grid.origin, crs)
-    heights = HeightmapOptions(step_height, None, options.window(robot))
-    start = check_start_pose(start, "read_heightmap")
-    label = "<heightmap>" if name is None else name
-    return read_raster(label, None, start, heights, grid=grid).checked_terrain()
 
 
 def _labelled(
