@@ -23,12 +23,16 @@ Examples
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Any, Literal
 
 from terrainkit.errors import TerrainFileError
 
-__all__ = ["CATALOGUE", "STAGES", "Code", "Problem", "Severity", "Stage"]
+__all__ = ["CATALOGUE", "LISTED_IDS", "STAGES", "Code", "Problem", "Severity", "Stage", "listed"]
+
+#: How many obstacle ids a message names before it says how many more there are.
+LISTED_IDS = 10
 
 Severity = Literal["error", "warning"]
 Stage = Literal["read", "dataset", "path", "internal"]
@@ -50,6 +54,21 @@ class Code:
     severity: Severity
     stage: Stage
     summary: str
+
+
+def listed(names: Iterable[str], sep: str = ", ", limit: int = LISTED_IDS) -> str:
+    """``names`` (already written: quoted or not) joined by ``sep``, at most ``limit`` of them:
+    the one way a message names many obstacles (a start foot on 500 overlapping rocks).
+
+    >>> listed([f"rock-{n}" for n in range(1, 501)], limit=2)
+    'rock-1, rock-2, … and 498 more'
+    >>> listed(['"a"', '"b"'], sep=" + ")
+    '"a" + "b"'
+    """
+    names = list(names)
+    if len(names) <= limit:
+        return sep.join(names)
+    return sep.join([*names[:limit], f"… and {len(names) - limit:,} more"])
 
 
 def _catalogue(*rows: tuple[str, Severity, Stage, str]) -> dict[str, Code]:
@@ -94,6 +113,10 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("units-degrees", "error", "read", "degrees: a geographic CRS, or a map that looks like one"),
     ("frame-invalid", "error", "read", 'a "terrainkit" or "crs" member that names no usable frame'),
     ("start-missing", "error", "read", "a map in a CRS or in metres (or far off) with no start"),
+    ("path-invalid", "error", "read", "a path that is no LineString of 2 distinct points or more"),
+    ("path-multiple", "error", "read", "more than one path feature"),
+    ("path-start-off", "error", "read", "a start off the path's first vertex"),
+    ("path-distance", "error", "read", "a start distance past the path's end"),
     # terrainkit validate only
     ("schema", "error", "dataset", "breaks the terrain JSON Schema where the reader found nothing"),
     ("id-duplicate", "error", "dataset", "two features share an id"),
@@ -109,6 +132,7 @@ CATALOGUE: dict[str, Code] = _catalogue(
     ("impassable-on-path", "error", "path", "an obstacle on the path over max_crossing long"),
     ("opposite-workspace", "error", "path", "large obstacles in both LWs of a pair at once"),
     ("path-misses-map", "error", "path", "the path section misses every obstacle's extent"),
+    ("path-bend", "error", "path", "a path bent tighter than the outer edge, or back over itself"),
     # terrainkit itself
     ("internal-error", "error", "internal", "terrainkit itself failed on this file (a bug)"),
 )

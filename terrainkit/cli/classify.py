@@ -25,12 +25,14 @@ from terrainkit.cli._common import (
     load_map,
     map_context,
     output_members,
+    path_option,
     read_start_layer,
     robot_option,
     start_layer_option,
     start_option,
 )
 from terrainkit.errors import ParameterError
+from terrainkit.problems import listed
 
 if TYPE_CHECKING:
     from terrainkit.classify import Classification
@@ -46,6 +48,7 @@ _FORMATS = ["table", "json", "csv", "geojson", *DRIVER_OF_FORMAT]
 @robot_option
 @start_option
 @layer_option
+@path_option
 @heightmap_options
 @start_layer_option
 @click.option(
@@ -97,6 +100,7 @@ def classify(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    path_file: str | None,
     step_height: float | None,
     cell_size: float | None,
     ground_window: float | None,
@@ -109,7 +113,8 @@ def classify(
 ) -> None:
     """Classify the obstacles on the walking path of MAP: a GeoJSON terrain file, a bundled
     terrain's name (paper-3), `-` for standard input, or with the gis extra any OGR vector
-    source (GeoPackage, Shapefile, ...).
+    source (GeoPackage, Shapefile, ...). MAP may also be a heightmap, with --step-height: a
+    GeoTIFF or any GDAL raster, an ESRI ASCII grid (.asc), a .npy with --cell-size.
 
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
@@ -126,7 +131,7 @@ def classify(
         raise ParameterError(f"--co: creation options are for GDAL output, not --format {fmt}")
     start = read_start_layer(map_path, start_layer, start)
     heights = heightmap_context(step_height, cell_size, ground_window)
-    context = map_context(robot_path, start, layer, heights)
+    context = map_context(robot_path, start, layer, heights, path_file)
     terrain = load_map(map_path, context)
     result = classify_terrain(terrain, context.robot, distance)
     inputs = (map_path,) + ((robot_path,) if robot_path else ())
@@ -279,12 +284,12 @@ def _table(result: Classification) -> str:
     for v in result.violations:
         lines.append(
             f"violation: pair {v.pair} has large obstacles in both workspaces at trunk "
-            f"u = {v.at:g} mm (left {', '.join(map(str, v.left))}; "
-            f"right {', '.join(map(str, v.right))})"
+            f"u = {v.at:g} mm (left {listed(map(str, v.left))}; "
+            f"right {listed(map(str, v.right))})"
         )
     conflicts = result.survey.start_conflicts
     for leg, ids in conflicts:
-        lines.append(f"error: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
+        lines.append(f"error: at the start, foot {leg} stands on {listed(map(str, ids))}")
     lines.append(_verdict(result, bool(conflicts)))
     return "\n".join(lines) + "\n"
 
