@@ -19,6 +19,7 @@ from terrainkit._data import data_path
 from terrainkit._io import _outside, json_bytes
 from terrainkit._ogr_write import flat_properties
 from terrainkit.classify import classify
+from tests.core.path_layouts import arc, laid_along
 
 
 def make_map(n: int) -> dict:
@@ -135,6 +136,16 @@ def test_the_same_bytes_as_the_dict_route(name: str, result) -> None:  # type: i
     features = copy.deepcopy(list(result.terrain.features))
     assert classified_geojson(result) == _reference(result)
     assert list(result.terrain.features) == features  # nothing of the terrain was modified
+
+
+def test_a_map_along_a_curved_path() -> None:
+    """A path feature (h3's LineString kind) is copied as the other non-obstacle features, and
+    the lanes follow the path as :meth:`Classification.to_geojson` draws them."""
+    straight = load_terrain(data_path("terrains", "paper-3.geojson"))
+    data = laid_along(straight, arc(400.0, 60.0))
+    result = classify(load_terrain(data), load_robot(), None)
+    assert result.terrain.path is not None
+    assert classified_geojson(result) == _reference(result)
 
 
 def test_a_large_map_on_the_fast_path(tmp_path: Path) -> None:
