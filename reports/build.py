@@ -108,7 +108,7 @@ def build_report(folder: str | Path, output: str | Path | None = None) -> Report
     """
     target, json_path = report_paths(folder, output)
     data = load_study_output(folder)
-    recorded = RecordedWalks(data.folder)  # the run files read once for every section
+    recorded = RecordedWalks.of(data)  # the run files read once for every section
     numbers = compute_numbers(data, recorded=recorded)
     html = render_html(data, numbers, json_name=json_path.name, recorded=recorded)
     write_atomic(target, html)
@@ -205,7 +205,7 @@ def compute_numbers(data: StudyData, *, recorded: RecordedWalks | None = None) -
     ``recorded``: the study folder's run records to share (:class:`reports.feet.RecordedWalks`;
     by default read here).
     """
-    recorded = RecordedWalks(data.folder) if recorded is None else recorded
+    recorded = RecordedWalks.of(data) if recorded is None else recorded
     results = data.results
     evaluators = data.evaluators
     learners = [e for e in evaluators if data.is_learner(e)]

@@ -208,7 +208,7 @@ def available_actions(data: Any, learner: str | None) -> pd.DataFrame:
         ["terrain", "m", "distance", "run"], ascending=[True, True, False, True]
     )
     best = best.drop_duplicates(["terrain", "m"])
-    recorded = RecordedWalks(data.folder)
+    recorded = RecordedWalks.of(data)  # the run records the check read
     values = []
     for terrain, m, run in zip(best["terrain"], best["m"], best["run"], strict=True):
         found = recorded.record(terrain, learner, int(m), int(run))

@@ -12,7 +12,7 @@ from typing import Any
 import pandas as pd
 
 from planner.study import results as study_folder
-from planner.study.records import StudyMeta
+from planner.study.records import RunRecord, StudyMeta
 from terrainkit._data import data_path
 from terrainkit._io import plain_json
 
@@ -39,6 +39,11 @@ class StudyData:
     complexity
         ``complexity.csv``: one row per terrain × m (``terrain, m, section, flat_distance`` and
         the measures of ``terrainkit.complexity.MEASURES``); empty when the folder has none.
+    runs
+        The run files the check of ``results.csv`` read, each as its record
+        (:class:`planner.study.records.RunRecord`) by ``(terrain, evaluator, m, run)``; empty
+        when the data were not read by :func:`load_study_output`.
+        :class:`reports.feet.RecordedWalks` takes them from here instead of reading them again.
     """
 
     folder: Path
@@ -47,6 +52,7 @@ class StudyData:
     terrains: Mapping[str, Mapping[str, Any]] = field(repr=False)
     reference: Mapping[str, pd.DataFrame] = field(repr=False)
     complexity: pd.DataFrame = field(default_factory=pd.DataFrame, repr=False)
+    runs: Mapping[tuple[str, str, int, int], RunRecord] = field(default_factory=dict, repr=False)
 
     @property
     def terrain_names(self) -> list[str]:
@@ -98,7 +104,8 @@ def load_study_output(folder: str | Path) -> StudyData:
     The folder is read through :mod:`planner.study.results`, the one module that knows its
     layout, as data from a stranger: without following links, bounded, and ``results.csv``
     checked against ``study.json`` and the run files before anything is built of it
-    (:func:`planner.study.results.verify_results`); the paper's reference tables are added.
+    (:func:`planner.study.results.verify_results`, whose run records are kept as ``runs``); the
+    paper's reference tables are added.
 
     Raises
     ------
@@ -108,10 +115,10 @@ def load_study_output(folder: str | Path) -> StudyData:
     folder = Path(folder)
     results = study_folder.read_results(folder)
     meta = study_folder.read_study_meta(folder)
-    study_folder.verify_results(folder, results, meta)
+    runs = study_folder.verify_results(folder, results, meta)
     terrains = study_folder.read_terrains(folder)
     complexity = study_folder.read_complexity(folder)
-    return StudyData(folder, meta, results, terrains, load_reference(), complexity)
+    return StudyData(folder, meta, results, terrains, load_reference(), complexity, runs)
 
 
 def load_reference() -> dict[str, pd.DataFrame]:

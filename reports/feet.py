@@ -10,13 +10,14 @@ The study's worker records both once, from the walk's one rollout on its walking
 run file holds the trunk and the six feet after each action, and per counted obstacle of the
 classification at the walked distance where it was crossed or reached
 (:class:`planner.study.records.RunRecord`, :class:`~planner.study.records.Crossing`). This
-module reads those records, each run file once (:class:`RecordedWalks`); the report never builds
-a walking model and never replays a walk.
+module reads those records (:class:`RecordedWalks`): the ones the check of ``results.csv`` has
+read already (:attr:`reports.data.StudyData.runs`), and each other run file once; the report
+never builds a walking model and never replays a walk.
 """
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -54,21 +55,41 @@ class RecordedWalks:
 
     Claim 7 reads the crossings of every run of the evaluator under study, the sensitivity
     section those of each variant's best walks, the walk figures the best walks' footholds: all
-    from the run files (:func:`planner.study.results.read_run`). What a run file could not give
+    from the run files (:func:`planner.study.results.read_run`). ``read``: run records already
+    read, by ``(terrain, evaluator, m, run)`` (:attr:`reports.data.StudyData.runs`, what the
+    check of ``results.csv`` read), taken instead of their files. What a run file could not give
     (missing, damaged, or a walk the walking model could not take) is kept as a sentence, so
     that each caller reports it as it would have alone.
     """
 
-    def __init__(self, folder: str | Path) -> None:
+    def __init__(
+        self,
+        folder: str | Path,
+        read: Mapping[tuple[str, str, int, int], RunRecord] | None = None,
+    ) -> None:
         self.folder = Path(folder)
+        self._read = read or {}
         self._records: dict[tuple[str, str, int, int], RunRecord | str] = {}
+        #: How many run files this object read itself (not handed over in ``read``).
+        self.files_read = 0
+
+    @classmethod
+    def of(cls, data: Any) -> RecordedWalks:
+        """The run records of a study's data (:class:`reports.data.StudyData`): those its check
+        read, and the folder's files for any other."""
+        return cls(data.folder, getattr(data, "runs", None))
 
     def record(self, terrain: str, evaluator: str, m: int, run: int) -> RunRecord | str:
         """The run record of one run, or why there is none to read (a sentence)."""
         key = (str(terrain), str(evaluator), int(m), int(run))
         if key not in self._records:
+            given = self._read.get(key)
             try:
-                found: RunRecord | str = study_folder.read_run(self.folder, *key)
+                if given is None:
+                    self.files_read += 1
+                found: RunRecord | str = (
+                    study_folder.read_run(self.folder, *key) if given is None else given
+                )
             except StudyConfigError as exc:
                 found = f"its run file does not read ({exc})"
             else:

@@ -158,7 +158,7 @@ def variant_claims(
     runs = _runs(results, evaluator)
     best = best_runs(runs, evaluator)
     if replay and not best.empty:
-        recorded = RecordedWalks(data.folder) if recorded is None else recorded
+        recorded = RecordedWalks.of(data) if recorded is None else recorded
         found, _ = recorded.crossings(best)
         best = best.assign(crossings=[found.get(i) for i in best.index])
     cycles = runs[pd.to_numeric(runs["cycles_to_max"], errors="coerce").notna()][
@@ -299,7 +299,7 @@ def sensitivity(
     learners = [e for e in data.evaluators if data.is_learner(e)]
     if len(learners) < 2:
         return None
-    recorded = RecordedWalks(data.folder) if recorded is None else recorded
+    recorded = RecordedWalks.of(data) if recorded is None else recorded
     paper = paper_parameters()
     replicates = int(data.meta.config.get("replicates") or 1)
     per = max(1, int(data.meta.runs or 1) // replicates)

@@ -295,7 +295,7 @@ def walk_figures(
         for g in entry["gaits"]
     ]
     primary = numbers["study"]["primary_evaluator"]
-    recorded = RecordedWalks(data.folder) if recorded is None else recorded
+    recorded = RecordedWalks.of(data) if recorded is None else recorded
     walks, problems = recorded.walks((name, primary, m, g["run"]) for name, m, _, g in cells)
     optimum = {
         (row["terrain"], int(m)): cell["optimum"]

@@ -14,6 +14,9 @@ the row and what is wrong, before a report is built of it:
 - each row is what its run file records (:func:`check_rows_against_runs`: distance, actions,
   advances, where a stuck walk stopped, seed, cycles).
 
+The run files the check read are handed back (:class:`~planner.study.records.RunRecord` by
+``(terrain, evaluator, m, run)``), so that what is built of the folder reads none of them again.
+
 A folder without ``study.json`` (a bare table) gets only the checks that need none of it.
 """
 
@@ -26,7 +29,7 @@ from typing import Any
 
 from planner.study._files import load_json
 from planner.study._records import COUNT_COLUMNS, check_run
-from planner.study.records import StudyMeta
+from planner.study.records import RunRecord, StudyMeta
 from terrainkit.errors import StudyConfigError
 
 __all__ = ["check_rows_against_meta", "check_rows_against_runs", "close"]
@@ -158,9 +161,15 @@ def _check_the_runs(path: Path, rows: list[dict[str, Any]], meta: StudyMeta) -> 
 _RECORDED = ("seed", "cycles", "cycles_to_max", "stopped_at", *COUNT_COLUMNS, "violations")
 
 
-def check_rows_against_runs(folder: Path, path: Path, frame: Any) -> None:
+RunKey = tuple[str, str, int, int]
+
+
+def check_rows_against_runs(folder: Path, path: Path, frame: Any) -> dict[RunKey, RunRecord]:
     """Refuse a results table whose rows are not what their run files record (each run file
-    read once, without following links, bounded, checked as a whole run).
+    read once, without following links, bounded, checked as a whole run of its row: key,
+    terrain, evaluator, m and run).
+
+    Returns every run file read, as its record, by ``(terrain, evaluator, m, run)``.
 
     Raises
     ------
@@ -170,12 +179,14 @@ def check_rows_against_runs(folder: Path, path: Path, frame: Any) -> None:
     from planner.actions import format_actions
     from planner.study.tasks import run_filename
 
+    read: dict[RunKey, RunRecord] = {}
     for number, row in enumerate(_rows(frame), start=1):
         key = f"{row['terrain']}/{row['evaluator']}/m{row['m']}/r{row['run']}"
         relative = f"runs/{run_filename(key)}"
         where = f"{path}: row {number}"
         record, why = load_json(folder, relative)
-        wrong = why if record is None else check_run(record, {"key": key})
+        expected = {name: row[name] for name in ("terrain", "evaluator", "m", "run")}
+        wrong = why if record is None else check_run(record, {"key": key, **expected})
         if wrong is not None:
             raise StudyConfigError(
                 f"{where} (the run {key}): its run file {folder / relative} is no whole run "
@@ -206,3 +217,9 @@ def check_rows_against_runs(folder: Path, path: Path, frame: Any) -> None:
                     f"{where}, column {column!r}: {stated!r} where its run file records "
                     f"{result.get(column)!r}"
                 )
+        # made a record now: its tuples leave the garbage collector's lists, where a folder's
+        # thousands of JSON lists kept until the report needs them made every collection slower
+        read[row["terrain"], row["evaluator"], int(row["m"]), int(row["run"])] = RunRecord.checked(
+            record
+        )
+    return read

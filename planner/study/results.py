@@ -308,12 +308,17 @@ def read_results(out: str | Path) -> Any:
     return frame
 
 
-def verify_results(out: str | Path, frame: Any, meta: StudyMeta) -> None:
+def verify_results(
+    out: str | Path, frame: Any, meta: StudyMeta
+) -> Mapping[tuple[str, str, int, int], RunRecord]:
     """Check ``results.csv`` (``frame``, as :func:`read_results` read it) against the folder's
     ``study.json`` (``meta``) and run files before anything is built of it: every row a run of
     the study and every run a row, legal actions of the study's robot, distances the sum of
     their advances and never beyond the optimum of their cell, and each row what its run file
     records (:mod:`planner.study._verify`).
+
+    Returns the run files it read, each as its record (:class:`RunRecord`) by ``(terrain,
+    evaluator, m, run)``: what is built of the folder need not read them again.
 
     Raises
     ------
@@ -323,7 +328,7 @@ def verify_results(out: str | Path, frame: Any, meta: StudyMeta) -> None:
     folder = Path(out)
     path = folder / "results.csv"
     check_rows_against_meta(path, frame, meta)
-    check_rows_against_runs(folder, path, frame)
+    return check_rows_against_runs(folder, path, frame)
 
 
 def read_complexity(out: str | Path) -> Any:
