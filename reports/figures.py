@@ -1,11 +1,13 @@
 """The report's figures, drawn with matplotlib (its object API) and returned as inline SVG markup.
 
-Every figure takes its colours from seaborn's "deep" palette (:func:`palette`, which imports
-seaborn when a figure first asks for it: importing this module does not). The statistical marks
-seaborn would draw are drawn here at a fraction of its time, measured on the paper study's report:
-Fig. 5's violins (the distribution of the cycles per m) with matplotlib's ``violinplot``, and the
-complexity figure's regression bands as seaborn's ``regplot`` draws them but with the bootstrap
-batched (:func:`_regression_band`).
+Every figure takes its colours from seaborn's "deep" palette (:func:`palette`), and seaborn
+draws what matplotlib alone does not place: Fig. 5's runs as a swarm per m (``swarmplot``, in
+:func:`_mark_censored`). seaborn is imported by the figures that use it, when first drawn:
+importing this module does not. Two of its statistical marks are drawn here instead, at a
+fraction of its time (measured on the paper study's report, docs/report.md): Fig. 5's violins
+(the distribution of the cycles per m) with matplotlib's ``violinplot``, and the complexity
+figure's regression bands as seaborn's ``regplot`` draws them but with the bootstrap batched
+(:func:`_regression_band`).
 """
 
 from __future__ import annotations
@@ -26,7 +28,6 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from reports._stats import (
-    JITTER_CENSORED,
     JITTER_OBSTACLES,
     REGRESSION_BANDS,
     RESAMPLES,
@@ -292,30 +293,57 @@ def cycles_figure(
     return Markup('<div class="panels">' + "".join(panels) + "</div>")
 
 
+#: The dots of Fig. 5: runs that reached the exact optimum, and those that never did.
+REACHED, CENSORED = "reached the optimum", "never reached it (censored)"
+_DOT_COLOURS = {REACHED: "#08519c", CENSORED: "#cb181d"}
+
+
 def _mark_censored(ax: Any, part: pd.DataFrame, ms: Sequence[int]) -> None:
     """Every run as a dot over its box, hollow where it never reached the exact optimum (its
-    cycles to the optimum are censored), and per m how many were censored."""
+    cycles to the optimum are censored), and per m how many were censored.
+
+    The dots of each m are a swarm (seaborn's ``swarmplot``: each dot moved sideways just
+    enough to touch no other, at its exact cycles), which matplotlib alone does not place: ties
+    stay countable, and no random jitter is drawn."""
+    import seaborn as sns
+
     if "optimal_distance" not in part.columns or part["optimal_distance"].isna().all():
         return
     runs = cycles_to_optimum(part)
-    jitter = generator(JITTER_CENSORED).uniform(-0.18, 0.18, len(runs))  # a stable SVG
-    x = np.array([ms.index(m) for m in runs["m"]], dtype=float) + jitter
-    y = runs["cycles_to_max"].astype(float).to_numpy()
-    censored = runs["censored_at"].notna().to_numpy(dtype=bool)
-    ax.scatter(
-        x[~censored], y[~censored], s=9, color="#08519c", zorder=3, label="reached the optimum"
+    dots = pd.DataFrame(
+        {
+            "m": runs["m"].astype(int).to_numpy(),
+            "cycles": runs["cycles_to_max"].astype(float).to_numpy(),
+            "run": np.where(runs["censored_at"].notna().to_numpy(dtype=bool), CENSORED, REACHED),
+        }
     )
-    if censored.any():
-        ax.scatter(
-            x[censored],
-            y[censored],
-            s=16,
-            facecolors="none",
-            edgecolors="#cb181d",
-            linewidths=0.9,
-            zorder=3,
-            label="never reached it (censored)",
-        )
+    before = len(ax.collections)
+    sns.swarmplot(
+        data=dots,
+        x="m",
+        y="cycles",
+        hue="run",
+        order=list(ms),
+        hue_order=[REACHED, CENSORED],
+        palette=_DOT_COLOURS,
+        size=3.6,
+        linewidth=0.9,
+        legend=False,
+        warn_thresh=1.0,  # a crowded swarm is drawn as it is, without a warning
+        zorder=3,
+        ax=ax,
+    )
+    hollow = matplotlib.colors.to_rgba(_DOT_COLOURS[CENSORED])
+    for k, points in enumerate(ax.collections[before:]):  # seaborn's swarms, one per m
+        faces = np.asarray(points.get_facecolors())
+        censored = np.all(np.isclose(faces, hollow), axis=1)
+        points.set_edgecolors(faces.copy())
+        faces[censored] = (0.0, 0.0, 0.0, 0.0)  # the censored hollow
+        points.set_facecolors(faces)
+        points.set_gid(f"swarm-{k}")
+    for label, colour in _DOT_COLOURS.items():  # the legend's entries (no dots of their own)
+        face = "none" if label == CENSORED else colour
+        ax.scatter([], [], s=13, facecolors=face, edgecolors=colour, linewidths=0.9, label=label)
     for m, group in runs.groupby("m", sort=True):
         k = int(group["censored_at"].notna().sum())
         ax.text(

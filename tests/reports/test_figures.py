@@ -299,3 +299,57 @@ def test_walk_strip_labels_do_not_overlap_and_obstacles_are_named() -> None:
     named = re.findall(r'<text class="obstacle-id"[^>]*>([^<]+)</text>', svg)
     in_view = [f["id"] for f in document["features"] if f.get("id", "").startswith("rock")]
     assert sorted(named) == sorted(in_view)
+
+
+def test_fig5_swarms_hold_every_run_at_table4s_numbers(real_out: Path) -> None:
+    """Fig. 5's dots are seaborn's swarm of each m's runs: at their exact cycles (Table 4's n,
+    min, quartiles, max of the same runs), hollow as many as Table 4 counts censored, and no
+    dot over another (the beeswarm; the uniform jitter they replace could overlap)."""
+    import matplotlib
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from reports.build import compute_numbers
+    from reports.data import load_study_output
+    from reports.figures import _STYLE, _mark_censored, _tight_svg
+
+    data = load_study_output(real_out)
+    numbers = compute_numbers(data)
+    primary = numbers["study"]["primary_evaluator"]
+    results = data.results[data.results["evaluator"] == primary]
+    table4 = {(row["terrain"], row["m"]): row for row in numbers["table4"]}
+    checked = 0
+    for terrain, part in results.groupby("terrain"):
+        ms = sorted(part["m"].unique())
+        with matplotlib.rc_context(_STYLE):
+            fig = Figure(figsize=(4.0, 3.4))
+            ax = fig.subplots()
+            _mark_censored(ax, part, ms)
+            _tight_svg(fig)  # drawn: the swarm is laid out at draw time
+        swarms = [c for c in ax.collections if (c.get_gid() or "").startswith("swarm-")]
+        assert len(swarms) == len(ms)
+        for swarm in swarms:
+            xy = np.asarray(swarm.get_offsets(), dtype=float)
+            m = ms[round(float(np.median(xy[:, 0])))]
+            assert np.all(np.abs(xy[:, 0] - ms.index(m)) < 0.45)  # within its m's slot
+            row = table4[terrain, int(m)]
+            cycles = np.sort(xy[:, 1])
+            own = np.sort(part.loc[part["m"] == m, "cycles_to_max"].to_numpy(float))
+            assert cycles == pytest.approx(own, abs=1e-6)  # every run at its own cycles
+            ours = row["ours"]
+            assert len(cycles) == ours["n"]
+            assert (cycles[0], cycles[-1]) == pytest.approx((ours["min"], ours["max"]), abs=1e-6)
+            q1, median, q3 = np.quantile(cycles, [0.25, 0.5, 0.75], method="hazen")
+            assert (q1, median, q3) == pytest.approx(
+                (ours["q1"], ours["median"], ours["q3"]), abs=1e-6
+            )
+            hollow = np.asarray(swarm.get_facecolors())[:, 3] == 0
+            assert int(hollow.sum()) == row["to_optimum"]["censored"]
+            # no dot over another: centres at least the two radii apart, in display points
+            centres = ax.transData.transform(xy)
+            radius = (np.sqrt(swarm.get_sizes()[0]) + swarm.get_linewidth()[0]) / 2 * fig.dpi / 72
+            gaps = np.hypot(*(centres[:, None, :] - centres[None, :, :]).transpose(2, 0, 1))
+            apart = gaps[np.triu_indices(len(centres), 1)]
+            assert np.all(apart >= 2 * radius * (1 - 1e-6))
+            checked += 1
+    assert checked >= 6
