@@ -40,6 +40,7 @@ import numpy as np
 import shapely
 
 from terrainkit._format import feature_id, features_of, id_key, is_obstacle
+from terrainkit._names import WALK_CHECKS  # the walk checks' entry-point group
 from terrainkit._overlaps import overlap_problems
 from terrainkit._schema import (  # noqa: F401  (the fuzz tests reach the helpers here)
     _schema_errors,
@@ -49,9 +50,10 @@ from terrainkit._schema import (  # noqa: F401  (the fuzz tests reach the helper
 )
 from terrainkit.classify import Classification, survey
 from terrainkit.context import MapContext
+from terrainkit.errors import TerrainFileError
 from terrainkit.frame import is_local_marker
 from terrainkit.io import Reading, Source, internal_error
-from terrainkit.problems import Problem
+from terrainkit.problems import CATALOGUE, Problem
 from terrainkit.robot import Robot, default_robot
 from terrainkit.terrain import Terrain
 
@@ -204,11 +206,6 @@ def validate_reading(
     return problems
 
 
-#: The entry-point group of the walk checks (``validate --walk``); the planner registers its
-#: own (the core imports nothing of it).
-WALK_CHECKS = "terrainkit.walk_checks"
-
-
 def walk_checks() -> dict[str, Callable[..., list[Problem]]]:
     """The registered walk checks by name (entry points of :data:`WALK_CHECKS`), loaded."""
     from importlib.metadata import entry_points
@@ -232,6 +229,9 @@ def _run(name: str, stage: Callable[[], list[Problem]]) -> list[Problem]:
         return stage()
     except RecursionError:
         return [Problem.of("json-invalid", "nested too deeply to be checked")]
+    except TerrainFileError as exc:  # the map's path cannot carry this robot (path-bend)
+        code = exc.code if exc.code in CATALOGUE else "internal-error"
+        return [Problem(code, "error", exc.reason, exc.feature, exc.feature_id)]
     except Exception as exc:  # reported as internal-error, never raised: the run goes on
         return [internal_error(exc, name)]
 

@@ -1,37 +1,40 @@
-"""``terrainkit classify``: the paper's obstacle description of one terrain file."""
+"""``terrainkit classify``: the paper's obstacle description of one terrain file.
+
+The command is declared with click and light modules only; the work (numpy, pandas, shapely)
+is imported when it runs, so completing an option (TAB) answers at once.
+"""
 
 from __future__ import annotations
 
 import csv
 import io
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import click
-import numpy as np
-import pandas as pd
-import shapely
 
-from terrainkit._csv_cells import neutralise_frame
-from terrainkit._io import write_atomic
-from terrainkit._ogr_write import DRIVER_OF_FORMAT, flat_properties, output_format
-from terrainkit._qgis_style import layer_styles, qml
-from terrainkit.classify import Classification
-from terrainkit.classify import classify as classify_terrain
+from terrainkit._names import DRIVER_OF_FORMAT
 from terrainkit.cli._common import (
     check_not_input,
     dumps_json,
     emit,
+    heightmap_context,
+    heightmap_options,
     layer_option,
     load_map,
     map_context,
     output_members,
+    path_option,
     read_start_layer,
     robot_option,
     start_layer_option,
     start_option,
 )
 from terrainkit.errors import ParameterError
-from terrainkit.io import describe
+from terrainkit.problems import listed
+
+if TYPE_CHECKING:
+    from terrainkit.classify import Classification
 
 __all__ = ["classify"]
 
@@ -44,6 +47,8 @@ _FORMATS = ["table", "json", "csv", "geojson", *DRIVER_OF_FORMAT]
 @robot_option
 @start_option
 @layer_option
+@path_option
+@heightmap_options
 @start_layer_option
 @click.option(
     "--distance",
@@ -94,6 +99,10 @@ def classify(
     start: tuple[float, float, float] | None,
     layer: str | None,
     start_layer: str | None,
+    path_file: str | None,
+    step_height: float | None,
+    cell_size: float | None,
+    ground_window: float | None,
     distance: float | None,
     fmt: str | None,
     driver: str | None,
@@ -108,12 +117,18 @@ def classify(
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
     """
+    from terrainkit._io import write_atomic
+    from terrainkit._ogr_write import flat_properties, output_format
+    from terrainkit._qgis_style import qml
+    from terrainkit.classify import classify as classify_terrain
+
     fmt, driver = output_format(fmt, driver, output)
     options = dict(_creation_option(text) for text in creation_options)
     if options and fmt != "ogr":
         raise ParameterError(f"--co: creation options are for GDAL output, not --format {fmt}")
     start = read_start_layer(map_path, start_layer, start)
-    context = map_context(robot_path, start, layer)
+    heights = heightmap_context(step_height, cell_size, ground_window)
+    context = map_context(robot_path, start, layer, heights, path_file)
     terrain = load_map(map_path, context)
     result = classify_terrain(terrain, context.robot, distance)
     inputs = (map_path,) + ((robot_path,) if robot_path else ())
@@ -148,7 +163,9 @@ def _write_gis(
     result: Classification, output: str, driver: str, options: dict[str, str], style: bool
 ) -> None:
     """The classified terrain through GDAL, with its QGIS style (layer_styles or .qml)."""
+    from terrainkit._io import write_atomic
     from terrainkit._ogr_write import layer_files, write_ogr
+    from terrainkit._qgis_style import layer_styles, qml
 
     document = result.to_geojson()
     present = {"obstacles"} | {
@@ -170,6 +187,8 @@ def _status(result: Classification) -> int:
     """The exit status from the one verdict (:attr:`Classification.findings`): 1 when a
     finding is an error, else 0. A path that misses the map is also said on stderr: the
     outputs describe an empty path, which is no answer."""
+    from terrainkit.io import describe
+
     for problem in result.findings:
         if problem.code == "path-misses-map":
             click.echo(f"terrainkit: error: {describe(problem, result.terrain.source)}", err=True)
@@ -179,6 +198,12 @@ def _status(result: Classification) -> int:
 def _csv(result: Classification) -> str:
     """The records, then one row per obstacle off the path (``placement`` says which), with
     its stretch along the walk: every obstacle of the map is in the file."""
+    import numpy as np
+    import pandas as pd
+    import shapely
+
+    from terrainkit._csv_cells import neutralise_frame
+
     records = result.records.drop(columns="features").copy()
     joined = [";".join(str(i) for i in ids) for ids in records["ids"]]
     records["ids"] = pd.Series(joined, index=records.index, dtype=object)  # text when empty too
@@ -256,12 +281,12 @@ def _table(result: Classification) -> str:
     for v in result.violations:
         lines.append(
             f"violation: pair {v.pair} has large obstacles in both workspaces at trunk "
-            f"u = {v.at:g} mm (left {', '.join(map(str, v.left))}; "
-            f"right {', '.join(map(str, v.right))})"
+            f"u = {v.at:g} mm (left {listed(map(str, v.left))}; "
+            f"right {listed(map(str, v.right))})"
         )
     conflicts = result.survey.start_conflicts
     for leg, ids in conflicts:
-        lines.append(f"error: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
+        lines.append(f"error: at the start, foot {leg} stands on {listed(map(str, ids))}")
     lines.append(_verdict(result, bool(conflicts)))
     return "\n".join(lines) + "\n"
 
