@@ -13,9 +13,8 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-import pandas as pd
 
-from terrainkit._method import Violation
+from terrainkit._method import PathTable, Violation
 from terrainkit.lanes import TOLERANCE
 from terrainkit.problems import Problem
 from terrainkit.robot import Robot, leg_named
@@ -28,15 +27,15 @@ def path_findings(
     terrain: Terrain,
     robot: Robot,
     distance: float,
-    records: pd.DataFrame,
+    records: PathTable,
     violations: Sequence[Violation],
     start_conflicts: Sequence[tuple[str, tuple[str | int, ...]]],
     bounds: np.ndarray,
 ) -> tuple[Problem, ...]:
     """Every finding about a path section, in the order start, misses-the-map, impassable,
-    violations: :attr:`terrainkit.classify.Classification.findings` (its ``records`` and
-    ``violations``, and its survey's ``start_conflicts`` and obstacle ``bounds`` in the walking
-    frame)."""
+    violations: :attr:`terrainkit.classify.Classification.findings` (its records, as the
+    columns of a :class:`~terrainkit._method.PathTable`, and ``violations``, and its survey's
+    ``start_conflicts`` and obstacle ``bounds`` in the walking frame)."""
     index_of: dict[Any, int] = {}
     for fid, index in zip(terrain.ids, terrain.indices, strict=True):
         index_of.setdefault(fid, index)
@@ -55,16 +54,18 @@ def path_findings(
     missed = _misses_map(terrain, robot, distance, bounds)
     if missed is not None:
         problems.append(Problem.of("path-misses-map", missed))
-    impassable = records["class"].to_numpy() == "impassable"
-    for row in records[impassable].to_dict("records") if impassable.any() else ():
-        ids = tuple(row["ids"])
+    impassable = np.flatnonzero(records.classes == "impassable").tolist()
+    lengths, starts, ends = (records.length, records.u_start, records.u_end)
+    for k in impassable:
+        ids = tuple(records.ids[k])
         problems.append(
             Problem.of(
                 "impassable-on-path",
-                f"impassable obstacle {_names(ids)} on the {row['side']} side within distance "
-                f"{distance:g}: {row['length']:g} mm along the path (u {row['u_start']:g} "
-                f"to {row['u_end']:g}), longer than max_crossing ({robot.max_crossing:g})",
-                row["features"][0],
+                f"impassable obstacle {_names(ids)} on the {records.sides[k]} side within "
+                f"distance {distance:g}: {float(lengths[k]):g} mm along the path (u "
+                f"{float(starts[k]):g} to {float(ends[k]):g}), longer than max_crossing "
+                f"({robot.max_crossing:g})",
+                records.features[k][0],
                 ids[0],
             )
         )

@@ -7,21 +7,26 @@ every limit is decided within :data:`~terrainkit.lanes.TOLERANCE` (docs/method.m
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 
 from terrainkit.lanes import SIDES, TOLERANCE, Intervals
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
+if TYPE_CHECKING:  # pandas is imported when a records frame is first built
+    import pandas as pd
+
 __all__ = [
     "CLASSES",
+    "PathTable",
     "Violation",
     "class_index",
     "obstacle_class",
     "path_records",
+    "path_table",
+    "records_frame",
     "violations",
 ]
 
@@ -70,12 +75,29 @@ def _classes(lengths: np.ndarray, robot: Robot) -> np.ndarray:
     return np.asarray(CLASSES, dtype=object)[class_index(lengths, robot)]
 
 
-def path_records(
-    terrain: Terrain, robot: Robot, intervals: Intervals, distance: float
-) -> pd.DataFrame:
-    """The records of the path section of a walk of ``distance`` mm: one row per side's
-    interval that reaches into it (within :data:`TOLERANCE`), by position along the path,
-    with the columns of :class:`terrainkit.classify.Classification` ``records``."""
+@dataclass(frozen=True, eq=False)
+class PathTable:
+    """The records of a path section as plain columns, in record order: what
+    :func:`records_frame` makes the ``records`` DataFrame of, and what the verdict
+    (:mod:`terrainkit._findings`) and the counts read without building it."""
+
+    ids: list[tuple[str | int, ...]]
+    sides: list[str]
+    length: np.ndarray
+    classes: np.ndarray
+    u_start: np.ndarray
+    u_end: np.ndarray
+    enters_at: np.ndarray
+    features: list[tuple[int, ...]]
+
+    def __len__(self) -> int:
+        return len(self.sides)
+
+
+def path_table(terrain: Terrain, robot: Robot, intervals: Intervals, distance: float) -> PathTable:
+    """The records of the path section of a walk of ``distance`` mm: one per side's interval
+    that reaches into it (within :data:`TOLERANCE`), by position along the path (see
+    :func:`path_records`)."""
     rear, front = robot.reach
     ids: list[Any] = []
     features: list[tuple[int, ...]] = []
@@ -97,21 +119,47 @@ def path_records(
     # by position along the path, left before right at one position (both sorts are stable)
     order = np.lexsort((np.array([side == "right" for side in sides], dtype=bool), u_start))
     pick = order.tolist()
+    return PathTable(
+        ids=[ids[k] for k in pick],
+        sides=[sides[k] for k in pick],
+        length=length[order],
+        classes=_classes(length[order], robot),
+        u_start=u_start[order],
+        u_end=u_end[order],
+        enters_at=_enters_at(u_start[order] - front),
+        features=[features[k] for k in pick],
+    )
+
+
+def records_frame(table: PathTable) -> pd.DataFrame:
+    """The ``records`` DataFrame of a :class:`PathTable`, with the columns of
+    :class:`terrainkit.classify.Classification` ``records``."""
+    import pandas as pd
+
     records = pd.DataFrame(
         {
-            "ids": _objects([ids[k] for k in pick]),
-            "side": _objects([sides[k] for k in pick]),
-            "length": length[order],
-            "class": _classes(length[order], robot),
-            "u_start": u_start[order],
-            "u_end": u_end[order],
-            "enters_at": _enters_at(u_start[order] - front),
-            "features": _objects([features[k] for k in pick]),
+            "ids": _objects(table.ids),
+            "side": _objects(table.sides),
+            "length": table.length,
+            "class": table.classes,
+            "u_start": table.u_start,
+            "u_end": table.u_end,
+            "enters_at": table.enters_at,
+            "features": _objects(table.features),
         }
     )
     records["side"] = records["side"].astype(object)  # plain text cells, not pandas' str dtype
     records["class"] = records["class"].astype(object)
     return records
+
+
+def path_records(
+    terrain: Terrain, robot: Robot, intervals: Intervals, distance: float
+) -> pd.DataFrame:
+    """The records of the path section of a walk of ``distance`` mm: one row per side's
+    interval that reaches into it (within :data:`TOLERANCE`), by position along the path,
+    with the columns of :class:`terrainkit.classify.Classification` ``records``."""
+    return records_frame(path_table(terrain, robot, intervals, distance))
 
 
 def _enters_at(beyond: np.ndarray) -> np.ndarray:

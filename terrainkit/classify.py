@@ -18,19 +18,20 @@ import threading
 from collections import OrderedDict
 from dataclasses import dataclass, field
 from functools import cached_property
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
 import shapely
 
 from terrainkit import _validation
 from terrainkit._findings import path_findings
 from terrainkit._method import (
     CLASSES,
+    PathTable,
     Violation,
     obstacle_class,
-    path_records,
+    path_table,
+    records_frame,
     violations,
 )
 from terrainkit._util import gc_paused
@@ -39,6 +40,9 @@ from terrainkit.lanes import measure as _measure
 from terrainkit.problems import Problem
 from terrainkit.robot import LEGS, Robot
 from terrainkit.terrain import Terrain
+
+if TYPE_CHECKING:  # pandas is imported when ``records`` is first asked for
+    import pandas as pd
 
 __all__ = [
     "CLASSES",
@@ -68,15 +72,21 @@ class Classification:
 
     ``records`` has one row per obstacle interval per side on the path, with the columns
     ``ids, side, length, class, u_start, u_end, enters_at`` (and ``features``, the feature
-    indices behind ``ids``).
+    indices behind ``ids``), built on first use from the same columns the verdict and the
+    counts read (``validate`` never builds it).
     """
 
     terrain: Terrain
     robot: Robot
     distance: float
-    records: pd.DataFrame = field(repr=False)
+    _table: PathTable = field(repr=False)
     violations: tuple[Violation, ...]
     survey: Survey = field(repr=False)
+
+    @cached_property
+    def records(self) -> pd.DataFrame:
+        """One row per obstacle interval per side on the path (see the class)."""
+        return records_frame(self._table)
 
     @property
     def intervals(self) -> Intervals:
@@ -88,8 +98,8 @@ class Classification:
         """Obstacles on the path per class and side: ``small_left``, ..., ``impassable_right``."""
         counts = {f"{c}_{s}": 0 for s in SIDES for c in ("small", "large")}
         counts |= {f"impassable_{s}": 0 for s in SIDES}
-        records = self.records
-        for cls, side in zip(records["class"].tolist(), records["side"].tolist(), strict=True):
+        table = self._table
+        for cls, side in zip(table.classes.tolist(), table.sides, strict=True):
             counts[f"{cls}_{side}"] += 1
         return counts
 
@@ -98,7 +108,7 @@ class Classification:
         """Where each obstacle lies (in the order of ``terrain.ids``): ``on_path`` (in a record),
         ``off_path`` (within the path section's stretch along the walk, but outside both
         lanes) or ``outside_section`` (behind the start or beyond the section)."""
-        on_path = {index for row in self.records["features"] for index in row}
+        on_path = {index for row in self._table.features for index in row}
         if not len(self.terrain.geometries):
             return ()
         rear, front = self.robot.reach
@@ -132,7 +142,7 @@ class Classification:
             self.terrain,
             self.robot,
             self.distance,
-            self.records,
+            self._table,
             self.violations,
             self.survey.start_conflicts,
             self.survey.bounds,
@@ -336,10 +346,10 @@ class Survey:
         distance = self.default_distance if distance is None else float(distance)
         intervals = self.intervals
         with gc_paused(), np.errstate(all="ignore"):
-            records = path_records(self.terrain, self.robot, intervals, distance)
+            table = path_table(self.terrain, self.robot, intervals, distance)
         with np.errstate(all="ignore"):
             found = violations(self.robot, intervals, distance)
-        return Classification(self.terrain, self.robot, distance, records, found, self)
+        return Classification(self.terrain, self.robot, distance, table, found, self)
 
 
 class _Surveys(OrderedDict):  # type: ignore[type-arg]
