@@ -58,7 +58,8 @@ def _signature(value: Any, key: Any = None) -> Any:
         return value
     if isinstance(value, int | float):
         sign = "nan" if value != value else (value > 0) - (value < 0)
-        return (type(value).__name__, sign, math.isinf(value) if sign != "nan" else False)
+        # an int is never infinite (and one beyond a double's range has no float to ask)
+        return (type(value).__name__, sign, isinstance(value, float) and math.isinf(value))
     if isinstance(value, str):
         return value if key in ("type", "kind") else ("str",)
     if isinstance(value, list):
@@ -117,10 +118,12 @@ def _may_be_start(feature: Any) -> bool:
 def schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
     """Schema errors the core has not already reported (the core's messages are more precise)."""
     covered = {p.feature for p in core if p.severity == "error" or p.code == "geometry-missing"}
-    top_level = any(p.feature is None and p.severity == "error" for p in core)
-    problems = []
     # The core reads no feature of a document it refuses at the top level.
     vetted = not any(p.code in _UNREAD_CODES for p in core)
+    if vetted and _plainly_valid(data, covered):
+        return []  # what nearly every file of a dataset is: no validator is even built
+    top_level = any(p.feature is None and p.severity == "error" for p in core)
+    problems = []
     # The schema's "at most one start" is the core's start-multiple, which names the feature.
     starts_reported = any(p.code == "start-multiple" for p in core)
     for where, text, keyword in _schema_errors(data, covered, vetted):
@@ -136,6 +139,110 @@ def schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
 
 
 _UNREAD_CODES = ("not-feature-collection", "features-invalid")
+
+# --------------------------------------------------------------------------------------------
+# The plain walk: the schema written out for the documents it passes. It answers True only for
+# a document (the ``covered`` features aside) the schema has nothing to say of, and False for
+# anything else, which jsonschema then walks for the messages: it decides no error itself.
+# tests/datasets/test_schema_fast.py checks it against jsonschema, keyword by keyword.
+
+#: The schema's anyGeometry types (what a lane's geometry may be).
+_GEOMETRY_TYPES = frozenset(
+    ("Point", "MultiPoint", "LineString", "MultiLineString", "Polygon", "MultiPolygon")
+) | {"GeometryCollection"}
+_KINDS = ("obstacle", "start", "lane")
+
+
+def _number(value: Any) -> bool:
+    return type(value) is float or type(value) is int
+
+
+def _bbox(value: Any) -> bool:
+    return type(value) is list and len(value) >= 4 and all(map(_number, value))
+
+
+def _plainly_valid(data: Any, covered: set[int | None]) -> bool:
+    """Whether the schema passes ``data`` but for the ``covered`` features, whose coordinates
+    of obstacles and starts the core has read (its rules include the schema's; as
+    :func:`_skeleton`, they are not walked again)."""
+    if type(data) is not dict or data.get("type") != "FeatureCollection":
+        return False
+    features = data.get("features")
+    if type(features) is not list or ("bbox" in data and not _bbox(data["bbox"])):
+        return False
+    starts = 0
+    for index, feature in enumerate(features):
+        if type(feature) is dict:
+            properties = feature.get("properties")
+            starts += type(properties) is dict and properties.get("kind") == "start"
+        if index not in covered and not _plain_feature(feature):
+            return False
+    return starts <= 1 and type(data["type"]) is str
+
+
+def _plain_id(value: Any) -> bool:
+    return type(value) is str or _number(value)
+
+
+def _plain_feature(feature: Any) -> bool:
+    if type(feature) is not dict or "geometry" not in feature:
+        return False
+    if type(feature.get("type")) is not str or feature["type"] != "Feature":
+        return False
+    if "id" in feature and not _plain_id(feature["id"]):
+        return False
+    if "bbox" in feature and not _bbox(feature["bbox"]):
+        return False
+    properties = feature.get("properties")
+    geometry = feature["geometry"]
+    if properties is None:
+        return _plain_obstacle(geometry)
+    if type(properties) is not dict:
+        return False
+    if "id" in properties and not _plain_id(properties["id"]):
+        return False
+    kind = properties.get("kind", "obstacle")
+    if type(kind) is not str or kind not in _KINDS:
+        return False
+    if kind == "lane":
+        return geometry is None or (
+            type(geometry) is dict
+            and type(geometry.get("type")) is str
+            and geometry["type"] in _GEOMETRY_TYPES
+        )
+    if kind == "start":
+        return _plain_start(geometry, properties)
+    height = properties.get("height")
+    return (height is None or _number(height)) and _plain_obstacle(geometry)
+
+
+def _plain_obstacle(geometry: Any) -> bool:
+    """A Polygon or MultiPolygon whose coordinates the core has read."""
+    return (
+        type(geometry) is dict
+        and type(geometry.get("type")) is str
+        and geometry["type"] in ("Polygon", "MultiPolygon")
+        and type(geometry.get("coordinates")) is list
+        and ("bbox" not in geometry or _bbox(geometry["bbox"]))
+    )
+
+
+def _plain_start(geometry: Any, properties: dict[str, Any]) -> bool:
+    """A Point whose coordinates the core has read, a number heading, a distance >= 0."""
+    if "heading" in properties and not _number(properties["heading"]):
+        return False
+    distance = properties.get("distance")
+    if distance is not None and not (_number(distance) and distance >= 0):
+        return False
+    return (
+        type(geometry) is dict
+        and type(geometry.get("type")) is str
+        and geometry["type"] == "Point"
+        and type(geometry.get("coordinates")) is list
+        and ("bbox" not in geometry or _bbox(geometry["bbox"]))
+    )
+
+
 _STAND_IN = {"type": "Feature", "geometry": None, "properties": {"kind": "lane"}}
 _PLACEHOLDER = {
     "Point": [0.0, 0.0],

@@ -30,7 +30,7 @@ from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.io import internal_error
 from terrainkit.repair import fix_file
-from terrainkit.validate import FileReport, validate_file, warm_up
+from terrainkit.validate import FileReport, validate_file
 
 __all__ = ["PATTERNS", "find_terrain_files", "validate_paths"]
 
@@ -87,6 +87,14 @@ def _validate_one(
         return FileReport(str(path), (internal_error(exc, "terrainkit.validate"),))
 
 
+def _warm_up(context: MapContext, distance: float | None, walk: bool) -> None:
+    """Check one bundled terrain before the workers fork, so that each inherits what a first
+    file loads (the lazy imports, the robot's derived values) instead of loading it again."""
+    from terrainkit._data import data_path
+
+    validate_file(data_path("terrains", "paper-3.geojson"), context, distance, walk=walk)
+
+
 def validate_paths(
     paths: Sequence[str | os.PathLike[str]],
     context: MapContext | None = None,
@@ -136,6 +144,6 @@ def validate_paths(
         yield from map(one, items)
         return
     chunk = max(1, min(64, len(items) // (workers * 8)))
-    warm_up()  # before the workers fork: each inherits it instead of doing it again
+    _warm_up(context, distance, walk)  # before the workers fork: each inherits what it loads
     with ProcessPoolExecutor(max_workers=workers, initializer=start_worker) as pool:
         yield from pool.map(one, items, chunksize=chunk)
