@@ -66,7 +66,7 @@ def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
     kinds = text[where]
     quotes = np.flatnonzero(kinds == ord('"'))
     if len(quotes) and np.any(kinds == ord("\\")):
-        quotes = quotes[[not _escaped(raw, int(where[q])) for q in quotes]]
+        quotes = quotes[~_escaped_quotes(kinds, where, quotes)]
     opened = np.zeros(len(kinds), dtype=bool)
     opened[quotes] = True
     inside = np.logical_xor.accumulate(opened)  # a closing quote counts as inside
@@ -104,11 +104,21 @@ def _may_repeat_keys(text: str, data: Any) -> bool:
     return colons != _members(data)
 
 
-def _escaped(raw: bytes, index: int) -> bool:
-    run = 0
-    while index - run - 1 >= 0 and raw[index - run - 1] == 0x5C:  # backslash
-        run += 1
-    return run % 2 == 1
+def _escaped_quotes(kinds: np.ndarray, where: np.ndarray, quotes: np.ndarray) -> np.ndarray:
+    """Which of the ``quotes`` (indices into the structural bytes ``kinds`` at offsets
+    ``where``) follow an odd run of backslashes: all of them at once, from the length of the
+    backslash run that ends at each structural byte (backslashes are structural bytes, so a
+    run is consecutive there and at consecutive offsets)."""
+    slash = kinds == 0x5C
+    n = len(kinds)
+    joined = np.zeros(n, dtype=bool)  # a backslash right after another
+    joined[1:] = slash[1:] & slash[:-1] & (where[1:] == where[:-1] + 1)
+    index = np.arange(n)
+    first = np.maximum.accumulate(np.where(slash & ~joined, index, 0))
+    run = np.where(slash, index - first + 1, 0)  # backslashes in the run ending here
+    before = quotes - 1
+    adjacent = (before >= 0) & slash[before] & (where[before] == where[quotes] - 1)
+    return adjacent & (run[before] % 2 == 1)
 
 
 #: The bytes :func:`within_nesting` looks at, and what each does to the nesting depth.

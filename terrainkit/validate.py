@@ -237,10 +237,13 @@ def _run(name: str, stage: Callable[[], list[Problem]]) -> list[Problem]:
 
 
 def _document(reading: Reading) -> Any:
-    """The parsed JSON of ``reading``. Bytes the reader found nothing wrong with (no problem
-    at all: UTF-8 without a byte-order mark, strict JSON without repeated keys) are standard
-    JSON, which :func:`json.loads` parses to the same values in C, at half the cost of the
-    reader's own parser, whose work is reporting problems."""
+    """The parsed JSON of ``reading``: the reader's, when it kept it (small files). Else bytes
+    the reader found nothing wrong with (no problem at all: UTF-8 without a byte-order mark,
+    strict JSON without repeated keys) are standard JSON, which :func:`json.loads` parses to
+    the same values in C, at half the cost of the reader's own parser, whose work is reporting
+    problems (a large map's reading parses its JSON only when asked)."""
+    if "data" in vars(reading):  # parsed already; the reader does not modify it
+        return reading.data
     if not reading.problems and reading.raw is not None:
         try:
             return json.loads(reading.raw)
