@@ -99,9 +99,14 @@ def _may_repeat_keys(text: str, data: Any) -> bool:
     is accounted for by a member of the parsed objects (a repeated key loses one)."""
     if type(data) not in _NESTED:
         return ":" in text
+    members = _members(data)
+    if text.count(":") == members:
+        # every colon is a member's (one a repeated key lost is a colon more than the
+        # members, as is one inside a string): no bracket scan needed
+        return False
     kinds, outside = _outside_strings(text.encode("utf-8", "surrogatepass"))
     colons = int(np.count_nonzero((kinds == ord(":")) & outside))
-    return colons != _members(data)
+    return colons != members
 
 
 def _escaped_quotes(kinds: np.ndarray, where: np.ndarray, quotes: np.ndarray) -> np.ndarray:

@@ -310,7 +310,7 @@ def _unit_problems(terrain: Terrain, robot: Robot) -> list[Problem]:
     problems = []
     bounds = shapely.bounds(geometries)
     sizes = np.maximum(bounds[:, 2] - bounds[:, 0], bounds[:, 3] - bounds[:, 1])
-    median = float(np.median(sizes))
+    median = _median(sizes)
     if median < robot.max_step * _TINY_FRACTION:
         problems.append(
             Problem.of(
@@ -335,6 +335,19 @@ def _unit_problems(terrain: Terrain, robot: Robot) -> list[Problem]:
             )
         )
     return problems
+
+
+def _median(values: np.ndarray) -> float:
+    """``float(np.median(values))`` of a few sizes (>= 0, never -0.0), without NumPy's
+    machinery for many (and its import of ``numpy.ma``): the middle value, or the mean of the
+    middle two."""
+    ordered = sorted(values.tolist())
+    if not ordered or any(v != v for v in ordered):  # NaN: NumPy's answer
+        return float(np.median(values))
+    middle = len(ordered) // 2
+    if len(ordered) % 2:
+        return float(ordered[middle])
+    return (ordered[middle - 1] + ordered[middle]) / 2
 
 
 def path_problems(result: Classification) -> list[Problem]:
