@@ -7,8 +7,8 @@ largest obstacle the method passes (default :data:`GROUND_WINDOW_FACTOR` times `
 so that a sloping ground with sensor noise well under ``step_height`` yields no obstacle, while a
 rock, a box or a pit narrower than half the window stands out of it. For speed the median is taken
 on a grid a few cells coarse (about :data:`GROUND_CELLS` cells a window) and interpolated back
-bilinearly: a planar slope is reproduced exactly, a curved one to within its curvature over a
-window.
+bilinearly: a planar slope is reproduced exactly, to the raster's edges (extended
+point-symmetrically), a curved one to within its curvature over a window.
 
 Each region becomes one polygon with exact cell edges (the union of its cells, holes kept), with
 the properties ``height_max`` and ``height_min`` (of the cells' heights, NoData left out; ``null``
@@ -28,6 +28,7 @@ Examples
 from __future__ import annotations
 
 import math
+import os
 import warnings
 from collections.abc import Sequence
 from typing import Any
@@ -37,14 +38,18 @@ import shapely
 from scipy import ndimage
 
 from terrainkit import _validation
+from terrainkit.context import GROUND_WINDOW_FACTOR
 from terrainkit.errors import ParameterError
 from terrainkit.robot import Robot, default_robot
+from terrainkit.terrain import Terrain
 
-__all__ = ["GROUND_CELLS", "GROUND_WINDOW_FACTOR", "ground_height", "heightmap_features"]
-
-#: The default ground window is this many times the robot's ``max_crossing`` (l_max) wide: an
-#: obstacle the method can pass covers at most a quarter of it along the walk.
-GROUND_WINDOW_FACTOR = 4.0
+__all__ = [
+    "GROUND_CELLS",
+    "GROUND_WINDOW_FACTOR",
+    "ground_height",
+    "heightmap_features",
+    "read_heightmap",
+]
 #: Cells across a ground window on the coarse grid the median is taken on.
 GROUND_CELLS = 9
 #: The id prefix of the polygons, numbered in raster order from 1.
@@ -63,10 +68,12 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     step = max(1, round(window / cell_size / GROUND_CELLS))
     rows, cols = heights.shape
     pad_r, pad_c = (-rows) % step, (-cols) % step
-    padded = np.pad(heights, ((0, pad_r), (0, pad_c)), constant_values=np.nan)
+    # the last, partial blocks are filled point-symmetrically too: their median sits at their
+    # centre on a slope (NaN padding would shift it by up to half a block)
+    padded = np.pad(heights, ((0, pad_r), (0, pad_c)), mode="reflect", reflect_type="odd")
     blocks = padded.reshape(padded.shape[0] // step, step, padded.shape[1] // step, step)
     blocks = blocks.transpose(0, 2, 1, 3).reshape(blocks.shape[0], blocks.shape[2], step * step)
-    if finite.all() and not (pad_r or pad_c):
+    if finite.all():
         coarse = np.median(blocks, axis=2)
     else:
         with np.errstate(all="ignore"), warnings.catch_warnings():
@@ -74,10 +81,14 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
             coarse = np.nanmedian(blocks, axis=2)
     coarse = np.where(np.isfinite(coarse), coarse, overall)
     size = max(3, round(window / (cell_size * step)) | 1)
+    # the edges are extended point-symmetrically (2 f(edge) - f(inside)): a planar ground stays
+    # planar to the raster's edge and corner, where a repeated edge would bend the median
+    pad = size // 2 + 1
+    coarse = np.pad(coarse, pad, mode="reflect", reflect_type="odd")
     coarse = ndimage.median_filter(coarse, size=size, mode="nearest")
     # block centres sit at (i + 0.5) * step - 0.5 cells: map every cell onto that grid
-    r = (np.arange(rows) + 0.5) / step - 0.5
-    c = (np.arange(cols) + 0.5) / step - 0.5
+    r = (np.arange(rows) + 0.5) / step - 0.5 + pad
+    c = (np.arange(cols) + 0.5) / step - 0.5 + pad
     rr, cc = np.meshgrid(r, c, indexing="ij")
     return ndimage.map_coordinates(coarse, [rr, cc], order=1, mode="nearest")
 
@@ -127,24 +138,105 @@ def heightmap_features(
     missing = ~np.isfinite(grid)
     if nodata is not None:
         missing |= grid == nodata
-    grid = np.where(missing, np.nan, grid)
     robot = default_robot() if robot is None else robot
     window = GROUND_WINDOW_FACTOR * robot.max_crossing if ground_window is None else ground_window
-    window = max(float(window), 3.0 * cell_size)
-    ground = ground_height(grid, cell_size, window)
-    with np.errstate(invalid="ignore"):
-        mask = missing | (np.abs(grid - ground) > step_height)
-    labels, count = ndimage.label(mask)  # 4-neighbourhood, numbered in raster order
+    labels, count, grid = _labelled(grid, missing, cell_size, step_height, float(window))
     return {
         "type": "FeatureCollection",
         "features": _polygons(labels, count, grid, cell_size, origin),
     }
 
 
+def read_heightmap(
+    source: str | os.PathLike[str] | np.ndarray | Sequence[Sequence[float]],
+    *,
+    step_height: float,
+    cell_size: float | None = None,
+    origin: tuple[float, float] | None = None,
+    crs: str | None = None,
+    ground_window: float | None = None,
+    start: tuple[float, float, float] | None = None,
+    robot: Robot | None = None,
+    name: str | None = None,
+) -> Terrain:
+    """A heightmap as a :class:`~terrainkit.terrain.Terrain` (docs/heightmaps.md).
+
+    ``source`` is a raster file (GeoTIFF or any GDAL raster with the ``gis`` extra, an ESRI
+    ASCII grid ``.asc``, a ``.npy`` with ``cell_size``) or a 2-D array of heights, row 0 the
+    north edge, with ``cell_size`` and optionally ``origin`` (the north-west corner of cell
+    (0, 0); default: the middle of the west edge at (0, 0)) and ``crs`` (default: none, mm).
+    ``step_height``, ``cell_size`` and ``ground_window`` are as for
+    :class:`~terrainkit.context.HeightmapOptions` (mm), ``start`` and ``name`` as for
+    :func:`~terrainkit.io.load_terrain`, ``robot`` gives the default ground window.
+
+    Raises
+    ------
+    TerrainFileError
+        The heightmap cannot be read, or its terrain has an error (no start for a raster in a
+        projected CRS, say).
+    ParameterError
+        A parameter is out of its range.
+    """
+    from terrainkit import _raster
+    from terrainkit.context import HeightmapOptions, MapContext
+    from terrainkit.io import check_start_pose, read_raster
+
+    robot = default_robot() if robot is None else robot
+    options = HeightmapOptions(step_height, cell_size, ground_window)
+    context = MapContext(robot, start, heights=options)
+    if isinstance(source, str | os.PathLike):
+        if crs is not None or origin is not None:
+            raise ParameterError(
+                "The 'crs' and 'origin' parameters of read_heightmap are for an array; a file "
+                "has its own",
+                parameter="crs" if crs is not None else "origin",
+            )
+        return context.load(source, name=name)
+    if cell_size is None:
+        raise ParameterError(
+            "The 'cell_size' parameter of read_heightmap is needed for an array (mm).",
+            parameter="cell_size",
+        )
+    try:
+        grid = _raster.array_grid(source, cell_size, origin)
+    except _raster.RasterRefused as exc:
+        raise ParameterError(
+            _validation.message("read_heightmap", "source", "a 2-D array of heights", str(exc)),
+            parameter="source",
+        ) from None
+    if crs is not None:
+        grid = _raster.Grid(grid.heights, grid.cell, grid.origin, crs)
+    heights = HeightmapOptions(step_height, None, options.window(robot))
+    start = check_start_pose(start, "read_heightmap")
+    label = "<heightmap>" if name is None else name
+    return read_raster(label, None, start, heights, grid=grid).checked_terrain()
+
+
+def _labelled(
+    grid: np.ndarray, missing: np.ndarray, cell_size: float, step_height: float, window: float
+) -> tuple[np.ndarray, int, np.ndarray]:
+    """The obstacle regions of ``grid`` (NaN where ``missing``): labels (raster order), their
+    count and the grid with NoData as NaN."""
+    grid = np.where(missing, np.nan, grid) if missing.any() else grid
+    window = max(window, 3.0 * cell_size)
+    ground = ground_height(grid, cell_size, window)
+    with np.errstate(invalid="ignore"):
+        mask = missing | (np.abs(grid - ground) > step_height)
+    labels, count = ndimage.label(mask)  # 4-neighbourhood, numbered in raster order
+    return labels, int(count), grid
+
+
 def _polygons(
-    labels: np.ndarray, count: int, grid: np.ndarray, cell_size: float, origin: tuple[float, float]
+    labels: np.ndarray,
+    count: int,
+    grid: np.ndarray,
+    cell_size: float,
+    origin: tuple[float, float],
+    cell_area: float | None = None,
 ) -> list[dict[str, Any]]:
-    """One Feature per label: the union of its cells' rows of runs, exact cell edges."""
+    """One Feature per label: the union of its cells' rows of runs, exact cell edges
+    (``cell_size`` and ``origin`` in the coordinates' units; ``cell_area`` in mm², default
+    ``cell_size`` squared)."""
     if count == 0:
         return []
     x0, y0 = float(origin[0]), float(origin[1])
@@ -184,7 +276,8 @@ def _polygons(
     for k in range(count):
         parts = boxes[order[bounds[k] : bounds[k + 1]]]
         polygon = shapely.union_all(parts, grid_size=None)
-        polygon = shapely.normalize(polygon)
+        # the runs' corners along a straight edge are collinear: dropped (exactly, tolerance 0)
+        polygon = shapely.normalize(shapely.simplify(polygon, 0.0))
         features.append(
             {
                 "type": "Feature",
@@ -193,7 +286,9 @@ def _polygons(
                     "kind": "obstacle",
                     "height_max": float(high[k]) if math.isfinite(high[k]) else None,
                     "height_min": float(low[k]) if math.isfinite(low[k]) else None,
-                    "area": float(cells[k]) * cell_size * cell_size,
+                    "area": float(cells[k]) * cell_size * cell_size
+                    if cell_area is None
+                    else float(cells[k]) * cell_area,
                 },
                 "geometry": shapely.geometry.mapping(polygon),
             }
