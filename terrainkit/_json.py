@@ -45,17 +45,26 @@ _INT_DIGITS_MESSAGE = "Exceeds the limit"
 def within_nesting(raw: bytes | None, problems: list[Problem]) -> bool:
     """Whether UTF-8 JSON bytes certainly stay within the nesting limit, coordinates included.
 
-    A vectorized scan of the brackets outside strings (only the bytes that matter are looked
-    at); it spares the per-value walk of :func:`nesting_problems` for every file that is not
-    close to the limit, which is every real one.
+    The brackets outside strings, found at C speed (escaped backslashes and quotes removed,
+    every byte but quotes and brackets deleted, what lies between a pair of quotes dropped),
+    then their depth in NumPy; it spares the per-value walk of :func:`nesting_problems` for
+    every file that is not close to the limit, which is every real one. Meant for parsed
+    (valid) JSON text: on other text it may answer False.
     """
     if raw is None or any(p.code == "file-encoding" for p in problems):
         return False
-    kinds, outside = _outside_strings(raw)
-    step = _STEP[kinds]
-    step[~outside] = 0
-    depth = np.cumsum(step, dtype=np.int32)  # narrow types: the scan of a large map stays small
-    return bool(len(step) == 0 or depth.max() <= int(LIMITS["nesting"].value()))
+    # a run of backslashes loses its pairs; a quote after one left over is escaped
+    marks = raw.replace(b"\\\\", b"").replace(b'\\"', b"").translate(None, _NOT_MARKS)
+    brackets = b"".join(marks.split(b'"')[::2])  # every other piece lies inside a string
+    bound = int(LIMITS["nesting"].value())
+    if len(brackets) <= bound:  # no deeper than the brackets it has
+        return True
+    depth = np.cumsum(_STEP[np.frombuffer(brackets, dtype=np.uint8)], dtype=np.int32)
+    return bool(depth.max() <= bound)  # narrow types: the scan of a large map stays small
+
+
+#: Every byte but a quote or a bracket: what :func:`within_nesting` deletes.
+_NOT_MARKS = bytes(b for b in range(256) if b not in b'"[]{}')
 
 
 def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
