@@ -108,14 +108,25 @@ def _may_repeat_keys(text: str, data: Any) -> bool:
     is accounted for by a member of the parsed objects (a repeated key loses one)."""
     if type(data) not in _NESTED:
         return ":" in text
+    # Every member has its colon outside strings, so colons outside >= members, and all colons
+    # >= colons outside: when all colons are as many as the members, none is repeated (the
+    # usual case, decided without the scan and its arrays, several times the text's size).
+    colons = text.count(":")
+    if "\\u" not in text:
+        # The members counted in C: orjson writes one colon per member outside strings, and
+        # inside them the colons of the text's strings (no \u escape can hide one).
+        import orjson  # not at import time: --version imports nothing heavy
+
+        try:
+            if orjson.dumps(data).count(b":") == colons:
+                return False
+        except (TypeError, ValueError):  # an integer past 64 bits, a lone surrogate
+            pass
     members = _members(data)
-    if text.count(":") == members:
-        # every colon is a member's (one a repeated key lost is a colon more than the
-        # members, as is one inside a string): no bracket scan needed
+    if colons == members:
         return False
     kinds, outside = _outside_strings(text.encode("utf-8", "surrogatepass"))
-    colons = int(np.count_nonzero((kinds == ord(":")) & outside))
-    return colons != members
+    return int(np.count_nonzero((kinds == ord(":")) & outside)) != members
 
 
 def _escaped_quotes(kinds: np.ndarray, where: np.ndarray, quotes: np.ndarray) -> np.ndarray:
