@@ -165,6 +165,8 @@ def overlap_problems(terrain: Terrain) -> list[Problem]:
     geometries = terrain.geometries
     if len(geometries) < 2:
         return []
+    if len(geometries) <= _BLOCK and not _boxes_meet(shapely.bounds(geometries)):
+        return []  # no two outlines can meet (nor be copies): nothing to group or measure
     groups = _groups(geometries)
     pairs = _pairs(groups)
     problems: list[Problem] = []
@@ -185,6 +187,17 @@ def overlap_problems(terrain: Terrain) -> list[Problem]:
     more = total - len(problems)
     tail = _tail(more, pairs)
     return problems + ([Problem.of("obstacle-overlap", tail)] if tail else [])
+
+
+def _boxes_meet(bounds: np.ndarray) -> bool:
+    """Whether any two of a few bounding boxes meet (touching counts), or a box is unknown
+    (NaN): the tree's candidates are pairs whose boxes meet, so none means no overlap."""
+    if np.isnan(bounds).any():
+        return True
+    x0, y0, x1, y1 = (bounds[:, k] for k in range(4))
+    meet = (x0[:, None] <= x1) & (x0 <= x1[:, None]) & (y0[:, None] <= y1) & (y0 <= y1[:, None])
+    np.fill_diagonal(meet, False)
+    return bool(meet.any())
 
 
 def _tail(more: int, pairs: _Pairs) -> str | None:
