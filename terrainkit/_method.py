@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from terrainkit.lanes import SIDES, TOLERANCE, Intervals
+from terrainkit.lanes import SIDES, TOLERANCE, Intervals, IntervalSet
 from terrainkit.robot import Robot
 from terrainkit.terrain import Terrain
 
@@ -178,6 +178,29 @@ def _objects(values: list[Any]) -> np.ndarray:
     return cells
 
 
+def _apart(
+    left: IntervalSet,
+    right: IntervalSet,
+    big_left: np.ndarray,
+    big_right: np.ndarray,
+    robot: Robot,
+) -> bool:
+    """Whether every big left interval lies farther from every big right one than a leg
+    workspace spans, by a margin rounding cannot cross: then no pair's workspaces hold both at
+    one trunk position (at any centre, the two ranges of positions are ``gap - max_step``
+    apart), and :func:`violations` has nothing to look for."""
+    starts_l, ends_l = left.starts[big_left], left.ends[big_left]
+    starts_r, ends_r = right.starts[big_right], right.ends[big_right]
+    gaps = np.maximum(starts_l[:, None], starts_r) - np.minimum(ends_l[:, None], ends_r)
+    scale = max(
+        1.0,
+        float(np.abs(np.concatenate([starts_l, ends_l, starts_r, ends_r])).max()),
+        *(abs(c) for c in robot.centers),
+        robot.max_step,
+    )
+    return bool((gaps > robot.max_step + 2 * TOLERANCE + 1e-9 * scale).all())
+
+
 def violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:
     """Every (pair, left interval, right interval) of large-or-impassable obstacles that are in
     the workspaces of both legs of the pair at one trunk position u in [0, distance], each of
@@ -188,6 +211,8 @@ def violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Vio
     slack = 2 * TOLERANCE
     found: list[Violation] = []
     if not len(big_left) or not len(big_right):
+        return ()
+    if _apart(left, right, big_left, big_right, robot):
         return ()
     half = robot.max_step / 2
     for pair, center in enumerate(robot.centers, start=1):
