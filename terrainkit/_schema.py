@@ -88,11 +88,11 @@ def _schema_errors(
         return
     for error in _schema_validator().iter_errors({**skeleton, "features": []}):
         yield list(error.absolute_path), error.message, str(error.validator)
-    # What the schema says of the list as a whole is how many of its items are starts: the
-    # validator sees the same verdict on the features that may be starts alone (it walked
-    # every feature of every file through its "contains" subschema, a third of the time).
-    maybe_starts = [f for f in data["features"] if _may_be_start(f)]
-    for error in _schema_validator("features").iter_errors(maybe_starts):
+    # What the schema says of the list as a whole is how many of its items are starts and how
+    # many paths: the validator sees the same verdict on the features that may be either
+    # alone (it walked every feature of every file through its "contains" subschemas).
+    counted = [f for f in data["features"] if _may_be_counted(f)]
+    for error in _schema_validator("features").iter_errors(counted):
         yield ["features", *error.absolute_path], error.message, str(error.validator)
     feature_validator = _schema_validator("feature")
     for index, feature in enumerate(skeleton["features"]):
@@ -108,11 +108,15 @@ def _schema_errors(
             yield ["features", index, *error.absolute_path], error.message, str(error.validator)
 
 
-def _may_be_start(feature: Any) -> bool:
-    """Whether a feature can match the schema's ``isStart`` (an object whose ``properties`` is
-    an object with ``kind`` "start"); a superset, the validator decides."""
+def _may_be_counted(feature: Any) -> bool:
+    """Whether a feature can match the schema's ``isStart`` or ``isPath`` (an object whose
+    ``properties`` is an object with ``kind`` "start" or "path"); a superset, the validator
+    decides."""
     properties = feature.get("properties") if isinstance(feature, dict) else None
-    return isinstance(properties, dict) and properties.get("kind") == "start"
+    return isinstance(properties, dict) and properties.get("kind") in _COUNTED_KINDS
+
+
+_COUNTED_KINDS = ("start", "path")
 
 
 def schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
@@ -124,8 +128,9 @@ def schema_problems(data: Any, core: Sequence[Problem]) -> list[Problem]:
         return []  # what nearly every file of a dataset is: no validator is even built
     top_level = any(p.feature is None and p.severity == "error" for p in core)
     problems = []
-    # The schema's "at most one start" is the core's start-multiple, which names the feature.
-    starts_reported = any(p.code == "start-multiple" for p in core)
+    # The schema's "at most one start" and "at most one path" are the core's start-multiple and
+    # path-multiple, which name the feature.
+    starts_reported = any(p.code in ("start-multiple", "path-multiple") for p in core)
     for where, text, keyword in _schema_errors(data, covered, vetted):
         feature = where[1] if len(where) > 1 and where[0] == "features" else None
         if (feature is None and top_level) or (feature is not None and feature in covered):

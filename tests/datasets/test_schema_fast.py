@@ -71,6 +71,11 @@ def _with(*changes: tuple[tuple[Any, ...], Any]) -> dict[str, Any]:
 
 _DELETE = object()
 _LANE = {"type": "Feature", "properties": {"kind": "lane"}, "geometry": None}
+_PATH = {
+    "type": "Feature",
+    "properties": {"kind": "path"},
+    "geometry": {"type": "LineString", "coordinates": [[0.0, 0.0], [300.0, 0.0]]},
+}
 _ROCK_GEOMETRY = ("features", ROCK, "geometry")
 _START_PROPERTIES = ("features", START, "properties")
 
@@ -116,6 +121,11 @@ CASES: list[tuple[str, dict[str, Any], str]] = [
     (
         "two-starts",
         _with((("features", len(BASE["features"])), copy.deepcopy(BASE["features"][START]))),
+        "maxContains",
+    ),
+    (
+        "two-paths",
+        _with(*((("features", len(BASE["features"]) + k), copy.deepcopy(_PATH)) for k in (0, 1))),
         "maxContains",
     ),
     (
@@ -210,3 +220,16 @@ def test_fuzz_the_plain_walk_passes_only_what_jsonschema_passes(raw: bytes) -> N
     if vetted and _schema._plainly_valid(data, covered):
         assert full == []
         assert _reference(data) == []
+
+
+def test_the_list_checks_count_paths_as_the_full_walk_does() -> None:
+    # "at most one path" (as "at most one start") is judged on the features that may be one
+    data = next(d for n, d, _ in CASES if n == "two-paths")
+    covered = _covered(data)
+    fast = list(_schema._schema_errors(data, covered, True))
+    assert sorted(fast, key=repr) == sorted(_full_errors(data, covered), key=repr)
+    assert [keyword for _, _, keyword in fast] == ["maxContains"]
+    # the core's path-multiple names the feature: the schema's line is not repeated
+    core = read_terrain(copy.deepcopy(data), name="x").problems
+    assert [p.code for p in core] == ["path-multiple"]
+    assert _schema.schema_problems(data, core) == []
