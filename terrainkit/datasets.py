@@ -30,19 +30,24 @@ from terrainkit.context import MapContext
 from terrainkit.errors import ParameterError, TerrainFileError
 from terrainkit.io import internal_error
 from terrainkit.repair import fix_file
-from terrainkit.validate import FileReport, validate_file, warm_up
+from terrainkit.validate import FileReport, validate_file
 
 __all__ = ["PATTERNS", "find_terrain_files", "validate_paths"]
 
 #: File name patterns searched in folders; ``*.schema.json`` files (JSON Schemas) are skipped.
 PATTERNS: tuple[str, ...] = ("*.geojson", "*.json")
+#: What a folder yields besides, when heightmaps are read (``validate --step-height``).
+RASTER_PATTERNS: tuple[str, ...] = ("*.tif", "*.tiff", "*.asc", "*.npy")
 
 
-def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
+def find_terrain_files(
+    paths: Iterable[str | os.PathLike[str]], *, rasters: bool = False
+) -> list[Path]:
     """The terrain files named by ``paths``: files as given, folders searched recursively.
 
-    Folders yield ``*.geojson`` and ``*.json`` files (not ``*.schema.json``), sorted, without
-    duplicates; the order is the order of ``paths``.
+    Folders yield ``*.geojson`` and ``*.json`` files (not ``*.schema.json``), and with
+    ``rasters`` the heightmaps ``*.tif``, ``*.tiff``, ``*.asc`` and ``*.npy`` too, sorted,
+    without duplicates; the order is the order of ``paths``.
 
     Raises
     ------
@@ -56,7 +61,7 @@ def find_terrain_files(paths: Iterable[str | os.PathLike[str]]) -> list[Path]:
             # Dangling links are kept (and reported as file-missing); folders are not files.
             matches = {
                 p
-                for pattern in PATTERNS
+                for pattern in PATTERNS + (RASTER_PATTERNS if rasters else ())
                 for p in path.rglob(pattern)
                 if p.is_file() or (p.is_symlink() and not p.exists())
             }
@@ -85,6 +90,14 @@ def _validate_one(
         return report
     except Exception as exc:  # one broken file never stops the others
         return FileReport(str(path), (internal_error(exc, "terrainkit.validate"),))
+
+
+def _warm_up(context: MapContext, distance: float | None, walk: bool) -> None:
+    """Check one bundled terrain before the workers fork, so that each inherits what a first
+    file loads (the lazy imports, the robot's derived values) instead of loading it again."""
+    from terrainkit._data import data_path
+
+    validate_file(data_path("terrains", "paper-3.geojson"), context, distance, walk=walk)
 
 
 def validate_paths(
@@ -136,6 +149,6 @@ def validate_paths(
         yield from map(one, items)
         return
     chunk = max(1, min(64, len(items) // (workers * 8)))
-    warm_up()  # before the workers fork: each inherits it instead of doing it again
+    _warm_up(context, distance, walk)  # before the workers fork: each inherits what it loads
     with ProcessPoolExecutor(max_workers=workers, initializer=start_worker) as pool:
         yield from pool.map(one, items, chunksize=chunk)
