@@ -61,9 +61,9 @@ def geojson_chunks(result: Classification) -> Iterator[bytes]:
     assert head.endswith(b"[]}"), head[-8:]
     yield head[:-2]
     by_feature: dict[int, list[tuple[str, str, float, str]]] = {}
-    records = result.records
-    columns = [records[k].tolist() for k in ("side", "class", "length", "ids", "features")]
-    for side, cls, length, ids, indices in zip(*columns, strict=True):
+    table = result._table  # the columns of records, without building the DataFrame
+    columns = (table.sides, table.classes.tolist(), table.length.tolist(), table.ids)
+    for side, cls, length, ids, indices in zip(*columns, table.features, strict=True):
         record = (side, cls, length, _record_text(side, cls, length, ids))
         for feature_index in indices:
             by_feature.setdefault(feature_index, []).append(record)

@@ -10,9 +10,10 @@ they stay numbers in every reader.
 from __future__ import annotations
 
 import re
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
+if TYPE_CHECKING:  # pandas is imported by the frame functions only: classify's CSV needs none
+    import pandas as pd
 
 __all__ = ["neutralise", "neutralise_frame", "restore", "restore_frame"]
 
@@ -48,6 +49,8 @@ def restore(cell: str) -> str:
 
 
 def _text_columns(frame: pd.DataFrame) -> list[Any]:
+    import pandas as pd
+
     return [c for c in frame.columns if not pd.api.types.is_numeric_dtype(frame[c].dtype)]
 
 

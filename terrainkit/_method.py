@@ -93,6 +93,21 @@ class PathTable:
     def __len__(self) -> int:
         return len(self.sides)
 
+    def rows(self) -> list[dict[str, Any]]:
+        """One dict per record (``ids`` as a list, no ``features``), with the values of the
+        ``records`` DataFrame's ``to_dict("records")``, built without pandas."""
+        columns = (
+            [list(i) for i in self.ids],
+            self.sides,
+            self.length.tolist(),
+            self.classes.tolist(),
+            self.u_start.tolist(),
+            self.u_end.tolist(),
+            self.enters_at.tolist(),
+        )
+        keys = ("ids", "side", "length", "class", "u_start", "u_end", "enters_at")
+        return [dict(zip(keys, row, strict=True)) for row in zip(*columns, strict=True)]
+
 
 def path_table(terrain: Terrain, robot: Robot, intervals: Intervals, distance: float) -> PathTable:
     """The records of the path section of a walk of ``distance`` mm: one per side's interval

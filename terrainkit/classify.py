@@ -173,10 +173,7 @@ class Classification:
             return self._plain_data()
 
     def _plain_data(self) -> dict[str, Any]:
-        rows = [
-            {key: (list(value) if key == "ids" else value) for key, value in record.items()}
-            for record in self.records.drop(columns="features").to_dict("records")
-        ]
+        rows = self._table.rows()  # the rows of records, without building the DataFrame
         return {
             "terrain": self.terrain.source,
             "robot": self.robot.to_dict(),
@@ -208,9 +205,11 @@ class Classification:
         document["obstacle_counts"] = self.obstacle_counts
         document["features"] = features
         by_feature: dict[int, list[dict[str, Any]]] = {}
-        for row in self.records.to_dict("records"):
-            record = {k: row[k] for k in ("side", "class", "length")} | {"ids": list(row["ids"])}
-            for feature_index in row["features"]:
+        table = self._table  # the columns of records, without building the DataFrame
+        columns = (table.sides, table.classes.tolist(), table.length.tolist(), table.ids)
+        for side, cls, length, ids, indices in zip(*columns, table.features, strict=True):
+            record = {"side": side, "class": cls, "length": length, "ids": list(ids)}
+            for feature_index in indices:
                 by_feature.setdefault(feature_index, []).append(record)
         severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
         for feature_index, placement in zip(self.terrain.indices, self.placements, strict=True):

@@ -1,6 +1,6 @@
 """``terrainkit classify``: the paper's obstacle description of one terrain file.
 
-The command is declared with click and light modules only; the work (numpy, pandas, shapely)
+The command is declared with click and light modules only; the work (numpy, shapely)
 is imported when it runs, so completing an option (TAB) answers at once.
 """
 
@@ -200,44 +200,67 @@ def _status(result: Classification) -> int:
 
 def _csv(result: Classification) -> str:
     """The records, then one row per obstacle off the path (``placement`` says which), with
-    its stretch along the walk: every obstacle of the map is in the file."""
+    its stretch along the walk: every obstacle of the map is in the file.
+
+    Built from the plain columns of the records (no pandas), cell for cell what
+    ``records.to_csv(index=False, lineterminator="\\n")`` wrote of the same table (floats as
+    NumPy's shortest text, or as numbers when every text cell is quoted; missing as empty)."""
     import numpy as np
-    import pandas as pd
     import shapely
 
-    from terrainkit._csv_cells import neutralise_frame
+    from terrainkit._csv_cells import neutralise
 
-    records = result.records.drop(columns="features").copy()
-    joined = [";".join(str(i) for i in ids) for ids in records["ids"]]
-    records["ids"] = pd.Series(joined, index=records.index, dtype=object)  # text when empty too
-    records["placement"] = "on_path"
+    table = result._table  # the columns of records, without building the DataFrame
+    ids = [";".join(str(i) for i in row) for row in table.ids]
+    sides: list[str | None] = list(table.sides)
+    classes: list[str | None] = table.classes.tolist()
+    floats = [table.length, table.u_start, table.u_end, table.enters_at]
+    placements = ["on_path"] * len(ids)
     terrain = result.terrain
     off = [k for k, p in enumerate(result.placements) if p != "on_path"]
     if off:
         bounds = shapely.bounds(terrain.to_local(terrain.geometries[off]))
-        rest = pd.DataFrame(
-            {
-                "ids": [str(terrain.ids[k]) for k in off],
-                "side": None,
-                "length": np.nan,
-                "class": None,
-                "u_start": bounds[:, 0],
-                "u_end": bounds[:, 2],
-                "enters_at": np.nan,
-                "placement": [result.placements[k] for k in off],
-            }
-        )
-        rest = rest.sort_values(["placement", "u_start"], kind="stable")
-        records = pd.concat([records, rest], ignore_index=True) if len(records) else rest
-    buffer = io.StringIO()
+        where = [result.placements[k] for k in off]
+        starts = bounds[:, 0].tolist()
+        # by placement, then u_start (missing last), stably: pandas' sort_values of the frame
+        order = sorted(range(len(off)), key=lambda j: (where[j], starts[j] != starts[j], starts[j]))
+        ids += [str(terrain.ids[off[j]]) for j in order]
+        sides += [None] * len(off)
+        classes += [None] * len(off)
+        nan = np.full(len(off), np.nan)
+        pick = np.asarray(order, dtype=np.intp)
+        rest = [nan, bounds[pick, 0], bounds[pick, 2], nan]
+        floats = [np.concatenate([a, b]) for a, b in zip(floats, rest, strict=True)]
+        placements += [where[j] for j in order]
     # a spreadsheet must not run an id such as =HYPERLINK(...) (docs/security.md)
-    records = neutralise_frame(records)
+    ids = [neutralise(i) for i in ids]
+    words = {w: neutralise(w) for w in (*sides, *classes, *placements) if w is not None}
+    sides, classes, placements = (
+        [None if w is None else words[w] for w in column] for column in (sides, classes, placements)
+    )
     # the csv writer quotes only the line terminator's characters: a carriage return inside
     # an id would break the row, so such a file quotes every text cell
-    carriage = records["ids"].str.contains("\r", regex=False).any()
+    carriage = any("\r" in i for i in ids)
     quoting = csv.QUOTE_NONNUMERIC if carriage else csv.QUOTE_MINIMAL
-    records.to_csv(buffer, index=False, lineterminator="\n", quoting=quoting)
+    length, u_start, u_end, enters_at = (_float_cells(a, quoted=carriage) for a in floats)
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n", quoting=quoting)
+    writer.writerow(
+        ["ids", "side", "length", "class", "u_start", "u_end", "enters_at", "placement"]
+    )
+    columns = (ids, sides, length, classes, u_start, u_end, enters_at, placements)
+    writer.writerows(zip(*[[("" if v is None else v) for v in c] for c in columns], strict=True))
     return buffer.getvalue()
+
+
+def _float_cells(values: object, *, quoted: bool) -> list[object]:
+    """A float column's cells as pandas' CSV writer makes them: NumPy's text of each float
+    (Python floats, written as numbers, when every text cell is quoted); empty where missing."""
+    import numpy as np
+
+    array = np.asarray(values, dtype=float)
+    cells = array.astype(str).tolist() if not quoted else array.tolist()
+    return ["" if m else c for c, m in zip(cells, np.isnan(array).tolist(), strict=True)]
 
 
 def _table(result: Classification) -> str:
@@ -268,11 +291,12 @@ def _table(result: Classification) -> str:
             f"({x:.10g}, {y:.10g})"
         )
     lines.append("")
-    if len(result.records):
+    rows = result._table.rows()  # the records' rows, without building the DataFrame
+    if rows:
         lines.append(
             f"{'side':6}{'class':>11}{'length':>9}{'u_start':>9}{'u_end':>9}{'enters_at':>11}  ids"
         )
-        for row in result.records.to_dict("records"):
+        for row in rows:
             lines.append(
                 f"{row['side']:6}{row['class']:>11}{row['length']:>9.2f}{row['u_start']:>9.2f}"
                 f"{row['u_end']:>9.2f}{row['enters_at']:>11.2f}  "
