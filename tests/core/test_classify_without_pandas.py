@@ -232,10 +232,8 @@ def test_plain_columns_equal_the_dataframe_route(name: str, result: Any) -> None
 def test_float_cells_are_the_text_pandas_wrote(quoting: int) -> None:
     from terrainkit.cli.classify import _float_cells
 
-    values = np.array(  # noqa: RUF005 (two short lines)
-        [0.1, 1e-05, 1e-4, 1e16, 9999999999999998.0, 1.2345678901234568e17, -0.0, np.nan]
-        + [5e-324, 123456.789, 2.0 / 3.0, -1e300, 1.5]
-    )
+    small = [0.1, 1e-05, 1e-4, -0.0, np.nan, 5e-324, 2.0 / 3.0, 1.5]
+    values = np.array([*small, 1e16, 9999999999999998.0, 1.2345678901234568e17, 1e-300, -1e300])
     expected = pd.DataFrame({"x": values}).to_csv(
         index=False, header=False, lineterminator="\n", quoting=quoting
     )
