@@ -69,7 +69,8 @@ def feature_id(feature: dict[str, Any], properties: dict[str, Any], default: Any
 
 def feature_kind(properties: dict[str, Any], geometry_type: Any) -> Any:
     """A feature's kind: ``properties.kind``, by default ``obstacle`` for polygonal features
-    (``None`` for others: a Point must say it is the start)."""
+    (``None`` for others: a Point must say it is the start, a LineString that it is the path,
+    read by :mod:`terrainkit._path_reading`)."""
     return properties.get("kind", "obstacle" if geometry_type in POLYGONAL else None)
 
 

@@ -4,7 +4,7 @@ and put on the terrain (:func:`held_path`, :func:`with_path`).
 The walk starts at the path's first vertex heading along its first segment: a map with a path
 and no start feature starts there; a start feature (or ``--start``) must lie within
 :data:`~terrainkit.lanes.TOLERANCE` of that vertex (its heading is the path's). A ``distance``
-in the start must not run past the path's end. See ``docs/paths.md``.
+in the start must not run past the path's end. See ``docs/terrain-format.md`` (Paths).
 """
 
 from __future__ import annotations

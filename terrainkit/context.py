@@ -111,9 +111,9 @@ class MapContext:
         How a heightmap source becomes obstacles (``--step-height``, ``--cell-size``,
         ``--ground-window``); a raster read without it is refused. Vector maps ignore it.
     path
-        A file holding the path the walk follows (``--path``; docs/paths.md), in the map's
-        units; read once, here. The walk starts at its first vertex (``start``, when given,
-        must lie on it) and a map that holds a path feature too is refused.
+        A file holding the path the walk follows (``--path``; docs/terrain-format.md, Paths),
+        in the map's units; read once, here. The walk starts at its first vertex (``start``,
+        when given, must lie on it) and a map that holds a path feature too is refused.
     """
 
     robot: Robot = field(default_factory=default_robot)

@@ -23,7 +23,7 @@ last, for the workspaces behind the start and ahead of the end. Straight segment
 within a bent segment's trapezoid a straight world edge maps to a curve of curvature at most
 about ``1 / (radius - |n|)``, so mapped geometries are first densified to :func:`step_for`,
 which keeps every length within :data:`DENSIFY_ERROR` mm (a tenth of the method's tolerance).
-See ``docs/paths.md``.
+See ``docs/terrain-format.md`` (Paths).
 """
 
 from __future__ import annotations

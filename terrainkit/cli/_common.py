@@ -284,8 +284,8 @@ path_option = click.option(
     default=None,
     metavar="FILE",
     help="A file (GeoJSON, or an OGR source with the gis extra) holding one LineString, in the "
-    "map's units: the walk follows it from its first vertex (docs/paths.md). A map may hold "
-    'its path itself, as a LineString feature of kind "path".',
+    "map's units: the walk follows it from its first vertex (docs/terrain-format.md, Paths). "
+    'A map may hold its path itself, as a LineString feature of kind "path".',
 )
 
 
