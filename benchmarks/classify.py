@@ -15,7 +15,13 @@ shapely, nothing else), in the same run: the ratio of their wall times (target <
 child's peak RSS from ``os.wait4`` (target <= 5x the file size). The load average is printed: the
 machine is shared.
 
-Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3] [--process]``.
+Curved-path frame (issue 20): ``--path`` gives each map a path feature along its walking line, a
+polyline with a vertex every 50 mm (slightly bent: 0.01 degree a vertex, alternating), so the
+obstacles are measured in the path's frame (terrainkit.path) instead of by one rotation; the
+same table, to read beside the run without it.
+
+Run: ``python benchmarks/classify.py [--sizes 1000 10000 100000] [--repeat 3] [--process]
+[--path]``.
 """
 
 from __future__ import annotations
@@ -38,9 +44,10 @@ import terrainkit
 from terrainkit.robot import Robot
 
 
-def make_map(n: int, seed: int = 0) -> dict:
+def make_map(n: int, seed: int = 0, path: bool = False) -> dict:
     """``n`` random convex obstacles of 2-20 mm scattered over a 60 mm wide strip around the
-    path, at a density that keeps about 4 obstacles per 10 mm of path."""
+    path, at a density that keeps about 4 obstacles per 10 mm of path (``path``: with a path
+    feature along it, see the module's docstring)."""
     rng = np.random.default_rng(seed)
     length = n * 2.5
     features = [
@@ -67,6 +74,19 @@ def make_map(n: int, seed: int = 0) -> dict:
                 "id": f"o{i}",
                 "properties": {},
                 "geometry": {"type": "Polygon", "coordinates": [ring]},
+            }
+        )
+    if path:
+        s = np.arange(0.0, length + 200.0, 50.0)
+        wiggle = np.radians(0.01) * (np.arange(len(s)) % 2)  # a slight zig-zag: a bent frame
+        line = np.c_[s, np.cumsum(50.0 * np.sin(wiggle)) - 50.0 * np.sin(wiggle)] @ rot
+        line[0] = 0.0
+        features[0]["properties"]["heading"] = float(np.degrees(np.arctan2(*line[1, ::-1])))
+        features.append(
+            {
+                "type": "Feature",
+                "properties": {"kind": "path"},
+                "geometry": {"type": "LineString", "coordinates": line.tolist()},
             }
         )
     return {"type": "FeatureCollection", "features": features}
@@ -190,6 +210,7 @@ def main() -> None:
         "--process", action="store_true", help="whole processes against the floor process"
     )
     parser.add_argument("--formats", nargs="+", default=["table", "json", "csv", "geojson"])
+    parser.add_argument("--path", action="store_true", help="maps walked along a path feature")
     args = parser.parse_args()
     robot = Robot()
     print(
@@ -213,7 +234,7 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         for n in args.sizes:
             path = Path(tmp) / f"map-{n}.geojson"
-            path.write_text(json.dumps(make_map(n)))
+            path.write_text(json.dumps(make_map(n, path=args.path)))
             best = min(ours(path, robot)[0] for _ in range(args.repeat))
             base = min(floor(path, robot) for _ in range(args.repeat))
             parse = min(floor(path, robot, intersect=False) for _ in range(args.repeat))

@@ -307,8 +307,13 @@ class Survey:
     def bounds(self) -> np.ndarray:
         """Every obstacle's bounding box ``(u0, v0, u1, v1)`` in the walking frame (mm), in the
         order of ``terrain.ids``: where the obstacles lie, for the placements and the
-        misses-the-map check of every classification."""
-        return shapely.bounds(self.terrain.to_local(self.terrain.geometries)).reshape(-1, 4)
+        misses-the-map check of every classification. Along a path, of each obstacle's part
+        within 4 times the outer edge of it (NaN for one farther: outside the section)."""
+        terrain = self.terrain
+        if terrain.path is not None:  # along a path: its band out to 4 lanes' widths
+            band = terrain.path.to_local(terrain.geometries, 4 * self.robot.outer)
+            return shapely.bounds(band).reshape(-1, 4)
+        return shapely.bounds(terrain.to_local(terrain.geometries)).reshape(-1, 4)
 
     @cached_property
     def default_distance(self) -> float:

@@ -168,7 +168,7 @@ def _along_path(terrain: Terrain, robot: Robot) -> np.ndarray:
     world = terrain.geometries
     if robot.foot_clearance > 0 and len(world):
         world = shapely.buffer(world, robot.foot_clearance, quad_segs=_CLEARANCE_QUAD_SEGS)
-    return terrain.to_local(world)
+    return path.to_local(world, robot.outer + 2 * TOLERANCE)  # the lanes' band, no wider
 
 
 def _side_intervals(

@@ -42,7 +42,7 @@ __all__ = ["DENSIFY_ERROR", "EXTENSION", "PathFrame", "path_problem"]
 EXTENSION = 10_000.0
 #: The largest half-width (mm) of the band the frame maps; nothing farther from the path is in
 #: any lane (a robot's outer workspace edge must be closer).
-MAX_HALF_WIDTH = 5_000.0
+MAX_HALF_WIDTH = 1_000.0
 #: The largest error (mm) densifying allows a mapped edge (a tenth of the method's tolerance).
 DENSIFY_ERROR = 1e-4
 #: The method's tolerance (terrainkit.lanes.TOLERANCE, which imports this module's users).
@@ -214,10 +214,17 @@ class PathFrame:
         ring = np.concatenate([ring, (lo + w * miter[:-1])[:, None]], axis=1)
         return shapely.polygons(ring)
 
-    @cached_property
+    @property
     def _tree(self) -> tuple[Any, Any]:
-        traps = self._trapezoids(self.half_width)
-        return traps, shapely.STRtree(traps)
+        return self._tree_for(self.half_width)
+
+    def _tree_for(self, width: float) -> tuple[Any, Any]:
+        """The trapezoids of half-width ``width`` and their tree (kept per width)."""
+        trees = self.__dict__.setdefault("_trees", {})
+        if width not in trees:
+            traps = self._trapezoids(width)
+            trees[width] = (traps, shapely.STRtree(traps))
+        return trees[width]
 
     def _steps(
         self, coords: np.ndarray, counts: np.ndarray, cell: np.ndarray, local: bool
@@ -276,10 +283,12 @@ class PathFrame:
 
     # Geometries (polygonal)
 
-    def to_local(self, geometries: np.ndarray) -> np.ndarray:
-        """World polygons in ``(s, n)``: each one's part within :attr:`half_width` of the path
-        (the band the frame maps; nothing beyond is in a lane), empty when none is."""
-        traps, tree = self._tree
+    def to_local(self, geometries: np.ndarray, half_width: float | None = None) -> np.ndarray:
+        """World polygons in ``(s, n)``: each one's part within ``half_width`` (at most, and by
+        default, :attr:`half_width`) of the path, empty when none is. A narrow band is quick:
+        the lanes need no more than the outer edge."""
+        width = self.half_width if half_width is None else min(half_width, self.half_width)
+        traps, tree = self._tree_for(width)
         return self._map(geometries, traps, tree, self.to_frame, local=False)
 
     def to_world_geometries(self, geometries: np.ndarray) -> np.ndarray:

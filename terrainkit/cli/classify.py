@@ -199,7 +199,6 @@ def _csv(result: Classification) -> str:
     its stretch along the walk: every obstacle of the map is in the file."""
     import numpy as np
     import pandas as pd
-    import shapely
 
     from terrainkit._csv_cells import neutralise_frame
 
@@ -210,7 +209,7 @@ def _csv(result: Classification) -> str:
     terrain = result.terrain
     off = [k for k, p in enumerate(result.placements) if p != "on_path"]
     if off:
-        bounds = shapely.bounds(terrain.to_local(terrain.geometries[off]))
+        bounds = result.survey.bounds[off]  # = shapely.bounds(to_local(...)) of each
         rest = pd.DataFrame(
             {
                 "ids": [str(terrain.ids[k]) for k in off],
