@@ -250,7 +250,7 @@ class PathFrame:
     # Points
 
     def to_frame(self, xy: Any, segment: np.ndarray | None = None) -> np.ndarray:
-        """World points ``(n, 2)`` to ``(s, n)``; exact (to rounding) within :attr:`max_offset`
+        """World points ``(n, 2)`` to ``(s, n)``; exact (to rounding) within :attr:`half_width`
         of the path, where each point has one trapezoid (elsewhere the nearest one is used)."""
         xy = np.asarray(xy, dtype=float).reshape(-1, 2)
         q, t, normal, _, lengths, a, c, s = self._segments

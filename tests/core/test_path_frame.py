@@ -130,7 +130,7 @@ def polylines(draw):
 @given(polylines(), st.data())
 def test_points_map_to_the_frame_and_back(path, data):
     frame = PathFrame.of(path)
-    reach = min(frame.max_offset * VALID, 5_000.0)
+    reach = min(frame.max_offset * VALID, frame.half_width)
     s = data.draw(st.lists(st.floats(-500, frame.length + 500), min_size=1, max_size=20))
     n = data.draw(st.lists(st.floats(-1, 1), min_size=len(s), max_size=len(s)))
     sn = np.column_stack([s, np.asarray(n) * reach])
@@ -147,7 +147,7 @@ def test_world_points_near_the_path_map_and_back(path, picks):
     # world point; here they are drawn in the world, at a distance from the path's own line
     frame = PathFrame.of(path)
     line = shapely.LineString(path)
-    reach = min(frame.max_offset * VALID, 5_000.0)
+    reach = min(frame.max_offset * VALID, frame.half_width)
     for t, side in picks:
         on = np.array(line.interpolate(t, normalized=True).coords[0])
         world = frame.to_world(frame.to_frame([on]))[0]
