@@ -31,6 +31,7 @@ from terrainkit.cli._common import (
     start_option,
 )
 from terrainkit.errors import ParameterError
+from terrainkit.problems import listed
 
 if TYPE_CHECKING:
     from terrainkit.classify import Classification
@@ -111,7 +112,8 @@ def classify(
 ) -> None:
     """Classify the obstacles on the walking path of MAP: a GeoJSON terrain file, a bundled
     terrain's name (paper-3), `-` for standard input, or with the gis extra any OGR vector
-    source (GeoPackage, Shapefile, ...).
+    source (GeoPackage, Shapefile, ...). MAP may also be a heightmap, with --step-height: a
+    GeoTIFF or any GDAL raster, an ESRI ASCII grid (.asc), a .npy with --cell-size.
 
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
@@ -279,12 +281,12 @@ def _table(result: Classification) -> str:
     for v in result.violations:
         lines.append(
             f"violation: pair {v.pair} has large obstacles in both workspaces at trunk "
-            f"u = {v.at:g} mm (left {', '.join(map(str, v.left))}; "
-            f"right {', '.join(map(str, v.right))})"
+            f"u = {v.at:g} mm (left {listed(map(str, v.left))}; "
+            f"right {listed(map(str, v.right))})"
         )
     conflicts = result.survey.start_conflicts
     for leg, ids in conflicts:
-        lines.append(f"error: at the start, foot {leg} stands on {', '.join(map(str, ids))}")
+        lines.append(f"error: at the start, foot {leg} stands on {listed(map(str, ids))}")
     lines.append(_verdict(result, bool(conflicts)))
     return "\n".join(lines) + "\n"
 
