@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 import shapely
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from terrainkit import load_terrain
@@ -126,11 +126,22 @@ def polylines(draw):
     return np.array(points)
 
 
+def _valid_reach(frame: PathFrame, beyond: float) -> float:
+    """A half-width where the frame is valid: within its implied radius and, where the path
+    comes back near itself, narrow enough that its band does not overlap (PathFrame.check),
+    with ``beyond`` mm of the straight runs before and after it."""
+    reach = min(frame.max_offset * VALID, frame.half_width)
+    while frame.check(reach, -beyond, beyond) is not None and reach > 1e-3:
+        reach /= 2
+    assume(reach > 1e-3)  # a path that crosses itself has no valid band at all
+    return reach
+
+
 @settings(max_examples=150, deadline=None, derandomize=True)
 @given(polylines(), st.data())
 def test_points_map_to_the_frame_and_back(path, data):
     frame = PathFrame.of(path)
-    reach = min(frame.max_offset * VALID, frame.half_width)
+    reach = _valid_reach(frame, 500.0)
     s = data.draw(st.lists(st.floats(-500, frame.length + 500), min_size=1, max_size=20))
     n = data.draw(st.lists(st.floats(-1, 1), min_size=len(s), max_size=len(s)))
     sn = np.column_stack([s, np.asarray(n) * reach])
@@ -147,7 +158,7 @@ def test_world_points_near_the_path_map_and_back(path, picks):
     # world point; here they are drawn in the world, at a distance from the path's own line
     frame = PathFrame.of(path)
     line = shapely.LineString(path)
-    reach = min(frame.max_offset * VALID, frame.half_width)
+    reach = _valid_reach(frame, 0.0)
     for t, side in picks:
         on = np.array(line.interpolate(t, normalized=True).coords[0])
         world = frame.to_world(frame.to_frame([on]))[0]
