@@ -149,7 +149,8 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
     from terrainkit.io import describe
 
     context = MapContext() if context is None else context
-    reading = context.read(bundled(path, "terrains"))
+    source = bundled(path, "terrains")
+    reading = context.read(source)
     try:
         terrain = reading.checked_terrain()
     except TerrainFileError as exc:
@@ -163,7 +164,25 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
         ) from None
     for problem in reading.problems:  # no error: these are warnings
         echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
+    if context.heights is not None and not _is_heightmap(source):
+        echo(
+            f"terrainkit: warning: {terrain.source}: a vector map, not a heightmap: "
+            "--step-height, --cell-size and --ground-window were not used",
+            err=True,
+        )
     return terrain
+
+
+def _is_heightmap(source: Any) -> bool:
+    """Whether the file ``source`` is read as a heightmap (by suffix or first bytes)."""
+    from terrainkit._raster import is_raster_source
+
+    try:
+        with open(source, "rb") as stream:
+            head = stream.read(8)
+    except (OSError, TypeError, ValueError):
+        head = b""
+    return is_raster_source(source, head)
 
 
 def bundled(given: Any, kind: str) -> Any:
