@@ -12,7 +12,7 @@ import secrets
 import stat
 import sys
 import tomllib
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from itertools import pairwise
 from pathlib import Path
 from typing import Any, Literal
@@ -140,8 +140,9 @@ def encode_text(text: str) -> bytes:
     return text.encode("utf-8", errors="backslashreplace")
 
 
-def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
-    """Write ``data`` to ``path`` so that readers see the old file or the whole new one.
+def write_atomic(path: str | os.PathLike[str], data: str | bytes | Iterable[bytes]) -> Path:
+    """Write ``data`` to ``path`` so that readers see the old file or the whole new one;
+    ``data`` may be pieces of bytes, written as they come (a large output never joined).
 
     The file gets the usual permissions (0666 less the umask), as with ``open(path, "w")``.
     An existing special file (a FIFO, a character device such as ``/dev/stdout``) is written to
@@ -150,6 +151,7 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
     """
     target = Path(path)
     raw = encode_text(data) if isinstance(data, str) else data
+    pieces = (raw,) if isinstance(raw, bytes | bytearray | memoryview) else raw
     try:
         mode = target.stat().st_mode
     except OSError:
@@ -159,22 +161,24 @@ def write_atomic(path: str | os.PathLike[str], data: str | bytes) -> Path:
             raise OutputError(f"{target}: is a directory; give a file name")
         if mode is not None and not stat.S_ISREG(mode):
             with open(target, "wb") as stream:  # a FIFO or device: its reader gets the bytes
-                stream.write(raw)
+                for piece in pieces:
+                    stream.write(piece)
             return target
         target.parent.mkdir(parents=True, exist_ok=True)
-        _replace_with(target, raw)
+        _replace_with(target, pieces)
     except OSError as exc:
         raise OutputError(f"{target}: cannot write: {exc.strerror or exc}") from None
     return target
 
 
-def _replace_with(target: Path, raw: bytes) -> None:
+def _replace_with(target: Path, pieces: Iterable[bytes]) -> None:
     # A short temporary name, so that a target name near the file-system limit still works.
     tmp = target.with_name(f".tk-{secrets.token_hex(8)}.tmp")
     fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
     try:
         with os.fdopen(fd, "wb") as handle:
-            handle.write(raw)
+            for piece in pieces:
+                handle.write(piece)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, target)
@@ -214,7 +218,7 @@ def plain_json(value: Any, *, nonfinite: Literal["null", "repr"] = "null") -> An
     return value
 
 
-def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
+def json_bytes(value: Any, *, indent: int | None = None, arrays: bool = False) -> bytes:
     """``json.dumps(plain_json(value), allow_nan=False, indent=indent)`` as ASCII bytes, byte for
     byte, made by a C encoder (orjson) instead of a walk of every value in Python.
 
@@ -223,6 +227,11 @@ def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
     ``1e-05``). What orjson cannot write the same way (an integer past 64 bits, a key that is
     not a string, a lone surrogate, an ``indent`` other than ``None`` or 2) is written by the
     reference itself; so is what neither can write (the same ``TypeError``).
+
+    ``arrays``: float64 and integer NumPy arrays in ``value`` are written by orjson itself, as
+    it writes their ``tolist()`` (rings of a large map, without a Python float per number); only
+    for values whose other numbers are Python's own (orjson would write a NumPy ``float32``
+    scalar by its own digits).
 
     Examples
     --------
@@ -234,13 +243,26 @@ def json_bytes(value: Any, *, indent: int | None = None) -> bytes:
     option = orjson.OPT_PASSTHROUGH_DATACLASS | orjson.OPT_PASSTHROUGH_DATETIME
     if indent == 2:
         option |= orjson.OPT_INDENT_2
+    if arrays:
+        option |= orjson.OPT_SERIALIZE_NUMPY
     try:
         out = orjson.dumps(value, default=_plain_default, option=option)
     except (TypeError, ValueError):  # orjson.JSONEncodeError is a TypeError
-        return _reference_json(value, indent)
+        return _reference_json(_listed(value) if arrays else value, indent)
     if not out.isascii() or b"\x7f" in out:
         out = _NON_ASCII.sub(_escape_char, out.decode("utf-8")).encode("ascii")
     return _python_spelling(out, spaced=indent is None)
+
+
+def _listed(value: Any) -> Any:
+    """``value`` with each NumPy array as its ``tolist()`` (for the reference writer)."""
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, Mapping):
+        return {k: _listed(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_listed(v) for v in value]
+    return value
 
 
 def _reference_json(value: Any, indent: int | None) -> bytes:
@@ -278,7 +300,7 @@ def _escape_char(match: re.Match[str]) -> str:
 
 #: Bytes per block of :func:`_python_spelling`, which bounds its working memory.
 _BLOCK = 1 << 22
-_ESCAPED_QUOTE = re.compile(rb'\\+"')
+_DIGIT_E = re.compile(rb"[0-9]e")
 _DIGIT = np.zeros(256, dtype=bool)
 _DIGIT[list(b"0123456789")] = True
 _NUMBER_BYTE = np.zeros(256, dtype=bool)
@@ -305,11 +327,25 @@ def _outside(block: bytes, inside: bool) -> np.ndarray:
     text = np.frombuffer(block, dtype=np.uint8)
     quote = text == ord('"')
     if b"\\" in block:  # a quote after an odd run of backslashes is part of the string
-        for match in _ESCAPED_QUOTE.finditer(block):
-            if (match.end() - match.start()) % 2 == 0:
-                quote[match.end() - 1] = False
+        quote[_escaped_quotes(text, quote)] = False
     within = np.logical_xor.accumulate(quote)
     return within if inside else ~within
+
+
+def _escaped_quotes(text: np.ndarray, quote: np.ndarray) -> np.ndarray:
+    """Where the quotes of ``text`` follow an odd run of backslashes (escaped): the runs are
+    counted back from the quotes, all at once, one step per backslash of the longest run."""
+    where = np.flatnonzero(quote[1:]) + 1
+    backslash = text == ord("\\")
+    run = np.zeros(len(where), dtype=np.int64)
+    active = np.flatnonzero(backslash[where - 1])  # quotes still in a run of backslashes
+    step = 1
+    while len(active):
+        run[active] += 1
+        step += 1
+        before = where[active] - step
+        active = active[(before >= 0) & backslash[np.maximum(before, 0)]]
+    return where[run % 2 == 1]
 
 
 def _respell_block(block: bytes, inside: bool, spaced: bool) -> tuple[bytes, bool]:
@@ -319,7 +355,10 @@ def _respell_block(block: bytes, inside: bool, spaced: bool) -> tuple[bytes, boo
     text = np.frombuffer(block, dtype=np.uint8)
     outside = _outside(block, inside)
     ends_inside = not outside[-1]
-    starts = _odd_float_starts(text, outside)
+    # orjson spells an exponent "e" after a digit and a tiny number "0.0000...": a block with
+    # neither (anywhere, strings included) holds no number to respell, found at C speed
+    odd = _DIGIT_E.search(block) is not None or b"0.0000" in block
+    starts = _odd_float_starts(text, outside) if odd else ()
     if len(starts):
         parts, last = [], 0
         for start in starts.tolist():

@@ -45,17 +45,26 @@ _INT_DIGITS_MESSAGE = "Exceeds the limit"
 def within_nesting(raw: bytes | None, problems: list[Problem]) -> bool:
     """Whether UTF-8 JSON bytes certainly stay within the nesting limit, coordinates included.
 
-    A vectorized scan of the brackets outside strings (only the bytes that matter are looked
-    at); it spares the per-value walk of :func:`nesting_problems` for every file that is not
-    close to the limit, which is every real one.
+    The brackets outside strings, found at C speed (escaped backslashes and quotes removed,
+    every byte but quotes and brackets deleted, what lies between a pair of quotes dropped),
+    then their depth in NumPy; it spares the per-value walk of :func:`nesting_problems` for
+    every file that is not close to the limit, which is every real one. Meant for parsed
+    (valid) JSON text: on other text it may answer False.
     """
     if raw is None or any(p.code == "file-encoding" for p in problems):
         return False
-    kinds, outside = _outside_strings(raw)
-    step = _STEP[kinds]
-    step[~outside] = 0
-    depth = np.cumsum(step, dtype=np.int32)  # narrow types: the scan of a large map stays small
-    return bool(len(step) == 0 or depth.max() <= int(LIMITS["nesting"].value()))
+    # a run of backslashes loses its pairs; a quote after one left over is escaped
+    marks = raw.replace(b"\\\\", b"").replace(b'\\"', b"").translate(None, _NOT_MARKS)
+    brackets = b"".join(marks.split(b'"')[::2])  # every other piece lies inside a string
+    bound = int(LIMITS["nesting"].value())
+    if len(brackets) <= bound:  # no deeper than the brackets it has
+        return True
+    depth = np.cumsum(_STEP[np.frombuffer(brackets, dtype=np.uint8)], dtype=np.int32)
+    return bool(depth.max() <= bound)  # narrow types: the scan of a large map stays small
+
+
+#: Every byte but a quote or a bracket: what :func:`within_nesting` deletes.
+_NOT_MARKS = bytes(b for b in range(256) if b not in b'"[]{}')
 
 
 def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
@@ -66,7 +75,7 @@ def _outside_strings(raw: bytes) -> tuple[np.ndarray, np.ndarray]:
     kinds = text[where]
     quotes = np.flatnonzero(kinds == ord('"'))
     if len(quotes) and np.any(kinds == ord("\\")):
-        quotes = quotes[[not _escaped(raw, int(where[q])) for q in quotes]]
+        quotes = quotes[~_escaped_quotes(kinds, where, quotes)]
     opened = np.zeros(len(kinds), dtype=bool)
     opened[quotes] = True
     inside = np.logical_xor.accumulate(opened)  # a closing quote counts as inside
@@ -99,16 +108,42 @@ def _may_repeat_keys(text: str, data: Any) -> bool:
     is accounted for by a member of the parsed objects (a repeated key loses one)."""
     if type(data) not in _NESTED:
         return ":" in text
+    # Every member has its colon outside strings, so colons outside >= members, and all colons
+    # >= colons outside: when all colons are as many as the members, none is repeated (the
+    # usual case, decided without the scan and its arrays, several times the text's size).
+    colons = text.count(":")
+    if "\\u" not in text:
+        # The members counted in C: orjson writes one colon per member outside strings, and
+        # inside them the colons of the text's strings (no \u escape can hide one).
+        import orjson  # not at import time: --version imports nothing heavy
+
+        try:
+            if orjson.dumps(data).count(b":") == colons:
+                return False
+        except (TypeError, ValueError):  # an integer past 64 bits, a lone surrogate
+            pass
+    members = _members(data)
+    if colons == members:
+        return False
     kinds, outside = _outside_strings(text.encode("utf-8", "surrogatepass"))
-    colons = int(np.count_nonzero((kinds == ord(":")) & outside))
-    return colons != _members(data)
+    return int(np.count_nonzero((kinds == ord(":")) & outside)) != members
 
 
-def _escaped(raw: bytes, index: int) -> bool:
-    run = 0
-    while index - run - 1 >= 0 and raw[index - run - 1] == 0x5C:  # backslash
-        run += 1
-    return run % 2 == 1
+def _escaped_quotes(kinds: np.ndarray, where: np.ndarray, quotes: np.ndarray) -> np.ndarray:
+    """Which of the ``quotes`` (indices into the structural bytes ``kinds`` at offsets
+    ``where``) follow an odd run of backslashes: all of them at once, from the length of the
+    backslash run that ends at each structural byte (backslashes are structural bytes, so a
+    run is consecutive there and at consecutive offsets)."""
+    slash = kinds == 0x5C
+    n = len(kinds)
+    joined = np.zeros(n, dtype=bool)  # a backslash right after another
+    joined[1:] = slash[1:] & slash[:-1] & (where[1:] == where[:-1] + 1)
+    index = np.arange(n)
+    first = np.maximum.accumulate(np.where(slash & ~joined, index, 0))
+    run = np.where(slash, index - first + 1, 0)  # backslashes in the run ending here
+    before = quotes - 1
+    adjacent = (before >= 0) & slash[before] & (where[before] == where[quotes] - 1)
+    return adjacent & (run[before] % 2 == 1)
 
 
 #: The bytes :func:`within_nesting` looks at, and what each does to the nesting depth.

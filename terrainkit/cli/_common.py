@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 import os
 import re
+from collections.abc import Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -100,11 +101,20 @@ def check_not_input(
 
 
 def emit(
-    text: str, output: str | None, *, inputs: tuple[str | os.PathLike[str] | None, ...] = ()
+    text: str | bytes | Iterable[bytes],
+    output: str | None,
+    *,
+    inputs: tuple[str | os.PathLike[str] | None, ...] = (),
 ) -> None:
-    """Print ``text``, or write it atomically to ``output`` (never over one of ``inputs``)."""
+    """Print ``text``, or write it atomically to ``output`` (never over one of ``inputs``);
+    bytes, or pieces of bytes, are written as they are (a large output, never joined, decoded
+    and encoded again)."""
     if output is None or output == "-":
-        echo(text, nl=not text.endswith("\n"))
+        if isinstance(text, str):
+            echo(text, nl=not text.endswith("\n"))
+            return
+        for piece in (text,) if isinstance(text, bytes) else text:
+            click.echo(piece, nl=False)
         return
     from terrainkit._io import write_atomic
 
@@ -139,7 +149,8 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
     from terrainkit.io import describe
 
     context = MapContext() if context is None else context
-    reading = context.read(bundled(path, "terrains"))
+    source = bundled(path, "terrains")
+    reading = context.read(source)
     try:
         terrain = reading.checked_terrain()
     except TerrainFileError as exc:
@@ -153,7 +164,25 @@ def load_map(path: str, context: MapContext | None = None) -> Terrain:
         ) from None
     for problem in reading.problems:  # no error: these are warnings
         echo(f"terrainkit: warning: {describe(problem, terrain.source)}", err=True)
+    if context.heights is not None and not _is_heightmap(source):
+        echo(
+            f"terrainkit: warning: {terrain.source}: a vector map, not a heightmap: "
+            "--step-height, --cell-size and --ground-window were not used",
+            err=True,
+        )
     return terrain
+
+
+def _is_heightmap(source: Any) -> bool:
+    """Whether the file ``source`` is read as a heightmap (by suffix or first bytes)."""
+    from terrainkit._raster import is_raster_source
+
+    try:
+        with open(source, "rb") as stream:
+            head = stream.read(8)
+    except (OSError, TypeError, ValueError):
+        head = b""
+    return is_raster_source(source, head)
 
 
 def bundled(given: Any, kind: str) -> Any:

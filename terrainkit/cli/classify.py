@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import csv
 import io
+from itertools import chain
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -118,8 +119,9 @@ def classify(
     Exit status: 0 passable, 1 a path finding (impassable obstacles, opposite-workspace
     violations, a start foot on an obstacle; docs/verdicts.md), 2 bad input.
     """
+    from terrainkit._classified_geojson import geojson_chunks
     from terrainkit._io import write_atomic
-    from terrainkit._ogr_write import flat_properties, output_format
+    from terrainkit._ogr_write import output_format
     from terrainkit._qgis_style import qml
     from terrainkit.classify import classify as classify_terrain
 
@@ -140,8 +142,8 @@ def classify(
         raise SystemExit(_status(result))
     if fmt == "json":
         text = dumps_json(result.to_dict() | output_members(terrain), indent=2) + "\n"
-    elif fmt == "geojson":
-        text = dumps_json(flat_properties(result.to_geojson())) + "\n"
+    elif fmt == "geojson":  # flat_properties(result.to_geojson()), in pieces, no dict per number
+        text = chain(geojson_chunks(result), [b"\n"])
     elif fmt == "csv":
         text = _csv(result)
     else:
