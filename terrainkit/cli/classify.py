@@ -206,7 +206,6 @@ def _csv(result: Classification) -> str:
     ``records.to_csv(index=False, lineterminator="\\n")`` wrote of the same table (floats as
     NumPy's shortest text, or as numbers when every text cell is quoted; missing as empty)."""
     import numpy as np
-    import shapely
 
     from terrainkit._csv_cells import neutralise
 
@@ -219,7 +218,7 @@ def _csv(result: Classification) -> str:
     terrain = result.terrain
     off = [k for k, p in enumerate(result.placements) if p != "on_path"]
     if off:
-        bounds = shapely.bounds(terrain.to_local(terrain.geometries[off]))
+        bounds = result.survey.bounds[off]  # = shapely.bounds(to_local(...)) of each
         where = [result.placements[k] for k in off]
         starts = bounds[:, 0].tolist()
         # by placement, then u_start (missing last), stably: pandas' sort_values of the frame

@@ -16,7 +16,6 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import pytest
-import shapely
 
 from terrainkit import load_robot, load_terrain
 from terrainkit._classified_geojson import classified_geojson
@@ -102,7 +101,7 @@ def _csv_via_frame(result: Any) -> str:
     terrain = result.terrain
     off = [k for k, p in enumerate(result.placements) if p != "on_path"]
     if off:
-        bounds = shapely.bounds(terrain.to_local(terrain.geometries[off]))
+        bounds = result.survey.bounds[off]
         rest = pd.DataFrame(
             {
                 "ids": [str(terrain.ids[k]) for k in off],
@@ -186,6 +185,15 @@ def _results() -> list[tuple[str, Any]]:
     results.append(("strip", classify(strip, robot, None)))
     for path in sorted((ROOT / "examples" / "curved-path").glob("*.geojson")):
         results.append((path.stem, classify(load_terrain(path), robot, None)))
+    arc = json.loads((ROOT / "examples" / "curved-path" / "arc-left.geojson").read_text())
+    for fid, x, y in (("=far", 100, 3000), ("far2", -50, -4000), ("-3", 150, -3000)):
+        geometry = {"type": "Polygon", "coordinates": _square(x, y)}
+        arc["features"].insert(  # first: the sort must move them last
+            2, {"type": "Feature", "id": fid, "properties": {}, "geometry": geometry}
+        )
+    behind = {"type": "Polygon", "coordinates": _square(-300, 0)}  # outside, with bounds
+    arc["features"].append({"type": "Feature", "id": "+b", "properties": {}, "geometry": behind})
+    results.append(("arc-far", classify(load_terrain(arc), robot, None)))
     for carriage in (False, True):
         terrain = load_terrain(_hostile(carriage))
         results.append((f"hostile-cr{carriage:d}", classify(terrain, robot, None)))
@@ -208,6 +216,8 @@ def test_the_maps_cover_what_the_csv_writer_branches_on() -> None:
         result = by_name[name]
         assert any(len(ids) == 2 for ids in result.records["ids"])  # joined ids
         assert {"on_path", "off_path", "outside_section"} <= set(result.placements)
+    # obstacles far beside a curved path have no bounds in its frame: missing cells, sorted last
+    assert np.isnan(by_name["arc-far"].survey.bounds).any()
     assert '"cr\rid"' in _csv(by_name["hostile-cr1"])  # every text cell quoted
 
 
