@@ -206,14 +206,24 @@ def _apart(
     apart), and :func:`violations` has nothing to look for."""
     starts_l, ends_l = left.starts[big_left], left.ends[big_left]
     starts_r, ends_r = right.starts[big_right], right.ends[big_right]
-    gaps = np.maximum(starts_l[:, None], starts_r) - np.minimum(ends_l[:, None], ends_r)
     scale = max(
         1.0,
         float(np.abs(np.concatenate([starts_l, ends_l, starts_r, ends_r])).max()),
         *(abs(c) for c in robot.centers),
         robot.max_step,
     )
-    return bool((gaps > robot.max_step + 2 * TOLERANCE + 1e-9 * scale).all())
+    limit = robot.max_step + 2 * TOLERANCE + 1e-9 * scale
+    # Only the pairs within limit + 1 mm of each other can be closer than the limit (a gap is
+    # at least the distance between the two intervals): found by bisection, as both sides are
+    # disjoint and sorted, so that memory stays linear (every pair of 5,000 big intervals a
+    # side was a 200 MB matrix); their gaps are the dense formula's, value for value.
+    first = np.searchsorted(ends_r, starts_l - (limit + 1.0), side="left")
+    last = np.searchsorted(starts_r, ends_l + (limit + 1.0), side="right")
+    counts = np.maximum(last - first, 0)
+    i = np.repeat(np.arange(len(starts_l)), counts)
+    j = np.repeat(first, counts) + np.arange(len(i)) - np.repeat(np.cumsum(counts) - counts, counts)
+    gaps = np.maximum(starts_l[i], starts_r[j]) - np.minimum(ends_l[i], ends_r[j])
+    return bool((gaps > limit).all())
 
 
 def violations(robot: Robot, intervals: Intervals, distance: float) -> tuple[Violation, ...]:
