@@ -11,7 +11,7 @@ in which the walk was planned and measured. Strings from files are escaped with
 
 from __future__ import annotations
 
-import itertools
+import hashlib
 import math
 from collections.abc import Iterable, Mapping, Sequence
 from typing import TYPE_CHECKING, Any
@@ -43,7 +43,16 @@ if TYPE_CHECKING:
 
 __all__ = ["walk_figures", "walk_strip"]
 
-_clips = itertools.count()
+
+def _clip_id(
+    document: Mapping[str, Any], title: str, u_range: tuple[float, float], walk: Walk
+) -> str:
+    """A strip's clip-path id, from what it draws (terrain, title, range, trunk): the same in
+    every process and report (a process-wide counter numbered strips by how many had been drawn
+    before), distinct between the strips of a page."""
+    name = (document.get("terrainkit") or {}).get("name")
+    key = repr((name, title, tuple(u_range), tuple(walk.trunk)))
+    return "walk-clip-" + hashlib.sha256(key.encode("utf-8")).hexdigest()[:16]
 
 
 def walk_strip(
@@ -93,7 +102,7 @@ def walk_strip(
     def px(u: float, v: float) -> tuple[float, float]:
         return left + (u - umin) * scale, top + (v_top - v) * scale
 
-    clip = f"walk-clip-{next(_clips)}"
+    clip = _clip_id(document, title, u_range, walk)
     (cx0, cy0), (cx1, cy1) = px(umin, vmax), px(umax, vmin)
     parts = [
         _open(width, height, title).replace("<svg ", '<svg class="walk" ', 1),

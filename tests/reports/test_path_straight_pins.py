@@ -1,7 +1,9 @@
 """The report's drawings of a straight walk stay byte-identical now that a walk may follow a
 curved path: the terrain map and a walk strip of paper-3 and of tests/data/strip.geojson hash as
 they did before paths (SHA-256 pinned from main at d4b1c00, where neither module knew of
-paths). A change that alters them on purpose updates the pins in the same commit, saying why."""
+paths). A change that alters them on purpose updates the pins in the same commit, saying why:
+the strips' pins changed once since, when the strip's clip-path id became a hash of what it draws
+instead of a process-wide counter (the same bytes with ``walk-clip-0``/``-1`` put back)."""
 
 from __future__ import annotations
 
@@ -33,11 +35,11 @@ WALK = Walk(
 PINS = {
     "paper-3": (
         "c62425cc037ea1e15f7453f23dc8841d756d3ab50c64607293966fada7fe92f7",
-        "ee908674950bfe8ae1be910d03d4aca6e50d9a4eee28cbee01942a9c2e7b98b9",
+        "499b48544f3f99334ebb80fef1442d2a5723bfaac7f9f056bf1f420a1e087903",
     ),
     "strip": (
         "186540426cfbc04a2f458fa7ee19b5092343e95b712ddaa9d4dacfcc6e92472c",
-        "9a26d0b65a828f15cffe594920766d3aa26ed39ef5ebacdda87ae1d72f3fb154",
+        "edd0befd08e9bd2c651acfa4c83e0147ca66f804ae6a6c0c6b3d6333f4225bbc",
     ),
 }
 
@@ -54,6 +56,8 @@ def test_straight_drawings_are_pinned(name: str) -> None:
     svg = terrain_map("t", document, robot.to_dict())
     strip = walk_strip("m = 2", document, robot.to_dict(), WALK, (-60.0, 120.0))
     assert (_sha(str(svg)), _sha(str(strip))) == PINS[name]
+    # the same strip drawn again in the same process is the same bytes (no counter in it)
+    assert str(walk_strip("m = 2", document, robot.to_dict(), WALK, (-60.0, 120.0))) == strip
     assert 'class="path"' not in svg and "along the path" not in strip
 
 
