@@ -266,6 +266,12 @@ def _table(result: Classification) -> str:
             f"map frame: {frame.crs or 'local'}, {frame.units}; measured in mm from the start at "
             f"({x:.10g}, {y:.10g})"
         )
+    path = result.terrain.path
+    if path is not None:
+        lines.append(
+            f"walking path: {path.length:.2f} mm long; u_start and u_end are the arc length s "
+            "along it (docs/paths.md)"
+        )
     lines.append("")
     if len(result.records):
         lines.append(
