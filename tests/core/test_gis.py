@@ -195,7 +195,8 @@ README = Path(__file__).resolve().parents[2] / "README.md"
 
 def readme_section(title: str) -> list[tuple[str, str]]:
     """The fenced blocks ``(language, text)`` of one ``###`` section of the README."""
-    text = README.read_text("utf-8").split(f"### {title}\n", 1)[1].split("\n## ", 1)[0]
+    text = README.read_text("utf-8").split(f"### {title}\n", 1)[1]
+    text = re.split(r"\n#{2,3} ", text, maxsplit=1)[0]  # up to the next section or subsection
     return re.findall(r"```(\w+)\n(.*?)```", text, flags=re.S)
 
 
