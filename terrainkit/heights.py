@@ -7,8 +7,9 @@ largest obstacle the method passes (default :data:`GROUND_WINDOW_FACTOR` times `
 so that a sloping ground with sensor noise well under ``step_height`` yields no obstacle, while a
 rock, a box or a pit narrower than half the window stands out of it. For speed the median is taken
 on a grid a few cells coarse (about :data:`GROUND_CELLS` cells a window) and interpolated back
-bilinearly: a planar slope is reproduced exactly, to the raster's edges (extended
-point-symmetrically), a curved one to within its curvature over a window.
+bilinearly: a planar slope is reproduced exactly, to the raster's edges (beyond them the
+coarse grid goes on as its least-squares plane, its deviations from it mirrored), a curved one to
+within its curvature over a window.
 
 Each region becomes one polygon with exact cell edges (the union of its cells, holes kept), with
 the properties ``height_max`` and ``height_min`` (of the cells' heights, NoData left out; ``null``
@@ -88,10 +89,15 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
         overall = float(np.median(heights[finite])) if finite.any() else 0.0
         coarse = np.where(np.isfinite(coarse), coarse, overall)
     size = max(3, round(across / step) | 1)
-    # the edges are extended point-symmetrically (2 f(edge) - f(inside)): a planar ground stays
-    # planar to the raster's edge and corner, where a repeated edge would bend the median
+    # Beyond the edges the grid goes on as its least-squares plane plus its own deviations from
+    # that plane mirrored: a planar ground stays planar to the raster's edge and corner (where a
+    # repeated edge would bend the median), and an obstacle in an edge block is mirrored as
+    # itself, not amplified (a point-symmetric 2 f(edge) - f(inside) turned one raised corner
+    # block into a raised padding, and a box in the corner into ground).
     pad = size // 2 + 1
-    coarse = np.pad(coarse, pad, mode="reflect", reflect_type="odd")
+    plane = _plane(coarse)
+    deviations = np.pad(coarse - plane(0, 0, *coarse.shape), pad, mode="symmetric")
+    coarse = plane(-pad, -pad, *deviations.shape) + deviations
     coarse = ndimage.median_filter(coarse, size=size, mode="nearest")
     # block centres sit at (i + 0.5) * step - 0.5 cells: map every cell onto that grid
     r = (np.arange(rows) + 0.5) / step - 0.5 + pad
@@ -99,6 +105,22 @@ def ground_height(heights: np.ndarray, cell_size: float, window: float) -> np.nd
     # bilinear, one axis at a time (the cells form a tensor grid): a tenth of map_coordinates'
     # time on a 2,000 x 2,000 grid, the same values to rounding
     return _linear(_linear(coarse, r, axis=0), c, axis=1)
+
+
+def _plane(grid: np.ndarray) -> Any:
+    """The least-squares plane through ``grid`` (by index), as a function of a block of indices:
+    ``plane(row0, col0, rows, cols)`` is its values at rows ``row0...`` and columns ``col0...``."""
+    rows, cols = grid.shape
+    r, c = np.mgrid[0:rows, 0:cols]
+    design = np.column_stack([np.ones(grid.size), r.ravel(), c.ravel()])
+    (a, b, d), *_ = np.linalg.lstsq(design, grid.ravel(), rcond=None)
+
+    def values(row0: int, col0: int, n_rows: int, n_cols: int) -> np.ndarray:
+        rr = np.arange(row0, row0 + n_rows, dtype=float)[:, None]
+        cc = np.arange(col0, col0 + n_cols, dtype=float)[None, :]
+        return a + b * rr + d * cc
+
+    return values
 
 
 def _linear(values: np.ndarray, at: np.ndarray, axis: int) -> np.ndarray:

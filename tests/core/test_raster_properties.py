@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 import shapely
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from terrainkit import read_heightmap
@@ -27,6 +27,13 @@ box = st.tuples(
     slope=st.tuples(st.floats(-0.1, 0.1), st.floats(-0.1, 0.1)),
     level=st.floats(-1e4, 1e4),
 )
+# found by CI's derandomized run: a box filling the corner block was read as ground, because the
+# coarse grid's edges were extended point-symmetrically (2 f(edge) - f(inside)), which raised the
+# whole padding around a raised corner block
+@example(
+    boxes=[(0, 0, 1, 1, 4.0), (0, 0, 1, 1, 4.0), (0, 0, 6, 11, 4.0)], slope=(0.0, 0.0625), level=0.0
+)
+@example(boxes=[(0, 0, 8, 12, -6.0)], slope=(0.1, -0.1), level=0.0)
 def test_boxes_on_a_plane_are_exactly_their_union(boxes, slope, level) -> None:
     y, x = np.mgrid[0:ROWS, 0:COLS].astype(float)
     heights = level + slope[0] * x + slope[1] * y
