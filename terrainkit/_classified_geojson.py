@@ -22,6 +22,7 @@ import numpy as np
 import shapely
 
 from terrainkit._io import geojson_geometries, json_bytes
+from terrainkit._method import feature_verdict
 
 #: json's own escaping of a string (``ensure_ascii``), quotes included.
 _escape = json.encoder.encode_basestring_ascii
@@ -48,13 +49,8 @@ def classified_geojson(result: Classification) -> bytes:
 def geojson_chunks(result: Classification) -> Iterator[bytes]:
     """:func:`classified_geojson` in pieces, made :data:`FEATURES_AT_ONCE` features at a time:
     no more feature dicts are alive at once, and the pieces go to the file as they come."""
-    from terrainkit.classify import CLASSES  # the core module imports this one's callers
-
     terrain = result.terrain
-    document: dict[str, Any] = {"type": "FeatureCollection"}
-    document |= {k: v for k, v in terrain.document.items() if k not in ("features", "type")}
-    for key, value in terrain.frame.members().items():
-        document.setdefault(key, value)
+    document = terrain.collection_members()
     document["obstacle_counts"] = result.obstacle_counts
     document["features"] = []
     head = json_bytes(document)  # json.dumps writes a list as "[" + ", ".join(items) + "]"
@@ -67,7 +63,6 @@ def geojson_chunks(result: Classification) -> Iterator[bytes]:
         record = (side, cls, length, _record_text(side, cls, length, ids))
         for feature_index in indices:
             by_feature.setdefault(feature_index, []).append(record)
-    severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
     placements = result.placements
     stored = terrain.features
     indices = terrain.indices
@@ -97,18 +92,9 @@ def geojson_chunks(result: Classification) -> Iterator[bytes]:
             if found is None:
                 properties.update(_OFF_PATH)
                 properties["records"] = "[]"
-            elif len(found) == 1:
-                side, cls, length, text = found[0]
-                severity(cls)  # as max(..., key=severity) checks a single class too
-                properties["class"] = cls
-                properties["side"] = side
-                properties["length"] = length
-                properties["records"] = "[" + text + "]"
             else:
-                sides = {r[0] for r in found}
-                properties["class"] = max((r[1] for r in found), key=severity)
-                properties["side"] = sides.pop() if len(sides) == 1 else "both"
-                properties["length"] = max(r[2] for r in found)
+                verdict = feature_verdict([r[:3] for r in found])
+                properties["class"], properties["side"], properties["length"] = verdict
                 properties["records"] = "[" + ", ".join([r[3] for r in found]) + "]"
             properties["placement"] = placement
             if len(properties) > 5:  # the input's own properties, flattened as flat_properties

@@ -23,6 +23,7 @@ __all__ = [
     "PathTable",
     "Violation",
     "class_index",
+    "feature_verdict",
     "obstacle_class",
     "path_records",
     "path_table",
@@ -31,6 +32,15 @@ __all__ = [
 ]
 
 CLASSES: tuple[str, ...] = ("small", "large", "impassable")
+_SEVERITY = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
+
+
+def feature_verdict(records: list[tuple[Any, Any, Any]]) -> tuple[Any, Any, Any]:
+    """``(class, side, length)`` of a feature from its ``(side, class, length)`` records: its
+    most severe class, its side (``"both"`` when it is in both lanes) and its longest length."""
+    sides = {side for side, _, _ in records}
+    cls = max((c for _, c, _ in records), key=_SEVERITY)
+    return cls, sides.pop() if len(sides) == 1 else "both", max(r[2] for r in records)
 
 
 @dataclass(frozen=True)

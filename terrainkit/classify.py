@@ -29,6 +29,7 @@ from terrainkit._method import (
     CLASSES,
     PathTable,
     Violation,
+    feature_verdict,
     obstacle_class,
     path_table,
     records_frame,
@@ -211,7 +212,6 @@ class Classification:
             record = {"side": side, "class": cls, "length": length, "ids": list(ids)}
             for feature_index in indices:
                 by_feature.setdefault(feature_index, []).append(record)
-        severity = {name: rank for rank, name in enumerate(CLASSES)}.__getitem__
         for feature_index, placement in zip(self.terrain.indices, self.placements, strict=True):
             feature = features[feature_index]
             properties = feature["properties"] = feature.get("properties") or {}
@@ -220,10 +220,8 @@ class Classification:
                 properties.update(_OFF_PATH)
                 properties["records"] = []
             else:
-                sides = {r["side"] for r in records}
-                properties["class"] = max((r["class"] for r in records), key=severity)
-                properties["side"] = sides.pop() if len(sides) == 1 else "both"
-                properties["length"] = max(r["length"] for r in records)
+                verdict = feature_verdict([(r["side"], r["class"], r["length"]) for r in records])
+                properties["class"], properties["side"], properties["length"] = verdict
                 properties["records"] = records
             properties["placement"] = placement
         features.extend(self._lane_features())

@@ -100,15 +100,21 @@ class Terrain:
         """World geometries (mm) in the map's own coordinates (:attr:`frame`)."""
         return self.frame.to_map(geometries)
 
+    def collection_members(self) -> dict[str, Any]:
+        """The FeatureCollection's members but ``features``: ``type``, the input's own other
+        members and the frame's (those the input does not give)."""
+        document: dict[str, Any] = {"type": "FeatureCollection"}
+        document |= {k: v for k, v in self.document.items() if k not in ("features", "type")}
+        for key, value in self.frame.members().items():
+            document.setdefault(key, value)
+        return document
+
     def to_geojson(self) -> dict[str, Any]:
         """The terrain as a GeoJSON FeatureCollection: the input features, unchanged, in the
         map's own coordinates, with the frame's members (``terrainkit`` and a ``crs`` member
         GDAL and geopandas read; a local millimetre map gets an engineering CRS, so that no GIS
         tool takes its millimetres for degrees)."""
-        document: dict[str, Any] = {"type": "FeatureCollection"}
-        document |= {k: v for k, v in self.document.items() if k not in ("features", "type")}
-        for key, value in self.frame.members().items():
-            document.setdefault(key, value)
+        document = self.collection_members()
         features = json_copy(list(self.features))  # json.loads(json.dumps(...)), at C speed
         geometries = self.to_map(self.geometries)
         shapes = geojson_geometries(geometries)  # = json.loads(shapely.to_geojson(g)) each
