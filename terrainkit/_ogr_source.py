@@ -41,6 +41,17 @@ class SourceRefused(Exception):
         super().__init__(message)
 
 
+def local_stat(path: str, refused: type[SourceRefused] = SourceRefused) -> os.stat_result:
+    """``os.stat`` of a local path, or ``refused`` in one line: no such file (``file-missing``),
+    or cannot read it."""
+    try:
+        return os.stat(path)
+    except FileNotFoundError:
+        raise refused("no such file", "file-missing") from None
+    except OSError as exc:
+        raise refused(f"cannot read: {exc.strerror or exc}") from None
+
+
 def check_source(path: str | os.PathLike[str]) -> None:
     """Refuse ``path`` unless it is a local file, folder or archive member within the limits.
 
@@ -67,12 +78,7 @@ def check_source(path: str | os.PathLike[str]) -> None:
         return
     if "://" in text or (":" in text.split("/", 1)[0] and not os.path.exists(text)):
         raise SourceRefused("not a local file: network sources and connections are not read")
-    try:
-        info = os.stat(text)
-    except FileNotFoundError:
-        raise SourceRefused("no such file", "file-missing") from None
-    except OSError as exc:
-        raise SourceRefused(f"cannot read: {exc.strerror or exc}") from None
+    info = local_stat(text)
     if stat.S_ISDIR(info.st_mode):
         _check_size(_folder_bytes(text), "")
         return

@@ -34,6 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from terrainkit._ogr_source import SourceRefused, local_stat
 from terrainkit.frame import Frame, frame_of
 from terrainkit.limits import LIMITS
 
@@ -61,12 +62,8 @@ CELL_RANGE = (1e-3, 1e6)
 NEEDS_STEP = "a heightmap needs a step height: --step-height H (mm), heights= in Python"
 
 
-class RasterRefused(Exception):
+class RasterRefused(SourceRefused):
     """A heightmap that cannot be read; ``code`` is its problem code."""
-
-    def __init__(self, message: str, code: str = "file-unreadable") -> None:
-        self.code = code
-        super().__init__(message)
 
 
 @dataclass(frozen=True)
@@ -287,12 +284,7 @@ def _check_file(path: str) -> int:
         raise RasterRefused("not a local file: network sources and archives are not read")
     if path.lower().endswith(".vrt"):
         raise RasterRefused("a VRT is not read (it names other files); translate it")
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise RasterRefused("no such file", "file-missing") from None
-    except OSError as exc:
-        raise RasterRefused(f"cannot read: {exc.strerror or exc}") from None
+    info = local_stat(path, RasterRefused)
     if stat.S_ISDIR(info.st_mode):
         raise RasterRefused("is a directory, not a heightmap")
     if not stat.S_ISREG(info.st_mode):
